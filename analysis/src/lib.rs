@@ -1,0 +1,34 @@
+//! Numerics of drtk: the delayed resonator (DR) with delayed position and velocity feedback.
+//!
+//! The mathematics is stated in the project's `SPEC.md`; equation numbers in these docs refer
+//! to it. A mass-spring-damper `m x'' + c x' + k x = u` (1) under the DR law
+//! `u(t) = -g1 x(t-h) - g2 x'(t-h) - kd x'(t)` (2),(10) has the characteristic quasipolynomial
+//!
+//! ```text
+//! q(s) = s^2 + d a s + a^2 + (b1 + b2 s) e^{-h s}        (5)
+//! ```
+//!
+//! with `a = wn`, `d = 2 zeta_bar`, `b1 = g1/m`, `b2 = g2/m`. The DR is tuned so that `q` has
+//! the simple pair `+-i wd` on the imaginary axis and every other root in the left half-plane.
+//!
+//! Modules, each named after its mathematics:
+//! - [`quasipoly`]: general quasipolynomials `sum_j P_j(s) e^{-tau_j s}`, their validation,
+//!   classification (retarded / neutral) and exact evaluation with the analytic derivative.
+//! - [`plant`]: the mass-spring-damper and its closed loop under the DR law.
+//! - [`boundary`]: the boundary curve of the stability region Gamma, `(b1(w), b2(w))` (9), and
+//!   its end frequency `w_hat` (7).
+//! - [`design`]: Theorem 1 admissibility (6)/(8) and the paper's tuning algorithm (section 4).
+//! - [`tolerance`]: the one tolerance type used by every iterative routine.
+//!
+//! No printing and no file I/O happen here: inputs and results are plain `serde` types.
+
+pub mod boundary;
+pub mod design;
+mod error;
+pub mod plant;
+pub mod quasipoly;
+mod scalar;
+pub mod tolerance;
+
+pub use error::Error;
+pub use num_complex::Complex64;

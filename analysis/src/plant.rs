@@ -1,0 +1,121 @@
+//! The mass-spring-damper (1) and its closed loop under the DR law (2),(10).
+
+use crate::error::{ParameterError, finite, nonnegative, positive};
+use crate::quasipoly::Quasipolynomial;
+use serde::{Deserialize, Serialize};
+
+/// A single-degree-of-freedom plant `m x'' + c x' + k x = u` (1).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Plant {
+    /// Mass in kg, > 0.
+    pub m: f64,
+    /// Viscous damping in N s/m, >= 0.
+    pub c: f64,
+    /// Stiffness in N/m, > 0.
+    pub k: f64,
+}
+
+impl Plant {
+    /// A validated plant.
+    ///
+    /// ```
+    /// use analysis::plant::Plant;
+    /// let p = Plant::new(1.861, 2.495, 355.6).unwrap(); // Table I
+    /// assert!((p.wn() - 13.823171).abs() < 1e-6);
+    /// ```
+    pub fn new(m: f64, c: f64, k: f64) -> Result<Self, ParameterError> {
+        let p = Self { m, c, k };
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// Checks `m > 0`, `c >= 0`, `k > 0`, all finite.
+    pub fn validate(&self) -> Result<(), ParameterError> {
+        positive("m", self.m)?;
+        nonnegative("c", self.c)?;
+        positive("k", self.k)?;
+        Ok(())
+    }
+
+    /// Natural frequency `wn = sqrt(k/m)` in rad/s.
+    pub fn wn(&self) -> f64 {
+        (self.k / self.m).sqrt()
+    }
+
+    /// Damping ratio `zeta = c / (2 m wn)`.
+    pub fn zeta(&self) -> f64 {
+        self.c / (2.0 * self.m * self.wn())
+    }
+
+    /// The closed loop's characteristic quasipolynomial divided by `m`, (4):
+    /// `s^2 + (c + kd)/m s + k/m + (g1 + g2 s)/m e^{-h s}`.
+    pub fn closed_loop(&self, law: &DrLaw) -> Result<Quasipolynomial, crate::Error> {
+        self.validate()?;
+        law.validate()?;
+        let m = self.m;
+        Ok(Quasipolynomial::new(
+            vec![0.0, law.h],
+            vec![
+                vec![self.k / m, (self.c + law.kd) / m, 1.0],
+                vec![law.g1 / m, law.g2 / m],
+            ],
+        )?)
+    }
+}
+
+/// The DR law `u(t) = -g1 x(t-h) - g2 x'(t-h) - kd x'(t)` (2),(10).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct DrLaw {
+    /// Delayed position gain in N/m.
+    pub g1: f64,
+    /// Delayed velocity gain in N s/m.
+    pub g2: f64,
+    /// Undelayed virtual damping in N s/m, >= 0.
+    pub kd: f64,
+    /// Delay in s, > 0.
+    pub h: f64,
+}
+
+impl DrLaw {
+    /// Checks finite gains, `kd >= 0`, `h > 0`.
+    pub fn validate(&self) -> Result<(), ParameterError> {
+        finite("g1", self.g1)?;
+        finite("g2", self.g2)?;
+        nonnegative("kd", self.kd)?;
+        positive("h", self.h)?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_one_plant() {
+        let p = Plant::new(1.861, 2.495, 355.6).unwrap();
+        assert!((p.wn() - 13.823_171_288_870_784).abs() < 1e-14);
+        assert!((p.zeta() - 0.048_494).abs() < 5e-7);
+    }
+
+    #[test]
+    fn rejects_bad_plants() {
+        assert!(matches!(
+            Plant::new(-1.0, 0.0, 1.0),
+            Err(ParameterError::NotPositive { name: "m", .. })
+        ));
+        assert!(matches!(
+            Plant::new(1.0, -0.1, 1.0),
+            Err(ParameterError::Negative { name: "c", .. })
+        ));
+        assert!(matches!(
+            Plant::new(1.0, 0.1, f64::NAN),
+            Err(ParameterError::NotFinite { name: "k", .. })
+        ));
+        assert!(matches!(
+            Plant::new(1.0, 0.1, 0.0),
+            Err(ParameterError::NotPositive { name: "k", .. })
+        ));
+    }
+}

@@ -1,0 +1,453 @@
+//! Quasipolynomials `q(s) = sum_j P_j(s) e^{-tau_j s}` (SPEC.md section 2, "general").
+//!
+//! A [`Quasipolynomial`] is validated once, at construction, and is then immutable: its terms
+//! are sorted by delay, duplicate delays are merged, trailing zero coefficients are trimmed and
+//! zero terms dropped. Evaluation of `q` and of its analytic derivative `q'` costs one complex
+//! exponential per delay and one Horner pass per term.
+
+use num_complex::Complex64;
+use serde::{Deserialize, Serialize};
+use std::cmp::Ordering;
+
+/// Why a quasipolynomial could not be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum QuasipolyError {
+    /// The number of delays and of coefficient rows differ.
+    #[error("{delays} delays but {rows} coefficient rows: give one row of coefficients per delay")]
+    LengthMismatch {
+        /// Number of delays given.
+        delays: usize,
+        /// Number of coefficient rows given.
+        rows: usize,
+    },
+    /// A delay is negative, NaN or infinite.
+    #[error("delay {index} is {value}: delays must be finite and >= 0")]
+    InvalidDelay {
+        /// Position of the delay in the input.
+        index: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// A coefficient is NaN or infinite.
+    #[error("coefficient of s^{power} in row {row} is {value}: coefficients must be finite")]
+    NonFiniteCoefficient {
+        /// Row (delay index) of the coefficient in the input.
+        row: usize,
+        /// Power of `s` it multiplies.
+        power: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// Every coefficient is zero (after merging duplicate delays): `q` has no isolated roots.
+    #[error("the quasipolynomial is identically zero")]
+    IdenticallyZero,
+}
+
+/// One term `P(s) e^{-delay s}` with `P(s) = sum_k coefs[k] s^k`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Term {
+    /// Delay `tau >= 0`, in seconds (or the time unit of the problem).
+    pub delay: f64,
+    /// Ascending coefficients of `P`; the last one is nonzero.
+    pub coefs: Vec<f64>,
+}
+
+impl Term {
+    /// Degree of `P`.
+    pub fn degree(&self) -> usize {
+        self.coefs.len() - 1
+    }
+
+    /// Leading coefficient of `P`.
+    pub fn leading(&self) -> f64 {
+        self.coefs[self.coefs.len() - 1]
+    }
+}
+
+/// Type of a quasipolynomial, from the degree of its principal term (the one with the smallest
+/// delay, normally the delay-free term) against the degrees of the delayed terms.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Kind {
+    /// Every delayed term has a lower degree than the principal one: for any `sigma` only
+    /// finitely many roots have `Re s >= sigma`.
+    Retarded,
+    /// Some delayed term has the principal degree: root chains approach vertical asymptotes
+    /// given by the [`DifferenceOperator`].
+    Neutral,
+    /// Some delayed term has a higher degree than the principal one: root chains go to
+    /// `Re s -> +infinity`.
+    Advanced,
+}
+
+/// The neutral difference operator `D(s) = sum_j c_j e^{-delta_j s}`, built from the leading
+/// coefficients of the terms of principal degree `n`, normalised so that `c_0 = 1` at
+/// `delta_0 = 0` (delays measured from the principal term's delay). The roots of a neutral `q`
+/// with large `|s|` approach the roots of `D`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DifferenceOperator {
+    /// Relative delays `delta_j >= 0`, ascending, starting with 0.
+    pub delays: Vec<f64>,
+    /// Coefficients `c_j`, `c_0 = 1`.
+    pub coefs: Vec<f64>,
+}
+
+/// Coefficient layout of a quasipolynomial file.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Layout {
+    /// Each row lists `P_j`'s coefficients in ascending powers of `s` (drtk's layout).
+    #[default]
+    Ascending,
+    /// QPmR's MATLAB layout: each row in descending powers, rows zero-padded on the left to the
+    /// common length.
+    Qpmr,
+}
+
+/// The serialised form of a quasipolynomial:
+/// `{"delays": [0.0, 0.012], "coefs": [[191.08, 13.823, 1.0], [31.545, -13.633]]}`.
+///
+/// `coefs[j]` are the coefficients of the polynomial multiplying `e^{-delays[j] s}`, in the
+/// [`Layout`] given when converting.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct QuasipolySpec {
+    /// Delays, one per row of `coefs`.
+    pub delays: Vec<f64>,
+    /// Coefficient rows.
+    pub coefs: Vec<Vec<f64>>,
+}
+
+impl QuasipolySpec {
+    /// Validates and converts, reading `coefs` in the given layout.
+    ///
+    /// ```
+    /// use analysis::quasipoly::{Layout, QuasipolySpec};
+    /// // s + e^{-s}, pasted from QPmR (descending powers)
+    /// let spec = QuasipolySpec { delays: vec![0.0, 1.0], coefs: vec![vec![1.0, 0.0], vec![0.0, 1.0]] };
+    /// let q = spec.to_quasipolynomial(Layout::Qpmr).unwrap();
+    /// assert_eq!(q.terms()[0].coefs, vec![0.0, 1.0]);
+    /// ```
+    pub fn to_quasipolynomial(&self, layout: Layout) -> Result<Quasipolynomial, QuasipolyError> {
+        let rows = match layout {
+            Layout::Ascending => self.coefs.clone(),
+            Layout::Qpmr => self
+                .coefs
+                .iter()
+                .map(|row| row.iter().rev().copied().collect())
+                .collect(),
+        };
+        Quasipolynomial::new(self.delays.clone(), rows)
+    }
+}
+
+/// A validated quasipolynomial `q(s) = sum_j P_j(s) e^{-tau_j s}` with real coefficients.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Quasipolynomial {
+    terms: Vec<Term>,
+}
+
+impl Quasipolynomial {
+    /// Builds `q` from delays and rows of ascending coefficients (`coefs[j][k]` multiplies
+    /// `s^k e^{-delays[j] s}`).
+    ///
+    /// Rows of equal delay are added; trailing zeros are trimmed and zero rows dropped; terms are
+    /// sorted by delay. Errors: mismatched lengths, a delay that is negative or not finite, a
+    /// coefficient that is not finite, or a `q` that is identically zero.
+    ///
+    /// ```
+    /// use analysis::quasipoly::{Kind, Quasipolynomial};
+    /// let q = Quasipolynomial::new(vec![0.0, 1.0], vec![vec![0.0, 1.0], vec![1.0]]).unwrap(); // s + e^{-s}
+    /// assert_eq!(q.kind(), Kind::Retarded);
+    /// assert!(q.eval(analysis::Complex64::new(0.0, 0.0)).norm() > 0.99);
+    /// ```
+    pub fn new(delays: Vec<f64>, coefs: Vec<Vec<f64>>) -> Result<Self, QuasipolyError> {
+        if delays.len() != coefs.len() {
+            return Err(QuasipolyError::LengthMismatch {
+                delays: delays.len(),
+                rows: coefs.len(),
+            });
+        }
+        for (index, &value) in delays.iter().enumerate() {
+            if !value.is_finite() || value < 0.0 {
+                return Err(QuasipolyError::InvalidDelay { index, value });
+            }
+        }
+        for (row, c) in coefs.iter().enumerate() {
+            if let Some((power, &value)) = c.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                return Err(QuasipolyError::NonFiniteCoefficient { row, power, value });
+            }
+        }
+        let mut rows: Vec<(f64, Vec<f64>)> = delays
+            .into_iter()
+            // -0.0 and 0.0 are the same delay
+            .map(|d| if d == 0.0 { 0.0 } else { d })
+            .zip(coefs)
+            .collect();
+        rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut terms: Vec<Term> = Vec::with_capacity(rows.len());
+        for (delay, c) in rows {
+            match terms.last_mut() {
+                // Duplicate delays are exactly equal numbers: merge their polynomials.
+                Some(last) if last.delay.total_cmp(&delay) == Ordering::Equal => {
+                    if last.coefs.len() < c.len() {
+                        last.coefs.resize(c.len(), 0.0);
+                    }
+                    for (acc, v) in last.coefs.iter_mut().zip(&c) {
+                        *acc += v;
+                    }
+                }
+                _ => terms.push(Term { delay, coefs: c }),
+            }
+        }
+        for t in &mut terms {
+            while t.coefs.last().is_some_and(|&v| v == 0.0) {
+                t.coefs.pop();
+            }
+        }
+        terms.retain(|t| !t.coefs.is_empty());
+        if terms.is_empty() {
+            return Err(QuasipolyError::IdenticallyZero);
+        }
+        Ok(Self { terms })
+    }
+
+    /// The terms, sorted by delay, each with a nonzero leading coefficient.
+    pub fn terms(&self) -> &[Term] {
+        &self.terms
+    }
+
+    /// The delays, ascending.
+    pub fn delays(&self) -> Vec<f64> {
+        self.terms.iter().map(|t| t.delay).collect()
+    }
+
+    /// The largest delay.
+    pub fn max_delay(&self) -> f64 {
+        self.terms[self.terms.len() - 1].delay
+    }
+
+    /// Degree of the principal term (the one with the smallest delay).
+    pub fn degree(&self) -> usize {
+        self.terms[0].degree()
+    }
+
+    /// Retarded, neutral or advanced; see [`Kind`].
+    pub fn kind(&self) -> Kind {
+        let n = self.degree();
+        match self.terms[1..].iter().map(Term::degree).max() {
+            Some(m) if m > n => Kind::Advanced,
+            Some(m) if m == n => Kind::Neutral,
+            _ => Kind::Retarded,
+        }
+    }
+
+    /// The neutral difference operator, for a neutral quasipolynomial (`None` otherwise).
+    pub fn difference_operator(&self) -> Option<DifferenceOperator> {
+        if self.kind() != Kind::Neutral {
+            return None;
+        }
+        let n = self.degree();
+        let principal = &self.terms[0];
+        let (delays, coefs) = self
+            .terms
+            .iter()
+            .filter(|t| t.degree() == n)
+            .map(|t| (t.delay - principal.delay, t.leading() / principal.leading()))
+            .unzip();
+        Some(DifferenceOperator { delays, coefs })
+    }
+
+    /// The serialisable form, ascending layout.
+    pub fn to_spec(&self) -> QuasipolySpec {
+        QuasipolySpec {
+            delays: self.delays(),
+            coefs: self.terms.iter().map(|t| t.coefs.clone()).collect(),
+        }
+    }
+
+    /// `q(s)`.
+    pub fn eval(&self, s: Complex64) -> Complex64 {
+        self.terms
+            .iter()
+            .map(|t| horner(&t.coefs, s) * delay_factor(t.delay, s))
+            .sum()
+    }
+
+    /// `q(s)` and the analytic derivative
+    /// `q'(s) = sum_j (P_j'(s) - tau_j P_j(s)) e^{-tau_j s}`.
+    pub fn eval_with_derivative(&self, s: Complex64) -> (Complex64, Complex64) {
+        let mut q = Complex64::new(0.0, 0.0);
+        let mut dq = Complex64::new(0.0, 0.0);
+        for t in &self.terms {
+            let (p, dp) = horner_with_derivative(&t.coefs, s);
+            let e = delay_factor(t.delay, s);
+            q += p * e;
+            dq += (dp - p * t.delay) * e;
+        }
+        (q, dq)
+    }
+
+    /// `q` at every point of `points`, written into `out` (which must have the same length).
+    ///
+    /// # Panics
+    /// If `points` and `out` differ in length (a programming error).
+    pub fn eval_into(&self, points: &[Complex64], out: &mut [Complex64]) {
+        assert_eq!(points.len(), out.len(), "eval_into: length mismatch");
+        for (o, &s) in out.iter_mut().zip(points) {
+            *o = self.eval(s);
+        }
+    }
+
+    /// `q` at every point of `points`.
+    pub fn eval_many(&self, points: &[Complex64]) -> Vec<Complex64> {
+        points.iter().map(|&s| self.eval(s)).collect()
+    }
+
+    /// The size of the terms at `s`: `sum_j sum_k |p_jk| |s|^k |e^{-tau_j s}|`.
+    ///
+    /// Rounding errors of [`eval`](Self::eval) are a small multiple of machine epsilon times
+    /// this, so `|q(s)| / term_scale(s)` is the relative residual that says whether `s` is a
+    /// root to working precision.
+    pub fn term_scale(&self, s: Complex64) -> f64 {
+        let r = s.norm();
+        self.terms
+            .iter()
+            .map(|t| {
+                let p = t.coefs.iter().rev().fold(0.0, |acc, c| acc * r + c.abs());
+                p * (-t.delay * s.re).exp()
+            })
+            .sum()
+    }
+}
+
+/// `e^{-tau s}`, exactly 1 for the delay-free term.
+fn delay_factor(tau: f64, s: Complex64) -> Complex64 {
+    if tau == 0.0 {
+        Complex64::new(1.0, 0.0)
+    } else {
+        (-tau * s).exp()
+    }
+}
+
+/// `P(s)` by Horner's rule, ascending coefficients.
+fn horner(coefs: &[f64], s: Complex64) -> Complex64 {
+    coefs
+        .iter()
+        .rev()
+        .fold(Complex64::new(0.0, 0.0), |acc, &c| acc * s + c)
+}
+
+/// `P(s)` and `P'(s)` in one Horner pass.
+fn horner_with_derivative(coefs: &[f64], s: Complex64) -> (Complex64, Complex64) {
+    let mut p = Complex64::new(0.0, 0.0);
+    let mut dp = Complex64::new(0.0, 0.0);
+    for &c in coefs.iter().rev() {
+        dp = dp * s + p;
+        p = p * s + c;
+    }
+    (p, dp)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn c(re: f64, im: f64) -> Complex64 {
+        Complex64::new(re, im)
+    }
+
+    #[test]
+    fn merges_sorts_and_trims() {
+        let q = Quasipolynomial::new(
+            vec![1.0, 0.0, 1.0, 2.0],
+            vec![
+                vec![1.0, 2.0],
+                vec![3.0, 0.0, 1.0, 0.0],
+                vec![1.0, -2.0],
+                vec![0.0, 0.0],
+            ],
+        )
+        .unwrap();
+        assert_eq!(q.delays(), vec![0.0, 1.0]);
+        assert_eq!(q.terms()[0].coefs, vec![3.0, 0.0, 1.0]);
+        assert_eq!(q.terms()[1].coefs, vec![2.0]);
+        assert_eq!(q.kind(), Kind::Retarded);
+    }
+
+    #[test]
+    fn rejects_bad_input() {
+        assert_eq!(
+            Quasipolynomial::new(vec![0.0], vec![]),
+            Err(QuasipolyError::LengthMismatch { delays: 1, rows: 0 })
+        );
+        assert!(matches!(
+            Quasipolynomial::new(vec![0.0, -1.0], vec![vec![1.0], vec![1.0]]),
+            Err(QuasipolyError::InvalidDelay { index: 1, .. })
+        ));
+        assert!(matches!(
+            Quasipolynomial::new(vec![f64::NAN], vec![vec![1.0]]),
+            Err(QuasipolyError::InvalidDelay { index: 0, .. })
+        ));
+        assert!(matches!(
+            Quasipolynomial::new(vec![0.0], vec![vec![1.0, f64::INFINITY]]),
+            Err(QuasipolyError::NonFiniteCoefficient {
+                row: 0,
+                power: 1,
+                ..
+            })
+        ));
+        assert_eq!(
+            Quasipolynomial::new(vec![0.5, 0.5], vec![vec![1.0, 2.0], vec![-1.0, -2.0]]),
+            Err(QuasipolyError::IdenticallyZero)
+        );
+        assert_eq!(
+            Quasipolynomial::new(vec![], vec![]),
+            Err(QuasipolyError::IdenticallyZero)
+        );
+    }
+
+    #[test]
+    fn classifies_neutral_with_its_difference_operator() {
+        // s + 0.5 s e^{-s} + e^{-2 s}: neutral, D(s) = 1 + 0.5 e^{-s}
+        let q = Quasipolynomial::new(
+            vec![0.0, 1.0, 2.0],
+            vec![vec![0.0, 2.0], vec![0.0, 1.0], vec![1.0]],
+        )
+        .unwrap();
+        assert_eq!(q.kind(), Kind::Neutral);
+        let d = q.difference_operator().unwrap();
+        assert_eq!(d.delays, vec![0.0, 1.0]);
+        assert_eq!(d.coefs, vec![1.0, 0.5]);
+        // delayed term of higher degree: advanced
+        let adv = Quasipolynomial::new(vec![0.0, 1.0], vec![vec![1.0], vec![0.0, 1.0]]).unwrap();
+        assert_eq!(adv.kind(), Kind::Advanced);
+        assert_eq!(adv.difference_operator(), None);
+    }
+
+    #[test]
+    fn evaluates_s_plus_exp_at_lambert_w_root() {
+        // s + e^{-s} = 0 at s = W_0(-1) = -0.31813150520476413 + 1.3372357014306895 i
+        let q = Quasipolynomial::new(vec![0.0, 1.0], vec![vec![0.0, 1.0], vec![1.0]]).unwrap();
+        let s = c(-0.318_131_505_204_764_1, 1.337_235_701_430_689_4);
+        let (v, dv) = q.eval_with_derivative(s);
+        assert!(v.norm() < 4.0 * f64::EPSILON * q.term_scale(s), "{v}");
+        // q'(s) = 1 - e^{-s} = 1 + s at a root
+        assert!((dv - (1.0 + s)).norm() < 1e-15);
+    }
+
+    #[test]
+    fn qpmr_layout_reverses_rows() {
+        let spec = QuasipolySpec {
+            delays: vec![0.0, 0.012],
+            coefs: vec![vec![1.0, 13.8, 191.0], vec![0.0, -13.6, 31.5]],
+        };
+        let q = spec.to_quasipolynomial(Layout::Qpmr).unwrap();
+        assert_eq!(q.terms()[0].coefs, vec![191.0, 13.8, 1.0]);
+        assert_eq!(q.terms()[1].coefs, vec![31.5, -13.6]);
+        assert_eq!(
+            q.to_spec().to_quasipolynomial(Layout::Ascending).unwrap(),
+            q
+        );
+    }
+}
