@@ -1,1 +1,49 @@
-fn main() {}
+//! `drtk`: the command line of the delayed-resonator toolkit.
+//!
+//! The binary is thin: it parses arguments, calls `analysis` (and later `sweeps`) and formats the
+//! results. Exit codes: 0 success, 1 a run that finished with failures (e.g. a number of the
+//! paper not reproduced), 2 bad usage or input (with a one-line message on stderr).
+
+mod commands;
+mod config;
+mod io;
+mod report;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Delayed-resonator toolkit: design, stability, roots and simulations of time-delay systems.
+#[derive(Debug, Parser)]
+#[command(name = "drtk", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Design a DR (gains g1, g2, virtual damping kd) for a plant, delay and frequency.
+    Design(commands::design::DesignCommand),
+    /// Reproduce the paper's numbers (and, as they exist, its figures) under out/paper/.
+    Paper(commands::paper::PaperCommand),
+    /// Read a quasipolynomial file: its type (retarded / neutral), terms, and values q, q'.
+    Qp(commands::qp::QpCommand),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Design(cmd) => commands::design::run(cmd).map(|()| true),
+        Command::Paper(cmd) => commands::paper::run(cmd),
+        Command::Qp(cmd) => commands::qp::run(cmd).map(|()| true),
+    };
+    match result {
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::from(1),
+        Err(err) => {
+            // Errors are bad input: the whole cause chain on one line.
+            eprintln!("drtk: error: {err:#}");
+            ExitCode::from(2)
+        }
+    }
+}

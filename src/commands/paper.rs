@@ -1,0 +1,297 @@
+//! `drtk paper`: the main job. Reproduces the paper's numbers (SPEC.md section 6) and writes
+//! them under `out/paper/`.
+
+use crate::config::{Config, Experiment};
+use crate::report::{Table, sig};
+use analysis::design::{Design, DesignInput, design};
+use anyhow::{Context, anyhow};
+use clap::Args;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+/// The paper's printed numbers, `data/reference/paper_numbers.toml`.
+const PAPER_NUMBERS: &str = include_str!("../../data/reference/paper_numbers.toml");
+
+/// `drtk paper` flags.
+#[derive(Debug, Clone, Args)]
+pub struct PaperCommand {
+    /// Output directory; results go to DIR/paper/.
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    out: PathBuf,
+    /// Parameter file to use instead of the built-in data/paper.toml.
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+}
+
+/// One row of `paper_numbers.toml`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Reference {
+    id: String,
+    quantity: String,
+    unit: String,
+    paper: Option<String>,
+    recomputed: Option<String>,
+    paper_rel_tol: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+struct References {
+    row: Vec<Reference>,
+}
+
+/// One reproduced number, as written to `design.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Row {
+    /// Key of the quantity (as in `data/reference/paper_numbers.toml`).
+    pub id: String,
+    /// What it is.
+    pub quantity: String,
+    /// Unit.
+    pub unit: String,
+    /// The paper's printed value, if it prints one.
+    pub paper: Option<String>,
+    /// SPEC.md's recomputed value, if listed.
+    pub recomputed: Option<String>,
+    /// drtk's value, full precision.
+    pub computed: f64,
+    /// `(computed - paper) / |paper|`.
+    pub rel_diff_paper: Option<f64>,
+    /// Whether `computed` agrees with the paper within its printed rounding (or its stated
+    /// relative tolerance).
+    pub agrees_with_paper: Option<bool>,
+    /// Whether `computed` agrees with the recomputed value within its printed rounding.
+    pub agrees_with_recomputed: Option<bool>,
+}
+
+/// Everything `drtk paper` writes to `design.json`.
+#[derive(Debug, Serialize)]
+struct PaperOutput {
+    tool_version: &'static str,
+    experiment: Option<Experiment>,
+    designs: Vec<Design>,
+    table: Vec<Row>,
+}
+
+/// Half a unit of the last printed digit of a decimal string: "58.70" -> 0.005.
+fn half_unit(printed: &str) -> f64 {
+    let decimals = printed.split_once('.').map_or(0, |(_, f)| f.len());
+    0.5 * 10f64.powi(-(decimals as i32))
+}
+
+/// Whether `x` rounds to `printed`, allowing for the binary representation of both.
+fn agrees(x: f64, printed: &str, rel_tol: Option<f64>) -> anyhow::Result<bool> {
+    let v: f64 = printed
+        .parse()
+        .map_err(|_| anyhow!("paper_numbers.toml: '{printed}' is not a number"))?;
+    let slack = 1e-12 * v.abs().max(1.0);
+    Ok(match rel_tol {
+        Some(tol) => (x - v).abs() <= tol * v.abs() + slack,
+        None => (x - v).abs() <= half_unit(printed) + slack,
+    })
+}
+
+/// The values of every quantity, by id.
+fn computed_values(config: &Config, designs: &[Design]) -> anyhow::Result<BTreeMap<String, f64>> {
+    let [d1, d2] = designs else {
+        return Err(anyhow!(
+            "the paper has two designs: [design] wd must list two frequencies"
+        ));
+    };
+    let primary = config
+        .primary
+        .ok_or_else(|| anyhow!("missing [primary] (Table II) in the parameter file"))?;
+    primary.validate().context("[primary]")?;
+    let p = d1.plant;
+    let mut v = BTreeMap::new();
+    let mut put = |k: &str, x: f64| {
+        v.insert(k.to_string(), x);
+    };
+    put("m", p.m);
+    put("c", p.c);
+    put("k", p.k);
+    put("wn", d1.wn);
+    put("zeta", d1.zeta);
+    put("kd", d1.kd);
+    put("a", d1.a);
+    put("d", d1.d);
+    put("h_bound_1", d1.h_bounds[0]);
+    put("h_bound_2", d1.h_bounds[1]);
+    put("h", d1.h);
+    put("w_hat", d1.w_hat);
+    for (tag, d) in [("wd1", d1), ("wd2", d2)] {
+        put(&format!("{tag}_b1"), d.b1);
+        put(&format!("{tag}_b2"), d.b2);
+        put(&format!("{tag}_g1"), d.g1);
+        put(&format!("{tag}_g2"), d.g2);
+    }
+    put("b2_0", d1.boundary_b2_ends[0]);
+    put("b2_w_hat", d1.boundary_b2_ends[1]);
+    put("mp", primary.m);
+    put("cp", primary.c);
+    put("kp", primary.k);
+    put("wp", primary.wn());
+    put("zeta_p", primary.zeta());
+    Ok(v)
+}
+
+/// The paper's two designs from a parameter file.
+fn paper_designs(config: &Config) -> anyhow::Result<Vec<Design>> {
+    let plant = config
+        .plant
+        .ok_or_else(|| anyhow!("missing [plant] (Table I) in the parameter file"))?;
+    let dc = config.design.clone().unwrap_or_default();
+    let h = dc.h.ok_or_else(|| anyhow!("missing [design] h"))?;
+    let wds = dc
+        .wd
+        .ok_or_else(|| anyhow!("missing [design] wd"))?
+        .values();
+    wds.iter()
+        .map(|&wd| {
+            let input = DesignInput {
+                virtual_damping: dc.virtual_damping.map(Into::into).unwrap_or_default(),
+                ..DesignInput::new(h, wd)
+            };
+            design(&plant, &input).with_context(|| format!("design for wd = {wd}"))
+        })
+        .collect()
+}
+
+/// Runs `drtk paper`; returns whether every number agrees with the paper.
+pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
+    let config = match &cmd.config {
+        Some(path) => Config::load(path)?,
+        None => Config::paper(),
+    };
+    let designs = paper_designs(&config)?;
+    let values = computed_values(&config, &designs)?;
+    let refs: References =
+        toml::from_str(PAPER_NUMBERS).context("built-in data/reference/paper_numbers.toml")?;
+    let mut table = Vec::with_capacity(refs.row.len());
+    for r in refs.row {
+        let computed = *values
+            .get(&r.id)
+            .ok_or_else(|| anyhow!("no computed value for '{}'", r.id))?;
+        let paper_value = r.paper.as_deref().map(str::parse::<f64>).transpose()?;
+        table.push(Row {
+            rel_diff_paper: paper_value.map(|p| (computed - p) / p.abs()),
+            agrees_with_paper: r
+                .paper
+                .as_deref()
+                .map(|p| agrees(computed, p, r.paper_rel_tol))
+                .transpose()?,
+            agrees_with_recomputed: r
+                .recomputed
+                .as_deref()
+                .map(|p| agrees(computed, p, None))
+                .transpose()?,
+            id: r.id,
+            quantity: r.quantity,
+            unit: r.unit,
+            paper: r.paper,
+            recomputed: r.recomputed,
+            computed,
+        });
+    }
+
+    let mut t = Table::new(&[
+        "quantity",
+        "unit",
+        "paper",
+        "computed",
+        "rel. diff",
+        "agrees",
+    ])
+    .right(&[2, 3, 4]);
+    for r in &table {
+        let ok = [r.agrees_with_paper, r.agrees_with_recomputed]
+            .into_iter()
+            .flatten()
+            .all(|b| b);
+        t.row(vec![
+            r.quantity.clone(),
+            r.unit.clone(),
+            r.paper.clone().unwrap_or_else(|| "-".into()),
+            sig(r.computed, 9),
+            r.rel_diff_paper
+                .map_or_else(|| "-".into(), |x| format!("{x:+.1e}")),
+            if ok { "yes" } else { "NO" }.into(),
+        ]);
+    }
+    println!("The paper's design numbers (SPEC.md section 6), recomputed in full precision\n");
+    print!("{}", t.render());
+
+    let dir = cmd.out.join("paper");
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let path = dir.join("design.json");
+    let all_agree = table
+        .iter()
+        .all(|r| r.agrees_with_paper.unwrap_or(true) && r.agrees_with_recomputed.unwrap_or(true));
+    let platform_ok = match &config.experiment {
+        Some(e) => check_platform(e, &designs),
+        None => true,
+    };
+    let output = PaperOutput {
+        tool_version: env!("CARGO_PKG_VERSION"),
+        experiment: config.experiment.clone(),
+        designs,
+        table,
+    };
+    std::fs::write(&path, serde_json::to_string_pretty(&output)? + "\n")
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    let n = output.table.len();
+    if all_agree {
+        println!(
+            "\nAll {n} numbers agree with the paper within its printed rounding. Written: {}",
+            path.display()
+        );
+    } else {
+        println!(
+            "\nSOME NUMBERS DISAGREE with the paper (rows marked NO). Written: {}",
+            path.display()
+        );
+    }
+    Ok(all_agree && platform_ok)
+}
+
+/// The designs as the platform runs them (section 5): `h` is a whole number of samples and
+/// `wd` lies in the platform's bandwidth. Prints one line per check; returns whether all hold.
+fn check_platform(e: &Experiment, designs: &[Design]) -> bool {
+    let mut ok = true;
+    for d in designs {
+        let samples = d.h / e.sampling_period;
+        let whole = (samples - f64::from(e.delay_samples)).abs() <= 1e-9 * samples;
+        let [lo, hi] = e.bandwidth;
+        let in_band = lo <= d.wd && d.wd <= hi;
+        println!(
+            "platform, wd = {}: h = {} samples of {} s ({}); wd in the bandwidth [{lo}, {hi}] rad/s ({})",
+            d.wd,
+            sig(samples, 6),
+            e.sampling_period,
+            if whole {
+                "as the experiment"
+            } else {
+                "NOT the experiment's delay"
+            },
+            if in_band { "yes" } else { "NO" },
+        );
+        ok &= whole && in_band;
+    }
+    ok
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rounding_rule() {
+        assert!((half_unit("58.70") - 0.005).abs() < 1e-18);
+        assert!((half_unit("1") - 0.5).abs() < 1e-18);
+        assert!(agrees(139.997_930_9, "139.998", None).unwrap());
+        assert!(!agrees(139.997_4, "139.998", None).unwrap());
+        assert!(agrees(234.1905, "234.22", Some(2e-4)).unwrap());
+        assert!(!agrees(234.1905, "234.22", None).unwrap());
+    }
+}

@@ -1,0 +1,185 @@
+//! The parameter file read by `drtk design --config` and `drtk paper` (`data/paper.toml`).
+
+use analysis::design::VirtualDamping;
+use analysis::plant::Plant;
+use anyhow::Context;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// `data/paper.toml`, built in so that `drtk paper` works from any directory.
+pub const PAPER_TOML: &str = include_str!("../data/paper.toml");
+
+/// A parameter file. Every section is optional, so a plant file written by another command
+/// (just `[plant]`) is a valid config too; command-line flags override its values.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    /// The plant to design for (Table I).
+    pub plant: Option<Plant>,
+    /// The primary structure of the absorber experiment (Table II).
+    pub primary: Option<Plant>,
+    /// Design choices.
+    pub design: Option<DesignConfig>,
+    /// Settings of the experimental platform.
+    pub experiment: Option<Experiment>,
+}
+
+/// The `[design]` section.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DesignConfig {
+    /// Delay in s.
+    pub h: Option<f64>,
+    /// One design frequency or several, rad/s.
+    pub wd: Option<OneOrMany>,
+    /// `"minimal"` or kd in N s/m.
+    pub virtual_damping: Option<KdConfig>,
+}
+
+/// A number or a list of numbers.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+pub enum OneOrMany {
+    /// One value.
+    One(f64),
+    /// Several values.
+    Many(Vec<f64>),
+}
+
+impl OneOrMany {
+    /// The values as a list.
+    pub fn values(&self) -> Vec<f64> {
+        match self {
+            OneOrMany::One(v) => vec![*v],
+            OneOrMany::Many(v) => v.clone(),
+        }
+    }
+}
+
+/// `virtual_damping = "minimal"` or a number.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(untagged)]
+pub enum KdConfig {
+    /// `"minimal"`.
+    Named(KdName),
+    /// kd in N s/m.
+    Value(f64),
+}
+
+/// The named virtual-damping choices.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum KdName {
+    /// `kd = max(0, (1 - 2 zeta) m wn)`.
+    Minimal,
+}
+
+impl From<KdConfig> for VirtualDamping {
+    fn from(k: KdConfig) -> Self {
+        match k {
+            KdConfig::Named(KdName::Minimal) => VirtualDamping::Minimal,
+            KdConfig::Value(kd) => VirtualDamping::Given(kd),
+        }
+    }
+}
+
+/// The `[experiment]` section (SPEC.md section 5).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Experiment {
+    /// Controller sampling period, s.
+    pub sampling_period: f64,
+    /// The delay in samples.
+    pub delay_samples: u32,
+    /// Encoder resolution, pulses per revolution.
+    pub encoder_counts_per_rev: u32,
+    /// Platform bandwidth `[lo, hi]`, rad/s.
+    pub bandwidth: [f64; 2],
+    /// How velocity is estimated (informative).
+    pub velocity_filter: String,
+    /// Experiment 1.
+    pub sdof: SdofExperiment,
+    /// Experiment 2.
+    pub absorber: AbsorberExperiment,
+    /// The identification sine sweep.
+    pub identification: Identification,
+}
+
+/// Experiment 1: step force, then the DR law.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SdofExperiment {
+    /// Open-loop step force, N.
+    pub step_force: f64,
+    /// Switch-on time of the DR law, s.
+    pub switch_on: f64,
+    /// End of the experiment, s.
+    pub duration: f64,
+}
+
+/// Experiment 2: harmonic force on the primary, DR absorber switched on later.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AbsorberExperiment {
+    /// Amplitude of `F(t) = F0 sin(w t)`, N.
+    pub force_amplitude: f64,
+    /// Switch-on time of the DR law, s.
+    pub switch_on: f64,
+    /// End of the experiment, s.
+    pub duration: f64,
+}
+
+/// The sine sweep of the identification.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Identification {
+    /// Start frequency, Hz.
+    pub sweep_start_hz: f64,
+    /// End frequency, Hz.
+    pub sweep_stop_hz: f64,
+    /// Force amplitude, N.
+    pub sweep_amplitude: f64,
+    /// Duration, s.
+    pub sweep_duration: f64,
+}
+
+impl Config {
+    /// Parses TOML text; `origin` names the source in errors.
+    pub fn parse(text: &str, origin: &str) -> anyhow::Result<Self> {
+        toml::from_str(text).with_context(|| format!("{origin}: invalid parameter file"))
+    }
+
+    /// Reads a TOML parameter file.
+    pub fn load(path: &Path) -> anyhow::Result<Self> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read config file {}", path.display()))?;
+        Self::parse(&text, &path.display().to_string())
+    }
+
+    /// The paper's parameters (the built-in copy of `data/paper.toml`).
+    pub fn paper() -> Self {
+        Self::parse(PAPER_TOML, "data/paper.toml").expect("the built-in data/paper.toml is valid")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_file_has_both_tables_and_designs() {
+        let c = Config::paper();
+        let p = c.plant.unwrap();
+        assert!((p.m - 1.861).abs() < 1e-15 && (p.k - 355.6).abs() < 1e-13);
+        assert!((c.primary.unwrap().k - 763.8).abs() < 1e-13);
+        assert_eq!(c.design.unwrap().wd.unwrap().values(), vec![13.823, 16.537]);
+        assert_eq!(c.experiment.unwrap().delay_samples, 12);
+    }
+
+    #[test]
+    fn plant_only_file_is_a_config() {
+        let c = Config::parse("[plant]\nm = 1.0\nc = 0.1\nk = 4.0\n", "t").unwrap();
+        assert!(c.design.is_none());
+        assert!(Config::parse("[plant]\nm = 1.0\nc = 0.1\nk = 4.0\nq = 1\n", "t").is_err());
+    }
+}

@@ -1,0 +1,81 @@
+//! Quasipolynomial files: JSON or TOML, `{"delays": [...], "coefs": [[...], ...]}`.
+
+use analysis::quasipoly::{Layout, QuasipolySpec, Quasipolynomial};
+use anyhow::{Context, bail};
+use std::path::Path;
+
+/// File formats, from the extension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Format {
+    Json,
+    Toml,
+}
+
+fn format_of(path: &Path) -> anyhow::Result<Format> {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some(e) if e.eq_ignore_ascii_case("json") => Ok(Format::Json),
+        Some(e) if e.eq_ignore_ascii_case("toml") => Ok(Format::Toml),
+        _ => bail!(
+            "{}: unknown quasipolynomial file type (expected .json or .toml)",
+            path.display()
+        ),
+    }
+}
+
+/// Reads a quasipolynomial, its rows in the given layout (`Layout::Qpmr` for QPmR input).
+pub fn read_quasipolynomial(path: &Path, layout: Layout) -> anyhow::Result<Quasipolynomial> {
+    let format = format_of(path)?;
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read quasipolynomial file {}", path.display()))?;
+    let spec: QuasipolySpec = match format {
+        Format::Json => serde_json::from_str(&text)
+            .with_context(|| format!("{}: not a quasipolynomial", path.display()))?,
+        Format::Toml => toml::from_str(&text)
+            .with_context(|| format!("{}: not a quasipolynomial", path.display()))?,
+    };
+    spec.to_quasipolynomial(layout)
+        .with_context(|| format!("{}: invalid quasipolynomial", path.display()))
+}
+
+/// Writes a quasipolynomial in drtk's ascending layout, as JSON or TOML by extension.
+pub fn write_quasipolynomial(path: &Path, q: &Quasipolynomial) -> anyhow::Result<()> {
+    let spec = q.to_spec();
+    let text = match format_of(path)? {
+        Format::Json => serde_json::to_string_pretty(&spec)? + "\n",
+        Format::Toml => toml::to_string(&spec)?,
+    };
+    std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trips_json_and_toml_exactly() {
+        let q = Quasipolynomial::new(
+            vec![0.0, 0.012],
+            vec![
+                vec![191.080_064_481_461_6, 13.823_171_288_870_784, 1.0],
+                vec![31.545_385_253_198_823, -13.633_492_274_905_626],
+            ],
+        )
+        .unwrap();
+        let dir = std::env::temp_dir().join(format!("drtk-io-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        for name in ["q.json", "q.toml"] {
+            let path = dir.join(name);
+            write_quasipolynomial(&path, &q).unwrap();
+            assert_eq!(read_quasipolynomial(&path, Layout::Ascending).unwrap(), q);
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn unknown_extension_and_missing_file_are_errors() {
+        assert!(read_quasipolynomial(Path::new("q.txt"), Layout::Ascending).is_err());
+        let err =
+            read_quasipolynomial(Path::new("/nonexistent/q.json"), Layout::Ascending).unwrap_err();
+        assert!(format!("{err:#}").contains("/nonexistent/q.json"));
+    }
+}
