@@ -1,0 +1,221 @@
+//! The command line, end to end: outputs of `drtk design` and `drtk qp`, and bad usage or input
+//! giving exit code 2 with a one-line message that names the problem.
+
+mod common;
+
+use serde_json::Value;
+use std::process::{Command, Output};
+
+fn drtk(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_drtk"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap()
+}
+
+const PAPER: [&str; 11] = [
+    "design", "--m", "1.861", "--c", "2.495", "--k", "355.6", "--h", "0.012", "--wd", "13.823",
+];
+
+#[test]
+fn design_json_has_the_contract_fields() {
+    let mut args = PAPER.to_vec();
+    args.push("--json");
+    let out = drtk(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    for field in [
+        "wn",
+        "zeta",
+        "kd",
+        "a",
+        "d",
+        "h",
+        "h_bounds",
+        "w_hat",
+        "b1",
+        "b2",
+        "g1",
+        "g2",
+        "theorem_applies",
+    ] {
+        assert!(!v[field].is_null(), "missing field {field}");
+    }
+    assert!((v["g1"].as_f64().unwrap() - 58.705_961_956_203).abs() < 1e-10);
+    assert!((v["g2"].as_f64().unwrap() + 25.371_929_123_599_37).abs() < 1e-10);
+    assert!((v["h_bounds"][1].as_f64().unwrap() - 0.012_411_976_359_719).abs() < 1e-14);
+    assert_eq!(v["theorem_applies"], Value::Bool(true));
+}
+
+#[test]
+fn design_table_is_readable() {
+    let out = drtk(&PAPER);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("58.70596196"), "{text}");
+    assert!(text.contains("Theorem 1 applies"));
+}
+
+#[test]
+fn design_from_config_gives_both_paper_designs() {
+    let out = drtk(&["design", "--config", "data/paper.toml", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let lines: Vec<Value> = String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 2);
+    assert!((lines[1]["g1"].as_f64().unwrap() - 234.190_535_473_458).abs() < 1e-9);
+    // a flag overrides the file
+    let out = drtk(&[
+        "design",
+        "--config",
+        "data/paper.toml",
+        "--wd",
+        "16.537",
+        "--json",
+    ]);
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!((v["g2"].as_f64().unwrap() + 23.392_125_590_673_39).abs() < 1e-9);
+}
+
+#[test]
+fn design_writes_a_quasipolynomial_that_qp_reads_back() {
+    let dir = std::env::temp_dir().join(format!("drtk-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("dr.json");
+    let mut args = PAPER.to_vec();
+    args.extend(["--qp-out", path.to_str().unwrap()]);
+    assert!(drtk(&args).status.success());
+    let out = drtk(&[
+        "qp",
+        "--qp",
+        path.to_str().unwrap(),
+        "--at",
+        "0,13.823",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["kind"], "retarded");
+    let residual = v["evaluations"][0]["relative_residual"].as_f64().unwrap();
+    assert!(residual < 1e-14, "q(i wd) relative residual {residual}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn qp_accepts_qpmr_layout() {
+    let dir = std::env::temp_dir().join(format!("drtk-cli-qpmr-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("neutral.toml");
+    // s + 0.5 s e^{-s} + e^{-2s}, rows in descending powers
+    std::fs::write(
+        &path,
+        "delays = [0.0, 1.0, 2.0]\ncoefs = [[1.0, 0.0], [0.5, 0.0], [0.0, 1.0]]\n",
+    )
+    .unwrap();
+    let out = drtk(&[
+        "qp",
+        "--qp",
+        path.to_str().unwrap(),
+        "--qpmr-layout",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["kind"], "neutral");
+    assert_eq!(v["difference_operator"]["coefs"][1].as_f64(), Some(0.5));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Runs drtk, expects exit code 2 and a one-line stderr containing every `needle`.
+fn assert_usage_error(args: &[&str], needles: &[&str]) {
+    let out = drtk(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "args {args:?}: stderr {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    for n in needles {
+        assert!(err.contains(n), "args {args:?}: '{n}' not in: {err}");
+    }
+}
+
+fn with(flag: &str, value: &str) -> Vec<String> {
+    let mut args: Vec<String> = PAPER.iter().map(|s| s.to_string()).collect();
+    match args.iter().position(|a| a == flag) {
+        Some(i) => args[i + 1] = value.to_string(),
+        None => args.extend([flag.to_string(), value.to_string()]),
+    }
+    args
+}
+
+#[test]
+fn bad_input_exits_2_naming_the_parameter_and_bound() {
+    let cases: Vec<(Vec<String>, Vec<&str>)> = vec![
+        (with("--m", "-1.861"), vec!["m = -1.861", "> 0"]),
+        (with("--k", "0"), vec!["k = 0", "> 0"]),
+        (with("--c", "-2"), vec!["c = -2", ">= 0"]),
+        (with("--m", "nan"), vec!["m = NaN", "finite"]),
+        (
+            with("--h", "0.02"),
+            vec!["h = 0.02", "bound (8)", "0.0124119"],
+        ),
+        (with("--h", "-0.01"), vec!["h = -0.01", "> 0"]),
+        (with("--wd", "150"), vec!["wd = 150", "w_hat", "139.9979"]),
+        (with("--wd", "0"), vec!["wd = 0", "> 0"]),
+        (with("--kd", "1"), vec!["zeta_bar", "kd >="]),
+    ];
+    for (args, needles) in cases {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        assert_usage_error(&args, &needles);
+        let out = drtk(&args);
+        assert_eq!(
+            String::from_utf8_lossy(&out.stderr).trim().lines().count(),
+            1
+        );
+    }
+    assert_usage_error(&["design", "--m", "1"], &["missing --c"]);
+    assert_usage_error(&["design", "--config", "no/such.toml"], &["no/such.toml"]);
+    assert_usage_error(&["design", "--frobnicate"], &["--frobnicate"]);
+    assert_usage_error(&["qp", "--qp", "no/such.json"], &["no/such.json"]);
+    assert_usage_error(
+        &["qp", "--qp", "data/reference/roots.json"],
+        &["roots.json", "not a quasipolynomial"],
+    );
+}
+
+#[test]
+fn outside_theorem_on_request_is_reported() {
+    let mut args: Vec<String> = with("--h", "0.02");
+    args.extend(["--outside-theorem".into(), "--json".into()]);
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let out = drtk(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["theorem_applies"], Value::Bool(false));
+    assert_eq!(
+        v["admissibility"]["conditions"][2]["holds"],
+        Value::Bool(false)
+    );
+}
