@@ -3,6 +3,7 @@
 use crate::boundary::BoundaryError;
 use crate::design::DesignError;
 use crate::quasipoly::QuasipolyError;
+use crate::roots::RootError;
 
 /// Every error of the analysis crate.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -19,6 +20,9 @@ pub enum Error {
     /// A design request is outside what the tuning algorithm supports.
     #[error(transparent)]
     Design(#[from] DesignError),
+    /// A root computation cannot start (invalid region or settings).
+    #[error(transparent)]
+    Roots(#[from] RootError),
 }
 
 /// A scalar parameter that is not finite or breaks its sign bound; names the parameter.

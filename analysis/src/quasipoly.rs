@@ -304,6 +304,39 @@ impl Quasipolynomial {
         points.iter().map(|&s| self.eval(s)).collect()
     }
 
+    /// Majorants on the closed disk `|z - s| <= radius`: returns `(term_scale(s), M2)` with
+    /// `M2 >= max |q''(z)|` over the disk, from
+    /// `|q''| <= sum_j (|P_j''|(r) + 2 tau_j |P_j'|(r) + tau_j^2 |P_j|(r)) e^{-tau_j (Re s - radius)}`,
+    /// `r = |s| + radius`, where `|P|(r) = sum_k |p_k| r^k`.
+    ///
+    /// The argument principle uses it to certify that `q` has no zero on a contour step.
+    pub fn disk_bounds(&self, s: Complex64, radius: f64) -> (f64, f64) {
+        let r0 = modulus(s);
+        let r = r0 + radius;
+        let mut scale = 0.0;
+        let mut m2 = 0.0;
+        for t in &self.terms {
+            // |P|, |P'|, |P''| at r in one Horner pass; |P| also at r0
+            let (mut p, mut dp, mut ddp, mut p0) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+            for &c in t.coefs.iter().rev() {
+                let c = c.abs();
+                ddp = ddp * r + 2.0 * dp;
+                dp = dp * r + p;
+                p = p * r + c;
+                p0 = p0 * r0 + c;
+            }
+            let tau = t.delay;
+            if tau == 0.0 {
+                scale += p0;
+                m2 += ddp;
+            } else {
+                scale += p0 * (-tau * s.re).exp();
+                m2 += (ddp + 2.0 * tau * dp + tau * tau * p) * (-tau * (s.re - radius)).exp();
+            }
+        }
+        (scale, m2)
+    }
+
     /// The size of the terms at `s`: `sum_j sum_k |p_jk| |s|^k |e^{-tau_j s}|`.
     ///
     /// Rounding errors of [`eval`](Self::eval) are a small multiple of machine epsilon times
@@ -318,6 +351,17 @@ impl Quasipolynomial {
                 p * (-t.delay * s.re).exp()
             })
             .sum()
+    }
+}
+
+/// `|z|` without `hypot`'s cost; falls back to it where the squares would under- or overflow.
+#[inline]
+pub(crate) fn modulus(z: Complex64) -> f64 {
+    let n2 = z.re * z.re + z.im * z.im;
+    if n2.is_normal() {
+        n2.sqrt()
+    } else {
+        z.re.hypot(z.im)
     }
 }
 

@@ -1,0 +1,233 @@
+//! The argument principle on rectangles, with steps that provably do not skip a turn.
+//!
+//! Along a straight contour piece, from a point `s` with values `q(s)`, `q'(s)` and a majorant
+//! `M2` of `|q''|` on the disk of radius `delta` around `s` (see
+//! [`Quasipolynomial::disk_bounds`]), Taylor's theorem gives
+//! `|q(s + w) - q(s)| <= |w| |q'(s)| + |w|^2 M2 / 2` for `|w| <= delta`. The step `delta` is
+//! chosen so that this is at most `THETA (|q(s)| - e)`, with `e` a bound on the rounding error of
+//! `q(s)`: then `q` has no zero on the step and its argument changes by less than
+//! `asin(THETA) < pi/2`, so the principal value of `arg(q(s + delta) / q(s))` is the true
+//! change. The winding number is then exact (up to the rounding of a sum of a few hundred
+//! angles, far below the 0.5 turn that separates integers).
+
+use crate::quasipoly::{Quasipolynomial, modulus};
+use num_complex::Complex64;
+use std::f64::consts::PI;
+
+/// Relative size of the certified disk: `|q(s + w) - q(s)| <= THETA |q(s)|`.
+const THETA: f64 = 0.5;
+
+/// A rectangle `[re_min, re_max] x [im_min, im_max]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Rect {
+    pub re_min: f64,
+    pub re_max: f64,
+    pub im_min: f64,
+    pub im_max: f64,
+}
+
+impl Rect {
+    pub fn width(&self) -> f64 {
+        self.re_max - self.re_min
+    }
+
+    pub fn height(&self) -> f64 {
+        self.im_max - self.im_min
+    }
+}
+
+/// The contour passes too close to a root for the count to be certified.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct TooClose {
+    /// Where the certified step collapsed.
+    pub at: Complex64,
+}
+
+/// A certified root count.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Count {
+    /// Number of roots inside, with multiplicity (for a mirrored count: of the rectangle and its
+    /// mirror image together).
+    pub roots: usize,
+    /// Evaluations of `q` (with `q'`) spent.
+    pub evaluations: usize,
+}
+
+/// Roots inside `rect` (open), by the winding number of `q` along its boundary.
+///
+/// With `mirrored`, `rect.im_min` must be 0 and `q` real on the real axis: the count is then of
+/// the rectangle united with its mirror image `[re_min, re_max] x [-im_max, im_max]`, from the
+/// upper half of the contour only (`q(conj s) = conj q(s)` makes the lower half contribute the
+/// same change of argument).
+pub(crate) fn count_roots(
+    q: &Quasipolynomial,
+    rect: &Rect,
+    mirrored: bool,
+) -> Result<Count, TooClose> {
+    let c = |re, im| Complex64::new(re, im);
+    let Rect {
+        re_min,
+        re_max,
+        im_min,
+        im_max,
+    } = *rect;
+    let (path, period) = if mirrored {
+        (
+            vec![
+                c(re_max, 0.0),
+                c(re_max, im_max),
+                c(re_min, im_max),
+                c(re_min, 0.0),
+            ],
+            PI,
+        )
+    } else {
+        (
+            vec![
+                c(re_min, im_min),
+                c(re_max, im_min),
+                c(re_max, im_max),
+                c(re_min, im_max),
+                c(re_min, im_min),
+            ],
+            2.0 * PI,
+        )
+    };
+    let (change, evaluations) = arg_change(q, &path)?;
+    let turns = change / period;
+    let roots = turns.round();
+    // The change is a sum of certified principal values: far from an integer means rounding
+    // beyond belief, which we refuse to round away.
+    if (turns - roots).abs() > 0.25 || roots < 0.0 {
+        return Err(TooClose { at: path[0] });
+    }
+    Ok(Count {
+        roots: roots as usize,
+        evaluations,
+    })
+}
+
+/// The change of `arg q` along a polyline, with certified steps.
+fn arg_change(q: &Quasipolynomial, path: &[Complex64]) -> Result<(f64, usize), TooClose> {
+    let length: f64 = path.windows(2).map(|w| modulus(w[1] - w[0])).sum();
+    let max_delay = q.max_delay().max(f64::MIN_POSITIVE);
+    let (mut v, mut dv) = q.eval_with_derivative(path[0]);
+    let mut evaluations = 1;
+    let mut total = 0.0;
+    for w in path.windows(2) {
+        let (z0, z1) = (w[0], w[1]);
+        let len = modulus(z1 - z0);
+        let dir = (z1 - z0) / len;
+        let mut t = 0.0;
+        while t < len {
+            let s = z0 + dir * t;
+            let remaining = len - t;
+            let dvn = modulus(dv);
+            let linear = if dvn > 0.0 {
+                THETA * modulus(v) / dvn
+            } else {
+                remaining
+            };
+            // The majorant M2 grows like e^{tau_max radius}: solve for the step on a disk
+            // whose radius is consistent with it (at most two shrinkings).
+            let mut radius = linear.min(remaining).min(2.0 / max_delay);
+            let mut delta = 0.0;
+            for _ in 0..3 {
+                let (scale, m2) = q.disk_bounds(s, radius);
+                // the margin of |q| over its rounding error
+                let m = modulus(v) - 64.0 * f64::EPSILON * scale;
+                if m <= 0.0 {
+                    return Err(TooClose { at: s });
+                }
+                // largest delta with delta |q'| + delta^2 M2 / 2 <= THETA m
+                delta = (2.0 * THETA * m / (dvn + (dvn * dvn + 2.0 * m2 * THETA * m).sqrt()))
+                    .min(radius);
+                if delta >= 0.5 * radius {
+                    break;
+                }
+                radius = 2.0 * delta;
+            }
+            let delta = delta.min(remaining);
+            if delta <= 1e-13 * length {
+                return Err(TooClose { at: s });
+            }
+            let (next, t_next) = if delta >= remaining {
+                (z1, len)
+            } else {
+                (s + dir * delta, t + delta)
+            };
+            let (v2, dv2) = q.eval_with_derivative(next);
+            evaluations += 1;
+            total += (v2 * v.conj()).arg();
+            v = v2;
+            dv = dv2;
+            t = t_next;
+        }
+    }
+    Ok((total, evaluations))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rect(re_min: f64, re_max: f64, im_min: f64, im_max: f64) -> Rect {
+        Rect {
+            re_min,
+            re_max,
+            im_min,
+            im_max,
+        }
+    }
+
+    #[test]
+    fn counts_polynomial_roots() {
+        // (s - 1)(s + 2)(s^2 + 1) = s^4 + s^3 - s^2 + s - 2
+        let q = Quasipolynomial::new(vec![0.0], vec![vec![-2.0, 1.0, -1.0, 1.0, 1.0]]).unwrap();
+        assert_eq!(
+            count_roots(&q, &rect(-3.0, 3.0, -3.0, 3.0), false)
+                .unwrap()
+                .roots,
+            4
+        );
+        assert_eq!(
+            count_roots(&q, &rect(0.5, 3.0, -3.0, 3.0), false)
+                .unwrap()
+                .roots,
+            1
+        );
+        assert_eq!(
+            count_roots(&q, &rect(-3.0, 3.0, 0.5, 3.0), false)
+                .unwrap()
+                .roots,
+            1
+        );
+        // mirrored: i and -i, 1 and -2 all inside [-3, 3] x [-3, 3]
+        assert_eq!(
+            count_roots(&q, &rect(-3.0, 3.0, 0.0, 3.0), true)
+                .unwrap()
+                .roots,
+            4
+        );
+        assert_eq!(
+            count_roots(&q, &rect(-0.5, 3.0, 0.0, 3.0), true)
+                .unwrap()
+                .roots,
+            3
+        );
+    }
+
+    #[test]
+    fn counts_lambert_roots_of_s_plus_exp() {
+        // s + e^{-s}: 5 roots with Im >= 0 in [-10, 2] x [0, 30] (roots.json), none real
+        let q = Quasipolynomial::new(vec![0.0, 1.0], vec![vec![0.0, 1.0], vec![1.0]]).unwrap();
+        let n = count_roots(&q, &rect(-10.0, 2.0, 0.0, 30.0), true).unwrap();
+        assert_eq!(n.roots, 10);
+    }
+
+    #[test]
+    fn refuses_a_contour_through_a_root() {
+        let q = Quasipolynomial::new(vec![0.0], vec![vec![-1.0, 1.0]]).unwrap(); // s - 1
+        assert!(count_roots(&q, &rect(1.0, 2.0, -1.0, 1.0), false).is_err());
+    }
+}

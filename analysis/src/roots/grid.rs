@@ -1,0 +1,267 @@
+//! Grid mapping (QPmR): `q` on a rectangular grid, the zero-level curves of `Re q` by marching
+//! squares, and the points on them where `Im q` changes sign, as root estimates.
+//!
+//! On a grid `s = x_c + i y_r` the whole map separates. Each term is
+//! `P_j(x + i y) e^{-tau_j x} e^{-i tau_j y}`, and `P_j(x + i y) = sum_m d_jm(y) x^m` (a Taylor
+//! shift of `P_j` by `i y`), so
+//!
+//! ```text
+//! q(x_c + i y_r) = sum_k D[r, k] F[k, c],   k = (j, m),
+//! D[r, k] = e^{-i tau_j y_r} d_jm(y_r),     F[k, c] = x_c^m e^{-tau_j x_c}
+//! ```
+//!
+//! a product of a complex `rows x K` matrix and a real `K x columns` matrix, with `K` the number
+//! of coefficients. No exponential is computed per node, and the product runs as two real
+//! matrix multiplications (ndarray's GEMM) over blocks of rows, in parallel (rayon) for large
+//! grids. The blocks are fixed, so every node's value is the same whatever the thread count.
+//! The re-expansion loses at most a factor `2^{n/2}` (degree `n`) in relative accuracy against
+//! direct evaluation; the map only locates estimates, which Newton then refines on `q` itself.
+
+use super::argument::Rect;
+use crate::quasipoly::Quasipolynomial;
+use ndarray::linalg::general_mat_mul;
+use ndarray::{Array2, Axis, s};
+use num_complex::Complex64;
+use rayon::prelude::*;
+
+/// Rows per block of the matrix product; blocks are computed in parallel when there are many.
+const BLOCK_ROWS: usize = 32;
+
+/// Below this many nodes a grid is evaluated on the calling thread.
+const PARALLEL_NODES: usize = 1 << 15;
+
+/// `q` on the nodes `x0 + c step`, `y0 + r step`.
+pub(crate) struct Grid {
+    pub x0: f64,
+    pub y0: f64,
+    pub step: f64,
+    /// `re[[r, c]] = Re q(x0 + c step + i (y0 + r step))`.
+    pub re: Array2<f64>,
+    /// `Im q` at the same nodes.
+    pub im: Array2<f64>,
+}
+
+impl Grid {
+    /// Maps `q` over `rect` enlarged by one step on each side.
+    pub fn map(q: &Quasipolynomial, rect: &Rect, step: f64) -> Self {
+        let x0 = rect.re_min - step;
+        let y0 = rect.im_min - step;
+        let nx = ((rect.width() / step).ceil() as usize) + 3;
+        let ny = ((rect.height() / step).ceil() as usize) + 3;
+        let terms = q.terms();
+        let k_total: usize = terms.iter().map(|t| t.coefs.len()).sum();
+        // F[k, c] = x_c^m e^{-tau_j x_c}
+        let mut f = Array2::<f64>::zeros((k_total, nx));
+        for c in 0..nx {
+            let x = x0 + c as f64 * step;
+            let mut k = 0;
+            for t in terms {
+                let mut p = if t.delay == 0.0 {
+                    1.0
+                } else {
+                    (-t.delay * x).exp()
+                };
+                for _ in 0..t.coefs.len() {
+                    f[[k, c]] = p;
+                    p *= x;
+                    k += 1;
+                }
+            }
+        }
+        // D[r, k] = e^{-i tau_j y_r} d_jm(y_r), d_jm the Taylor shift of P_j by i y_r
+        let mut dre = Array2::<f64>::zeros((ny, k_total));
+        let mut dim = Array2::<f64>::zeros((ny, k_total));
+        let mut shifted: Vec<Complex64> = Vec::new();
+        for r in 0..ny {
+            let y = y0 + r as f64 * step;
+            let iy = Complex64::new(0.0, y);
+            let mut k = 0;
+            for t in terms {
+                let n = t.coefs.len() - 1;
+                shifted.clear();
+                shifted.extend(t.coefs.iter().map(|&c| Complex64::new(c, 0.0)));
+                for i in 0..n {
+                    for j in (i..n).rev() {
+                        let next = shifted[j + 1];
+                        shifted[j] += iy * next;
+                    }
+                }
+                let rot = if t.delay == 0.0 {
+                    Complex64::new(1.0, 0.0)
+                } else {
+                    Complex64::from_polar(1.0, -t.delay * y)
+                };
+                for d in &shifted {
+                    let v = rot * d;
+                    dre[[r, k]] = v.re;
+                    dim[[r, k]] = v.im;
+                    k += 1;
+                }
+            }
+        }
+        let mut re = Array2::<f64>::zeros((ny, nx));
+        let mut im = Array2::<f64>::zeros((ny, nx));
+        let product = |(b, (mut out_re, mut out_im)): (
+            usize,
+            (ndarray::ArrayViewMut2<f64>, ndarray::ArrayViewMut2<f64>),
+        )| {
+            let rows = b * BLOCK_ROWS..(b * BLOCK_ROWS + out_re.nrows());
+            general_mat_mul(1.0, &dre.slice(s![rows.clone(), ..]), &f, 0.0, &mut out_re);
+            general_mat_mul(1.0, &dim.slice(s![rows, ..]), &f, 0.0, &mut out_im);
+        };
+        let blocks = re
+            .axis_chunks_iter_mut(Axis(0), BLOCK_ROWS)
+            .zip(im.axis_chunks_iter_mut(Axis(0), BLOCK_ROWS));
+        if nx * ny >= PARALLEL_NODES {
+            blocks
+                .collect::<Vec<_>>()
+                .into_par_iter()
+                .enumerate()
+                .for_each(product);
+        } else {
+            blocks.enumerate().for_each(product);
+        }
+        Self {
+            x0,
+            y0,
+            step,
+            re,
+            im,
+        }
+    }
+
+    /// Number of nodes.
+    pub fn nodes(&self) -> usize {
+        self.re.len()
+    }
+
+    /// Root estimates: where `Im q` changes sign along the segments of the zero-level curves of
+    /// `Re q` (marching squares with linear interpolation; saddle cells are resolved by the
+    /// value at the cell centre). In row-major cell order, so deterministic.
+    pub fn estimates(&self) -> Vec<Complex64> {
+        let (ny, nx) = self.re.dim();
+        let mut out = Vec::new();
+        let re = self.re.as_slice().expect("standard layout");
+        let im = self.im.as_slice().expect("standard layout");
+        for r in 0..ny - 1 {
+            let (lo, hi) = (r * nx, (r + 1) * nx);
+            for c in 0..nx - 1 {
+                // corners counter-clockwise: (r,c) (r,c+1) (r+1,c+1) (r+1,c)
+                let idx = [lo + c, lo + c + 1, hi + c + 1, hi + c];
+                let positive = idx.map(|i| re[i] >= 0.0);
+                if positive.iter().all(|&p| p == positive[0]) {
+                    continue; // no zero level of Re q in this cell: the common case
+                }
+                self.cell_estimates(r, c, idx.map(|i| (re[i], im[i])), positive, &mut out);
+            }
+        }
+        out
+    }
+
+    /// The estimates of one cell whose corners do not all have the same sign of `Re q`.
+    fn cell_estimates(
+        &self,
+        r: usize,
+        c: usize,
+        v: [(f64, f64); 4],
+        positive: [bool; 4],
+        out: &mut Vec<Complex64>,
+    ) {
+        const CORNER: [(f64, f64); 4] = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)];
+        // crossings of Re q = 0 on the edges (edge e joins corners e and e+1), interpolated:
+        // (x, y) in cell units and Im q there
+        let mut crossing = [(0.0, 0.0, 0.0); 4];
+        for e in 0..4 {
+            let f = (e + 1) % 4;
+            if positive[e] != positive[f] {
+                let t = v[e].0 / (v[e].0 - v[f].0);
+                crossing[e] = (
+                    CORNER[e].0 + t * (CORNER[f].0 - CORNER[e].0),
+                    CORNER[e].1 + t * (CORNER[f].1 - CORNER[e].1),
+                    v[e].1 + t * (v[f].1 - v[e].1),
+                );
+            }
+        }
+        let mut crossed = [0usize; 4];
+        let mut n = 0;
+        for e in 0..4 {
+            if positive[e] != positive[(e + 1) % 4] {
+                crossed[n] = e;
+                n += 1;
+            }
+        }
+        let pairs: [(usize, usize); 2];
+        let segments: &[(usize, usize)] = if n == 4 {
+            // saddle: the centre's sign decides which corners are cut off
+            let centre = v.iter().map(|k| k.0).sum::<f64>() >= 0.0;
+            pairs = if centre == positive[0] {
+                [(0, 1), (2, 3)]
+            } else {
+                [(3, 0), (1, 2)]
+            };
+            &pairs
+        } else {
+            pairs = [(crossed[0], crossed[1]), (0, 0)];
+            &pairs[..1]
+        };
+        for &(i, j) in segments {
+            let (x1, y1, i1) = crossing[i];
+            let (x2, y2, i2) = crossing[j];
+            if (i1 >= 0.0) != (i2 >= 0.0) {
+                let t = i1 / (i1 - i2);
+                out.push(Complex64::new(
+                    self.x0 + (c as f64 + x1 + t * (x2 - x1)) * self.step,
+                    self.y0 + (r as f64 + y1 + t * (y2 - y1)) * self.step,
+                ));
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grid_values_equal_direct_evaluation() {
+        let q = Quasipolynomial::new(
+            vec![0.0, 0.7, 2.3],
+            vec![vec![1.0, -2.0, 1.0], vec![0.5, 3.0], vec![-1.5]],
+        )
+        .unwrap();
+        let rect = Rect {
+            re_min: -3.0,
+            re_max: 1.0,
+            im_min: 0.0,
+            im_max: 7.0,
+        };
+        let g = Grid::map(&q, &rect, 0.25);
+        for ((r, c), re) in g.re.indexed_iter() {
+            let s = Complex64::new(g.x0 + c as f64 * g.step, g.y0 + r as f64 * g.step);
+            let v = Complex64::new(*re, g.im[[r, c]]);
+            assert!(
+                (v - q.eval(s)).norm() <= 1e-13 * q.term_scale(s),
+                "{v} at {s}"
+            );
+        }
+    }
+
+    #[test]
+    fn estimates_lie_near_polynomial_roots() {
+        // (s - (1 + 2i))(s - (1 - 2i))(s + 0.5) = s^3 - 1.5 s^2 + 4 s + 2.5
+        let q = Quasipolynomial::new(vec![0.0], vec![vec![2.5, 4.0, -1.5, 1.0]]).unwrap();
+        let rect = Rect {
+            re_min: -2.0,
+            re_max: 3.0,
+            im_min: -0.3,
+            im_max: 3.0,
+        };
+        let est = Grid::map(&q, &rect, 0.1).estimates();
+        for root in [Complex64::new(1.0, 2.0), Complex64::new(-0.5, 0.0)] {
+            assert!(
+                est.iter().any(|e| (e - root).norm() < 0.1),
+                "{root} not in {est:?}"
+            );
+        }
+    }
+}
