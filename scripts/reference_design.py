@@ -63,6 +63,12 @@ out = {
         "zeta_p": cp / (2 * mp.sqrt(kp * mp_)),
     },
 }
+# the paper's printed gains (58.70, -25.37) for wd1: where does the designed pair go?
+b1r, b2r = mp.mpf("58.70") / m, mp.mpf("-25.37") / m
+rounded = mp.findroot(lambda s: s**2 + a * d * s + a**2 + (b1r + b2r * s) * mp.exp(-h * s), mp.mpc(0, wds["wd1"]))
+out["values"]["rounded_gains_root_re"] = rounded.real
+out["values"]["rounded_gains_root_im"] = rounded.imag
+
 for name, wd in wds.items():
     out["values"][name + "_b1"] = b1(wd)
     out["values"][name + "_b2"] = b2(wd)

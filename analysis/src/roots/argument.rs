@@ -17,6 +17,11 @@ use std::f64::consts::PI;
 /// Relative size of the certified disk: `|q(s + w) - q(s)| <= THETA |q(s)|`.
 const THETA: f64 = 0.5;
 
+/// Evaluations allowed on one contour: far above what a certifiable contour needs (a few
+/// thousand for the reference cases); a contour in the rounding noise of a multiple root
+/// would otherwise creep on with vanishing steps.
+const BUDGET: usize = 50_000;
+
 /// A rectangle `[re_min, re_max] x [im_min, im_max]`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Rect {
@@ -148,7 +153,7 @@ fn arg_change(q: &Quasipolynomial, path: &[Complex64]) -> Result<(f64, usize), T
                 radius = 2.0 * delta;
             }
             let delta = delta.min(remaining);
-            if delta <= 1e-13 * length {
+            if delta <= 1e-13 * length || evaluations >= BUDGET {
                 return Err(TooClose { at: s });
             }
             let (next, t_next) = if delta >= remaining {

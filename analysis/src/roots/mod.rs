@@ -320,6 +320,18 @@ pub fn grid_step_heuristic(q: &Quasipolynomial, width: f64, height: f64, count: 
 struct Found {
     s: Complex64,
     multiplicity: usize,
+    /// Half-side of the square counted around a cluster (0 for a simple root).
+    radius: f64,
+}
+
+impl Found {
+    /// Whether `z` (or, mirrored, its conjugate) lies in this cluster's square.
+    fn covers(&self, z: Complex64, mirrored: bool) -> bool {
+        let inside = |z: Complex64| {
+            (z.re - self.s.re).abs() <= self.radius && (z.im - self.s.im).abs() <= self.radius
+        };
+        self.radius > 0.0 && (inside(z) || (mirrored && inside(z.conj())))
+    }
 }
 
 /// The state of one computation.
@@ -369,28 +381,32 @@ impl Finder<'_> {
         Ok(c.roots)
     }
 
-    /// Adds a root unless it is already known.
-    fn add(&mut self, mut s: Complex64, multiplicity: usize) {
+    /// Whether `z` lies in a cluster already counted.
+    fn in_cluster(&self, z: Complex64) -> bool {
+        self.found.iter().any(|f| f.covers(z, self.mirrored))
+    }
+
+    /// Adds a root unless it is already known; a cluster replaces the roots inside it.
+    fn add(&mut self, mut s: Complex64, multiplicity: usize, radius: f64) {
         if self.mirrored && s.im < 0.0 {
             s = s.conj();
+        }
+        if self.in_cluster(s) {
+            return;
         }
         let tol = 1e-9 * modulus(s).max(1.0);
         if let Some(f) = self.found.iter_mut().find(|f| modulus(f.s - s) <= tol) {
             f.multiplicity = f.multiplicity.max(multiplicity);
             return;
         }
-        // a cluster swallows the simple roots that Newton found inside it
-        if multiplicity > 1 {
-            let radius = 1e-4 * modulus(s).max(1.0);
-            self.found.retain(|f| modulus(f.s - s) > radius);
-        } else if self
-            .found
-            .iter()
-            .any(|f| f.multiplicity > 1 && modulus(f.s - s) <= 1e-4 * modulus(s).max(1.0))
-        {
-            return;
-        }
-        self.found.push(Found { s, multiplicity });
+        let new = Found {
+            s,
+            multiplicity,
+            radius,
+        };
+        let mirrored = self.mirrored;
+        self.found.retain(|f| !new.covers(f.s, mirrored));
+        self.found.push(new);
     }
 
     /// Maps a cell, refines its estimates, and records the roots.
@@ -406,6 +422,9 @@ impl Finder<'_> {
 
     /// Newton from an estimate; local re-mapping when it moves away or does not converge.
     fn refine_estimate(&mut self, e: Complex64, step: f64, level: usize) {
+        if self.in_cluster(e) {
+            return;
+        }
         let tol = self.settings.newton;
         let run = newton(
             self.q,
@@ -460,17 +479,31 @@ impl Finder<'_> {
     /// Counts the roots around a point where Newton stalled (a multiple root in rounding
     /// noise) and records them as one root with multiplicity.
     fn try_cluster(&mut self, s: Complex64, step: f64) {
+        if self.in_cluster(s) {
+            return;
+        }
         let scale = modulus(s).max(1.0);
-        if let Some(c) = cluster(self.q, s, 1e-6 * scale, step.max(1e-6 * scale)) {
+        // real coefficients: a cluster near the axis is centred on it
+        // the square may grow well beyond the grid step: it stops growing when another root
+        // would enter it
+        let rho_max = 16.0 * step + 0.1 * scale;
+        if let Some(c) = cluster(self.q, s, 1e-6 * scale, rho_max, true) {
             self.counters.contour_evaluations += c.evaluations;
             self.counters.clusters += 1;
-            self.add(c.centre, c.multiplicity);
+            if c.multiplicity > 1 {
+                self.add(c.centre, c.multiplicity, c.radius);
+            } else {
+                self.add(c.centre, 1, 0.0);
+            }
         }
     }
 
     /// Records a converged Newton result after checking it: residual at rounding level,
     /// real-axis polishing, and a multiplicity check for ill-conditioned roots.
     fn accept(&mut self, s: Complex64, step: f64) {
+        if self.in_cluster(s) {
+            return;
+        }
         let (v, dv) = self.q.eval_with_derivative(s);
         let scale = self.q.term_scale(s);
         if modulus(v) > 1e-8 * scale {
@@ -491,7 +524,7 @@ impl Finder<'_> {
             self.try_cluster(s, step);
             return;
         }
-        self.add(s, 1);
+        self.add(s, 1, 0.0);
     }
 
     /// Splits a cell into sub-cells of at most about 64 x 64 nodes of its step (at least two),
@@ -798,8 +831,9 @@ pub struct Rightmost {
     pub report: RootReport,
 }
 
-/// The roots of `q` with `Re s >= sigma`, for a `sigma` lowered from `sigma_start` (doubling its
-/// distance below zero) until `accept` is satisfied by the roots found or `sigma < sigma_min`.
+/// The roots of `q` with `Re s >= sigma`, for a `sigma` lowered from `sigma_start` until `accept`
+/// is satisfied by the roots found or `sigma` reaches `sigma_min`. `|sigma|` doubles while
+/// below `2 / tau_max`, then grows by `2 / tau_max` per stage.
 /// Each stage maps the region of [`region_above`], which holds every root with `Re s >= sigma`,
 /// so the result is complete when its report is `Verified`.
 pub fn roots_above(
@@ -834,7 +868,10 @@ pub fn roots_above(
                 report,
             });
         }
-        sigma = (2.0 * sigma).min(sigma - 1.0).max(sigma_min);
+        // R(sigma) grows like e^{tau_max |sigma|}: double |sigma| while that is cheap, then
+        // step by 2 / tau_max, so the region grows by at most e^2 in size per stage
+        let max_step = 2.0 / q.max_delay().max(f64::MIN_POSITIVE);
+        sigma = (sigma - (sigma.abs() + 1.0).min(max_step)).max(sigma_min);
     }
 }
 

@@ -99,91 +99,118 @@ pub(crate) fn newton_real(
     None
 }
 
-/// A cluster of roots: `multiplicity` roots (with multiplicity) in a small square around
-/// `centre`, `centre` being their mean.
+/// A cluster of roots: `multiplicity` roots (with multiplicity) in the square of half-side
+/// `radius` around `centre`, `centre` being their mean.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Cluster {
     pub centre: Complex64,
+    pub radius: f64,
     pub multiplicity: usize,
     pub evaluations: usize,
 }
 
-/// Looks for a cluster around `s`: the number of roots in squares of half-side `rho`, growing
-/// from `rho0` until `q` on the square is resolved above rounding, and their mean from the
-/// trapezoidal rule for `(1/2 pi i) \oint z q'(z)/q(z) dz` on the inscribed circle; the mean is
-/// then polished by Newton's method for a root of known multiplicity `m`, `s <- s - m q/q'`,
-/// which converges quadratically to an exact `m`-fold root. `None` if no square up to `rho_max`
+/// Counts the roots around `s`, where Newton stalled or found an ill-conditioned root.
+///
+/// Near an `m`-fold root, `q` is below its rounding error in a disk of radius about
+/// `(eps scale m! / |q^(m)|)^(1/m)`: the `m` roots of the floating-point `q` scatter there and no
+/// method can separate them. So the square of half-side `rho` is grown from `rho0` (by 4) until
+/// its count is certified, then taken 4 times larger, which holds the whole scatter; its count
+/// is the multiplicity. The centre is the mean of the roots inside, from the trapezoidal rule
+/// for `(1/2 pi i) \oint z q'(z)/q(z) dz` on the inscribed circle, which converges exponentially
+/// and, unlike Newton's method, is not degraded by the multiplicity. With `on_axis` (real
+/// coefficients and a square that would cross the real axis) the square is centred on the axis,
+/// where the mean of a conjugate-symmetric cluster is real. `None` if no square up to `rho_max`
 /// can be certified.
 pub(crate) fn cluster(
     q: &Quasipolynomial,
     s: Complex64,
     rho0: f64,
     rho_max: f64,
+    real_coefficients: bool,
 ) -> Option<Cluster> {
     let mut rho = rho0;
     let mut evaluations = 0;
-    while rho <= rho_max {
-        let rect = Rect {
-            re_min: s.re - rho,
-            re_max: s.re + rho,
-            im_min: s.im - rho,
-            im_max: s.im + rho,
-        };
-        match count_roots(q, &rect, false) {
-            Ok(c) if c.roots >= 1 => {
-                evaluations += c.evaluations;
-                let m = c.roots;
-                // mean of the roots by the trapezoidal rule on the inscribed circle
-                let n = 16 * m + 32;
-                let r = 0.9 * rho;
-                let mut sum = Complex64::new(0.0, 0.0);
-                let mut count = Complex64::new(0.0, 0.0);
-                for k in 0..n {
-                    let w =
-                        Complex64::from_polar(r, 2.0 * std::f64::consts::PI * k as f64 / n as f64);
-                    let z = s + w;
-                    let (v, dv) = q.eval_with_derivative(z);
-                    let f = dv / v * w; // dz = i w dtheta
-                    sum += z * f;
-                    count += f;
-                }
-                evaluations += n;
-                let nf = n as f64;
-                let (sum, count) = (sum / nf, count / nf);
-                if (count.re - m as f64).abs() > 0.1 || count.im.abs() > 0.1 {
-                    // the circle is not resolved well enough: grow the square
-                    rho *= 4.0;
-                    continue;
-                }
-                let mut centre = sum / m as f64;
-                // polish for an m-fold root while it reduces |q|
-                let mf = m as f64;
-                let mut best = modulus(q.eval(centre));
-                for _ in 0..8 {
-                    let (v, dv) = q.eval_with_derivative(centre);
-                    evaluations += 1;
-                    if modulus(dv) == 0.0 {
-                        break;
-                    }
-                    let next = centre - v / dv * mf;
-                    let val = modulus(q.eval(next));
-                    evaluations += 1;
-                    if val.partial_cmp(&best) != Some(std::cmp::Ordering::Less)
-                        || modulus(next - centre) > 0.5 * rho
-                    {
-                        break;
-                    }
-                    best = val;
-                    centre = next;
-                }
-                return Some(Cluster {
-                    centre,
-                    multiplicity: m,
-                    evaluations,
-                });
-            }
-            Ok(_) | Err(_) => rho *= 4.0,
+    let centre_for = |rho: f64| {
+        if real_coefficients && s.im.abs() < rho {
+            Complex64::new(s.re, 0.0)
+        } else {
+            s
         }
+    };
+    let square = |c: Complex64, rho: f64| Rect {
+        re_min: c.re - rho,
+        re_max: c.re + rho,
+        im_min: c.im - rho,
+        im_max: c.im + rho,
+    };
+    while rho <= rho_max {
+        let first = count_roots(q, &square(centre_for(rho), rho), false);
+        let Ok(first) = first else {
+            rho *= 4.0;
+            continue;
+        };
+        evaluations += first.evaluations;
+        // the scatter of a multiple root fits in a square 4 times larger
+        let (c, rho, m) = {
+            let wide = (4.0 * rho).min(rho_max.max(rho));
+            let c = centre_for(wide);
+            match count_roots(q, &square(c, wide), false) {
+                Ok(n) => {
+                    evaluations += n.evaluations;
+                    (c, wide, n.roots)
+                }
+                Err(_) => (centre_for(rho), rho, first.roots),
+            }
+        };
+        if m == 0 {
+            return None;
+        }
+        // The mean is limited by the rounding of q on the circle relative to |q| there, which
+        // grows like rho^m: take the largest square (up to rho_max) that holds no other root.
+        let (mut c, mut rho) = (c, rho);
+        for _ in 0..4 {
+            let wide = 4.0 * rho;
+            if wide > rho_max {
+                break;
+            }
+            let cw = centre_for(wide);
+            match count_roots(q, &square(cw, wide), false) {
+                Ok(n) if n.roots == m => {
+                    evaluations += n.evaluations;
+                    (c, rho) = (cw, wide);
+                }
+                _ => break,
+            }
+        }
+        // mean of the roots by the trapezoidal rule on the inscribed circle
+        let n = 16 * m + 32;
+        let r = 0.9 * rho;
+        let mut sum = Complex64::new(0.0, 0.0);
+        let mut count = Complex64::new(0.0, 0.0);
+        for k in 0..n {
+            let w = Complex64::from_polar(r, 2.0 * std::f64::consts::PI * k as f64 / n as f64);
+            let z = c + w;
+            let (v, dv) = q.eval_with_derivative(z);
+            let f = dv / v * w; // dz = i w dtheta
+            sum += z * f;
+            count += f;
+        }
+        evaluations += n;
+        let nf = n as f64;
+        let (sum, count) = (sum / nf, count / nf);
+        if (count.re - m as f64).abs() > 0.1 || count.im.abs() > 0.1 {
+            return None; // the rule is not resolved: no trustworthy mean
+        }
+        let mut centre = sum / m as f64;
+        if c.im == 0.0 {
+            centre.im = 0.0; // conjugate-symmetric cluster on the axis
+        }
+        return Some(Cluster {
+            centre,
+            radius: rho,
+            multiplicity: m,
+            evaluations,
+        });
     }
     None
 }
