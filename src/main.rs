@@ -28,14 +28,24 @@ enum Command {
     Paper(commands::paper::PaperCommand),
     /// Read a quasipolynomial file: its type (retarded / neutral), terms, and values q, q'.
     Qp(commands::qp::QpCommand),
+    /// Characteristic roots in a region, verified by the argument principle.
+    Roots(commands::roots::RootsCommand),
 }
 
 fn main() -> ExitCode {
+    // Die quietly like other command-line tools when the reader of stdout goes away
+    // (`drtk paper | head`), instead of panicking on the broken pipe.
+    #[cfg(unix)]
+    // SAFETY: restoring the default disposition of SIGPIPE before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Design(cmd) => commands::design::run(cmd).map(|()| true),
         Command::Paper(cmd) => commands::paper::run(cmd),
         Command::Qp(cmd) => commands::qp::run(cmd).map(|()| true),
+        Command::Roots(cmd) => commands::roots::run(cmd),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

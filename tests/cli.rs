@@ -219,3 +219,83 @@ fn outside_theorem_on_request_is_reported() {
         Value::Bool(false)
     );
 }
+
+#[test]
+fn roots_of_a_design_give_the_pair_and_the_decay_margin() {
+    let mut args = PAPER.to_vec();
+    args[0] = "roots";
+    args.extend(["--design", "--json"]);
+    let out = drtk(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["status"], "verified");
+    let margin = v["decay_margin"].as_f64().unwrap();
+    assert!((margin + 287.999_260_798_262_06).abs() < 1e-9, "{margin}");
+    assert!(v["designed_root"]["re"].as_f64().unwrap().abs() < 1e-12);
+    assert!((v["designed_root"]["im"].as_f64().unwrap() - 13.823).abs() < 1e-12);
+    let first = &v["roots"][0];
+    for field in ["re", "im", "multiplicity", "residual"] {
+        assert!(!first[field].is_null(), "missing {field}");
+    }
+    assert!(v["count"].as_u64().unwrap() >= 2);
+    assert!(v["counters"]["grid_nodes"].as_u64().is_some());
+}
+
+#[test]
+fn roots_of_a_file_in_a_region_and_in_qpmr_layout() {
+    let dir = std::env::temp_dir().join(format!("drtk-cli-roots-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("lambert.json");
+    // s + e^{-s}, QPmR rows (descending powers)
+    std::fs::write(&path, r#"{"delays": [0, 1], "coefs": [[1, 0], [0, 1]]}"#).unwrap();
+    let p = path.to_str().unwrap();
+    let out = drtk(&[
+        "roots",
+        "--qp",
+        p,
+        "--qpmr-layout",
+        "--region",
+        "-10,2,0,30",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["status"], "verified");
+    assert_eq!(v["count"], 5);
+    assert!((v["roots"][0]["re"].as_f64().unwrap() + 0.318_131_505_204_764_1).abs() < 1e-12);
+    // rightmost mode: the spectral abscissa is W_0(-1)'s real part
+    let out = drtk(&["roots", "--qp", p, "--qpmr-layout", "--json"]);
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!((v["spectral_abscissa"].as_f64().unwrap() + 0.318_131_505_204_764_1).abs() < 1e-12);
+    assert_usage_error(
+        &["roots", "--qp", p, "--region", "1,0,0,1"],
+        &["region has no area", "re_min = 1"],
+    );
+    assert_usage_error(
+        &["roots", "--qp", p, "--region", "0,1,2"],
+        &["--region", "four numbers"],
+    );
+    assert_usage_error(
+        &[
+            "roots",
+            "--qp",
+            p,
+            "--region",
+            "-10,2,0,30",
+            "--grid-step",
+            "1e-6",
+        ],
+        &["grid would have", "nodes"],
+    );
+    assert_usage_error(&["roots", "--qp", "no/such.json"], &["no/such.json"]);
+    assert_usage_error(&["roots"], &["--qp FILE or --design"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -151,10 +151,10 @@ fn drtk_paper_reproduces_every_printed_number() {
                 continue;
             };
             let value: f64 = printed.parse().unwrap();
-            let tol = match (column, r.get("paper_rel_tol")) {
-                ("paper", Some(t)) => t.as_float().unwrap() * value.abs(),
-                _ => half_unit(printed),
-            };
+            let rel_tol = r
+                .get(&format!("{column}_rel_tol"))
+                .and_then(|t| t.as_float());
+            let tol = rel_tol.map_or_else(|| half_unit(printed), |t| t * value.abs());
             assert!(
                 (computed - value).abs() <= tol * (1.0 + 1e-9),
                 "{}: computed {computed} vs {column} {printed} (tolerance {tol})",
@@ -163,7 +163,7 @@ fn drtk_paper_reproduces_every_printed_number() {
             compared += 1;
         }
     }
-    assert!(compared >= 35, "only {compared} comparisons");
+    assert!(compared >= 40, "only {compared} comparisons");
     assert_eq!(json["designs"].as_array().unwrap().len(), 2);
     std::fs::remove_dir_all(&out).unwrap();
 }

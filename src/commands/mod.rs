@@ -3,3 +3,4 @@
 pub mod design;
 pub mod paper;
 pub mod qp;
+pub mod roots;

@@ -3,7 +3,9 @@
 
 use crate::config::{Config, Experiment};
 use crate::report::{Table, sig};
+use analysis::boundary::BoundaryPoint;
 use analysis::design::{Design, DesignInput, design};
+use analysis::roots::{DecayMargin, Region, RootSettings, Status, decay_margin, find_roots};
 use anyhow::{Context, anyhow};
 use clap::Args;
 use serde::{Deserialize, Serialize};
@@ -34,6 +36,7 @@ struct Reference {
     paper: Option<String>,
     recomputed: Option<String>,
     paper_rel_tol: Option<f64>,
+    recomputed_rel_tol: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -58,6 +61,8 @@ pub struct Row {
     pub computed: f64,
     /// `(computed - paper) / |paper|`.
     pub rel_diff_paper: Option<f64>,
+    /// `(computed - recomputed) / |recomputed|`.
+    pub rel_diff_recomputed: Option<f64>,
     /// Whether `computed` agrees with the paper within its printed rounding (or its stated
     /// relative tolerance).
     pub agrees_with_paper: Option<bool>,
@@ -71,6 +76,8 @@ struct PaperOutput {
     tool_version: &'static str,
     experiment: Option<Experiment>,
     designs: Vec<Design>,
+    /// Per design: the designed root, the decay margin and the roots above it.
+    roots: Vec<DecayMargin>,
     table: Vec<Row>,
 }
 
@@ -92,8 +99,35 @@ fn agrees(x: f64, printed: &str, rel_tol: Option<f64>) -> anyhow::Result<bool> {
     })
 }
 
+/// The roots of each design down to its decay margin (certified), and the pair's real part
+/// under the paper's printed gains.
+fn paper_roots(designs: &[Design]) -> anyhow::Result<(Vec<DecayMargin>, f64)> {
+    let settings = RootSettings::default();
+    let margins = designs
+        .iter()
+        .map(|d| decay_margin(&d.quasipolynomial(), d.wd, -1e5, &settings))
+        .collect::<Result<Vec<_>, _>>()?;
+    let d = &designs[0];
+    let rounded = d.family().quasipolynomial(BoundaryPoint {
+        b1: 58.70 / d.plant.m,
+        b2: -25.37 / d.plant.m,
+    });
+    let around = Region::new(-1.0, 1.0, 0.5 * d.wd, 1.5 * d.wd)?;
+    let report = find_roots(&rounded, &around, &settings)?;
+    let pair = match (&report.status, report.roots.as_slice()) {
+        (Status::Verified, [r]) => r.re,
+        _ => return Err(anyhow!("the root of the rounded design was not verified")),
+    };
+    Ok((margins, pair))
+}
+
 /// The values of every quantity, by id.
-fn computed_values(config: &Config, designs: &[Design]) -> anyhow::Result<BTreeMap<String, f64>> {
+fn computed_values(
+    config: &Config,
+    designs: &[Design],
+    margins: &[DecayMargin],
+    rounded_pair_re: f64,
+) -> anyhow::Result<BTreeMap<String, f64>> {
     let [d1, d2] = designs else {
         return Err(anyhow!(
             "the paper has two designs: [design] wd must list two frequencies"
@@ -133,6 +167,15 @@ fn computed_values(config: &Config, designs: &[Design]) -> anyhow::Result<BTreeM
     put("kp", primary.k);
     put("wp", primary.wn());
     put("zeta_p", primary.zeta());
+    for (tag, m) in ["wd1", "wd2"].iter().zip(margins) {
+        let next = m
+            .others
+            .first()
+            .ok_or_else(|| anyhow!("{tag}: no root besides the designed pair"))?;
+        put(&format!("{tag}_decay_margin"), next.re);
+        put(&format!("{tag}_next_root_im"), next.im);
+    }
+    put("rounded_gains_root_re", rounded_pair_re);
     Ok(v)
 }
 
@@ -165,7 +208,8 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
         None => Config::paper(),
     };
     let designs = paper_designs(&config)?;
-    let values = computed_values(&config, &designs)?;
+    let (margins, rounded_pair_re) = paper_roots(&designs)?;
+    let values = computed_values(&config, &designs, &margins, rounded_pair_re)?;
     let refs: References =
         toml::from_str(PAPER_NUMBERS).context("built-in data/reference/paper_numbers.toml")?;
     let mut table = Vec::with_capacity(refs.row.len());
@@ -174,8 +218,10 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
             .get(&r.id)
             .ok_or_else(|| anyhow!("no computed value for '{}'", r.id))?;
         let paper_value = r.paper.as_deref().map(str::parse::<f64>).transpose()?;
+        let recomputed_value = r.recomputed.as_deref().map(str::parse::<f64>).transpose()?;
         table.push(Row {
             rel_diff_paper: paper_value.map(|p| (computed - p) / p.abs()),
+            rel_diff_recomputed: recomputed_value.map(|p| (computed - p) / p.abs()),
             agrees_with_paper: r
                 .paper
                 .as_deref()
@@ -184,7 +230,7 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
             agrees_with_recomputed: r
                 .recomputed
                 .as_deref()
-                .map(|p| agrees(computed, p, None))
+                .map(|p| agrees(computed, p, r.recomputed_rel_tol))
                 .transpose()?,
             id: r.id,
             quantity: r.quantity,
@@ -199,11 +245,12 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
         "quantity",
         "unit",
         "paper",
+        "recomputed",
         "computed",
         "rel. diff",
         "agrees",
     ])
-    .right(&[2, 3, 4]);
+    .right(&[2, 3, 4, 5]);
     for r in &table {
         let ok = [r.agrees_with_paper, r.agrees_with_recomputed]
             .into_iter()
@@ -213,8 +260,13 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
             r.quantity.clone(),
             r.unit.clone(),
             r.paper.clone().unwrap_or_else(|| "-".into()),
+            r.recomputed
+                .as_deref()
+                .map_or_else(|| "-".into(), |p| p.chars().take(12).collect()),
             sig(r.computed, 9),
+            // against the paper where it prints the number, else against the recomputed value
             r.rel_diff_paper
+                .or(r.rel_diff_recomputed)
                 .map_or_else(|| "-".into(), |x| format!("{x:+.1e}")),
             if ok { "yes" } else { "NO" }.into(),
         ]);
@@ -228,6 +280,7 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
     let all_agree = table
         .iter()
         .all(|r| r.agrees_with_paper.unwrap_or(true) && r.agrees_with_recomputed.unwrap_or(true));
+    let roots_ok = print_roots(&margins);
     let platform_ok = match &config.experiment {
         Some(e) => check_platform(e, &designs),
         None => true,
@@ -236,6 +289,7 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
         tool_version: env!("CARGO_PKG_VERSION"),
         experiment: config.experiment.clone(),
         designs,
+        roots: margins,
         table,
     };
     std::fs::write(&path, serde_json::to_string_pretty(&output)? + "\n")
@@ -252,7 +306,43 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
             path.display()
         );
     }
-    Ok(all_agree && platform_ok)
+    Ok(all_agree && platform_ok && roots_ok)
+}
+
+/// The roots of each design, as found and certified; returns whether every count verified.
+fn print_roots(margins: &[DecayMargin]) -> bool {
+    println!(
+        "\nCharacteristic roots of the designs (every root with Re s above the floor is listed)\n"
+    );
+    let mut t = Table::new(&["design", "re", "im", "note"]).right(&[1, 2]);
+    let mut ok = true;
+    for (tag, m) in ["wd1", "wd2"].iter().zip(margins) {
+        let report = &m.rightmost.report;
+        ok &= report.status == Status::Verified;
+        for r in m.designed.iter().chain(m.others.iter().take(3)) {
+            let note = if Some(*r) == m.designed {
+                "designed pair"
+            } else if Some(r.re) == m.margin {
+                "decay margin"
+            } else {
+                ""
+            };
+            t.row(vec![
+                tag.to_string(),
+                sig(r.re, 12),
+                sig(r.im, 12),
+                note.into(),
+            ]);
+        }
+        t.row(vec![
+            tag.to_string(),
+            format!(">= {}", sig(m.rightmost.sigma, 6)),
+            "".into(),
+            format!("floor; status {:?}", report.status),
+        ]);
+    }
+    print!("{}", t.render());
+    ok
 }
 
 /// The designs as the platform runs them (section 5): `h` is a whole number of samples and

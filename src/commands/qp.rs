@@ -18,7 +18,7 @@ pub struct QpCommand {
     #[arg(long)]
     qpmr_layout: bool,
     /// Evaluate q(s) and q'(s) at s = RE,IM (repeatable).
-    #[arg(long, value_name = "RE,IM", allow_negative_numbers = true)]
+    #[arg(long, value_name = "RE,IM", allow_hyphen_values = true)]
     at: Vec<String>,
     /// Print JSON.
     #[arg(long)]

@@ -1,0 +1,244 @@
+//! `drtk roots`: characteristic roots of a quasipolynomial file or of a DR design.
+
+use crate::commands::design::DesignArgs;
+use crate::io::read_quasipolynomial;
+use crate::report::{Table, sig};
+use analysis::quasipoly::{Layout, Quasipolynomial};
+use analysis::roots::{
+    DecayMargin, Region, Root, RootReport, RootSettings, Status, decay_margin, find_roots,
+    region_above, rightmost,
+};
+use anyhow::{Context, anyhow, bail};
+use clap::Args;
+use serde::Serialize;
+use std::path::PathBuf;
+
+/// `drtk roots` flags.
+#[derive(Debug, Clone, Args)]
+pub struct RootsCommand {
+    /// Quasipolynomial file (.json or .toml), as for `drtk qp`.
+    #[arg(long, value_name = "FILE", conflicts_with = "design")]
+    qp: Option<PathBuf>,
+    /// Read the file's rows in QPmR's layout (descending powers).
+    #[arg(long, requires = "qp")]
+    qpmr_layout: bool,
+    /// The closed loop of a DR design instead of a file (give the flags of `drtk design`).
+    #[arg(long)]
+    design: bool,
+    #[command(flatten)]
+    design_args: DesignArgs,
+    /// Region re_min,re_max,im_min,im_max. Without it: every root with Re s >= --above, or
+    /// (without that too) the rightmost roots, for a design down to the decay margin.
+    #[arg(
+        long,
+        value_name = "RE_MIN,RE_MAX,IM_MIN,IM_MAX",
+        allow_hyphen_values = true
+    )]
+    region: Option<String>,
+    /// Find every root with Re s >= SIGMA, in a region proved to hold them all (retarded).
+    #[arg(
+        long,
+        value_name = "SIGMA",
+        allow_negative_numbers = true,
+        conflicts_with = "region"
+    )]
+    above: Option<f64>,
+    /// Lowest floor for the rightmost-root search, in 1/s (default: -1000 / max delay).
+    #[arg(long, value_name = "SIGMA", allow_negative_numbers = true)]
+    sigma_min: Option<f64>,
+    /// Grid step (default: the documented heuristic).
+    #[arg(long, value_name = "STEP")]
+    grid_step: Option<f64>,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// `--json` output.
+#[derive(Debug, Serialize)]
+struct RootsOutput<'a> {
+    status: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    expected: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    found: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    reason: Option<&'a str>,
+    roots: &'a [Root],
+    count: usize,
+    region: Region,
+    verification_region: Region,
+    kind: analysis::quasipoly::Kind,
+    neutral_strip: Option<[f64; 2]>,
+    grid_step: f64,
+    counters: analysis::roots::Counters,
+    /// Every root with Re s >= sigma was found (rightmost and design modes).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    complete_above: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    spectral_abscissa: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    decay_margin: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    designed_root: Option<Root>,
+}
+
+/// The name of a status, as printed and in JSON.
+pub fn status_name(s: &Status) -> &'static str {
+    match s {
+        Status::Verified => "verified",
+        Status::CountMismatch { .. } => "count_mismatch",
+        Status::NotConverged { .. } => "not_converged",
+    }
+}
+
+fn parse_region(text: &str) -> anyhow::Result<Region> {
+    let v: Vec<f64> = text
+        .split(',')
+        .map(|t| t.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| {
+            anyhow!("--region '{text}': expected four numbers re_min,re_max,im_min,im_max")
+        })?;
+    let [a, b, c, d] = v[..] else {
+        bail!("--region '{text}': expected four numbers re_min,re_max,im_min,im_max");
+    };
+    Region::new(a, b, c, d).with_context(|| format!("--region '{text}'"))
+}
+
+/// Runs `drtk roots`; returns whether the result is verified.
+pub fn run(cmd: &RootsCommand) -> anyhow::Result<bool> {
+    let settings = RootSettings {
+        grid_step: cmd.grid_step,
+        ..RootSettings::default()
+    };
+    let (q, wd): (Quasipolynomial, Option<f64>) = match (&cmd.qp, cmd.design) {
+        (Some(path), _) => {
+            let layout = if cmd.qpmr_layout {
+                Layout::Qpmr
+            } else {
+                Layout::Ascending
+            };
+            (read_quasipolynomial(path, layout)?, None)
+        }
+        (None, true) => {
+            let designs = cmd.design_args.designs()?;
+            let [d] = designs.as_slice() else {
+                bail!("drtk roots --design needs a single design: give one --wd");
+            };
+            (d.quasipolynomial(), Some(d.wd))
+        }
+        (None, false) => bail!("give --qp FILE or --design with the flags of drtk design"),
+    };
+    let sigma_min = cmd.sigma_min.unwrap_or(-1000.0 / q.max_delay().max(1e-3));
+    let mut complete_above = None;
+    let mut abscissa = None;
+    let mut margin: Option<DecayMargin> = None;
+    let report: RootReport = if let Some(text) = &cmd.region {
+        find_roots(&q, &parse_region(text)?, &settings)?
+    } else if let Some(sigma) = cmd.above {
+        complete_above = Some(sigma);
+        find_roots(&q, &region_above(&q, sigma)?, &settings)?
+    } else if let Some(wd) = wd {
+        let dm = decay_margin(&q, wd, sigma_min, &settings)?;
+        complete_above = Some(dm.rightmost.sigma);
+        let report = dm.rightmost.report.clone();
+        margin = Some(dm);
+        report
+    } else {
+        let r = rightmost(&q, sigma_min, &settings)?;
+        complete_above = Some(r.sigma);
+        abscissa = r.abscissa;
+        r.report
+    };
+    let (expected, found, reason) = match &report.status {
+        Status::CountMismatch { expected, found } => (Some(*expected), Some(*found), None),
+        Status::NotConverged { reason } => (None, None, Some(reason.as_str())),
+        Status::Verified => (None, None, None),
+    };
+    let out = RootsOutput {
+        status: status_name(&report.status),
+        expected,
+        found,
+        reason,
+        roots: &report.roots,
+        count: report.count,
+        region: report.region,
+        verification_region: report.verification_region,
+        kind: report.kind,
+        neutral_strip: report.neutral_strip,
+        grid_step: report.grid_step,
+        counters: report.counters,
+        complete_above,
+        spectral_abscissa: abscissa,
+        decay_margin: margin.as_ref().and_then(|m| m.margin),
+        designed_root: margin.as_ref().and_then(|m| m.designed),
+    };
+    if cmd.json {
+        println!("{}", serde_json::to_string(&out)?);
+    } else {
+        print!("{}", render(&out));
+    }
+    Ok(report.status == Status::Verified)
+}
+
+fn render(out: &RootsOutput) -> String {
+    let r = out.region;
+    let mut s = format!(
+        "{} roots in [{}, {}] x [{}, {}] ({:?} quasipolynomial): status {}",
+        out.count, r.re_min, r.re_max, r.im_min, r.im_max, out.kind, out.status
+    );
+    if let (Some(e), Some(f)) = (out.expected, out.found) {
+        s.push_str(&format!(
+            " (argument principle {e}, found {f}: SOME ROOTS ARE MISSING)"
+        ));
+    }
+    if let Some(reason) = out.reason {
+        s.push_str(&format!(" ({reason})"));
+    }
+    s.push('\n');
+    if let Some(sigma) = out.complete_above {
+        s.push_str(&format!(
+            "every root with Re s >= {} is listed\n",
+            sig(sigma, 6)
+        ));
+    }
+    if let Some(strip) = out.neutral_strip {
+        s.push_str(&format!(
+            "neutral: root chains accumulate in {} <= Re s <= {}\n",
+            sig(strip[0], 6),
+            sig(strip[1], 6)
+        ));
+    }
+    let mut t =
+        Table::new(&["re", "im", "mult.", "|q| / terms", "condition", ""]).right(&[0, 1, 2, 3, 4]);
+    for root in out.roots {
+        t.row(vec![
+            sig(root.re, 15),
+            sig(root.im, 15),
+            root.multiplicity.to_string(),
+            format!("{:.1e}", root.relative_residual),
+            root.condition
+                .map_or_else(|| "-".into(), |c| format!("{c:.1e}")),
+            if root.conjugate { "(conjugate)" } else { "" }.into(),
+        ]);
+    }
+    s.push('\n');
+    s.push_str(&t.render());
+    if let Some(a) = out.spectral_abscissa {
+        s.push_str(&format!("\nspectral abscissa: {}\n", sig(a, 15)));
+    }
+    if let Some(d) = out.designed_root {
+        s.push_str(&format!(
+            "\ndesigned root: {:.6e} + {:.12} i (|Re s| shows how exactly the pair sits on the axis)\n",
+            d.re, d.im
+        ));
+    }
+    if let Some(m) = out.decay_margin {
+        s.push_str(&format!(
+            "decay margin (largest Re s of the other roots): {}\n",
+            sig(m, 15)
+        ));
+    }
+    s
+}
