@@ -152,7 +152,7 @@ fn drtk_paper_reproduces_every_printed_number() {
             };
             let value: f64 = printed.parse().unwrap();
             let rel_tol = r
-                .get(&format!("{column}_rel_tol"))
+                .get(format!("{column}_rel_tol"))
                 .and_then(|t| t.as_float());
             let tol = rel_tol.map_or_else(|| half_unit(printed), |t| t * value.abs());
             assert!(
