@@ -12,10 +12,12 @@
 
 use crate::quasipoly::{Quasipolynomial, modulus};
 use num_complex::Complex64;
+use rayon::prelude::*;
 use std::f64::consts::PI;
 
-/// Relative size of the certified disk: `|q(s + w) - q(s)| <= THETA |q(s)|`.
-const THETA: f64 = 0.5;
+/// Relative size of the certified disk: `|q(s + w) - q(s)| <= THETA |q(s)|`. Any value below
+/// 1 keeps 0 out of the disk and the change of argument below `asin(THETA)` (0.93 rad here).
+const THETA: f64 = 0.8;
 
 /// Evaluations allowed on one contour: far above what a certifiable contour needs (a few
 /// thousand for the reference cases); a contour in the rounding noise of a multiple root
@@ -113,61 +115,105 @@ pub(crate) fn count_roots(
 }
 
 /// The change of `arg q` along a polyline, with certified steps.
+///
+/// Each segment is cut into pieces of about four radians of the longest delay's phase
+/// (`tau_max |dz| / 4`, at most 16 per segment), which are stepped independently and in
+/// parallel; the cut depends only on the path, so the sum is the same for any thread count.
 fn arg_change(q: &Quasipolynomial, path: &[Complex64]) -> Result<(f64, usize), TooClose> {
     let length: f64 = path.windows(2).map(|w| modulus(w[1] - w[0])).sum();
+    let max_delay = q.max_delay();
+    let mut pieces = Vec::new();
+    for w in path.windows(2) {
+        let n = ((max_delay * modulus(w[1] - w[0]) / 4.0).ceil() as usize).clamp(1, 16);
+        for i in 0..n {
+            let a = w[0] + (w[1] - w[0]) * (i as f64 / n as f64);
+            let b = if i + 1 == n {
+                w[1]
+            } else {
+                w[0] + (w[1] - w[0]) * ((i + 1) as f64 / n as f64)
+            };
+            pieces.push((a, b));
+        }
+    }
+    let results: Vec<Result<(f64, usize), TooClose>> = if pieces.len() > 2 {
+        pieces
+            .par_iter()
+            .map(|&(a, b)| piece_arg_change(q, a, b, length))
+            .collect()
+    } else {
+        pieces
+            .iter()
+            .map(|&(a, b)| piece_arg_change(q, a, b, length))
+            .collect()
+    };
+    let mut total = 0.0;
+    let mut evaluations = 0;
+    for r in results {
+        let (change, n) = r?;
+        total += change;
+        evaluations += n;
+    }
+    Ok((total, evaluations))
+}
+
+/// The change of `arg q` along the segment from `z0` to `z1`, with certified steps; `length`
+/// is the whole contour's (the scale of the smallest step allowed).
+fn piece_arg_change(
+    q: &Quasipolynomial,
+    z0: Complex64,
+    z1: Complex64,
+    length: f64,
+) -> Result<(f64, usize), TooClose> {
     let max_delay = q.max_delay().max(f64::MIN_POSITIVE);
-    let (mut v, mut dv) = q.eval_with_derivative(path[0]);
+    let (mut v, mut dv) = q.eval_with_derivative(z0);
     let mut evaluations = 1;
     let mut total = 0.0;
-    for w in path.windows(2) {
-        let (z0, z1) = (w[0], w[1]);
-        let len = modulus(z1 - z0);
-        let dir = (z1 - z0) / len;
-        let mut t = 0.0;
-        while t < len {
-            let s = z0 + dir * t;
-            let remaining = len - t;
-            let dvn = modulus(dv);
-            let linear = if dvn > 0.0 {
-                THETA * modulus(v) / dvn
-            } else {
-                remaining
-            };
-            // The majorant M2 grows like e^{tau_max radius}: solve for the step on a disk
-            // whose radius is consistent with it (at most two shrinkings).
-            let mut radius = linear.min(remaining).min(2.0 / max_delay);
-            let mut delta = 0.0;
-            for _ in 0..3 {
-                let (scale, m2) = q.disk_bounds(s, radius);
-                // the margin of |q| over its rounding error
-                let m = modulus(v) - 64.0 * f64::EPSILON * scale;
-                if m <= 0.0 {
-                    return Err(TooClose { at: s });
-                }
-                // largest delta with delta |q'| + delta^2 M2 / 2 <= THETA m
-                delta = (2.0 * THETA * m / (dvn + (dvn * dvn + 2.0 * m2 * THETA * m).sqrt()))
-                    .min(radius);
-                if delta >= 0.5 * radius {
-                    break;
-                }
-                radius = 2.0 * delta;
-            }
-            let delta = delta.min(remaining);
-            if delta <= 1e-13 * length || evaluations >= BUDGET {
+    let len = modulus(z1 - z0);
+    let dir = (z1 - z0) / len;
+    let mut t = 0.0;
+    while t < len {
+        let s = z0 + dir * t;
+        let remaining = len - t;
+        let dvn = modulus(dv);
+        let linear = if dvn > 0.0 {
+            THETA * modulus(v) / dvn
+        } else {
+            remaining
+        };
+        // The majorant M2 grows like e^{tau_max radius}: solve for the step on a disk whose
+        // radius is consistent with it (at most two shrinkings).
+        let mut radius = linear.min(remaining).min(2.0 / max_delay);
+        let mut delta = 0.0;
+        for _ in 0..3 {
+            let (scale, m2) = q.disk_bounds(s, radius);
+            // the margin of |q| over its rounding error
+            let m = modulus(v) - 64.0 * f64::EPSILON * scale;
+            if m <= 0.0 {
                 return Err(TooClose { at: s });
             }
-            let (next, t_next) = if delta >= remaining {
-                (z1, len)
-            } else {
-                (s + dir * delta, t + delta)
-            };
-            let (v2, dv2) = q.eval_with_derivative(next);
-            evaluations += 1;
-            total += (v2 * v.conj()).arg();
-            v = v2;
-            dv = dv2;
-            t = t_next;
+            // largest delta with delta |q'| + delta^2 M2 / 2 <= THETA m
+            delta =
+                (2.0 * THETA * m / (dvn + (dvn * dvn + 2.0 * m2 * THETA * m).sqrt())).min(radius);
+            if delta >= 0.5 * radius {
+                break;
+            }
+            radius = 2.0 * delta;
         }
+        let delta = delta.min(remaining);
+        if delta <= 1e-13 * length || evaluations >= BUDGET {
+            return Err(TooClose { at: s });
+        }
+        let (next, t_next) = if delta >= remaining {
+            (z1, len)
+        } else {
+            (s + dir * delta, t + delta)
+        };
+        let (v2, dv2) = q.eval_with_derivative(next);
+        evaluations += 1;
+        total += (v2 * v.conj()).arg();
+        v = v2;
+        dv = dv2;
+        t = t_next;
     }
     Ok((total, evaluations))
 }

@@ -28,7 +28,7 @@ use rayon::prelude::*;
 const BLOCK_ROWS: usize = 32;
 
 /// Below this many nodes a grid is evaluated on the calling thread.
-const PARALLEL_NODES: usize = 1 << 15;
+const PARALLEL_NODES: usize = 1 << 13;
 
 /// `q` on the nodes `x0 + c step`, `y0 + r step`.
 pub(crate) struct Grid {
@@ -139,23 +139,44 @@ impl Grid {
     /// `Re q` (marching squares with linear interpolation; saddle cells are resolved by the
     /// value at the cell centre). In row-major cell order, so deterministic.
     pub fn estimates(&self) -> Vec<Complex64> {
-        let (ny, nx) = self.re.dim();
-        let mut out = Vec::new();
+        let ny = self.re.nrows();
+        let rows = |block: std::ops::Range<usize>| {
+            let mut out = Vec::new();
+            for r in block {
+                self.row_estimates(r, &mut out);
+            }
+            out
+        };
+        if self.nodes() >= PARALLEL_NODES {
+            // blocks of cell rows in parallel, concatenated in order: deterministic
+            let blocks: Vec<_> = (0..ny - 1)
+                .step_by(BLOCK_ROWS)
+                .map(|r| r..(r + BLOCK_ROWS).min(ny - 1))
+                .collect();
+            blocks.into_par_iter().map(rows).flatten_iter().collect()
+        } else {
+            rows(0..ny - 1)
+        }
+    }
+
+    /// Estimates of the cells between node rows `r` and `r + 1`.
+    fn row_estimates(&self, r: usize, out: &mut Vec<Complex64>) {
+        let nx = self.re.ncols();
         let re = self.re.as_slice().expect("standard layout");
         let im = self.im.as_slice().expect("standard layout");
-        for r in 0..ny - 1 {
-            let (lo, hi) = (r * nx, (r + 1) * nx);
-            for c in 0..nx - 1 {
+        let (lo, hi) = (r * nx, (r + 1) * nx);
+        let (bottom, top) = (&re[lo..lo + nx], &re[hi..hi + nx]);
+        // signs of the left edge carried along the row
+        let (mut b0, mut t0) = (bottom[0] >= 0.0, top[0] >= 0.0);
+        for c in 0..nx - 1 {
+            let (b1, t1) = (bottom[c + 1] >= 0.0, top[c + 1] >= 0.0);
+            if !(b0 == b1 && b1 == t1 && t1 == t0) {
                 // corners counter-clockwise: (r,c) (r,c+1) (r+1,c+1) (r+1,c)
                 let idx = [lo + c, lo + c + 1, hi + c + 1, hi + c];
-                let positive = idx.map(|i| re[i] >= 0.0);
-                if positive.iter().all(|&p| p == positive[0]) {
-                    continue; // no zero level of Re q in this cell: the common case
-                }
-                self.cell_estimates(r, c, idx.map(|i| (re[i], im[i])), positive, &mut out);
+                self.cell_estimates(r, c, idx.map(|i| (re[i], im[i])), [b0, b1, t1, t0], out);
             }
+            (b0, t0) = (b1, t1);
         }
-        out
     }
 
     /// The estimates of one cell whose corners do not all have the same sign of `Re q`.

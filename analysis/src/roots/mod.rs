@@ -41,6 +41,7 @@ use argument::{Rect, TooClose, count_roots};
 use grid::Grid;
 use newton::{NewtonEnd, cluster, newton, newton_real};
 use num_complex::Complex64;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -298,16 +299,17 @@ pub struct RootReport {
 
 /// The documented grid-step heuristic for a region expected to hold `count` roots:
 ///
-/// `step = min( pi / (4 tau_max),  0.5 sqrt(area / count),  min(width, height) / 4 )`
+/// `step = min( pi / (2 tau_max),  0.5 sqrt(area / count),  min(width, height) / 4 )`
 ///
-/// The first term resolves the phase of the longest delay (QPmR uses `pi / (10 tau_max)`; the
-/// count check and local refinement make a coarser start safe); the second is half the mean
+/// The first term samples the phase of the longest delay four times per turn (QPmR uses
+/// `pi / (10 tau_max)`; the count check and local refinement make a coarser start safe: on the
+/// reference cases `pi / (2 tau_max)` needs no refinement, `pi / tau_max` does); the second is half the mean
 /// distance between the roots the region holds, known from the argument principle before any
 /// mapping; the third keeps a few cells across the region. `area` is of the mirrored region
 /// when the count includes mirror images.
 pub fn grid_step_heuristic(q: &Quasipolynomial, width: f64, height: f64, count: usize) -> f64 {
     let delay_term = if q.max_delay() > 0.0 {
-        PI / (4.0 * q.max_delay())
+        PI / (2.0 * q.max_delay())
     } else {
         f64::INFINITY
     };
@@ -415,8 +417,26 @@ impl Finder<'_> {
         self.counters.grid_nodes += grid.nodes();
         let estimates = grid.estimates();
         self.counters.estimates += estimates.len();
-        for e in estimates {
-            self.refine_estimate(e, step, 0);
+        // Newton from every estimate in parallel (pure), then the results are taken in the
+        // estimates' order, so the outcome does not depend on the thread count.
+        let (q, tol, iterations) = (
+            self.q,
+            self.settings.newton,
+            self.settings.max_newton_iterations,
+        );
+        let runs: Vec<_> = if estimates.len() >= 16 {
+            estimates
+                .par_iter()
+                .map(|&e| newton(q, e, tol, iterations, 2.0 * step))
+                .collect()
+        } else {
+            estimates
+                .iter()
+                .map(|&e| newton(q, e, tol, iterations, 2.0 * step))
+                .collect()
+        };
+        for (e, run) in estimates.into_iter().zip(runs) {
+            self.refine_from(e, run, step, 0);
         }
     }
 
@@ -425,14 +445,22 @@ impl Finder<'_> {
         if self.in_cluster(e) {
             return;
         }
-        let tol = self.settings.newton;
         let run = newton(
             self.q,
             e,
-            tol,
+            self.settings.newton,
             self.settings.max_newton_iterations,
             2.0 * step,
         );
+        self.refine_from(e, run, step, level);
+    }
+
+    /// Takes the Newton run from estimate `e` (of a grid with this step) further.
+    fn refine_from(&mut self, e: Complex64, run: newton::NewtonRun, step: f64, level: usize) {
+        if self.in_cluster(e) {
+            return;
+        }
+        let tol = self.settings.newton;
         self.counters.newton_iterations += run.iterations;
         match run.end {
             NewtonEnd::Converged => self.accept(run.s, step),

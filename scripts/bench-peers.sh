@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Compares drtk's root finder with qpmr 0.1.0 (the Python port of QPmR, from PyPI) on the cases
+# of data/reference/roots.json, on this machine: median wall times, single-threaded ratio and
+# drtk's multi-threaded speed-up, as a Markdown table. The virtual environment lives in out/.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+venv=out/bench-venv
+if [ ! -x "$venv/bin/python" ]; then
+  python3 -m venv "$venv"
+fi
+"$venv/bin/pip" install --quiet --disable-pip-version-check "qpmr==0.1.0"
+# qpmr is single-threaded numpy; keep its BLAS to one thread for a like-for-like comparison
+OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 "$venv/bin/python" scripts/bench_peers.py
