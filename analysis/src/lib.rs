@@ -18,12 +18,15 @@
 //! - [`boundary`]: the boundary curve of the stability region Gamma, `(b1(w), b2(w))` (9), and
 //!   its end frequency `w_hat` (7).
 //! - [`design`]: Theorem 1 admissibility (6)/(8) and the paper's tuning algorithm (section 4).
+//! - [`admissible`]: maps of the admissible design space: Theorem 1 against the computed
+//!   roots at every point of a `(h, zeta_bar, wd)` grid.
 //! - [`roots`]: characteristic roots in a region (QPmR-style grid mapping, Newton refinement,
 //!   argument-principle verification), rightmost roots and the decay margin of a design.
 //! - [`tolerance`]: the one tolerance type used by every iterative routine.
 //!
 //! No printing and no file I/O happen here: inputs and results are plain `serde` types.
 
+pub mod admissible;
 pub mod boundary;
 pub mod design;
 mod error;

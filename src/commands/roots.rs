@@ -6,7 +6,7 @@ use crate::report::{Table, sig};
 use analysis::quasipoly::{Layout, Quasipolynomial};
 use analysis::roots::{
     DecayMargin, Region, Root, RootReport, RootSettings, Status, decay_margin, find_roots,
-    region_above, rightmost,
+    region_above, rightmost, status_name,
 };
 use anyhow::{Context, anyhow, bail};
 use clap::Args;
@@ -81,15 +81,6 @@ struct RootsOutput<'a> {
     decay_margin: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     designed_root: Option<Root>,
-}
-
-/// The name of a status, as printed and in JSON.
-pub fn status_name(s: &Status) -> &'static str {
-    match s {
-        Status::Verified => "verified",
-        Status::CountMismatch { .. } => "count_mismatch",
-        Status::NotConverged { .. } => "not_converged",
-    }
 }
 
 fn parse_region(text: &str) -> anyhow::Result<Region> {

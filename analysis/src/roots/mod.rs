@@ -317,6 +317,15 @@ pub fn grid_step_heuristic(q: &Quasipolynomial, width: f64, height: f64, count: 
     delay_term.min(spacing).min(0.25 * width.min(height))
 }
 
+/// The name of a status: `verified`, `count_mismatch` or `not_converged`.
+pub fn status_name(s: &Status) -> &'static str {
+    match s {
+        Status::Verified => "verified",
+        Status::CountMismatch { .. } => "count_mismatch",
+        Status::NotConverged { .. } => "not_converged",
+    }
+}
+
 /// A root found so far: the upper-half representative when mirrored.
 #[derive(Debug, Clone, Copy)]
 struct Found {
@@ -634,6 +643,19 @@ pub fn find_roots(
     region: &Region,
     settings: &RootSettings,
 ) -> Result<RootReport, RootError> {
+    find_roots_near(q, region, settings, &[])
+}
+
+/// [`find_roots`] with guesses, e.g. the roots of a neighbouring point of a parameter map:
+/// Newton's method is run from each guess first, and if the roots found add up to the
+/// argument-principle count the grid is never mapped. The count certifies the result exactly
+/// as in [`find_roots`]; guesses only save work.
+pub fn find_roots_near(
+    q: &Quasipolynomial,
+    region: &Region,
+    settings: &RootSettings,
+    guesses: &[Complex64],
+) -> Result<RootReport, RootError> {
     region.validate()?;
     settings.validate()?;
     // Coefficients are real: mirror when the region is the upper half of a symmetric one.
@@ -710,9 +732,21 @@ pub fn find_roots(
         });
     }
 
+    // Continuation: Newton from the guesses; their roots may complete the count already.
+    if winding > 0 && !guesses.is_empty() {
+        let scale = w.max(h);
+        for &g in guesses {
+            let run = newton(q, g, settings.newton, settings.max_newton_iterations, scale);
+            finder.counters.newton_iterations += run.iterations;
+            if run.end == NewtonEnd::Converged {
+                finder.accept(run.s, step);
+            }
+        }
+    }
+
     // Map, count, and refine the cells whose count is not matched.
     let mut unresolved = Vec::new();
-    if winding > 0 {
+    if winding > 0 && finder.found_in(&vrect, mirrored) != winding {
         let mut queue = vec![Cell {
             rect: vrect,
             mirrored,

@@ -11,6 +11,10 @@
 //! and the curve returns to the line `b1 = -a^2` (where `q(0) = 0`) at `w_hat`, the first
 //! solution of (7) in `(0, pi/h)`.
 
+mod trace;
+
+pub use trace::{Boundary, Branch, TraceSettings, Vertex};
+
 use crate::error::{ParameterError, positive};
 use crate::quasipoly::Quasipolynomial;
 use crate::scalar::brent;
@@ -200,7 +204,7 @@ fn first_sign_change(
 }
 
 /// `sin(x)/x`, with its Taylor series near 0.
-fn sinc(x: f64) -> f64 {
+pub(crate) fn sinc(x: f64) -> f64 {
     if x.abs() < 1e-4 {
         1.0 - x * x / 6.0
     } else {

@@ -1,0 +1,394 @@
+//! The admissible space of DR designs: for a plant and grids over `h`, `zeta_bar` (through
+//! `kd`) and `wd`, what Theorem 1 says and what the roots say.
+//!
+//! Each point gets the conditions of Theorem 1 with their margins, `w_hat`, the gains, and the
+//! truth, computed: every root with `Re s >= floor` (a region that provably holds them, see
+//! [`crate::roots::region_above`]), hence the number of roots in the open right half-plane,
+//! whether `+-i wd` are simple roots, and the decay margin. A point is a DR when the count is
+//! verified, no root is in the right half-plane, the pair is simple, and every other root found
+//! is in the open left half-plane. The map thereby answers where a DR exists below the theorem
+//! (`zeta_bar < 0.5`) and whether the theorem is ever wrong.
+//!
+//! Along the `wd` axis the roots move continuously, so each point starts Newton's method from
+//! the previous point's roots and maps a grid only when the argument-principle count is not
+//! met that way ([`crate::roots::find_roots_near`]).
+
+use crate::boundary::DrFamily;
+use crate::design::theorem1;
+use crate::error::{ParameterError, finite, positive};
+use crate::plant::Plant;
+use crate::quasipoly::Quasipolynomial;
+use crate::roots::{Root, RootSettings, Status, find_roots_near, region_above};
+use num_complex::Complex64;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Settings of a map.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MapSettings {
+    /// The floor is `-floor_factor / h` (1/s): every root above it is found (default: 5, which
+    /// holds the paper's decay margin, -288 1/s = -3.5 / h).
+    pub floor_factor: f64,
+    /// Frequency band `[lo, hi]` in rad/s that `wd` must lie in (default: none; the paper's
+    /// platform: `[0, 50.26]`).
+    pub band: Option<[f64; 2]>,
+    /// Largest `|g1|` in N/m (default: none).
+    pub max_g1: Option<f64>,
+    /// Largest `|g2|` in N s/m (default: none).
+    pub max_g2: Option<f64>,
+    /// Root-finder settings.
+    pub roots: RootSettings,
+}
+
+impl Default for MapSettings {
+    fn default() -> Self {
+        Self {
+            floor_factor: 5.0,
+            band: None,
+            max_g1: None,
+            max_g2: None,
+            roots: RootSettings {
+                conjugates: false,
+                ..RootSettings::default()
+            },
+        }
+    }
+}
+
+/// One design point of the map. Field names are the CSV columns of `drtk map`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MapPoint {
+    /// Delay, s.
+    pub h: f64,
+    /// Closed-loop damping ratio.
+    pub zeta_bar: f64,
+    /// Designed frequency, rad/s.
+    pub wd: f64,
+    /// Virtual damping `kd = 2 (zeta_bar - zeta) m wn`, N s/m.
+    pub kd: f64,
+    /// `d = 2 zeta_bar`.
+    pub d: f64,
+    /// Margin of `d >= 1`.
+    pub margin_d: f64,
+    /// Margin of `d <= 3 pi / (2 a h)`.
+    pub margin_upper: f64,
+    /// Margin of `d > (sqrt(2)+1)^2 a h`.
+    pub margin_lower: f64,
+    /// Whether Theorem 1 applies to `(a, d, h)`.
+    pub theorem_applies: bool,
+    /// End frequency (7), when it exists.
+    pub w_hat: Option<f64>,
+    /// Whether `wd < w_hat` (the theorem's frequency range).
+    pub wd_below_w_hat: bool,
+    /// `b1(wd)`, 1/s^2.
+    pub b1: f64,
+    /// `b2(wd)`, 1/s.
+    pub b2: f64,
+    /// `g1 = m b1`, N/m.
+    pub g1: f64,
+    /// `g2 = m b2`, N s/m.
+    pub g2: f64,
+    /// Whether `wd` is inside the band (true when no band is set).
+    pub in_band: bool,
+    /// Whether the gains respect the limits (true when none are set).
+    pub gains_ok: bool,
+    /// Roots in the open right half-plane (conjugates counted, with multiplicity; a root within
+    /// [`ON_AXIS`] of the axis is on it).
+    pub rhp_count: usize,
+    /// Whether `i wd` is a root (within `1e-6 max(1, wd)`) and simple.
+    pub pair_simple: bool,
+    /// Real part of the root found at `i wd` (how exactly the pair sits on the axis).
+    pub pair_re: Option<f64>,
+    /// Largest real part of the other roots above the floor; `None` if there are none.
+    pub decay_margin: Option<f64>,
+    /// The floor: every root with `Re s >= floor` was counted.
+    pub floor: f64,
+    /// `verified`, `count_mismatch` or `not_converged`, or `invalid: <why>` for a point that
+    /// could not be evaluated (e.g. a `zeta_bar` below the plant's own damping).
+    pub status: String,
+    /// A delayed resonator: verified, no right-half-plane root, the pair simple, and every other
+    /// root found in the open left half-plane.
+    pub is_dr: bool,
+    /// Theorem 1 applies and `wd < w_hat`, but the point is not a DR (the theorem would be
+    /// wrong, or the computation could not verify it).
+    pub contradicts_theorem: bool,
+    /// Roots found with `Re s >= floor` (upper half-plane and real).
+    pub roots_found: usize,
+    /// Grid nodes mapped for this point (0 when continuation sufficed).
+    pub grid_nodes: usize,
+}
+
+/// A root with `|Re s| <= ON_AXIS max(1, |s|)` is taken to be on the imaginary axis, not in
+/// the right half-plane: far above the rounding of a root computed to ~1e-16 relative
+/// (condition numbers of the DR's roots are O(1)), far below any physical growth rate.
+pub const ON_AXIS: f64 = 1e-12;
+
+/// Every root with `Re s >= floor` of `q`, with the right-half-plane count.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Spectrum {
+    /// The floor.
+    pub floor: f64,
+    /// The roots with `Re s >= floor`, upper half-plane and real, rightmost first.
+    pub roots: Vec<Root>,
+    /// Roots with `Re s > ON_AXIS max(1, |s|)`, conjugates counted, with multiplicity.
+    pub rhp_count: usize,
+    /// The root finder's status (only `Verified` certifies the count).
+    pub status: Status,
+    /// Grid nodes mapped.
+    pub grid_nodes: usize,
+}
+
+/// The roots of `q` with `Re s >= floor` (retarded `q`), from guesses where given.
+pub fn spectrum_above(
+    q: &Quasipolynomial,
+    floor: f64,
+    settings: &RootSettings,
+    guesses: &[Complex64],
+) -> Result<Spectrum, crate::Error> {
+    let region = region_above(q, floor)?;
+    let settings = RootSettings {
+        conjugates: false,
+        ..settings.clone()
+    };
+    let report = find_roots_near(q, &region, &settings, guesses)?;
+    let roots: Vec<Root> = report
+        .roots
+        .iter()
+        .filter(|r| r.re >= floor)
+        .copied()
+        .collect();
+    // a root within rounding of the axis (the designed pair: |Re s| ~ 1e-16 |s|) is on it
+    let rhp_count = roots
+        .iter()
+        .filter(|r| r.re > ON_AXIS * r.s().norm().max(1.0))
+        .map(|r| {
+            if r.im > 0.0 {
+                2 * r.multiplicity
+            } else {
+                r.multiplicity
+            }
+        })
+        .sum();
+    Ok(Spectrum {
+        floor,
+        roots,
+        rhp_count,
+        status: report.status,
+        grid_nodes: report.counters.grid_nodes,
+    })
+}
+
+impl DrFamily {
+    /// Roots of (5) for `(b1, b2)` in the open right half-plane (certified count; see
+    /// [`spectrum_above`]), and the status that certifies it. A point on the boundary has a
+    /// root on the imaginary axis, counted as not in the right half-plane.
+    pub fn rhp_count(
+        &self,
+        p: crate::boundary::BoundaryPoint,
+        settings: &RootSettings,
+    ) -> Result<(usize, Status), crate::Error> {
+        let sp = spectrum_above(&self.quasipolynomial(p), 0.0, settings, &[])?;
+        Ok((sp.rhp_count, sp.status))
+    }
+}
+
+/// Evaluates one design point for `plant` at `(h, zeta_bar, wd)`, starting the root search from
+/// `guesses` (e.g. the previous point's roots). Returns the point and its roots.
+///
+/// Errors only for invalid inputs (`h`, `wd` not positive and finite, an invalid plant or
+/// settings); a point that cannot be designed (`zeta_bar` below the plant's damping, which would
+/// need `kd < 0`) is returned with status `invalid: ...`.
+pub fn evaluate_point(
+    plant: &Plant,
+    h: f64,
+    zeta_bar: f64,
+    wd: f64,
+    settings: &MapSettings,
+    guesses: &[Complex64],
+) -> Result<(MapPoint, Vec<Complex64>), crate::Error> {
+    plant.validate()?;
+    positive("h", h)?;
+    positive("wd", wd)?;
+    finite("zeta_bar", zeta_bar)?;
+    positive("floor_factor", settings.floor_factor)?;
+    let (a, zeta) = (plant.wn(), plant.zeta());
+    let d = 2.0 * zeta_bar;
+    let kd = (zeta_bar - zeta) * 2.0 * plant.m * a;
+    let adm = theorem1(a, d, h);
+    let family = DrFamily { a, d, h };
+    let w_hat = family.end_frequency().ok().map(|e| e.w_hat);
+    let p = family.point(wd);
+    let (g1, g2) = (plant.m * p.b1, plant.m * p.b2);
+    let floor = -settings.floor_factor / h;
+    let mut point = MapPoint {
+        h,
+        zeta_bar,
+        wd,
+        kd,
+        d,
+        margin_d: adm.conditions[0].margin,
+        margin_upper: adm.conditions[1].margin,
+        margin_lower: adm.conditions[2].margin,
+        theorem_applies: adm.applies,
+        w_hat,
+        wd_below_w_hat: w_hat.is_some_and(|w| wd < w),
+        b1: p.b1,
+        b2: p.b2,
+        g1,
+        g2,
+        in_band: settings.band.is_none_or(|[lo, hi]| lo <= wd && wd <= hi),
+        gains_ok: settings.max_g1.is_none_or(|m| g1.abs() <= m)
+            && settings.max_g2.is_none_or(|m| g2.abs() <= m),
+        rhp_count: 0,
+        pair_simple: false,
+        pair_re: None,
+        decay_margin: None,
+        floor,
+        status: String::new(),
+        is_dr: false,
+        contradicts_theorem: false,
+        roots_found: 0,
+        grid_nodes: 0,
+    };
+    if d <= 0.0 || kd < 0.0 {
+        point.status = if d <= 0.0 {
+            "invalid: zeta_bar must be > 0".into()
+        } else {
+            format!("invalid: zeta_bar < zeta = {zeta} would need kd < 0")
+        };
+        return Ok((point, Vec::new()));
+    }
+    let q = family.quasipolynomial(p);
+    let sp = spectrum_above(&q, floor, &settings.roots, guesses)?;
+    let target = Complex64::new(0.0, wd);
+    let near = |r: &Root| modulus_dist(r.s(), target) <= 1e-6 * wd.max(1.0);
+    let pair = sp.roots.iter().find(|r| near(r));
+    point.pair_simple = pair.is_some_and(|r| r.multiplicity == 1);
+    point.pair_re = pair.map(|r| r.re);
+    point.decay_margin = sp
+        .roots
+        .iter()
+        .filter(|r| !near(r))
+        .map(|r| r.re)
+        .reduce(f64::max);
+    point.rhp_count = sp.rhp_count;
+    point.status = crate::roots::status_name(&sp.status).into();
+    point.roots_found = sp.roots.len();
+    point.grid_nodes = sp.grid_nodes;
+    point.is_dr = sp.status == Status::Verified
+        && sp.rhp_count == 0
+        && point.pair_simple
+        && point.decay_margin.is_none_or(|m| m < 0.0);
+    point.contradicts_theorem = point.theorem_applies && point.wd_below_w_hat && !point.is_dr;
+    let roots = sp.roots.iter().map(|r| r.s()).collect();
+    Ok((point, roots))
+}
+
+fn modulus_dist(a: Complex64, b: Complex64) -> f64 {
+    crate::quasipoly::modulus(a - b)
+}
+
+/// The axes of a map: every combination, `wd` innermost.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MapGrid {
+    /// Delays, s.
+    pub h: Vec<f64>,
+    /// Closed-loop damping ratios.
+    pub zeta_bar: Vec<f64>,
+    /// Design frequencies, rad/s.
+    pub wd: Vec<f64>,
+}
+
+impl MapGrid {
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.h.len() * self.zeta_bar.len() * self.wd.len()
+    }
+
+    /// Whether the grid has no point.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// Evaluates every point of `grid`, lines of `wd` in parallel, each line with continuation.
+/// The points come back in grid order (`h` outermost, `wd` innermost), the same for any thread
+/// count: a line's result depends only on its own points.
+pub fn map(
+    plant: &Plant,
+    grid: &MapGrid,
+    settings: &MapSettings,
+) -> Result<Vec<MapPoint>, crate::Error> {
+    plant.validate()?;
+    for (name, axis) in [
+        ("h", &grid.h),
+        ("zeta_bar", &grid.zeta_bar),
+        ("wd", &grid.wd),
+    ] {
+        if axis.is_empty() {
+            return Err(ParameterError::NotPositive {
+                name: match name {
+                    "h" => "h axis length",
+                    "zeta_bar" => "zeta_bar axis length",
+                    _ => "wd axis length",
+                },
+                value: 0.0,
+            }
+            .into());
+        }
+    }
+    let lines: Vec<(f64, f64)> = grid
+        .h
+        .iter()
+        .flat_map(|&h| grid.zeta_bar.iter().map(move |&z| (h, z)))
+        .collect();
+    let results: Vec<Result<Vec<MapPoint>, crate::Error>> = lines
+        .par_iter()
+        .map(|&(h, zeta_bar)| {
+            let mut guesses: Vec<Complex64> = Vec::new();
+            grid.wd
+                .iter()
+                .map(|&wd| {
+                    let (point, roots) =
+                        evaluate_point(plant, h, zeta_bar, wd, settings, &guesses)?;
+                    guesses = roots;
+                    Ok(point)
+                })
+                .collect()
+        })
+        .collect();
+    let mut out = Vec::with_capacity(grid.len());
+    for r in results {
+        out.extend(r?);
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_design_is_a_dr_with_its_decay_margin() {
+        let plant = Plant::new(1.861, 2.495, 355.6).unwrap();
+        let (p, _) =
+            evaluate_point(&plant, 0.012, 0.5, 13.823, &MapSettings::default(), &[]).unwrap();
+        assert!(
+            p.theorem_applies && p.is_dr && !p.contradicts_theorem,
+            "{p:?}"
+        );
+        assert_eq!(p.rhp_count, 0);
+        assert!((p.decay_margin.unwrap() + 287.999_260_798_262).abs() < 1e-9);
+        assert!((p.kd - 23.229_921_768_588_53).abs() < 1e-9);
+    }
+
+    #[test]
+    fn zeta_bar_below_the_plant_is_invalid_not_an_error() {
+        let plant = Plant::new(1.861, 2.495, 355.6).unwrap();
+        let (p, _) =
+            evaluate_point(&plant, 0.012, 0.01, 13.823, &MapSettings::default(), &[]).unwrap();
+        assert!(p.status.starts_with("invalid"), "{}", p.status);
+        assert!(!p.is_dr);
+    }
+}
