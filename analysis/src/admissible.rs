@@ -48,8 +48,10 @@ impl Default for MapSettings {
             band: None,
             max_g1: None,
             max_g2: None,
+            // the map runs its lines in parallel; each point stays on its thread
             roots: RootSettings {
                 conjugates: false,
+                parallel: false,
                 ..RootSettings::default()
             },
         }
@@ -117,6 +119,8 @@ pub struct MapPoint {
     pub roots_found: usize,
     /// Grid nodes mapped for this point (0 when continuation sufficed).
     pub grid_nodes: usize,
+    /// Evaluations of `q` on argument-principle contours for this point.
+    pub contour_evaluations: usize,
 }
 
 /// A root with `|Re s| <= ON_AXIS max(1, |s|)` is taken to be on the imaginary axis, not in
@@ -137,6 +141,8 @@ pub struct Spectrum {
     pub status: Status,
     /// Grid nodes mapped.
     pub grid_nodes: usize,
+    /// Evaluations on argument-principle contours.
+    pub contour_evaluations: usize,
 }
 
 /// The roots of `q` with `Re s >= floor` (retarded `q`), from guesses where given.
@@ -176,6 +182,7 @@ pub fn spectrum_above(
         rhp_count,
         status: report.status,
         grid_nodes: report.counters.grid_nodes,
+        contour_evaluations: report.counters.contour_evaluations,
     })
 }
 
@@ -250,6 +257,7 @@ pub fn evaluate_point(
         contradicts_theorem: false,
         roots_found: 0,
         grid_nodes: 0,
+        contour_evaluations: 0,
     };
     if d <= 0.0 || kd < 0.0 {
         point.status = if d <= 0.0 {
@@ -276,6 +284,7 @@ pub fn evaluate_point(
     point.status = crate::roots::status_name(&sp.status).into();
     point.roots_found = sp.roots.len();
     point.grid_nodes = sp.grid_nodes;
+    point.contour_evaluations = sp.contour_evaluations;
     point.is_dr = sp.status == Status::Verified
         && sp.rhp_count == 0
         && point.pair_simple

@@ -6,18 +6,19 @@
 //! `|q(s + w) - q(s)| <= |w| |q'(s)| + |w|^2 M2 / 2` for `|w| <= delta`. The step `delta` is
 //! chosen so that this is at most `THETA (|q(s)| - e)`, with `e` a bound on the rounding error of
 //! `q(s)`: then `q` has no zero on the step and its argument changes by less than
-//! `asin(THETA) < pi/2`, so the principal value of `arg(q(s + delta) / q(s))` is the true
-//! change. The winding number is then exact (up to the rounding of a sum of a few hundred
-//! angles, far below the 0.5 turn that separates integers).
+//! `asin(THETA) < pi/2`. So between two samples `q` crosses at most one axis of the complex
+//! plane, and the winding number is the net number of quadrant changes divided by 4 (by 2 for
+//! the mirrored half contour, whose ends are real): an integer count with no angle summed and
+//! nothing rounded.
 
 use crate::quasipoly::{Quasipolynomial, modulus};
 use num_complex::Complex64;
 use rayon::prelude::*;
-use std::f64::consts::PI;
 
 /// Relative size of the certified disk: `|q(s + w) - q(s)| <= THETA |q(s)|`. Any value below
-/// 1 keeps 0 out of the disk and the change of argument below `asin(THETA)` (0.93 rad here).
-const THETA: f64 = 0.8;
+/// 1 keeps 0 out of the disk and the change of argument below `asin(THETA)` (1.12 rad here,
+/// below the quarter turn that quadrant counting needs).
+const THETA: f64 = 0.9;
 
 /// Evaluations allowed on one contour: far above what a certifiable contour needs (a few
 /// thousand for the reference cases); a contour in the rounding noise of a multiple root
@@ -70,6 +71,7 @@ pub(crate) fn count_roots(
     q: &Quasipolynomial,
     rect: &Rect,
     mirrored: bool,
+    parallel: bool,
 ) -> Result<Count, TooClose> {
     let c = |re, im| Complex64::new(re, im);
     let Rect {
@@ -78,7 +80,7 @@ pub(crate) fn count_roots(
         im_min,
         im_max,
     } = *rect;
-    let (path, period) = if mirrored {
+    let (path, quarter_turns) = if mirrored {
         (
             vec![
                 c(re_max, 0.0),
@@ -86,7 +88,7 @@ pub(crate) fn count_roots(
                 c(re_min, im_max),
                 c(re_min, 0.0),
             ],
-            PI,
+            2,
         )
     } else {
         (
@@ -97,29 +99,53 @@ pub(crate) fn count_roots(
                 c(re_min, im_max),
                 c(re_min, im_min),
             ],
-            2.0 * PI,
+            4,
         )
     };
-    let (change, evaluations) = arg_change(q, &path)?;
-    let turns = change / period;
-    let roots = turns.round();
-    // The change is a sum of certified principal values: far from an integer means rounding
-    // beyond belief, which we refuse to round away.
-    if (turns - roots).abs() > 0.25 || roots < 0.0 {
+    let (quadrant_changes, evaluations) = quadrant_changes(q, &path, parallel)?;
+    // a closed contour winds 4 quadrants per root; the mirrored half, between real values, 2
+    if quadrant_changes < 0 || quadrant_changes % quarter_turns != 0 {
         return Err(TooClose { at: path[0] });
     }
     Ok(Count {
-        roots: roots as usize,
+        roots: (quadrant_changes / quarter_turns) as usize,
         evaluations,
     })
 }
 
-/// The change of `arg q` along a polyline, with certified steps.
+/// The quadrant of `z`: 0 for `re > 0, im >= 0`, then counter-clockwise (each quadrant holds its
+/// counter-clockwise bounding half-axis, so real values sit at the start of quadrant 0 or 2).
+fn quadrant(z: Complex64) -> i64 {
+    match (z.re > 0.0, z.im > 0.0, z.re < 0.0, z.im < 0.0) {
+        (true, _, _, false) => 0,
+        (false, true, _, _) => 1,
+        (_, false, true, _) => 2,
+        _ => 3,
+    }
+}
+
+/// Net quadrant changes (+1 counter-clockwise) between consecutive values.
+fn step_quadrants(from: Complex64, to: Complex64) -> i64 {
+    match (quadrant(to) - quadrant(from)).rem_euclid(4) {
+        0 => 0,
+        1 => 1,
+        3 => -1,
+        // two quadrants in one step cannot happen for a certified step
+        _ => i64::MIN / 4,
+    }
+}
+
+/// The net quadrant changes of `q` along a polyline, with certified steps.
 ///
 /// Each segment is cut into pieces of about four radians of the longest delay's phase
 /// (`tau_max |dz| / 4`, at most 16 per segment), which are stepped independently and in
-/// parallel; the cut depends only on the path, so the sum is the same for any thread count.
-fn arg_change(q: &Quasipolynomial, path: &[Complex64]) -> Result<(f64, usize), TooClose> {
+/// parallel (for `parallel` and at least 16 pieces); the cut depends only on the path, so the
+/// sum is the same for any thread count.
+fn quadrant_changes(
+    q: &Quasipolynomial,
+    path: &[Complex64],
+    parallel: bool,
+) -> Result<(i64, usize), TooClose> {
     let length: f64 = path.windows(2).map(|w| modulus(w[1] - w[0])).sum();
     let max_delay = q.max_delay();
     let mut pieces = Vec::new();
@@ -135,7 +161,8 @@ fn arg_change(q: &Quasipolynomial, path: &[Complex64]) -> Result<(f64, usize), T
             pieces.push((a, b));
         }
     }
-    let results: Vec<Result<(f64, usize), TooClose>> = if pieces.len() > 2 {
+    // pieces are a few dozen evaluations each: only long contours are worth the threads
+    let results: Vec<Result<(i64, usize), TooClose>> = if parallel && pieces.len() >= 16 {
         pieces
             .par_iter()
             .map(|&(a, b)| piece_arg_change(q, a, b, length))
@@ -146,7 +173,7 @@ fn arg_change(q: &Quasipolynomial, path: &[Complex64]) -> Result<(f64, usize), T
             .map(|&(a, b)| piece_arg_change(q, a, b, length))
             .collect()
     };
-    let mut total = 0.0;
+    let mut total = 0;
     let mut evaluations = 0;
     for r in results {
         let (change, n) = r?;
@@ -156,18 +183,18 @@ fn arg_change(q: &Quasipolynomial, path: &[Complex64]) -> Result<(f64, usize), T
     Ok((total, evaluations))
 }
 
-/// The change of `arg q` along the segment from `z0` to `z1`, with certified steps; `length`
-/// is the whole contour's (the scale of the smallest step allowed).
+/// The net quadrant changes of `q` along the segment from `z0` to `z1`, with certified steps;
+/// `length` is the whole contour's (the scale of the smallest step allowed).
 fn piece_arg_change(
     q: &Quasipolynomial,
     z0: Complex64,
     z1: Complex64,
     length: f64,
-) -> Result<(f64, usize), TooClose> {
+) -> Result<(i64, usize), TooClose> {
     let max_delay = q.max_delay().max(f64::MIN_POSITIVE);
     let (mut v, mut dv) = q.eval_with_derivative(z0);
     let mut evaluations = 1;
-    let mut total = 0.0;
+    let mut total = 0;
     let len = modulus(z1 - z0);
     let dir = (z1 - z0) / len;
     let mut t = 0.0;
@@ -210,7 +237,7 @@ fn piece_arg_change(
         };
         let (v2, dv2) = q.eval_with_derivative(next);
         evaluations += 1;
-        total += (v2 * v.conj()).arg();
+        total += step_quadrants(v, v2);
         v = v2;
         dv = dv2;
         t = t_next;
@@ -236,32 +263,32 @@ mod tests {
         // (s - 1)(s + 2)(s^2 + 1) = s^4 + s^3 - s^2 + s - 2
         let q = Quasipolynomial::new(vec![0.0], vec![vec![-2.0, 1.0, -1.0, 1.0, 1.0]]).unwrap();
         assert_eq!(
-            count_roots(&q, &rect(-3.0, 3.0, -3.0, 3.0), false)
+            count_roots(&q, &rect(-3.0, 3.0, -3.0, 3.0), false, false)
                 .unwrap()
                 .roots,
             4
         );
         assert_eq!(
-            count_roots(&q, &rect(0.5, 3.0, -3.0, 3.0), false)
+            count_roots(&q, &rect(0.5, 3.0, -3.0, 3.0), false, false)
                 .unwrap()
                 .roots,
             1
         );
         assert_eq!(
-            count_roots(&q, &rect(-3.0, 3.0, 0.5, 3.0), false)
+            count_roots(&q, &rect(-3.0, 3.0, 0.5, 3.0), false, false)
                 .unwrap()
                 .roots,
             1
         );
         // mirrored: i and -i, 1 and -2 all inside [-3, 3] x [-3, 3]
         assert_eq!(
-            count_roots(&q, &rect(-3.0, 3.0, 0.0, 3.0), true)
+            count_roots(&q, &rect(-3.0, 3.0, 0.0, 3.0), true, false)
                 .unwrap()
                 .roots,
             4
         );
         assert_eq!(
-            count_roots(&q, &rect(-0.5, 3.0, 0.0, 3.0), true)
+            count_roots(&q, &rect(-0.5, 3.0, 0.0, 3.0), true, false)
                 .unwrap()
                 .roots,
             3
@@ -272,13 +299,13 @@ mod tests {
     fn counts_lambert_roots_of_s_plus_exp() {
         // s + e^{-s}: 5 roots with Im >= 0 in [-10, 2] x [0, 30] (roots.json), none real
         let q = Quasipolynomial::new(vec![0.0, 1.0], vec![vec![0.0, 1.0], vec![1.0]]).unwrap();
-        let n = count_roots(&q, &rect(-10.0, 2.0, 0.0, 30.0), true).unwrap();
+        let n = count_roots(&q, &rect(-10.0, 2.0, 0.0, 30.0), true, false).unwrap();
         assert_eq!(n.roots, 10);
     }
 
     #[test]
     fn refuses_a_contour_through_a_root() {
         let q = Quasipolynomial::new(vec![0.0], vec![vec![-1.0, 1.0]]).unwrap(); // s - 1
-        assert!(count_roots(&q, &rect(1.0, 2.0, -1.0, 1.0), false).is_err());
+        assert!(count_roots(&q, &rect(1.0, 2.0, -1.0, 1.0), false, false).is_err());
     }
 }

@@ -43,7 +43,7 @@ pub(crate) struct Grid {
 
 impl Grid {
     /// Maps `q` over `rect` enlarged by one step on each side.
-    pub fn map(q: &Quasipolynomial, rect: &Rect, step: f64) -> Self {
+    pub fn map(q: &Quasipolynomial, rect: &Rect, step: f64, parallel: bool) -> Self {
         let x0 = rect.re_min - step;
         let y0 = rect.im_min - step;
         let nx = ((rect.width() / step).ceil() as usize) + 3;
@@ -112,7 +112,7 @@ impl Grid {
         let blocks = re
             .axis_chunks_iter_mut(Axis(0), BLOCK_ROWS)
             .zip(im.axis_chunks_iter_mut(Axis(0), BLOCK_ROWS));
-        if nx * ny >= PARALLEL_NODES {
+        if parallel && nx * ny >= PARALLEL_NODES {
             blocks
                 .collect::<Vec<_>>()
                 .into_par_iter()
@@ -138,7 +138,7 @@ impl Grid {
     /// Root estimates: where `Im q` changes sign along the segments of the zero-level curves of
     /// `Re q` (marching squares with linear interpolation; saddle cells are resolved by the
     /// value at the cell centre). In row-major cell order, so deterministic.
-    pub fn estimates(&self) -> Vec<Complex64> {
+    pub fn estimates(&self, parallel: bool) -> Vec<Complex64> {
         let ny = self.re.nrows();
         let rows = |block: std::ops::Range<usize>| {
             let mut out = Vec::new();
@@ -147,7 +147,7 @@ impl Grid {
             }
             out
         };
-        if self.nodes() >= PARALLEL_NODES {
+        if parallel && self.nodes() >= PARALLEL_NODES {
             // blocks of cell rows in parallel, concatenated in order: deterministic
             let blocks: Vec<_> = (0..ny - 1)
                 .step_by(BLOCK_ROWS)
@@ -256,7 +256,7 @@ mod tests {
             im_min: 0.0,
             im_max: 7.0,
         };
-        let g = Grid::map(&q, &rect, 0.25);
+        let g = Grid::map(&q, &rect, 0.25, false);
         for ((r, c), re) in g.re.indexed_iter() {
             let s = Complex64::new(g.x0 + c as f64 * g.step, g.y0 + r as f64 * g.step);
             let v = Complex64::new(*re, g.im[[r, c]]);
@@ -277,7 +277,7 @@ mod tests {
             im_min: -0.3,
             im_max: 3.0,
         };
-        let est = Grid::map(&q, &rect, 0.1).estimates();
+        let est = Grid::map(&q, &rect, 0.1, false).estimates(false);
         for root in [Complex64::new(1.0, 2.0), Complex64::new(-0.5, 0.0)] {
             assert!(
                 est.iter().any(|e| (e - root).norm() < 0.1),

@@ -167,6 +167,10 @@ pub struct RootSettings {
     /// For a region with `im_min = 0`, also list the conjugates of the non-real roots (marked
     /// `conjugate`); default: true.
     pub conjugates: bool,
+    /// Use rayon inside one computation (large grids, many estimates, long contours); default:
+    /// true. Callers that run many small computations in parallel themselves (maps, sweeps)
+    /// turn it off: nested fine-grained tasks cost more than they save.
+    pub parallel: bool,
 }
 
 impl Default for RootSettings {
@@ -178,6 +182,7 @@ impl Default for RootSettings {
             max_refinements: 8,
             max_grid_nodes: 20_000_000,
             conjugates: true,
+            parallel: true,
         }
     }
 }
@@ -387,7 +392,7 @@ impl Finder<'_> {
 
     /// Certified count of a cell, counting its evaluations.
     fn count(&mut self, rect: &Rect, mirrored: bool) -> Result<usize, TooClose> {
-        let c = count_roots(self.q, rect, mirrored)?;
+        let c = count_roots(self.q, rect, mirrored, self.settings.parallel)?;
         self.counters.contour_evaluations += c.evaluations;
         Ok(c.roots)
     }
@@ -422,9 +427,9 @@ impl Finder<'_> {
 
     /// Maps a cell, refines its estimates, and records the roots.
     fn map_cell(&mut self, rect: &Rect, step: f64) {
-        let grid = Grid::map(self.q, rect, step);
+        let grid = Grid::map(self.q, rect, step, self.settings.parallel);
         self.counters.grid_nodes += grid.nodes();
-        let estimates = grid.estimates();
+        let estimates = grid.estimates(self.settings.parallel);
         self.counters.estimates += estimates.len();
         // Newton from every estimate in parallel (pure), then the results are taken in the
         // estimates' order, so the outcome does not depend on the thread count.
@@ -433,7 +438,7 @@ impl Finder<'_> {
             self.settings.newton,
             self.settings.max_newton_iterations,
         );
-        let runs: Vec<_> = if estimates.len() >= 16 {
+        let runs: Vec<_> = if self.settings.parallel && estimates.len() >= 16 {
             estimates
                 .par_iter()
                 .map(|&e| newton(q, e, tol, iterations, 2.0 * step))
@@ -482,9 +487,9 @@ impl Finder<'_> {
                     im_max: e.im + 2.0 * step,
                 };
                 let fine = step / 4.0;
-                let grid = Grid::map(self.q, &local, fine);
+                let grid = Grid::map(self.q, &local, fine, self.settings.parallel);
                 self.counters.grid_nodes += grid.nodes();
-                let estimates = grid.estimates();
+                let estimates = grid.estimates(self.settings.parallel);
                 self.counters.estimates += estimates.len();
                 let before = self.found.len();
                 for e2 in estimates {

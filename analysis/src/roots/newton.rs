@@ -144,7 +144,7 @@ pub(crate) fn cluster(
         im_max: c.im + rho,
     };
     while rho <= rho_max {
-        let first = count_roots(q, &square(centre_for(rho), rho), false);
+        let first = count_roots(q, &square(centre_for(rho), rho), false, false);
         let Ok(first) = first else {
             rho *= 4.0;
             continue;
@@ -154,7 +154,7 @@ pub(crate) fn cluster(
         let (c, rho, m) = {
             let wide = (4.0 * rho).min(rho_max.max(rho));
             let c = centre_for(wide);
-            match count_roots(q, &square(c, wide), false) {
+            match count_roots(q, &square(c, wide), false, false) {
                 Ok(n) => {
                     evaluations += n.evaluations;
                     (c, wide, n.roots)
@@ -174,7 +174,7 @@ pub(crate) fn cluster(
                 break;
             }
             let cw = centre_for(wide);
-            match count_roots(q, &square(cw, wide), false) {
+            match count_roots(q, &square(cw, wide), false, false) {
                 Ok(n) if n.roots == m => {
                     evaluations += n.evaluations;
                     (c, rho) = (cw, wide);

@@ -1,0 +1,35 @@
+//! Certified design points per second: the admissible-space map of the paper's plant.
+
+use analysis::admissible::{MapGrid, MapSettings, map};
+use analysis::plant::Plant;
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+
+fn bench(c: &mut Criterion) {
+    let plant = Plant::new(1.861, 2.495, 355.6).unwrap();
+    let settings = MapSettings::default();
+    // 1000 points: 5 delays up to the paper's, zeta_bar from 0.2 to 0.6 (below and at the
+    // theorem), 40 frequencies across the platform's band 0 to 50.26 rad/s
+    let grid = MapGrid {
+        h: (1..=5).map(|i| 0.0024 * i as f64).collect(),
+        zeta_bar: (0..5).map(|i| 0.2 + 0.1 * i as f64).collect(),
+        wd: (1..=40).map(|i| 1.25 * i as f64).collect(),
+    };
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let all = rayon::ThreadPoolBuilder::new().build().unwrap();
+    let mut group = c.benchmark_group("map/paper_plant_1000_points");
+    group.throughput(Throughput::Elements(grid.len() as u64));
+    group.sample_size(10);
+    group.bench_function("1 thread", |b| {
+        one.install(|| b.iter(|| map(&plant, &grid, &settings).unwrap()))
+    });
+    group.bench_function(format!("{} threads", all.current_num_threads()), |b| {
+        all.install(|| b.iter(|| map(&plant, &grid, &settings).unwrap()))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
