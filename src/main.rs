@@ -30,6 +30,10 @@ enum Command {
     Qp(commands::qp::QpCommand),
     /// Characteristic roots in a region, verified by the argument principle.
     Roots(commands::roots::RootsCommand),
+    /// Trace the stability boundary dGamma in the (b1, b2) plane.
+    Boundary(commands::boundary::BoundaryCommand),
+    /// Map the admissible design space over a grid of (h, zeta_bar, wd), as CSV.
+    Map(commands::map::MapCommand),
 }
 
 fn main() -> ExitCode {
@@ -46,6 +50,8 @@ fn main() -> ExitCode {
         Command::Paper(cmd) => commands::paper::run(cmd),
         Command::Qp(cmd) => commands::qp::run(cmd).map(|()| true),
         Command::Roots(cmd) => commands::roots::run(cmd),
+        Command::Boundary(cmd) => commands::boundary::run(cmd),
+        Command::Map(cmd) => commands::map::run(cmd),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

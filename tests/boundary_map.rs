@@ -138,7 +138,7 @@ proptest! {
         let h = hf / ((SQRT_2 + 1.0).powi(2) * wn);
         let fam = DrFamily::new(wn, 1.0, h).unwrap();
         let wd = wf * fam.end_frequency().unwrap().w_hat;
-        let (p, _) = evaluate_point(&plant, h, 0.5, wd, &MapSettings::default(), &[]).unwrap();
+        let (p, _) = evaluate_point(&plant, h, 0.5, wd, &MapSettings::default(), None).unwrap();
         prop_assert!(p.theorem_applies && p.wd_below_w_hat);
         prop_assert_eq!(p.status.as_str(), "verified");
         prop_assert_eq!(p.rhp_count, 0);
@@ -171,7 +171,7 @@ fn map_is_the_same_for_any_thread_count_and_continuation_matches_fresh_points() 
     assert_eq!(a.len(), grid.len());
     // continuation only saves work: each point equals a fresh evaluation
     for p in a.iter().step_by(5) {
-        let (fresh, _) = evaluate_point(&plant, p.h, p.zeta_bar, p.wd, &settings, &[]).unwrap();
+        let (fresh, _) = evaluate_point(&plant, p.h, p.zeta_bar, p.wd, &settings, None).unwrap();
         assert_eq!(
             fresh.rhp_count, p.rhp_count,
             "fresh {fresh:?}\ncontinued {p:?}"

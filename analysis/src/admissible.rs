@@ -27,8 +27,8 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MapSettings {
-    /// The floor is `-floor_factor / h` (1/s): every root above it is found (default: 5, which
-    /// holds the paper's decay margin, -288 1/s = -3.5 / h).
+    /// The lowest floor is `-floor_factor / h` (1/s): the search for the decay margin stops
+    /// there (default: 5; the paper's decay margin is -288 1/s = -3.5 / h).
     pub floor_factor: f64,
     /// Frequency band `[lo, hi]` in rad/s that `wd` must lie in (default: none; the paper's
     /// platform: `[0, 50.26]`).
@@ -102,9 +102,11 @@ pub struct MapPoint {
     pub pair_simple: bool,
     /// Real part of the root found at `i wd` (how exactly the pair sits on the axis).
     pub pair_re: Option<f64>,
-    /// Largest real part of the other roots above the floor; `None` if there are none.
+    /// Largest real part of the other roots; `None` if none is above the lowest floor.
     pub decay_margin: Option<f64>,
-    /// The floor: every root with `Re s >= floor` was counted.
+    /// The certified floor: every root with `Re s >= floor` was found. It is lowered from near
+    /// the previous point's decay margin (or from `-0.5 / h`) in steps of `2 / h` until a root
+    /// other than the pair is found, down to `-floor_factor / h`.
     pub floor: f64,
     /// `verified`, `count_mismatch` or `not_converged`, or `invalid: <why>` for a point that
     /// could not be evaluated (e.g. a `zeta_bar` below the plant's own damping).
@@ -200,8 +202,25 @@ impl DrFamily {
     }
 }
 
-/// Evaluates one design point for `plant` at `(h, zeta_bar, wd)`, starting the root search from
-/// `guesses` (e.g. the previous point's roots). Returns the point and its roots.
+/// What a neighbouring point of a map passes on: its roots (Newton's starting points) and its
+/// decay margin (where to start the floor).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Neighbour {
+    /// Its roots with `Re s >= floor`.
+    pub roots: Vec<Complex64>,
+    /// Its decay margin.
+    pub decay_margin: Option<f64>,
+    /// Its certified floor.
+    pub floor: f64,
+}
+
+/// Evaluates one design point for `plant` at `(h, zeta_bar, wd)`, starting from a neighbouring
+/// point's roots and decay margin where given. Returns the point and what it passes on.
+///
+/// The floor starts a quarter of `1/h` below the neighbour's decay margin (at the neighbour's
+/// floor if it found no other root, at `-0.5 / h` without a neighbour) and is lowered in steps of `2 / h` until the certified region above it holds a root other
+/// than the designed pair, or it reaches `-floor_factor / h`. The region's size grows like
+/// `e^{h |floor|}`, so starting near the answer is what keeps a point cheap.
 ///
 /// Errors only for invalid inputs (`h`, `wd` not positive and finite, an invalid plant or
 /// settings); a point that cannot be designed (`zeta_bar` below the plant's damping, which would
@@ -212,8 +231,8 @@ pub fn evaluate_point(
     zeta_bar: f64,
     wd: f64,
     settings: &MapSettings,
-    guesses: &[Complex64],
-) -> Result<(MapPoint, Vec<Complex64>), crate::Error> {
+    neighbour: Option<&Neighbour>,
+) -> Result<(MapPoint, Neighbour), crate::Error> {
     plant.validate()?;
     positive("h", h)?;
     positive("wd", wd)?;
@@ -227,7 +246,7 @@ pub fn evaluate_point(
     let w_hat = family.end_frequency().ok().map(|e| e.w_hat);
     let p = family.point(wd);
     let (g1, g2) = (plant.m * p.b1, plant.m * p.b2);
-    let floor = -settings.floor_factor / h;
+    let lowest = -settings.floor_factor / h;
     let mut point = MapPoint {
         h,
         zeta_bar,
@@ -251,7 +270,7 @@ pub fn evaluate_point(
         pair_simple: false,
         pair_re: None,
         decay_margin: None,
-        floor,
+        floor: lowest,
         status: String::new(),
         is_dr: false,
         contradicts_theorem: false,
@@ -265,13 +284,43 @@ pub fn evaluate_point(
         } else {
             format!("invalid: zeta_bar < zeta = {zeta} would need kd < 0")
         };
-        return Ok((point, Vec::new()));
+        return Ok((
+            point,
+            Neighbour {
+                roots: Vec::new(),
+                decay_margin: None,
+                floor: -0.5 / h,
+            },
+        ));
     }
     let q = family.quasipolynomial(p);
-    let sp = spectrum_above(&q, floor, &settings.roots, guesses)?;
     let target = Complex64::new(0.0, wd);
     let near = |r: &Root| modulus_dist(r.s(), target) <= 1e-6 * wd.max(1.0);
+    let start = match neighbour {
+        Some(Neighbour {
+            decay_margin: Some(m),
+            ..
+        }) => m.min(0.0) - 0.25 / h,
+        Some(n) => n.floor,
+        None => -0.5 / h,
+    };
+    let mut floor = start.max(lowest);
+    let mut guesses: &[Complex64] = neighbour.map_or(&[], |n| &n.roots);
+    let mut found: Vec<Complex64>;
+    let sp = loop {
+        let sp = spectrum_above(&q, floor, &settings.roots, guesses)?;
+        point.grid_nodes += sp.grid_nodes;
+        point.contour_evaluations += sp.contour_evaluations;
+        let others = sp.roots.iter().any(|r| !near(r));
+        if others || floor <= lowest || sp.status != Status::Verified {
+            break sp;
+        }
+        found = sp.roots.iter().map(|r| r.s()).collect();
+        guesses = &found;
+        floor = (floor - 2.0 / h).max(lowest);
+    };
     let pair = sp.roots.iter().find(|r| near(r));
+    point.floor = floor;
     point.pair_simple = pair.is_some_and(|r| r.multiplicity == 1);
     point.pair_re = pair.map(|r| r.re);
     point.decay_margin = sp
@@ -283,15 +332,17 @@ pub fn evaluate_point(
     point.rhp_count = sp.rhp_count;
     point.status = crate::roots::status_name(&sp.status).into();
     point.roots_found = sp.roots.len();
-    point.grid_nodes = sp.grid_nodes;
-    point.contour_evaluations = sp.contour_evaluations;
     point.is_dr = sp.status == Status::Verified
         && sp.rhp_count == 0
         && point.pair_simple
         && point.decay_margin.is_none_or(|m| m < 0.0);
     point.contradicts_theorem = point.theorem_applies && point.wd_below_w_hat && !point.is_dr;
-    let roots = sp.roots.iter().map(|r| r.s()).collect();
-    Ok((point, roots))
+    let next = Neighbour {
+        roots: sp.roots.iter().map(|r| r.s()).collect(),
+        decay_margin: point.decay_margin,
+        floor,
+    };
+    Ok((point, next))
 }
 
 fn modulus_dist(a: Complex64, b: Complex64) -> f64 {
@@ -355,13 +406,13 @@ pub fn map(
     let results: Vec<Result<Vec<MapPoint>, crate::Error>> = lines
         .par_iter()
         .map(|&(h, zeta_bar)| {
-            let mut guesses: Vec<Complex64> = Vec::new();
+            let mut neighbour: Option<Neighbour> = None;
             grid.wd
                 .iter()
                 .map(|&wd| {
-                    let (point, roots) =
-                        evaluate_point(plant, h, zeta_bar, wd, settings, &guesses)?;
-                    guesses = roots;
+                    let (point, next) =
+                        evaluate_point(plant, h, zeta_bar, wd, settings, neighbour.as_ref())?;
+                    neighbour = Some(next);
                     Ok(point)
                 })
                 .collect()
@@ -382,7 +433,7 @@ mod tests {
     fn paper_design_is_a_dr_with_its_decay_margin() {
         let plant = Plant::new(1.861, 2.495, 355.6).unwrap();
         let (p, _) =
-            evaluate_point(&plant, 0.012, 0.5, 13.823, &MapSettings::default(), &[]).unwrap();
+            evaluate_point(&plant, 0.012, 0.5, 13.823, &MapSettings::default(), None).unwrap();
         assert!(
             p.theorem_applies && p.is_dr && !p.contradicts_theorem,
             "{p:?}"
@@ -396,7 +447,7 @@ mod tests {
     fn zeta_bar_below_the_plant_is_invalid_not_an_error() {
         let plant = Plant::new(1.861, 2.495, 355.6).unwrap();
         let (p, _) =
-            evaluate_point(&plant, 0.012, 0.01, 13.823, &MapSettings::default(), &[]).unwrap();
+            evaluate_point(&plant, 0.012, 0.01, 13.823, &MapSettings::default(), None).unwrap();
         assert!(p.status.starts_with("invalid"), "{}", p.status);
         assert!(!p.is_dr);
     }

@@ -1,6 +1,8 @@
 //! One module per subcommand.
 
+pub mod boundary;
 pub mod design;
+pub mod map;
 pub mod paper;
 pub mod qp;
 pub mod roots;
