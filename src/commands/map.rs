@@ -109,7 +109,7 @@ pub fn run(cmd: &MapCommand) -> anyhow::Result<bool> {
                 lo.trim().parse().map_err(|_| bad())?,
                 hi.trim().parse().map_err(|_| bad())?,
             );
-            if !(lo < hi) {
+            if !lo.is_finite() || !hi.is_finite() || lo >= hi {
                 return Err(bad());
             }
             Some([lo, hi])
