@@ -299,3 +299,168 @@ fn roots_of_a_file_in_a_region_and_in_qpmr_layout() {
     assert_usage_error(&["roots"], &["--qp FILE or --design"]);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn boundary_writes_csv_and_decides_membership_two_ways() {
+    let dir = std::env::temp_dir().join(format!("drtk-cli-boundary-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv_path = dir.join("gamma.csv");
+    let args = [
+        "boundary",
+        "--m",
+        "1.861",
+        "--c",
+        "2.495",
+        "--k",
+        "355.6",
+        "--h",
+        "0.012",
+        "--branches",
+        "1",
+        "--csv",
+        csv_path.to_str().unwrap(),
+    ];
+    assert!(drtk(&args).status.success());
+    let text = std::fs::read_to_string(&csv_path).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("branch,w,b1,b2,rhp_side"));
+    let first: Vec<f64> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert!(
+        (first[2] + 191.080_064_481_461_6).abs() < 1e-9
+            && (first[3] + 16.116_132_062_648).abs() < 1e-9
+    );
+    assert!(
+        text.lines().any(|l| l.starts_with("1,")),
+        "branch 1 missing"
+    );
+    // membership: the design point's neighbourhood inside, a far point outside
+    let json = |p: &str| -> Value {
+        let out = drtk(&[
+            "boundary",
+            "--a",
+            "13.823171288870784",
+            "--d",
+            "1",
+            "--h",
+            "0.012",
+            "--point",
+            p,
+            "--json",
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let inside = json("30,-10");
+    assert_eq!(inside["membership"]["inside_polygon"], true);
+    assert_eq!(inside["membership"]["rhp_count"], 0);
+    let outside = json("-300,0");
+    assert_eq!(outside["membership"]["inside_polygon"], false);
+    assert_eq!(
+        outside["membership"]["rhp_count"], 1,
+        "b1 < -a^2: one real root in the RHP"
+    );
+    assert_eq!(outside["membership"]["agree"], true);
+    assert_usage_error(&["boundary", "--a", "13.8", "--d", "1"], &["missing --h"]);
+    assert_usage_error(
+        &["boundary", "--a", "-1", "--d", "1", "--h", "0.01"],
+        &["a = -1", "> 0"],
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn map_writes_one_row_per_point_and_a_sidecar() {
+    let dir = std::env::temp_dir().join(format!("drtk-cli-map-{}", std::process::id()));
+    let out = dir.join("m.csv");
+    let args = [
+        "map",
+        "--m",
+        "1.861",
+        "--c",
+        "2.495",
+        "--k",
+        "355.6",
+        "--h",
+        "0.006,0.012",
+        "--zeta-bar",
+        "0.3:0.5:3",
+        "--wd",
+        "5:140:4",
+        "--band",
+        "0,50.26",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let run = drtk(&args);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let mut reader = csv::Reader::from_path(&out).unwrap();
+    let headers = reader.headers().unwrap().clone();
+    for col in [
+        "h",
+        "zeta_bar",
+        "wd",
+        "theorem_applies",
+        "w_hat",
+        "g1",
+        "g2",
+        "kd",
+        "rhp_count",
+        "decay_margin",
+        "is_dr",
+        "status",
+    ] {
+        assert!(headers.iter().any(|h| h == col), "column {col}");
+    }
+    let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+    assert_eq!(rows.len(), 2 * 3 * 4);
+    let col = |name: &str| headers.iter().position(|h| h == name).unwrap();
+    // the paper's point family: h = 0.012, zeta_bar = 0.5 is a DR at wd = 50 (in band)
+    let paper = rows
+        .iter()
+        .find(|r| {
+            &r[col("h")] == "0.012" && &r[col("zeta_bar")] == "0.5" && &r[col("wd")] == "50.0"
+        })
+        .unwrap();
+    assert_eq!(&paper[col("is_dr")], "true");
+    assert_eq!(&paper[col("in_band")], "true");
+    let beyond = rows
+        .iter()
+        .find(|r| {
+            &r[col("wd")] == "140.0" && &r[col("h")] == "0.012" && &r[col("zeta_bar")] == "0.5"
+        })
+        .unwrap();
+    assert_eq!(&beyond[col("in_band")], "false");
+    let sidecar: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.with_extension("json")).unwrap())
+            .unwrap();
+    assert_eq!(sidecar["grid_points"], 24);
+    assert_eq!(sidecar["summary"]["points"], 24);
+    assert!(!sidecar["tool_version"].is_null());
+    assert_usage_error(
+        &[
+            "map", "--m", "1", "--c", "0.1", "--k", "1", "--h", "0:1:0", "--wd", "1",
+        ],
+        &["--h", "empty"],
+    );
+    assert_usage_error(
+        &[
+            "map", "--m", "1", "--c", "0.1", "--k", "1", "--h", "0.01", "--wd", "1", "--band",
+            "5,1",
+        ],
+        &["--band", "LO < HI"],
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

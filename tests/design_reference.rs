@@ -165,5 +165,12 @@ fn drtk_paper_reproduces_every_printed_number() {
     }
     assert!(compared >= 40, "only {compared} comparisons");
     assert_eq!(json["designs"].as_array().unwrap().len(), 2);
+    // Fig. 1: Gamma written as CSV, both designs on its boundary
+    let gamma = &json["gamma"];
+    assert!(out.join("paper/gamma.csv").exists());
+    assert!((gamma["w_hat"].as_f64().unwrap() - 139.997_930_936_292_08).abs() < 1e-9);
+    for d in gamma["designs"].as_array().unwrap() {
+        assert!(d["distance_to_polygon"].as_f64().unwrap() < 1e-3, "{d}");
+    }
     std::fs::remove_dir_all(&out).unwrap();
 }

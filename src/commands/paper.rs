@@ -78,7 +78,59 @@ struct PaperOutput {
     designs: Vec<Design>,
     /// Per design: the designed root, the decay margin and the roots above it.
     roots: Vec<DecayMargin>,
+    /// The paper's Gamma (Fig. 1) and where the designs sit on it.
+    gamma: Gamma,
     table: Vec<Row>,
+}
+
+/// The paper's stability region, as written to `gamma.csv`, and the designs on its boundary.
+#[derive(Debug, Serialize)]
+struct Gamma {
+    a: f64,
+    d: f64,
+    h: f64,
+    w_hat: f64,
+    vertices: usize,
+    csv: String,
+    designs: Vec<GammaDesign>,
+}
+
+/// A design's point `(b1, b2)`: on dGamma by construction.
+#[derive(Debug, Serialize)]
+struct GammaDesign {
+    wd: f64,
+    b1: f64,
+    b2: f64,
+    distance_to_polygon: f64,
+}
+
+/// Traces the paper's Gamma, writes it as CSV into `dir`, and locates the designs on it.
+fn paper_gamma(designs: &[Design], dir: &std::path::Path) -> anyhow::Result<Gamma> {
+    let fam = designs[0].family();
+    let boundary = fam.trace(&analysis::boundary::TraceSettings {
+        branches: 2,
+        ..Default::default()
+    })?;
+    let path = dir.join("gamma.csv");
+    crate::commands::boundary::write_csv(&path, &boundary)?;
+    let designs = designs
+        .iter()
+        .map(|d| GammaDesign {
+            wd: d.wd,
+            b1: d.b1,
+            b2: d.b2,
+            distance_to_polygon: boundary.distance(BoundaryPoint { b1: d.b1, b2: d.b2 }),
+        })
+        .collect();
+    Ok(Gamma {
+        a: fam.a,
+        d: fam.d,
+        h: fam.h,
+        w_hat: boundary.w_hat,
+        vertices: boundary.curve.vertices.len(),
+        csv: path.display().to_string(),
+        designs,
+    })
 }
 
 /// Half a unit of the last printed digit of a decimal string: "58.70" -> 0.005.
@@ -285,11 +337,31 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
         Some(e) => check_platform(e, &designs),
         None => true,
     };
+    let gamma = paper_gamma(&designs, &dir)?;
+    println!(
+        "\nGamma (Fig. 1) for a = {}, d = {}, h = {}: {} vertices up to w_hat = {} rad/s, written to {}",
+        sig(gamma.a, 8),
+        gamma.d,
+        gamma.h,
+        gamma.vertices,
+        sig(gamma.w_hat, 9),
+        gamma.csv
+    );
+    for g in &gamma.designs {
+        println!(
+            "  design wd = {}: (b1, b2) = ({}, {}) lies on dGamma (distance {} to the traced polygon)",
+            g.wd,
+            sig(g.b1, 8),
+            sig(g.b2, 8),
+            sig(g.distance_to_polygon, 2)
+        );
+    }
     let output = PaperOutput {
         tool_version: env!("CARGO_PKG_VERSION"),
         experiment: config.experiment.clone(),
         designs,
         roots: margins,
+        gamma,
         table,
     };
     std::fs::write(&path, serde_json::to_string_pretty(&output)? + "\n")
