@@ -13,7 +13,7 @@
 
 mod trace;
 
-pub use trace::{Boundary, Branch, TraceSettings, Vertex};
+pub use trace::{Boundary, Branch, TraceSettings, Vertex, trace_many};
 
 use crate::error::{ParameterError, positive};
 use crate::quasipoly::Quasipolynomial;

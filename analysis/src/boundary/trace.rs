@@ -122,6 +122,21 @@ impl Boundary {
     }
 }
 
+/// Traces many families at once, in parallel; the results come back in the input order.
+///
+/// ```
+/// use analysis::boundary::{DrFamily, TraceSettings, trace_many};
+/// let fams: Vec<DrFamily> = [0.006, 0.012].iter().map(|&h| DrFamily::new(13.8, 1.0, h).unwrap()).collect();
+/// let out = trace_many(&fams, &TraceSettings::default());
+/// assert!(out[1].as_ref().unwrap().w_hat < out[0].as_ref().unwrap().w_hat);
+/// ```
+pub fn trace_many(
+    families: &[DrFamily],
+    settings: &TraceSettings,
+) -> Vec<Result<Boundary, crate::Error>> {
+    families.par_iter().map(|f| f.trace(settings)).collect()
+}
+
 impl DrFamily {
     /// Traces dGamma (SPEC.md section 3) and, on request, further D-subdivision branches.
     ///
