@@ -143,15 +143,7 @@ proptest! {
 
 #[test]
 fn six_fold_root_is_one_root_of_multiplicity_six() {
-    let c = reference_json("multiple_root.json");
-    let delays = c["delays"].as_array().unwrap().iter().map(num).collect();
-    let coefs = c["coefs_ascending"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|r| r.as_array().unwrap().iter().map(num).collect())
-        .collect();
-    let q = Quasipolynomial::new(delays, coefs).unwrap();
+    let q = quasipolynomial(&reference_json("multiple_root.json"));
     let report = find_roots(&q, &Region::new(-6.0, 2.0, 0.0, 30.0).unwrap(), &settings()).unwrap();
     assert_eq!(report.status, Status::Verified, "{report:?}");
     let multiple: Vec<_> = report.roots.iter().filter(|r| r.multiplicity > 1).collect();

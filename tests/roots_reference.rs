@@ -4,21 +4,9 @@
 mod common;
 
 use analysis::Complex64;
-use analysis::quasipoly::Quasipolynomial;
 use analysis::roots::{Region, RootSettings, Status, find_roots};
 use common::*;
 use serde_json::Value;
-
-fn case_qp(c: &Value) -> Quasipolynomial {
-    let delays = c["delays"].as_array().unwrap().iter().map(num).collect();
-    let coefs = c["coefs_ascending"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|row| row.as_array().unwrap().iter().map(num).collect())
-        .collect();
-    Quasipolynomial::new(delays, coefs).unwrap()
-}
 
 fn case_region(c: &Value) -> Region {
     let r: Vec<f64> = c["region"].as_array().unwrap().iter().map(num).collect();
@@ -27,7 +15,7 @@ fn case_region(c: &Value) -> Region {
 
 fn check_case(name: &str) {
     let c = roots_case(name);
-    let q = case_qp(&c);
+    let q = quasipolynomial(&c);
     let region = case_region(&c);
     let t = std::time::Instant::now();
     let report = find_roots(&q, &region, &RootSettings::default()).unwrap();

@@ -42,3 +42,16 @@ pub fn roots_case(name: &str) -> Value {
 pub fn table_one() -> analysis::plant::Plant {
     analysis::plant::Plant::new(1.861, 2.495, 355.6).unwrap()
 }
+
+/// A quasipolynomial from a reference JSON object with `delays` and `coefs_ascending`
+/// (30-digit strings), as in roots.json and multiple_root.json.
+pub fn quasipolynomial(case: &Value) -> analysis::quasipoly::Quasipolynomial {
+    let delays = case["delays"].as_array().unwrap().iter().map(num).collect();
+    let coefs = case["coefs_ascending"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|row| row.as_array().unwrap().iter().map(num).collect())
+        .collect();
+    analysis::quasipoly::Quasipolynomial::new(delays, coefs).unwrap()
+}
