@@ -4,6 +4,7 @@ use crate::boundary::BoundaryError;
 use crate::design::DesignError;
 use crate::quasipoly::QuasipolyError;
 use crate::roots::RootError;
+use crate::simulate::SimulateError;
 
 /// Every error of the analysis crate.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -23,6 +24,9 @@ pub enum Error {
     /// A root computation cannot start (invalid region or settings).
     #[error(transparent)]
     Roots(#[from] RootError),
+    /// A simulation cannot start (step not dividing a delay, bad sizes).
+    #[error(transparent)]
+    Simulate(#[from] SimulateError),
 }
 
 /// A scalar parameter that is not finite or breaks its sign bound; names the parameter.

@@ -22,6 +22,8 @@
 //!   roots at every point of a `(h, zeta_bar, wd)` grid.
 //! - [`roots`]: characteristic roots in a region (QPmR-style grid mapping, Newton refinement,
 //!   argument-principle verification), rightmost roots and the decay margin of a design.
+//! - [`simulate`]: time-domain simulation of the delay equations (method of steps, RK4 with
+//!   Hermite interpolation), with the paper's experiments as models.
 //! - [`tolerance`]: the one tolerance type used by every iterative routine.
 //!
 //! No printing and no file I/O happen here: inputs and results are plain `serde` types.
@@ -34,6 +36,7 @@ pub mod plant;
 pub mod quasipoly;
 pub mod roots;
 mod scalar;
+pub mod simulate;
 pub mod tolerance;
 
 pub use error::Error;

@@ -1,0 +1,108 @@
+//! The paper's experiments simulated, against data/reference/simulation.json (independent
+//! simulations: RK4 method of steps at dt = 1e-4 cross-checked against an adaptive DDE
+//! integrator to 4e-10 m) and closed forms.
+
+mod common;
+
+use analysis::design::{DesignInput, design};
+use analysis::plant::Plant;
+use analysis::simulate::{
+    AbsorberSetup, SimSettings, absorber_experiment, amplitude, oscillation, primary_alone,
+    sdof_experiment, simulate,
+};
+use common::*;
+
+fn close(name: &str, got: f64, want: f64, tol: f64) {
+    assert!(
+        (got - want).abs() <= tol,
+        "{name}: got {got:.15e}, want {want:.15e}, difference {:.2e} > {tol:.1e}",
+        (got - want).abs()
+    );
+}
+
+#[test]
+fn experiment_1_sustains_the_oscillation_at_wd() {
+    let sim = reference_json("simulation.json");
+    let r = &sim["experiment_1_sdof"];
+    let d = design(&table_one(), &DesignInput::new(0.012, 13.823)).unwrap();
+    let traj = simulate(
+        &sdof_experiment(&d, 5.0, 3.0, 20.0),
+        &SimSettings::default(),
+    )
+    .unwrap();
+    let (t, x) = (traj.t.clone(), traj.component(0));
+    let i3 = t.iter().position(|&tt| (tt - 3.0).abs() < 1e-9).unwrap();
+    // printed with 6 significant digits
+    close("x(3)", x[i3], num(&r["state_at_switch_on"]["x_m"]), 5e-8);
+    close(
+        "v(3)",
+        traj.y[i3][1],
+        num(&r["state_at_switch_on"]["v_m_per_s"]),
+        5e-8,
+    );
+    let w = &r["wd_13.823"];
+    let osc = oscillation(&t, &x, 8.0, 20.0).unwrap();
+    assert!(
+        osc.growth_rate.abs() < 1e-8,
+        "envelope growth {:e} per s",
+        osc.growth_rate
+    );
+    close("omega", osc.omega, 13.823, 1e-6 * 13.823);
+    // the peak height (parabola through the samples), not the largest sample
+    close(
+        "sustained amplitude",
+        osc.amplitude,
+        num(&w["sustained_amplitude_m"]),
+        1e-10,
+    );
+}
+
+#[test]
+fn experiment_2_the_dr_absorber_cancels_the_primary_vibration() {
+    let sim = reference_json("simulation.json");
+    let r = &sim["experiment_2_absorber"]["w_13.823"];
+    let w = 13.823;
+    let d = design(&table_one(), &DesignInput::new(0.012, w)).unwrap();
+    let primary = Plant::new(2.793, 4.325, 763.8).unwrap();
+    let setup = AbsorberSetup {
+        primary,
+        force: 4.0,
+        omega: w,
+        t_on: Some(5.0),
+        t_end: 20.0,
+    };
+    let traj = simulate(&absorber_experiment(&d, &setup), &SimSettings::default()).unwrap();
+    let (t, xp, xa) = (traj.t.clone(), traj.component(0), traj.component(2));
+    close(
+        "primary, passive, window 4 to 5 s",
+        amplitude(&t, &xp, 4.0, 5.0),
+        num(&r["primary_amplitude_passive_window_4_to_5_s_m"]),
+        1e-10,
+    );
+    close(
+        "primary, DR, window 19 to 20 s",
+        amplitude(&t, &xp, 19.0, 20.0),
+        num(&r["primary_amplitude_with_dr_window_19_to_20_s_m"]),
+        1e-10,
+    );
+    // the absorber's steady amplitude is F0 / ka; by 20 s the transient is down to ~ e^-2
+    let xa_amp = amplitude(&t, &xa, 19.0, 20.0);
+    assert!((xa_amp - num(&r["absorber_amplitude_with_dr_steady_m"])).abs() < 0.1 * xa_amp);
+
+    // the primary alone: its steady amplitude is |F0 / (kp - mp w^2 + i cp w)|
+    let alone = simulate(
+        &primary_alone(&primary, 4.0, w, 20.0),
+        &SimSettings::default(),
+    )
+    .unwrap();
+    // the last peak of [15, 20] s; the free transient has decayed to ~3e-7 of it by then
+    let steady = oscillation(&alone.t, &alone.component(0), 15.0, 20.0)
+        .unwrap()
+        .amplitude;
+    close(
+        "primary alone",
+        steady,
+        num(&r["primary_amplitude_without_absorber_steady_m"]),
+        1e-6 * steady,
+    );
+}
