@@ -34,6 +34,8 @@ enum Command {
     Boundary(commands::boundary::BoundaryCommand),
     /// Map the admissible design space over a grid of (h, zeta_bar, wd), as CSV.
     Map(commands::map::MapCommand),
+    /// Simulate one of the paper's experiments (ideal, continuous time), as CSV.
+    Simulate(commands::simulate::SimulateCommand),
 }
 
 fn main() -> ExitCode {
@@ -52,6 +54,7 @@ fn main() -> ExitCode {
         Command::Roots(cmd) => commands::roots::run(cmd),
         Command::Boundary(cmd) => commands::boundary::run(cmd),
         Command::Map(cmd) => commands::map::run(cmd),
+        Command::Simulate(cmd) => commands::simulate::run(cmd).map(|()| true),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

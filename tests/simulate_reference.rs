@@ -7,8 +7,8 @@ mod common;
 use analysis::design::{DesignInput, design};
 use analysis::plant::Plant;
 use analysis::simulate::{
-    AbsorberSetup, SimSettings, absorber_experiment, amplitude, oscillation, primary_alone,
-    sdof_experiment, simulate,
+    AbsorberSetup, SimSettings, absorber_experiment, absorber_quasipolynomial, amplitude,
+    oscillation, primary_alone, sdof_experiment, simulate,
 };
 use common::*;
 
@@ -105,4 +105,38 @@ fn experiment_2_the_dr_absorber_cancels_the_primary_vibration() {
         num(&r["primary_amplitude_without_absorber_steady_m"]),
         1e-6 * steady,
     );
+}
+
+#[test]
+fn coupled_loop_roots_match_the_reference_and_the_simulated_decay() {
+    let sim = reference_json("simulation.json");
+    let r = &sim["experiment_2_absorber"]["w_13.823"];
+    let d = design(&table_one(), &DesignInput::new(0.012, 13.823)).unwrap();
+    let primary = Plant::new(2.793, 4.325, 763.8).unwrap();
+    let q = absorber_quasipolynomial(&d, &primary);
+    let region = analysis::roots::Region::new(-1.0, 1.0, 0.0, 40.0).unwrap();
+    let report = analysis::roots::find_roots(&q, &region, &Default::default()).unwrap();
+    assert_eq!(report.status, analysis::roots::Status::Verified);
+    let found: Vec<_> = report.roots.iter().filter(|x| !x.conjugate).collect();
+    assert_eq!(found.len(), 2, "{found:?}");
+    for (root, want) in found
+        .iter()
+        .zip(r["coupled_closed_loop_rightmost_roots"].as_array().unwrap())
+    {
+        close("Re", root.re, num(&want[0]), 1e-10);
+        close("Im", root.im, num(&want[1]), 1e-10);
+    }
+    // the primary's residual oscillation after the switch decays at the rightmost root's rate
+    let setup = AbsorberSetup {
+        primary,
+        force: 4.0,
+        omega: 13.823,
+        t_on: Some(5.0),
+        t_end: 20.0,
+    };
+    let traj = simulate(&absorber_experiment(&d, &setup), &SimSettings::default()).unwrap();
+    let osc = oscillation(&traj.t, &traj.component(0), 12.0, 20.0).unwrap();
+    // the second root (-0.64) has decayed by e^-4 relative at 12 s: a 1e-2 agreement
+    close("decay rate", osc.growth_rate, found[0].re, 1e-2);
+    close("frequency", osc.omega, found[0].im, 1e-2 * found[0].im);
 }

@@ -6,3 +6,4 @@ pub mod map;
 pub mod paper;
 pub mod qp;
 pub mod roots;
+pub mod simulate;

@@ -173,6 +173,122 @@ fn paper_roots(designs: &[Design]) -> anyhow::Result<(Vec<DecayMargin>, f64)> {
     Ok((margins, pair))
 }
 
+/// The paper's experiments, simulated (ideal, continuous time): CSV files in `dir`, the
+/// numbers compared in the table, and one summary line per run.
+fn paper_experiments(
+    config: &Config,
+    designs: &[Design],
+    dir: &std::path::Path,
+) -> anyhow::Result<(Vec<(&'static str, f64)>, Vec<String>)> {
+    use crate::commands::simulate::{Inputs, Scenario, run_scenario, write_run};
+    use analysis::simulate::{SimSettings, amplitude};
+    let e = config
+        .experiment
+        .as_ref()
+        .ok_or_else(|| anyhow!("missing [experiment]"))?;
+    let primary = config
+        .primary
+        .ok_or_else(|| anyhow!("missing [primary] (Table II)"))?;
+    let settings = SimSettings::default();
+    let mut values = Vec::new();
+    let mut lines = Vec::new();
+    for (i, d) in designs.iter().enumerate() {
+        let inp = Inputs {
+            plant: d.plant,
+            primary,
+            h: d.h,
+            wd: d.wd,
+            force: e.sdof.step_force,
+            t_on: e.sdof.switch_on,
+            t_end: e.sdof.duration,
+        };
+        let run = run_scenario(Scenario::Sdof, &inp, &settings)?;
+        write_run(&dir.join(format!("experiment1_wd{}.csv", d.wd)), &run)?;
+        let o = run
+            .oscillation
+            .ok_or_else(|| anyhow!("experiment 1: no oscillation"))?;
+        lines.push(format!(
+            "experiment 1, wd = {}: sustained peak {} m at {} rad/s, envelope growth {} per s",
+            d.wd,
+            sig(o.amplitude, 10),
+            sig(o.omega, 10),
+            sig(o.growth_rate, 2)
+        ));
+        if i == 0 {
+            let at = |t0: f64, c: usize| {
+                run.rows
+                    .iter()
+                    .find(|r| (r[0] - t0).abs() < 1e-9)
+                    .map_or(f64::NAN, |r| r[c])
+            };
+            values.push(("exp1_x_switch_on", at(e.sdof.switch_on, 1)));
+            values.push(("exp1_v_switch_on", at(e.sdof.switch_on, 2)));
+            values.push(("exp1_amplitude", o.amplitude));
+        }
+    }
+    let d = &designs[0];
+    let inp = Inputs {
+        plant: d.plant,
+        primary,
+        h: d.h,
+        wd: d.wd,
+        force: e.absorber.force_amplitude,
+        t_on: e.absorber.switch_on,
+        t_end: e.absorber.duration,
+    };
+    let column = |run: &crate::commands::simulate::Run, c: usize| -> (Vec<f64>, Vec<f64>) {
+        (
+            run.rows.iter().map(|r| r[0]).collect(),
+            run.rows.iter().map(|r| r[c]).collect(),
+        )
+    };
+    for (scenario, name) in [
+        (Scenario::Primary, "experiment2_primary_alone.csv"),
+        (Scenario::Passive, "experiment2_passive.csv"),
+        (Scenario::Absorber, "experiment2_dr.csv"),
+    ] {
+        let run = run_scenario(scenario, &inp, &settings)?;
+        write_run(&dir.join(name), &run)?;
+        let (t, x) = column(&run, 1);
+        match scenario {
+            Scenario::Primary => {
+                let o = run
+                    .oscillation
+                    .ok_or_else(|| anyhow!("primary alone: no oscillation"))?;
+                values.push(("exp2_primary_alone", o.amplitude));
+            }
+            Scenario::Passive => values.push(("exp2_passive_window", amplitude(&t, &x, 4.0, 5.0))),
+            _ => {
+                let late = amplitude(&t, &x, 19.0, 20.0);
+                values.push(("exp2_dr_window", late));
+                lines.push(format!(
+                    "experiment 2, w = {}: primary amplitude {} m (passive, 4 to 5 s) -> {} m (DR, 19 to 20 s)",
+                    d.wd,
+                    sig(amplitude(&t, &x, 4.0, 5.0), 6),
+                    sig(late, 6)
+                ));
+            }
+        }
+    }
+    let q = analysis::simulate::absorber_quasipolynomial(d, &primary);
+    let region = Region::new(-1.0, 1.0, 0.0, 40.0)?;
+    let report = find_roots(&q, &region, &RootSettings::default())?;
+    let first = report
+        .roots
+        .iter()
+        .find(|r| !r.conjugate)
+        .filter(|_| report.status == Status::Verified)
+        .ok_or_else(|| anyhow!("the coupled loop's rightmost root was not verified"))?;
+    values.push(("exp2_coupled_root_re", first.re));
+    values.push(("exp2_coupled_root_im", first.im));
+    lines.push(format!(
+        "experiment 2: the coupled loop's rightmost root {} + {} i (certified in [-1, 1] x [0, 40])",
+        sig(first.re, 10),
+        sig(first.im, 10)
+    ));
+    Ok((values, lines))
+}
+
 /// The values of every quantity, by id.
 fn computed_values(
     config: &Config,
@@ -261,7 +377,15 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
     };
     let designs = paper_designs(&config)?;
     let (margins, rounded_pair_re) = paper_roots(&designs)?;
-    let values = computed_values(&config, &designs, &margins, rounded_pair_re)?;
+    let mut values = computed_values(&config, &designs, &margins, rounded_pair_re)?;
+    let dir = cmd.out.join("paper");
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let (experiment_values, experiment_lines) = paper_experiments(&config, &designs, &dir)?;
+    values.extend(
+        experiment_values
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v)),
+    );
     let refs: References =
         toml::from_str(PAPER_NUMBERS).context("built-in data/reference/paper_numbers.toml")?;
     let mut table = Vec::with_capacity(refs.row.len());
@@ -326,8 +450,13 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
     println!("The paper's design numbers (SPEC.md section 6), recomputed in full precision\n");
     print!("{}", t.render());
 
-    let dir = cmd.out.join("paper");
-    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    println!(
+        "\nThe experiments, simulated (ideal, continuous time; CSV in {})",
+        dir.display()
+    );
+    for line in &experiment_lines {
+        println!("  {line}");
+    }
     let path = dir.join("design.json");
     let all_agree = table
         .iter()

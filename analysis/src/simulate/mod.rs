@@ -16,7 +16,9 @@ mod envelope;
 mod models;
 
 pub use envelope::{Oscillation, amplitude, oscillation};
-pub use models::{AbsorberSetup, absorber_experiment, primary_alone, sdof_experiment};
+pub use models::{
+    AbsorberSetup, absorber_experiment, absorber_quasipolynomial, primary_alone, sdof_experiment,
+};
 
 use crate::error::{ParameterError, positive};
 use ndarray::{Array1, Array2};

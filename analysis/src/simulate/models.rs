@@ -4,6 +4,7 @@
 use super::{Phase, Signal};
 use crate::design::Design;
 use crate::plant::Plant;
+use crate::quasipoly::Quasipolynomial;
 use ndarray::{Array1, Array2, array};
 
 /// Experiment 1: the plant from rest under a constant force `step_force` on `[0, t_on)`; at
@@ -111,4 +112,35 @@ pub fn primary_alone(primary: &Plant, force: f64, omega: f64, t_end: f64) -> Vec
             omega,
         },
     }]
+}
+
+/// The coupled loop's characteristic quasipolynomial (SPEC.md section 5):
+/// `(mp s^2 + cp s + kp + ka)(ma s^2 + (ca + kd) s + ka + (g1 + g2 s) e^{-h s}) - ka^2`.
+pub fn absorber_quasipolynomial(design: &Design, primary: &Plant) -> Quasipolynomial {
+    let Plant {
+        m: mp,
+        c: cp,
+        k: kp,
+    } = *primary;
+    let Plant {
+        m: ma,
+        c: ca,
+        k: ka,
+    } = design.plant;
+    let p = [kp + ka, cp, mp];
+    let a = [ka, ca + design.kd, ma];
+    let g = [design.g1, design.g2];
+    let mul = |x: &[f64], y: &[f64]| {
+        let mut out = vec![0.0; x.len() + y.len() - 1];
+        for (i, xi) in x.iter().enumerate() {
+            for (j, yj) in y.iter().enumerate() {
+                out[i + j] += xi * yj;
+            }
+        }
+        out
+    };
+    let mut free = mul(&p, &a);
+    free[0] -= ka * ka;
+    Quasipolynomial::new(vec![0.0, design.h], vec![free, mul(&p, &g)])
+        .expect("finite coefficients of a validated design")
 }
