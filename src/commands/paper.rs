@@ -173,13 +173,16 @@ fn paper_roots(designs: &[Design]) -> anyhow::Result<(Vec<DecayMargin>, f64)> {
     Ok((margins, pair))
 }
 
+/// A computed value with the id of its row in `paper_numbers.toml`.
+type Value = (&'static str, f64);
+
 /// The paper's experiments, simulated (ideal, continuous time): CSV files in `dir`, the
 /// numbers compared in the table, and one summary line per run.
 fn paper_experiments(
     config: &Config,
     designs: &[Design],
     dir: &std::path::Path,
-) -> anyhow::Result<(Vec<(&'static str, f64)>, Vec<String>)> {
+) -> anyhow::Result<(Vec<Value>, Vec<String>)> {
     use crate::commands::simulate::{Inputs, Scenario, run_scenario, write_run};
     use analysis::simulate::{SimSettings, amplitude};
     let e = config
