@@ -14,10 +14,15 @@
 
 mod envelope;
 mod models;
+mod sampled;
 
 pub use envelope::{Oscillation, amplitude, oscillation};
 pub use models::{
     AbsorberSetup, absorber_experiment, absorber_quasipolynomial, primary_alone, sdof_experiment,
+};
+pub use sampled::{
+    SampledLoop, SampledPair, VelocityEstimate, discretize, expm, sampled_pair, simulate_sampled,
+    transition_matrix,
 };
 
 use crate::error::{ParameterError, positive};
@@ -48,6 +53,9 @@ pub enum SimulateError {
         /// The step.
         dt: f64,
     },
+    /// The eigenvalue solver failed.
+    #[error("the eigenvalues of the sampled loop could not be computed")]
+    Eigenvalues,
     /// Matrices of mismatched sizes.
     #[error("matrix sizes do not match the state dimension {n}")]
     Dimension {

@@ -1,0 +1,330 @@
+//! The experiment as implemented: the controller at a sampling period `T` with a zero-order
+//! hold, velocity estimated from the measured position, the delay as `N = h / T` samples
+//! (SPEC.md section 5 and the paper's 1 kHz set-up).
+//!
+//! ```text
+//! xm_k = q round(x_k / q)                                   (optional encoder quantisation)
+//! vf_k = alpha vf_{k-1} + (1 - alpha) (xm_k - xm_{k-1}) / T,  alpha = tau / (tau + T),
+//!        tau = 1 / (2 pi fc)                                (or alpha = 0, or vf_k = v_k)
+//! u_k  = -g1 xm_{k-N} - g2 vf_{k-N} - kd vf_k               (optionally applied one sample later)
+//! z_{k+1} = Phi z_k + Gamma (u_k + f_k)                     (exact discretisation, ZOH)
+//! ```
+//!
+//! Without quantisation the loop is linear: its discrete-time eigenvalues `z` (faer) give an
+//! equivalent continuous growth rate `sigma = ln|z| / T` and frequency `arg(z) / T`, so the
+//! detuning of the DR by the implementation shows at once.
+
+use super::{SimulateError, Trajectory};
+use crate::design::Design;
+use crate::error::positive;
+use crate::plant::Plant;
+use ndarray::{Array1, Array2, array};
+use num_complex::Complex64;
+use serde::{Deserialize, Serialize};
+
+/// How the controller estimates velocity.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum VelocityEstimate {
+    /// Backward difference of the measured position, then a first-order low-pass filter.
+    Filtered {
+        /// Cut-off frequency `fc`, Hz.
+        cutoff_hz: f64,
+    },
+    /// The plain backward difference (`alpha = 0`).
+    Difference,
+    /// The exact velocity (for comparison: no estimation error).
+    Exact,
+}
+
+/// The sampled-data implementation of the DR law.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SampledLoop {
+    /// Sampling period `T`, s.
+    pub period: f64,
+    /// The delay in samples, `N = h / T`.
+    pub delay_samples: usize,
+    /// Velocity estimation.
+    pub velocity: VelocityEstimate,
+    /// Encoder resolution in m (`None`: exact measurement). Quantisation makes the loop
+    /// non-linear: it is simulated, not analysed by eigenvalues.
+    pub quantum: Option<f64>,
+    /// Extra samples of computation latency (0 or more): `u_k` is applied from sample `k + latency`.
+    pub latency: usize,
+}
+
+impl SampledLoop {
+    /// The implementation of `design` at period `period`: `N = round(h / T)`, which must be
+    /// exact to 1e-9.
+    pub fn for_design(
+        design: &Design,
+        period: f64,
+        velocity: VelocityEstimate,
+    ) -> Result<Self, SimulateError> {
+        positive("T", period)?;
+        let n = (design.h / period).round();
+        if (design.h / period - n).abs() > 1e-9 * n.max(1.0) || n < 1.0 {
+            return Err(SimulateError::StepDoesNotDivideDelay {
+                tau: design.h,
+                dt: period,
+            });
+        }
+        Ok(Self {
+            period,
+            delay_samples: n as usize,
+            velocity,
+            quantum: None,
+            latency: 0,
+        })
+    }
+
+    fn alpha(&self) -> f64 {
+        match self.velocity {
+            VelocityEstimate::Filtered { cutoff_hz } => {
+                let tau = 1.0 / (2.0 * std::f64::consts::PI * cutoff_hz);
+                tau / (tau + self.period)
+            }
+            _ => 0.0,
+        }
+    }
+}
+
+/// `e^{M}` by scaling and squaring with a Taylor polynomial of degree 18 (for `|M|_1 <= 1/2`
+/// after scaling its truncation error is below 1e-22 relative).
+pub fn expm(m: &Array2<f64>) -> Array2<f64> {
+    let n = m.nrows();
+    let norm = (0..n)
+        .map(|j| (0..n).map(|i| m[[i, j]].abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    let squarings = if norm > 0.5 {
+        (norm / 0.5).log2().ceil() as i32
+    } else {
+        0
+    };
+    let a = m / 2f64.powi(squarings);
+    let mut result = Array2::<f64>::eye(n);
+    let mut term = Array2::<f64>::eye(n);
+    for k in 1..=18 {
+        term = term.dot(&a) / k as f64;
+        result += &term;
+    }
+    for _ in 0..squarings {
+        result = result.dot(&result);
+    }
+    result
+}
+
+/// Exact discretisation of `z' = A z + b u` with `u` held over a period: `(Phi, Gamma)` from
+/// the exponential of `[[A, b], [0, 0]] T`.
+pub fn discretize(a: &Array2<f64>, b: &Array1<f64>, period: f64) -> (Array2<f64>, Array1<f64>) {
+    let n = a.nrows();
+    let mut m = Array2::<f64>::zeros((n + 1, n + 1));
+    for i in 0..n {
+        for j in 0..n {
+            m[[i, j]] = a[[i, j]] * period;
+        }
+        m[[i, n]] = b[i] * period;
+    }
+    let e = expm(&m);
+    let phi = e.slice(ndarray::s![..n, ..n]).to_owned();
+    let gamma = e.slice(ndarray::s![..n, n]).to_owned();
+    (phi, gamma)
+}
+
+fn plant_matrices(p: &Plant, kd_in_plant: f64) -> (Array2<f64>, Array1<f64>) {
+    let Plant { m, c, k } = *p;
+    (
+        array![[0.0, 1.0], [-k / m, -(c + kd_in_plant) / m]],
+        array![0.0, 1.0 / m],
+    )
+}
+
+/// The linear closed loop's transition matrix, on the state
+/// `[x_k, v_k, x_{k-1}..x_{k-N}, vf_{k-1}..vf_{k-N}, u_{k-1}..u_{k-latency}]`
+/// (with exact velocity the `vf` part holds `v_{k-1}..v_{k-N}` and `x_{k-1}` is kept for
+/// uniformity).
+pub fn transition_matrix(design: &Design, lp: &SampledLoop) -> Array2<f64> {
+    let n = lp.delay_samples;
+    let lat = lp.latency;
+    let dim = 2 + n + n + lat;
+    let (a, b) = plant_matrices(&design.plant, 0.0);
+    let (phi, gamma) = discretize(&a, &b, lp.period);
+    let t = lp.period;
+    let alpha = lp.alpha();
+    let ix = |j: usize| 2 + (j - 1); // x_{k-j}, j = 1..=n
+    let ivf = |j: usize| 2 + n + (j - 1); // vf_{k-j}
+    let iu = |j: usize| 2 + 2 * n + (j - 1); // u_{k-j}
+    // vf_k as a row over the state
+    let mut vf = Array1::<f64>::zeros(dim);
+    match lp.velocity {
+        VelocityEstimate::Exact => vf[1] = 1.0,
+        _ => {
+            vf[0] += (1.0 - alpha) / t;
+            vf[ix(1)] -= (1.0 - alpha) / t;
+            vf[ivf(1)] += alpha;
+        }
+    }
+    // u_k = -g1 x_{k-N} - g2 vf_{k-N} - kd vf_k
+    let mut u = -design.kd * &vf;
+    u[ix(n)] -= design.g1;
+    u[ivf(n)] -= design.g2;
+    // the input applied over this period: u_k, or u_{k-latency}
+    let mut applied = Array1::<f64>::zeros(dim);
+    if lat == 0 {
+        applied.assign(&u);
+    } else {
+        applied[iu(lat)] = 1.0;
+    }
+    let mut m = Array2::<f64>::zeros((dim, dim));
+    for r in 0..2 {
+        for c in 0..2 {
+            m[[r, c]] += phi[[r, c]];
+        }
+        for c in 0..dim {
+            m[[r, c]] += gamma[r] * applied[c];
+        }
+    }
+    // shifts: x_{k+1-1} = x_k, x_{k+1-j} = x_{k-(j-1)}
+    m[[ix(1), 0]] = 1.0;
+    for j in 2..=n {
+        m[[ix(j), ix(j - 1)]] = 1.0;
+    }
+    for c in 0..dim {
+        m[[ivf(1), c]] = vf[c];
+    }
+    for j in 2..=n {
+        m[[ivf(j), ivf(j - 1)]] = 1.0;
+    }
+    if lat > 0 {
+        for c in 0..dim {
+            m[[iu(1), c]] = u[c];
+        }
+        for j in 2..=lat {
+            m[[iu(j), iu(j - 1)]] = 1.0;
+        }
+    }
+    m
+}
+
+/// The sampled loop's eigenvalue that corresponds to the designed pair, as continuous rates.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SampledPair {
+    /// The eigenvalue `z` nearest `e^{i wd T}`.
+    pub z: Complex64,
+    /// `ln|z| / T`: the growth rate the implementation gives the DR's oscillation, 1/s.
+    pub growth_rate: f64,
+    /// `arg(z) / T`, rad/s.
+    pub omega: f64,
+    /// The largest `ln|z| / T` over all eigenvalues.
+    pub max_growth_rate: f64,
+}
+
+/// The eigenvalues of the linear sampled loop (faer), and the designed pair among them.
+pub fn sampled_pair(design: &Design, lp: &SampledLoop) -> Result<SampledPair, SimulateError> {
+    let m = transition_matrix(design, lp);
+    let dim = m.nrows();
+    let fm = faer::Mat::<f64>::from_fn(dim, dim, |i, j| m[[i, j]]);
+    let eig = fm.eigenvalues().map_err(|_| SimulateError::Eigenvalues)?;
+    let t = lp.period;
+    let target = Complex64::from_polar(1.0, design.wd * t);
+    let z = eig
+        .iter()
+        .map(|e| Complex64::new(e.re, e.im))
+        .min_by(|a, b| (a - target).norm().total_cmp(&(b - target).norm()))
+        .ok_or(SimulateError::Eigenvalues)?;
+    let max_growth_rate = eig
+        .iter()
+        .map(|e| Complex64::new(e.re, e.im).norm().ln() / t)
+        .fold(f64::NEG_INFINITY, f64::max);
+    Ok(SampledPair {
+        z,
+        growth_rate: z.norm().ln() / t,
+        omega: z.arg().abs() / t,
+        max_growth_rate,
+    })
+}
+
+/// Experiment 1 as implemented: the step force on `[0, t_on)`, the sampled DR law from
+/// `t_on` (its delay line and filter running from `t = 0`), to `t_end`. Samples `(x, v, u)`.
+pub fn simulate_sampled(
+    design: &Design,
+    lp: &SampledLoop,
+    step_force: f64,
+    t_on: f64,
+    t_end: f64,
+) -> Result<Trajectory, SimulateError> {
+    let t = positive("T", lp.period)?;
+    let (a, b) = plant_matrices(&design.plant, 0.0);
+    let (phi, gamma) = discretize(&a, &b, t);
+    let steps = (t_end / t).round() as usize;
+    let on = (t_on / t).round() as usize;
+    let n = lp.delay_samples;
+    let alpha = lp.alpha();
+    let measure = |x: f64| lp.quantum.map_or(x, |q| q * (x / q).round());
+    let mut z = [0.0f64, 0.0];
+    let mut xm_hist = vec![0.0; steps + 1];
+    let mut vf_hist = vec![0.0; steps + 1];
+    let mut u_hist = vec![0.0; steps + 1];
+    let mut out = Trajectory {
+        t: Vec::with_capacity(steps + 1),
+        y: Vec::with_capacity(steps + 1),
+        dt: t,
+    };
+    for k in 0..=steps {
+        let xm = measure(z[0]);
+        let vf = match lp.velocity {
+            VelocityEstimate::Exact => z[1],
+            _ if k == 0 => 0.0,
+            _ => alpha * vf_hist[k - 1] + (1.0 - alpha) * (xm - xm_hist[k - 1]) / t,
+        };
+        xm_hist[k] = xm;
+        vf_hist[k] = vf;
+        let u = if k >= on {
+            let (xd, vd) = if k >= n {
+                (xm_hist[k - n], vf_hist[k - n])
+            } else {
+                (0.0, 0.0)
+            };
+            -design.g1 * xd - design.g2 * vd - design.kd * vf
+        } else {
+            0.0
+        };
+        u_hist[k] = u;
+        out.t.push(k as f64 * t);
+        out.y.push(vec![z[0], z[1], u]);
+        if k == steps {
+            break;
+        }
+        let applied = if k >= lp.latency {
+            u_hist[k - lp.latency]
+        } else {
+            0.0
+        };
+        let force = if k < on { step_force } else { 0.0 } + applied;
+        let next = [
+            phi[[0, 0]] * z[0] + phi[[0, 1]] * z[1] + gamma[0] * force,
+            phi[[1, 0]] * z[0] + phi[[1, 1]] * z[1] + gamma[1] * force,
+        ];
+        z = next;
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn expm_of_a_rotation_generator() {
+        let m = array![[0.0, -2.0], [2.0, 0.0]];
+        let e = expm(&m);
+        assert!((e[[0, 0]] - 2f64.cos()).abs() < 1e-15 && (e[[1, 0]] - 2f64.sin()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn discretisation_of_an_integrator_chain() {
+        // x'' = u: Phi = [[1, T], [0, 1]], Gamma = [T^2/2, T]
+        let (phi, gamma) = discretize(&array![[0.0, 1.0], [0.0, 0.0]], &array![0.0, 1.0], 0.1);
+        assert!((phi[[0, 1]] - 0.1).abs() < 1e-16 && (gamma[0] - 0.005).abs() < 1e-17);
+    }
+}
