@@ -182,151 +182,132 @@ pub fn simulate(phases: &[Phase], settings: &SimSettings) -> Result<Trajectory, 
         prev = end;
     }
     let total = prev;
-    // flat storage: node k's state at y[k n .. (k+1) n]; derivatives from the left (ending the
-    // interval before node k) and from the right (starting the interval after it)
-    let mut y = vec![0.0; (total + 1) * n];
-    let mut fl = vec![0.0; (total + 1) * n];
-    let mut fr = vec![0.0; (total + 1) * n];
+    let max_lag = phases
+        .iter()
+        .flat_map(|p| {
+            p.delayed
+                .iter()
+                .map(|(tau, _)| steps_in(*tau, dt).expect("checked"))
+        })
+        .max()
+        .unwrap_or(0);
+    // Ring buffers of the last max_lag + 2 nodes: node k's state at y[(k % ring) n ..];
+    // derivatives from the left (ending the interval before node k) and from the right
+    // (starting the interval after it).
+    // a power of two, so that the slot is a mask, not a division
+    let ring = (max_lag + 2).next_power_of_two();
+    let slot = |k: usize| (k & (ring - 1)) * n;
+    let mut y = vec![0.0; ring * n];
+    let mut fl = vec![0.0; ring * n];
+    let mut fr = vec![0.0; ring * n];
     let mut out = Trajectory {
         t: vec![0.0],
         y: vec![vec![0.0; n]],
         dt,
     };
     let mut k = 0usize;
-    let mut delayed = vec![0.0; n];
     let mut stage = vec![0.0; n];
-    let (mut k1, mut k2, mut k3, mut k4) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut mid = vec![0.0; n * phases.iter().map(|p| p.delayed.len()).max().unwrap_or(0)];
+    let (mut k2, mut k3, mut k4, mut d) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     for (phase, &end) in phases.iter().zip(&ends) {
-        let lags: Vec<(usize, &Array2<f64>)> = phase
+        // sparse rows (the models' matrices are mostly zeros), summed in registers
+        let rows = |a: &Array2<f64>| -> Vec<Vec<(usize, f64)>> {
+            (0..n)
+                .map(|r| {
+                    (0..n)
+                        .filter(|&c| a[[r, c]] != 0.0)
+                        .map(|c| (c, a[[r, c]]))
+                        .collect()
+                })
+                .collect()
+        };
+        let a0 = rows(&phase.a0);
+        let lags: Vec<usize> = phase
             .delayed
             .iter()
-            .map(|(tau, a)| (steps_in(*tau, dt).expect("checked"), a))
+            .map(|(tau, _)| steps_in(*tau, dt).expect("checked"))
             .collect();
-        // d = A0 s + sum_j A_j y(t - tau_j) + b f(t); `when` says where the delayed values are:
-        // at node `node - lag` (Node) or at the midpoint of the interval ending there (Mid)
-        let rhs = |t: f64,
-                   s: &[f64],
-                   node: usize,
-                   midpoint: bool,
-                   y: &[f64],
-                   fl: &[f64],
-                   fr: &[f64],
-                   delayed: &mut [f64],
-                   d: &mut [f64]| {
-            for (r, dr) in d.iter_mut().enumerate() {
-                *dr = (0..n).map(|c| phase.a0[[r, c]] * s[c]).sum::<f64>();
-            }
-            for &(lag, a) in &lags {
-                if node < lag || (midpoint && node == lag) {
-                    continue; // zero history
+        let ad: Vec<Vec<Vec<(usize, f64)>>> = phase.delayed.iter().map(|(_, a)| rows(a)).collect();
+        let bv = phase.b.to_vec();
+        // d = A0 s + sum_j A_j yd[j] + b f, with yd[j n .. (j + 1) n] the state delayed by lag j
+        let rhs = |s: &[f64], yd: &[f64], f: f64, d: &mut [f64]| {
+            for r in 0..n {
+                let mut acc = bv[r] * f;
+                for &(c, v) in &a0[r] {
+                    acc += v * s[c];
                 }
-                let j = node - lag;
-                if midpoint {
-                    let i = j - 1;
-                    for c in 0..n {
-                        delayed[c] = 0.5 * (y[i * n + c] + y[j * n + c])
-                            + dt * (fr[i * n + c] - fl[j * n + c]) / 8.0;
+                for (j, aj) in ad.iter().enumerate() {
+                    for &(c, v) in &aj[r] {
+                        acc += v * yd[j * n + c];
                     }
-                } else {
-                    delayed.copy_from_slice(&y[j * n..(j + 1) * n]);
                 }
-                for (r, dr) in d.iter_mut().enumerate() {
-                    *dr += (0..n).map(|c| a[[r, c]] * delayed[c]).sum::<f64>();
-                }
-            }
-            let u = phase.input.at(t);
-            for (dr, br) in d.iter_mut().zip(&phase.b) {
-                *dr += br * u;
+                d[r] = acc;
             }
         };
+        // y(t_node - lag) for every lag, zero before t = 0
+        let node_values = |y: &[f64], node: usize, out: &mut [f64]| {
+            for (j, &lag) in lags.iter().enumerate() {
+                for c in 0..n {
+                    out[j * n + c] = if node < lag {
+                        0.0
+                    } else {
+                        y[slot(node - lag) + c]
+                    };
+                }
+            }
+        };
+        let mut at_node = vec![0.0; n * lags.len()];
         // the derivative from the right at the phase's first node (a switch)
         {
-            let s0 = y[k * n..(k + 1) * n].to_vec();
-            let mut d = vec![0.0; n];
-            rhs(
-                k as f64 * dt,
-                &s0,
-                k,
-                false,
-                &y,
-                &fl,
-                &fr,
-                &mut delayed,
-                &mut d,
-            );
-            fr[k * n..(k + 1) * n].copy_from_slice(&d);
+            let s0 = y[slot(k)..slot(k) + n].to_vec();
+            node_values(&y, k, &mut at_node);
+            rhs(&s0, &at_node, phase.input.at(k as f64 * dt), &mut d);
+            fr[slot(k)..slot(k) + n].copy_from_slice(&d);
             if k == 0 {
                 fl[..n].copy_from_slice(&d);
             }
         }
         while k < end {
             let t = k as f64 * dt;
-            let (lo, hi) = (k * n, (k + 1) * n);
-            k1.copy_from_slice(&fr[lo..hi]);
-            for c in 0..n {
-                stage[c] = y[lo + c] + 0.5 * dt * k1[c];
+            let (lo, hi) = (slot(k), slot(k + 1));
+            // the delayed states at t + dt/2: midpoints of [node - lag, node - lag + 1] by
+            // cubic Hermite interpolation (zero history before t = 0)
+            for (j, &lag) in lags.iter().enumerate() {
+                for c in 0..n {
+                    mid[j * n + c] = if k < lag {
+                        0.0
+                    } else {
+                        let (i0, i1) = (slot(k - lag), slot(k + 1 - lag));
+                        0.5 * (y[i0 + c] + y[i1 + c]) + dt * (fr[i0 + c] - fl[i1 + c]) / 8.0
+                    };
+                }
             }
-            rhs(
-                t + 0.5 * dt,
-                &stage,
-                k + 1,
-                true,
-                &y,
-                &fl,
-                &fr,
-                &mut delayed,
-                &mut k2,
-            );
+            node_values(&y, k + 1, &mut at_node);
+            let (f_mid, f_end) = (phase.input.at(t + 0.5 * dt), phase.input.at(t + dt));
+            for c in 0..n {
+                stage[c] = y[lo + c] + 0.5 * dt * fr[lo + c];
+            }
+            rhs(&stage, &mid, f_mid, &mut k2);
             for c in 0..n {
                 stage[c] = y[lo + c] + 0.5 * dt * k2[c];
             }
-            rhs(
-                t + 0.5 * dt,
-                &stage,
-                k + 1,
-                true,
-                &y,
-                &fl,
-                &fr,
-                &mut delayed,
-                &mut k3,
-            );
+            rhs(&stage, &mid, f_mid, &mut k3);
             for c in 0..n {
                 stage[c] = y[lo + c] + dt * k3[c];
             }
-            rhs(
-                t + dt,
-                &stage,
-                k + 1,
-                false,
-                &y,
-                &fl,
-                &fr,
-                &mut delayed,
-                &mut k4,
-            );
+            rhs(&stage, &at_node, f_end, &mut k4);
             for c in 0..n {
-                y[hi + c] = y[lo + c] + dt / 6.0 * (k1[c] + 2.0 * k2[c] + 2.0 * k3[c] + k4[c]);
+                stage[c] = y[lo + c] + dt / 6.0 * (fr[lo + c] + 2.0 * k2[c] + 2.0 * k3[c] + k4[c]);
             }
-            let next = y[hi..hi + n].to_vec();
-            let mut d = vec![0.0; n];
-            rhs(
-                t + dt,
-                &next,
-                k + 1,
-                false,
-                &y,
-                &fl,
-                &fr,
-                &mut delayed,
-                &mut d,
-            );
+            // the derivative at the new node (from both sides, until a switch overrides)
+            rhs(&stage, &at_node, f_end, &mut d);
+            y[hi..hi + n].copy_from_slice(&stage);
             fl[hi..hi + n].copy_from_slice(&d);
             fr[hi..hi + n].copy_from_slice(&d);
             k += 1;
             if k % settings.stride == 0 || k == total {
                 out.t.push(k as f64 * dt);
-                out.y.push(next);
+                out.y.push(stage.clone());
             }
         }
     }

@@ -1,0 +1,37 @@
+//! One 20 s run of the paper's experiment 2 (the DR absorber), ideal simulation at dt = 1e-4 s,
+//! the accuracy of the reference (4e-10 m); and experiment 1.
+
+use analysis::design::{DesignInput, design};
+use analysis::plant::Plant;
+use analysis::simulate::{
+    AbsorberSetup, SimSettings, absorber_experiment, sdof_experiment, simulate,
+};
+use criterion::{Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
+
+fn bench(c: &mut Criterion) {
+    let plant = Plant::new(1.861, 2.495, 355.6).unwrap();
+    let d = design(&plant, &DesignInput::new(0.012, 13.823)).unwrap();
+    let setup = AbsorberSetup {
+        primary: Plant::new(2.793, 4.325, 763.8).unwrap(),
+        force: 4.0,
+        omega: 13.823,
+        t_on: Some(5.0),
+        t_end: 20.0,
+    };
+    let settings = SimSettings::default();
+    let exp2 = absorber_experiment(&d, &setup);
+    let exp1 = sdof_experiment(&d, 5.0, 3.0, 20.0);
+    let mut group = c.benchmark_group("simulate");
+    group.sample_size(20);
+    group.bench_function("experiment_2_absorber_20s", |b| {
+        b.iter(|| simulate(black_box(&exp2), &settings).unwrap())
+    });
+    group.bench_function("experiment_1_sdof_20s", |b| {
+        b.iter(|| simulate(black_box(&exp1), &settings).unwrap())
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
