@@ -464,3 +464,54 @@ fn map_writes_one_row_per_point_and_a_sidecar() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn simulate_writes_the_experiments_and_the_sampled_loop() {
+    let dir = std::env::temp_dir().join(format!("drtk-cli-sim-{}", std::process::id()));
+    let csv_path = dir.join("sdof.csv");
+    let out = drtk(&[
+        "simulate",
+        "sdof",
+        "--t-end",
+        "6",
+        "--out",
+        csv_path.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&csv_path).unwrap();
+    assert_eq!(text.lines().next(), Some("t,x,v,f,u"));
+    assert_eq!(text.lines().count(), 1 + 6001);
+    let sampled = dir.join("sampled.csv");
+    let out = drtk(&[
+        "simulate",
+        "sdof",
+        "--sampled",
+        "--velocity",
+        "difference",
+        "--t-end",
+        "10",
+        "--out",
+        sampled.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let said = String::from_utf8(out.stdout).unwrap();
+    assert!(said.contains("-0.006634"), "{said}");
+    assert_usage_error(&["simulate", "absorber", "--sampled"], &["sdof"]);
+    assert_usage_error(
+        &["simulate", "sdof", "--dt", "7e-4"],
+        &["not a multiple of dt"],
+    );
+    assert_usage_error(
+        &["simulate", "sdof", "--dt", "2.5e-3"],
+        &["not a whole number of steps"],
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

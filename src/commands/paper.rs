@@ -273,6 +273,31 @@ fn paper_experiments(
             }
         }
     }
+    // the experiment as implemented: 1 kHz, ZOH, delay as samples, three velocity estimates
+    {
+        use analysis::simulate::{SampledLoop, VelocityEstimate, sampled_pair};
+        for d in designs {
+            let mut parts = Vec::new();
+            for (name, v) in [
+                ("exact velocity", VelocityEstimate::Exact),
+                ("backward difference", VelocityEstimate::Difference),
+                (
+                    "difference + 50 Hz low-pass (cut-off assumed)",
+                    VelocityEstimate::Filtered { cutoff_hz: 50.0 },
+                ),
+            ] {
+                let lp = SampledLoop::for_design(d, e.sampling_period, v)?;
+                let p = sampled_pair(d, &lp)?;
+                parts.push(format!("{name} {} per s", sig(p.growth_rate, 3)));
+            }
+            lines.push(format!(
+                "as implemented at {} Hz, wd = {}: the pair grows at {}",
+                1.0 / e.sampling_period,
+                d.wd,
+                parts.join(", ")
+            ));
+        }
+    }
     let q = analysis::simulate::absorber_quasipolynomial(d, &primary);
     let region = Region::new(-1.0, 1.0, 0.0, 40.0)?;
     let report = find_roots(&q, &region, &RootSettings::default())?;
@@ -453,10 +478,7 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
     println!("The paper's design numbers (SPEC.md section 6), recomputed in full precision\n");
     print!("{}", t.render());
 
-    println!(
-        "\nThe experiments, simulated (ideal, continuous time; CSV in {})",
-        dir.display()
-    );
+    println!("\nThe experiments, simulated (CSV in {})", dir.display());
     for line in &experiment_lines {
         println!("  {line}");
     }

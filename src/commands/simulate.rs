@@ -61,6 +61,35 @@ pub struct SimulateCommand {
     /// Output CSV (default: out/<scenario>.csv).
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
+    /// Simulate the experiment as implemented: sampled controller with ZOH (sdof only).
+    #[arg(long)]
+    sampled: bool,
+    /// Sampling period T in s (default: the parameter file's, 1 ms); must divide h.
+    #[arg(long, requires = "sampled")]
+    period: Option<f64>,
+    /// Velocity estimate of the sampled controller.
+    #[arg(long, value_enum, default_value = "filtered", requires = "sampled")]
+    velocity: Velocity,
+    /// Cut-off of the velocity filter, Hz (the paper does not state it).
+    #[arg(long, default_value_t = 50.0, requires = "sampled")]
+    cutoff_hz: f64,
+    /// Encoder resolution in m (quantised position measurement).
+    #[arg(long, requires = "sampled")]
+    quantum: Option<f64>,
+    /// Extra samples of computation latency.
+    #[arg(long, default_value_t = 0, requires = "sampled")]
+    latency: usize,
+}
+
+/// Velocity estimates of the sampled controller.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Velocity {
+    /// Backward difference and a first-order low-pass filter (the paper's).
+    Filtered,
+    /// The plain backward difference.
+    Difference,
+    /// The exact velocity (for comparison).
+    Exact,
 }
 
 /// A finished run: the CSV columns and a summary.
@@ -238,9 +267,80 @@ pub fn write_run(path: &Path, run: &Run) -> anyhow::Result<()> {
         .with_context(|| format!("cannot write {}", path.display()))
 }
 
+/// The sampled-data run of experiment 1: CSV `t, x, v, u` and the loop's eigen-analysis.
+fn run_sampled(cmd: &SimulateCommand, inp: &Inputs) -> anyhow::Result<()> {
+    use analysis::simulate::{SampledLoop, VelocityEstimate, sampled_pair, simulate_sampled};
+    if cmd.scenario != Scenario::Sdof {
+        anyhow::bail!("--sampled is implemented for the sdof scenario only");
+    }
+    let d = design(&inp.plant, &DesignInput::new(inp.h, inp.wd))?;
+    let config = match &cmd.config {
+        Some(p) => Config::load(p)?,
+        None => Config::paper(),
+    };
+    let period = cmd
+        .period
+        .or(config.experiment.map(|e| e.sampling_period))
+        .ok_or_else(|| anyhow!("missing --period"))?;
+    let velocity = match cmd.velocity {
+        Velocity::Filtered => VelocityEstimate::Filtered {
+            cutoff_hz: cmd.cutoff_hz,
+        },
+        Velocity::Difference => VelocityEstimate::Difference,
+        Velocity::Exact => VelocityEstimate::Exact,
+    };
+    let mut lp = SampledLoop::for_design(&d, period, velocity)?;
+    lp.quantum = cmd.quantum;
+    lp.latency = cmd.latency;
+    let pair = sampled_pair(&d, &lp)?;
+    let traj = simulate_sampled(&d, &lp, inp.force, inp.t_on, inp.t_end)?;
+    let run = Run {
+        columns: vec!["t", "x", "v", "u"],
+        rows: traj
+            .t
+            .iter()
+            .zip(&traj.y)
+            .map(|(t, y)| vec![*t, y[0], y[1], y[2]])
+            .collect(),
+        oscillation: oscillation(&traj.t, &traj.component(0), 0.6 * inp.t_end, inp.t_end),
+    };
+    let path = cmd
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out/sdof_sampled.csv"));
+    write_run(&path, &run)?;
+    println!(
+        "sampled loop (T = {} s, N = {}, {:?}{}): the designed pair grows at sigma = ln|z|/T = {} per s, turning at {} rad/s (largest growth over all eigenvalues {} per s)",
+        lp.period,
+        lp.delay_samples,
+        velocity,
+        if lp.latency > 0 {
+            format!(", latency {}", lp.latency)
+        } else {
+            String::new()
+        },
+        sig(pair.growth_rate, 4),
+        sig(pair.omega, 8),
+        sig(pair.max_growth_rate, 4)
+    );
+    if let Some(o) = run.oscillation {
+        println!(
+            "simulated over the last 40 %: peak {} m, frequency {} rad/s, envelope growth {} per s",
+            sig(o.amplitude, 8),
+            sig(o.omega, 8),
+            sig(o.growth_rate, 4)
+        );
+    }
+    println!("written: {}", path.display());
+    Ok(())
+}
+
 /// Runs `drtk simulate`.
 pub fn run(cmd: &SimulateCommand) -> anyhow::Result<()> {
     let inp = cmd.inputs()?;
+    if cmd.sampled {
+        return run_sampled(cmd, &inp);
+    }
     let settings = SimSettings {
         dt: cmd.dt,
         stride: cmd.stride,
