@@ -72,7 +72,7 @@ proptest! {
         let w_hat = design(&plant, &DesignInput::new(h, 1e-9)).unwrap().w_hat;
         let d = design(&plant, &DesignInput::new(h, wf * w_hat)).unwrap();
         let (t0, t_end) = (1.0, 16.0);
-        let settings = SimSettings { dt: 1e-4, stride: 1 };
+        let settings = SimSettings { dt: 1e-4, stride: 1, ..SimSettings::default() };
         let traj = simulate(&sdof_experiment(&d, 1.0, t0, t_end), &settings).unwrap();
         let osc = oscillation(&traj.t, &traj.component(0), 6.0, t_end).unwrap();
         prop_assert!(osc.growth_rate.abs() < 1e-6, "growth {:e}", osc.growth_rate);

@@ -140,3 +140,43 @@ fn coupled_loop_roots_match_the_reference_and_the_simulated_decay() {
     close("decay rate", osc.growth_rate, found[0].re, 1e-2);
     close("frequency", osc.omega, found[0].im, 1e-2 * found[0].im);
 }
+
+#[test]
+fn exponential_scheme_at_larger_steps_keeps_the_reference_accuracy() {
+    use analysis::simulate::Method;
+    let sim = reference_json("simulation.json");
+    let r = &sim["experiment_2_absorber"]["w_13.823"];
+    let d = design(&table_one(), &DesignInput::new(0.012, 13.823)).unwrap();
+    let setup = AbsorberSetup {
+        primary: Plant::new(2.793, 4.325, 763.8).unwrap(),
+        force: 4.0,
+        omega: 13.823,
+        t_on: Some(5.0),
+        t_end: 20.0,
+    };
+    for dt in [1e-4, 5e-4, 1e-3] {
+        let settings = SimSettings {
+            dt,
+            stride: (1e-3 / dt).round() as usize,
+            method: Method::Exponential,
+        };
+        let traj = simulate(&absorber_experiment(&d, &setup), &settings).unwrap();
+        let (t, xp) = (traj.t.clone(), traj.component(0));
+        let passive = amplitude(&t, &xp, 4.0, 5.0);
+        let dr = amplitude(&t, &xp, 19.0, 20.0);
+        // measured: 7e-14 and 1.5e-13 m at dt = 1e-3; the references agree with each other to
+        // 4e-10 m, so that is the bound asserted
+        close(
+            "passive window",
+            passive,
+            num(&r["primary_amplitude_passive_window_4_to_5_s_m"]),
+            4e-10,
+        );
+        close(
+            "DR window",
+            dr,
+            num(&r["primary_amplitude_with_dr_window_19_to_20_s_m"]),
+            4e-10,
+        );
+    }
+}

@@ -4,7 +4,7 @@
 use analysis::design::{DesignInput, design};
 use analysis::plant::Plant;
 use analysis::simulate::{
-    AbsorberSetup, SimSettings, absorber_experiment, sdof_experiment, simulate,
+    AbsorberSetup, Method, SimSettings, absorber_experiment, sdof_experiment, simulate,
 };
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -29,6 +29,15 @@ fn bench(c: &mut Criterion) {
     });
     group.bench_function("experiment_1_sdof_20s", |b| {
         b.iter(|| simulate(black_box(&exp1), &settings).unwrap())
+    });
+    // the exponential scheme at dt = 1e-3 s: 1.5e-13 m from the reference (tests)
+    let fast = SimSettings {
+        dt: 1e-3,
+        stride: 1,
+        method: Method::Exponential,
+    };
+    group.bench_function("experiment_2_absorber_20s_exponential_dt1e-3", |b| {
+        b.iter(|| simulate(black_box(&exp2), &fast).unwrap())
     });
     group.finish();
 }

@@ -58,6 +58,9 @@ pub struct SimulateCommand {
     /// Output every STRIDE steps.
     #[arg(long, default_value_t = 10)]
     stride: usize,
+    /// Integration scheme: rk4 (the reference's) or exponential (faster, for larger steps).
+    #[arg(long, value_enum, default_value = "rk4")]
+    method: SchemeArg,
     /// Output CSV (default: out/<scenario>.csv).
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
@@ -79,6 +82,15 @@ pub struct SimulateCommand {
     /// Extra samples of computation latency.
     #[arg(long, default_value_t = 0, requires = "sampled")]
     latency: usize,
+}
+
+/// Integration schemes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SchemeArg {
+    /// Classical Runge-Kutta, order 4.
+    Rk4,
+    /// Exponential integration with Hermite interpolation of the delayed states.
+    Exponential,
 }
 
 /// Velocity estimates of the sampled controller.
@@ -344,6 +356,10 @@ pub fn run(cmd: &SimulateCommand) -> anyhow::Result<()> {
     let settings = SimSettings {
         dt: cmd.dt,
         stride: cmd.stride,
+        method: match cmd.method {
+            SchemeArg::Rk4 => analysis::simulate::Method::Rk4,
+            SchemeArg::Exponential => analysis::simulate::Method::Exponential,
+        },
     };
     let r = run_scenario(cmd.scenario, &inp, &settings)?;
     let name = format!("{:?}", cmd.scenario).to_lowercase();

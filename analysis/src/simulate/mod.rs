@@ -93,6 +93,30 @@ impl Signal {
             Signal::Sine { amplitude, omega } => amplitude * (omega * t).sin(),
         }
     }
+
+    /// `f'(t)`.
+    pub fn derivative_at(&self, t: f64) -> f64 {
+        match *self {
+            Signal::Zero | Signal::Constant { .. } => 0.0,
+            Signal::Sine { amplitude, omega } => amplitude * omega * (omega * t).cos(),
+        }
+    }
+}
+
+/// The integration scheme.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// The classical Runge-Kutta scheme, order 4, with Hermite midpoints for the delayed state
+    /// (the scheme of the reference simulations).
+    #[default]
+    Rk4,
+    /// Exponential integration: over each step the undelayed part is propagated exactly
+    /// (`e^{A0 dt}` and its integrals, from one matrix exponential per phase), and the delayed
+    /// states and the input enter as the cubic Hermite interpolant of their stored values and
+    /// derivatives. One affine map per step, no stages: several times faster than `Rk4` at the
+    /// same step, and accurate enough at 10 times the step.
+    Exponential,
 }
 
 /// One phase: `y' = A0 y + sum_j A_j y(t - tau_j) + b f(t)` until `until`.
@@ -137,6 +161,8 @@ pub struct SimSettings {
     pub dt: f64,
     /// Keep every `stride`-th step in the trajectory (default: 10, i.e. 1 kHz output).
     pub stride: usize,
+    /// The scheme (default: `Rk4`).
+    pub method: Method,
 }
 
 impl Default for SimSettings {
@@ -144,6 +170,7 @@ impl Default for SimSettings {
         Self {
             dt: 1e-4,
             stride: 10,
+            method: Method::Rk4,
         }
     }
 }
@@ -182,6 +209,9 @@ pub fn simulate(phases: &[Phase], settings: &SimSettings) -> Result<Trajectory, 
         prev = end;
     }
     let total = prev;
+    if settings.method == Method::Exponential {
+        return Ok(exponential(phases, &ends, total, dt, settings.stride));
+    }
     let max_lag = phases
         .iter()
         .flat_map(|p| {
@@ -312,4 +342,179 @@ pub fn simulate(phases: &[Phase], settings: &SimSettings) -> Result<Trajectory, 
         }
     }
     Ok(out)
+}
+
+/// The `Exponential` scheme on validated phases (`ends[i]`: the step at which phase `i` ends).
+///
+/// Over a step, `y(t_k + s) = e^{A0 s} y_k + int_0^s e^{A0 (s - r)} g(t_k + r) dr` with
+/// `g = sum_j A_j y(t - tau_j) + b f`, and `g` on the step is the cubic
+/// `c0 + c1 r + c2 r^2 + c3 r^3` through its values and derivatives at both ends. So
+/// `y_{k+1} = E0 y_k + sum_i i! E_{i+1} c_i`, with `E_0 = e^{A0 dt}` and
+/// `E_{i+1} = int_0^dt e^{A0 (dt - r)} r^i / i! dr` the top blocks of the exponential of
+/// `[[A0, I, 0, 0, 0], [0, 0, I, 0, 0], [0, 0, 0, I, 0], [0, 0, 0, 0, I], [0; 5]] dt`.
+fn exponential(
+    phases: &[Phase],
+    ends: &[usize],
+    total: usize,
+    dt: f64,
+    stride: usize,
+) -> Trajectory {
+    let n = phases[0].b.len();
+    let max_lag = phases
+        .iter()
+        .flat_map(|p| {
+            p.delayed
+                .iter()
+                .map(|(tau, _)| steps_in(*tau, dt).expect("checked"))
+        })
+        .max()
+        .unwrap_or(0);
+    let ring = (max_lag + 2).next_power_of_two();
+    let slot = |k: usize| (k & (ring - 1)) * n;
+    let mut y = vec![0.0; ring * n];
+    let mut fl = vec![0.0; ring * n];
+    let mut fr = vec![0.0; ring * n];
+    let samples = total / stride + 2;
+    let mut out = Trajectory {
+        t: Vec::with_capacity(samples),
+        y: Vec::with_capacity(samples),
+        dt,
+    };
+    out.t.push(0.0);
+    out.y.push(vec![0.0; n]);
+    let mut k = 0usize;
+    let (mut g0, mut dg0, mut g1, mut dg1) =
+        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut next = vec![0.0; n];
+    for (phase, &end) in phases.iter().zip(ends) {
+        // E0..E4 from one exponential of the augmented matrix
+        let big = 5 * n;
+        let mut m = Array2::<f64>::zeros((big, big));
+        for r in 0..n {
+            for c in 0..n {
+                m[[r, c]] = phase.a0[[r, c]] * dt;
+            }
+            for blk in 0..4 {
+                m[[blk * n + r, (blk + 1) * n + r]] = dt;
+            }
+        }
+        let e = expm(&m);
+        // column-major blocks, so that the products below run down contiguous columns (the
+        // rows are independent accumulators: no chain of dependent additions)
+        let block = |i: usize| -> Vec<f64> {
+            let mut v = Vec::with_capacity(n * n);
+            for c in 0..n {
+                for r in 0..n {
+                    v.push(e[[r, i * n + c]]);
+                }
+            }
+            v
+        };
+        // the cubic's coefficients c2, c3 enter as 2! E3 c2 and 3! E4 c3
+        let (e0, e1, e2) = (block(0), block(1), block(2));
+        let e3: Vec<f64> = block(3).iter().map(|v| 2.0 * v).collect();
+        let e4: Vec<f64> = block(4).iter().map(|v| 6.0 * v).collect();
+        let columns = |a: &Array2<f64>| -> Vec<f64> { a.t().iter().copied().collect() };
+        let a0 = columns(&phase.a0);
+        let lags: Vec<(usize, Vec<f64>)> = phase
+            .delayed
+            .iter()
+            .map(|(tau, a)| (steps_in(*tau, dt).expect("checked"), columns(a)))
+            .collect();
+        let bv = phase.b.to_vec();
+        // g and g' at `node` from f, f' there; the delayed values from the interval after the
+        // delayed node (right derivative) or before it (left derivative)
+        let g_at = |y: &[f64],
+                    fl: &[f64],
+                    fr: &[f64],
+                    node: usize,
+                    from_right: bool,
+                    (f, df): (f64, f64),
+                    g: &mut [f64],
+                    dg: &mut [f64]| {
+            for r in 0..n {
+                g[r] = bv[r] * f;
+                dg[r] = bv[r] * df;
+            }
+            for (lag, a) in &lags {
+                let lag = *lag;
+                if node < lag || (node == lag && !from_right) {
+                    continue; // zero history, whose derivative is 0 up to t = 0
+                }
+                let j = slot(node - lag);
+                let deriv = if from_right {
+                    &fr[j..j + n]
+                } else {
+                    &fl[j..j + n]
+                };
+                for c in 0..n {
+                    let (yc, dc) = (y[j + c], deriv[c]);
+                    let col = &a[c * n..(c + 1) * n];
+                    for r in 0..n {
+                        g[r] += col[r] * yc;
+                        dg[r] += col[r] * dc;
+                    }
+                }
+            }
+        };
+        let input = |node: usize| {
+            let t = node as f64 * dt;
+            (phase.input.at(t), phase.input.derivative_at(t))
+        };
+        // the derivative from the right at the phase's first node (a switch)
+        let mut f_here = input(k);
+        g_at(&y, &fl, &fr, k, true, f_here, &mut g0, &mut dg0);
+        for r in 0..n {
+            let ay: f64 = (0..n).map(|c| a0[c * n + r] * y[slot(k) + c]).sum();
+            fr[slot(k) + r] = ay + g0[r];
+            if k == 0 {
+                fl[r] = fr[r];
+            }
+        }
+        let mut c2 = vec![0.0; n];
+        let mut c3 = vec![0.0; n];
+        let inv_dt = 1.0 / dt;
+        while k < end {
+            let (lo, hi) = (slot(k), slot(k + 1));
+            let f_next = input(k + 1);
+            g_at(&y, &fl, &fr, k, true, f_here, &mut g0, &mut dg0);
+            g_at(&y, &fl, &fr, k + 1, false, f_next, &mut g1, &mut dg1);
+            for r in 0..n {
+                c2[r] = (3.0 * (g1[r] - g0[r]) * inv_dt - 2.0 * dg0[r] - dg1[r]) * inv_dt;
+                c3[r] = (2.0 * (g0[r] - g1[r]) * inv_dt + dg0[r] + dg1[r]) * inv_dt * inv_dt;
+            }
+            next.fill(0.0);
+            for c in 0..n {
+                let (yc, g0c, dg0c, c2c, c3c) = (y[lo + c], g0[c], dg0[c], c2[c], c3[c]);
+                let cols = c * n..(c + 1) * n;
+                let (x0, x1, x2, x3, x4) = (
+                    &e0[cols.clone()],
+                    &e1[cols.clone()],
+                    &e2[cols.clone()],
+                    &e3[cols.clone()],
+                    &e4[cols],
+                );
+                for r in 0..n {
+                    next[r] += x0[r] * yc + x1[r] * g0c + x2[r] * dg0c + x3[r] * c2c + x4[r] * c3c;
+                }
+            }
+            y[hi..hi + n].copy_from_slice(&next);
+            // y' at the new node = A0 y + g (both sides, until a switch overrides)
+            fl[hi..hi + n].copy_from_slice(&g1);
+            for c in 0..n {
+                let (col, yc) = (&a0[c * n..(c + 1) * n], next[c]);
+                for r in 0..n {
+                    fl[hi + r] += col[r] * yc;
+                }
+            }
+            fr[hi..hi + n].copy_from_slice(&fl[hi..hi + n]);
+            f_here = f_next;
+            k += 1;
+            if k % stride == 0 || k == total {
+                out.t.push(k as f64 * dt);
+                out.y.push(next.clone());
+            }
+        }
+    }
+    out
 }
