@@ -181,6 +181,37 @@ fn steps_in(x: f64, dt: f64) -> Option<usize> {
     ((x / dt - n).abs() <= 1e-9 * n.max(1.0) && n >= 0.0).then_some(n as usize)
 }
 
+/// Where node `k` lives in the ring buffers of the stored solution.
+#[derive(Clone, Copy)]
+struct Slots {
+    mask: usize,
+    n: usize,
+}
+
+impl Slots {
+    fn at(self, k: usize) -> usize {
+        (k & self.mask) * self.n
+    }
+}
+
+/// Ring buffers of the last `max_lag + 2` nodes (a power of two, so that the slot is a mask):
+/// the states, and the derivatives from the left (ending the interval before a node) and from
+/// the right (starting the interval after it), which differ at a switch.
+fn ring_buffers(phases: &[Phase], dt: f64, n: usize) -> (Slots, Vec<f64>, Vec<f64>, Vec<f64>) {
+    let max_lag = phases
+        .iter()
+        .flat_map(|p| {
+            p.delayed
+                .iter()
+                .map(|(tau, _)| steps_in(*tau, dt).expect("checked"))
+        })
+        .max()
+        .unwrap_or(0);
+    let ring = (max_lag + 2).next_power_of_two();
+    let buffer = || vec![0.0; ring * n];
+    (Slots { mask: ring - 1, n }, buffer(), buffer(), buffer())
+}
+
 /// Simulates the phases in order from `y = 0` (and a zero history) at `t = 0`.
 ///
 /// Accuracy: the scheme is of order 4 in `dt` away from switches; at `dt = 1e-4` s the paper's
@@ -212,24 +243,8 @@ pub fn simulate(phases: &[Phase], settings: &SimSettings) -> Result<Trajectory, 
     if settings.method == Method::Exponential {
         return Ok(exponential(phases, &ends, total, dt, settings.stride));
     }
-    let max_lag = phases
-        .iter()
-        .flat_map(|p| {
-            p.delayed
-                .iter()
-                .map(|(tau, _)| steps_in(*tau, dt).expect("checked"))
-        })
-        .max()
-        .unwrap_or(0);
-    // Ring buffers of the last max_lag + 2 nodes: node k's state at y[(k % ring) n ..];
-    // derivatives from the left (ending the interval before node k) and from the right
-    // (starting the interval after it).
-    // a power of two, so that the slot is a mask, not a division
-    let ring = (max_lag + 2).next_power_of_two();
-    let slot = |k: usize| (k & (ring - 1)) * n;
-    let mut y = vec![0.0; ring * n];
-    let mut fl = vec![0.0; ring * n];
-    let mut fr = vec![0.0; ring * n];
+    let (slots, mut y, mut fl, mut fr) = ring_buffers(phases, dt, n);
+    let slot = |k: usize| slots.at(k);
     let mut out = Trajectory {
         t: vec![0.0],
         y: vec![vec![0.0; n]],
@@ -360,20 +375,8 @@ fn exponential(
     stride: usize,
 ) -> Trajectory {
     let n = phases[0].b.len();
-    let max_lag = phases
-        .iter()
-        .flat_map(|p| {
-            p.delayed
-                .iter()
-                .map(|(tau, _)| steps_in(*tau, dt).expect("checked"))
-        })
-        .max()
-        .unwrap_or(0);
-    let ring = (max_lag + 2).next_power_of_two();
-    let slot = |k: usize| (k & (ring - 1)) * n;
-    let mut y = vec![0.0; ring * n];
-    let mut fl = vec![0.0; ring * n];
-    let mut fr = vec![0.0; ring * n];
+    let (slots, mut y, mut fl, mut fr) = ring_buffers(phases, dt, n);
+    let slot = |k: usize| slots.at(k);
     let samples = total / stride + 2;
     let mut out = Trajectory {
         t: Vec::with_capacity(samples),
