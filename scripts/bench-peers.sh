@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
 # Compares drtk's root finder with qpmr 0.1.0 (the Python port of QPmR, from PyPI) on the cases
 # of data/reference/roots.json, on this machine: median wall times, single-threaded ratio and
-# drtk's multi-threaded speed-up, as a Markdown table. The virtual environment lives in out/.
+# drtk's multi-threaded speed-up, as a Markdown table; then jitcdde 1.8.3 against drtk's simulator
+# on the paper's experiment 2. The virtual environment lives in out/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 venv=out/bench-venv
 if [ ! -x "$venv/bin/python" ]; then
   python3 -m venv "$venv"
 fi
-"$venv/bin/pip" install --quiet --disable-pip-version-check "qpmr==0.1.0"
+"$venv/bin/pip" install --quiet --disable-pip-version-check "qpmr==0.1.0" "jitcdde==1.8.3" sympy
 # qpmr is single-threaded numpy; keep its BLAS to one thread for a like-for-like comparison
+cargo build --release --quiet
 OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 "$venv/bin/python" scripts/bench_peers.py
+OMP_NUM_THREADS=1 "$venv/bin/python" scripts/bench_peers.py --simulation

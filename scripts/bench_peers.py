@@ -69,7 +69,35 @@ def fmt(t):
     return f"{t:.2f} s"
 
 
+def simulation_table():
+    """jitcdde against drtk's two schemes on one 20 s run of experiment 2."""
+    subprocess.run(
+        ["cargo", "bench", "-p", "drtk-analysis", "--bench", "simulate", "--", "--warm-up-time",
+         "1", "--measurement-time", "3"],
+        cwd=ROOT, check=True, stdout=subprocess.DEVNULL,
+    )
+    base = os.path.join(ROOT, "target", "criterion", "simulate")
+
+    def median(name):
+        with open(os.path.join(base, name, "new", "estimates.json")) as f:
+            return json.load(f)["median"]["point_estimate"] * 1e-9
+
+    peer = json.loads(subprocess.run(
+        [sys.executable, os.path.join(ROOT, "scripts", "bench_jitcdde.py")],
+        check=True, capture_output=True, text=True).stdout)
+    rk4 = median("experiment_2_absorber_20s")
+    exp = median("experiment_2_absorber_20s_exponential_dt1e-3")
+    print("| experiment 2, 20 s, 1 kHz output | median time | vs jitcdde | error of the 19-20 s amplitude |")
+    print("| --- | --- | --- | --- |")
+    print(f"| jitcdde 1.8.3 (atol 1e-12, rtol 1e-10, compiled) | {fmt(peer['median_s'])} | 1x | {peer['dr_window_error_m']:.1e} m |")
+    print(f"| drtk RK4, dt = 1e-4 s | {fmt(rk4)} | {peer['median_s'] / rk4:.0f}x | (the reference scheme) |")
+    print(f"| drtk exponential, dt = 1e-3 s | {fmt(exp)} | {peer['median_s'] / exp:.0f}x | 1.5e-13 m (tests) |")
+
+
 def main():
+    if "--simulation" in sys.argv:
+        simulation_table()
+        return
     drtk = drtk_times()
     threads = sorted({s for (_, s) in drtk if s != "1 thread"})
     many = threads[0] if threads else None

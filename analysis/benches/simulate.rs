@@ -39,6 +39,13 @@ fn bench(c: &mut Criterion) {
     group.bench_function("experiment_2_absorber_20s_exponential_dt1e-3", |b| {
         b.iter(|| simulate(black_box(&exp2), &fast).unwrap())
     });
+    let sparse_out = SimSettings {
+        stride: 1000,
+        ..fast
+    };
+    group.bench_function("experiment_2_exponential_dt1e-3_output_1hz", |b| {
+        b.iter(|| simulate(black_box(&exp2), &sparse_out).unwrap())
+    });
     group.finish();
 }
 

@@ -56,8 +56,10 @@ pub enum SimulateError {
     /// The eigenvalue solver failed.
     #[error("the eigenvalues of the sampled loop could not be computed")]
     Eigenvalues,
-    /// Matrices of mismatched sizes.
-    #[error("matrix sizes do not match the state dimension {n}")]
+    /// Matrices of mismatched sizes (or, for the exponential scheme, a state of more than 8).
+    #[error(
+        "matrix sizes do not match the state dimension {n} (the exponential scheme takes up to 8)"
+    )]
     Dimension {
         /// State dimension.
         n: usize,
@@ -241,7 +243,18 @@ pub fn simulate(phases: &[Phase], settings: &SimSettings) -> Result<Trajectory, 
     }
     let total = prev;
     if settings.method == Method::Exponential {
-        return Ok(exponential(phases, &ends, total, dt, settings.stride));
+        let stride = settings.stride;
+        return match n {
+            1 => Ok(exponential::<1>(phases, &ends, total, dt, stride)),
+            2 => Ok(exponential::<2>(phases, &ends, total, dt, stride)),
+            3 => Ok(exponential::<3>(phases, &ends, total, dt, stride)),
+            4 => Ok(exponential::<4>(phases, &ends, total, dt, stride)),
+            5 => Ok(exponential::<5>(phases, &ends, total, dt, stride)),
+            6 => Ok(exponential::<6>(phases, &ends, total, dt, stride)),
+            7 => Ok(exponential::<7>(phases, &ends, total, dt, stride)),
+            8 => Ok(exponential::<8>(phases, &ends, total, dt, stride)),
+            _ => Err(SimulateError::Dimension { n }),
+        };
     }
     let (slots, mut y, mut fl, mut fr) = ring_buffers(phases, dt, n);
     let slot = |k: usize| slots.at(k);
@@ -359,7 +372,8 @@ pub fn simulate(phases: &[Phase], settings: &SimSettings) -> Result<Trajectory, 
     Ok(out)
 }
 
-/// The `Exponential` scheme on validated phases (`ends[i]`: the step at which phase `i` ends).
+/// The `Exponential` scheme on validated phases (`ends[i]`: the step at which phase `i` ends),
+/// for a state of dimension `N` known at compile time (so the small products unroll).
 ///
 /// Over a step, `y(t_k + s) = e^{A0 s} y_k + int_0^s e^{A0 (s - r)} g(t_k + r) dr` with
 /// `g = sum_j A_j y(t - tau_j) + b f`, and `g` on the step is the cubic
@@ -367,16 +381,30 @@ pub fn simulate(phases: &[Phase], settings: &SimSettings) -> Result<Trajectory, 
 /// `y_{k+1} = E0 y_k + sum_i i! E_{i+1} c_i`, with `E_0 = e^{A0 dt}` and
 /// `E_{i+1} = int_0^dt e^{A0 (dt - r)} r^i / i! dr` the top blocks of the exponential of
 /// `[[A0, I, 0, 0, 0], [0, 0, I, 0, 0], [0, 0, 0, I, 0], [0, 0, 0, 0, I], [0; 5]] dt`.
-fn exponential(
+fn exponential<const N: usize>(
     phases: &[Phase],
     ends: &[usize],
     total: usize,
     dt: f64,
     stride: usize,
 ) -> Trajectory {
-    let n = phases[0].b.len();
-    let (slots, mut y, mut fl, mut fr) = ring_buffers(phases, dt, n);
-    let slot = |k: usize| slots.at(k);
+    type Mat<const N: usize> = [[f64; N]; N]; // column-major: m[c][r]
+    let (slots, mut y, mut fl, mut fr) = ring_buffers(phases, dt, N);
+    let get = |v: &[f64], k: usize| -> [f64; N] {
+        let i = slots.at(k);
+        std::array::from_fn(|c| v[i + c])
+    };
+    let put = |v: &mut [f64], k: usize, x: &[f64; N]| {
+        let i = slots.at(k);
+        v[i..i + N].copy_from_slice(x);
+    };
+    let mul = |m: &Mat<N>, x: &[f64; N], acc: &mut [f64; N]| {
+        for c in 0..N {
+            for r in 0..N {
+                acc[r] += m[c][r] * x[c];
+            }
+        }
+    };
     let samples = total / stride + 2;
     let mut out = Trajectory {
         t: Vec::with_capacity(samples),
@@ -384,47 +412,43 @@ fn exponential(
         dt,
     };
     out.t.push(0.0);
-    out.y.push(vec![0.0; n]);
+    out.y.push(vec![0.0; N]);
     let mut k = 0usize;
-    let (mut g0, mut dg0, mut g1, mut dg1) =
-        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let mut next = vec![0.0; n];
+    let inv_dt = 1.0 / dt;
     for (phase, &end) in phases.iter().zip(ends) {
         // E0..E4 from one exponential of the augmented matrix
-        let big = 5 * n;
+        let big = 5 * N;
         let mut m = Array2::<f64>::zeros((big, big));
-        for r in 0..n {
-            for c in 0..n {
+        for r in 0..N {
+            for c in 0..N {
                 m[[r, c]] = phase.a0[[r, c]] * dt;
             }
             for blk in 0..4 {
-                m[[blk * n + r, (blk + 1) * n + r]] = dt;
+                m[[blk * N + r, (blk + 1) * N + r]] = dt;
             }
         }
         let e = expm(&m);
-        // column-major blocks, so that the products below run down contiguous columns (the
-        // rows are independent accumulators: no chain of dependent additions)
-        let block = |i: usize| -> Vec<f64> {
-            let mut v = Vec::with_capacity(n * n);
-            for c in 0..n {
-                for r in 0..n {
-                    v.push(e[[r, i * n + c]]);
-                }
-            }
-            v
+        let block = |i: usize, factor: f64| -> Mat<N> {
+            std::array::from_fn(|c| std::array::from_fn(|r| factor * e[[r, i * N + c]]))
         };
         // the cubic's coefficients c2, c3 enter as 2! E3 c2 and 3! E4 c3
-        let (e0, e1, e2) = (block(0), block(1), block(2));
-        let e3: Vec<f64> = block(3).iter().map(|v| 2.0 * v).collect();
-        let e4: Vec<f64> = block(4).iter().map(|v| 6.0 * v).collect();
-        let columns = |a: &Array2<f64>| -> Vec<f64> { a.t().iter().copied().collect() };
+        let (e0, e1, e2, e3, e4) = (
+            block(0, 1.0),
+            block(1, 1.0),
+            block(2, 1.0),
+            block(3, 2.0),
+            block(4, 6.0),
+        );
+        let columns = |a: &Array2<f64>| -> Mat<N> {
+            std::array::from_fn(|c| std::array::from_fn(|r| a[[r, c]]))
+        };
         let a0 = columns(&phase.a0);
-        let lags: Vec<(usize, Vec<f64>)> = phase
+        let lags: Vec<(usize, Mat<N>)> = phase
             .delayed
             .iter()
             .map(|(tau, a)| (steps_in(*tau, dt).expect("checked"), columns(a)))
             .collect();
-        let bv = phase.b.to_vec();
+        let b: [f64; N] = std::array::from_fn(|r| phase.b[r]);
         // g and g' at `node` from f, f' there; the delayed values from the interval after the
         // delayed node (right derivative) or before it (left derivative)
         let g_at = |y: &[f64],
@@ -432,33 +456,20 @@ fn exponential(
                     fr: &[f64],
                     node: usize,
                     from_right: bool,
-                    (f, df): (f64, f64),
-                    g: &mut [f64],
-                    dg: &mut [f64]| {
-            for r in 0..n {
-                g[r] = bv[r] * f;
-                dg[r] = bv[r] * df;
-            }
+                    (f, df): (f64, f64)| {
+            let mut g: [f64; N] = std::array::from_fn(|r| b[r] * f);
+            let mut dg: [f64; N] = std::array::from_fn(|r| b[r] * df);
             for (lag, a) in &lags {
                 let lag = *lag;
                 if node < lag || (node == lag && !from_right) {
                     continue; // zero history, whose derivative is 0 up to t = 0
                 }
-                let j = slot(node - lag);
-                let deriv = if from_right {
-                    &fr[j..j + n]
-                } else {
-                    &fl[j..j + n]
-                };
-                for c in 0..n {
-                    let (yc, dc) = (y[j + c], deriv[c]);
-                    let col = &a[c * n..(c + 1) * n];
-                    for r in 0..n {
-                        g[r] += col[r] * yc;
-                        dg[r] += col[r] * dc;
-                    }
-                }
+                let yd = get(y, node - lag);
+                let d = get(if from_right { fr } else { fl }, node - lag);
+                mul(a, &yd, &mut g);
+                mul(a, &d, &mut dg);
             }
+            (g, dg)
         };
         let input = |node: usize| {
             let t = node as f64 * dt;
@@ -466,56 +477,41 @@ fn exponential(
         };
         // the derivative from the right at the phase's first node (a switch)
         let mut f_here = input(k);
-        g_at(&y, &fl, &fr, k, true, f_here, &mut g0, &mut dg0);
-        for r in 0..n {
-            let ay: f64 = (0..n).map(|c| a0[c * n + r] * y[slot(k) + c]).sum();
-            fr[slot(k) + r] = ay + g0[r];
+        {
+            let (mut d, _) = g_at(&y, &fl, &fr, k, true, f_here);
+            mul(&a0, &get(&y, k), &mut d);
+            put(&mut fr, k, &d);
             if k == 0 {
-                fl[r] = fr[r];
+                put(&mut fl, 0, &d);
             }
         }
-        let mut c2 = vec![0.0; n];
-        let mut c3 = vec![0.0; n];
-        let inv_dt = 1.0 / dt;
         while k < end {
-            let (lo, hi) = (slot(k), slot(k + 1));
             let f_next = input(k + 1);
-            g_at(&y, &fl, &fr, k, true, f_here, &mut g0, &mut dg0);
-            g_at(&y, &fl, &fr, k + 1, false, f_next, &mut g1, &mut dg1);
-            for r in 0..n {
-                c2[r] = (3.0 * (g1[r] - g0[r]) * inv_dt - 2.0 * dg0[r] - dg1[r]) * inv_dt;
-                c3[r] = (2.0 * (g0[r] - g1[r]) * inv_dt + dg0[r] + dg1[r]) * inv_dt * inv_dt;
-            }
-            next.fill(0.0);
-            for c in 0..n {
-                let (yc, g0c, dg0c, c2c, c3c) = (y[lo + c], g0[c], dg0[c], c2[c], c3[c]);
-                let cols = c * n..(c + 1) * n;
-                let (x0, x1, x2, x3, x4) = (
-                    &e0[cols.clone()],
-                    &e1[cols.clone()],
-                    &e2[cols.clone()],
-                    &e3[cols.clone()],
-                    &e4[cols],
-                );
-                for r in 0..n {
-                    next[r] += x0[r] * yc + x1[r] * g0c + x2[r] * dg0c + x3[r] * c2c + x4[r] * c3c;
-                }
-            }
-            y[hi..hi + n].copy_from_slice(&next);
+            let (g0, dg0) = g_at(&y, &fl, &fr, k, true, f_here);
+            let (g1, dg1) = g_at(&y, &fl, &fr, k + 1, false, f_next);
+            let c2: [f64; N] = std::array::from_fn(|r| {
+                (3.0 * (g1[r] - g0[r]) * inv_dt - 2.0 * dg0[r] - dg1[r]) * inv_dt
+            });
+            let c3: [f64; N] = std::array::from_fn(|r| {
+                (2.0 * (g0[r] - g1[r]) * inv_dt + dg0[r] + dg1[r]) * inv_dt * inv_dt
+            });
+            let mut next = [0.0; N];
+            mul(&e0, &get(&y, k), &mut next);
+            mul(&e1, &g0, &mut next);
+            mul(&e2, &dg0, &mut next);
+            mul(&e3, &c2, &mut next);
+            mul(&e4, &c3, &mut next);
+            put(&mut y, k + 1, &next);
             // y' at the new node = A0 y + g (both sides, until a switch overrides)
-            fl[hi..hi + n].copy_from_slice(&g1);
-            for c in 0..n {
-                let (col, yc) = (&a0[c * n..(c + 1) * n], next[c]);
-                for r in 0..n {
-                    fl[hi + r] += col[r] * yc;
-                }
-            }
-            fr[hi..hi + n].copy_from_slice(&fl[hi..hi + n]);
+            let mut d = g1;
+            mul(&a0, &next, &mut d);
+            put(&mut fl, k + 1, &d);
+            put(&mut fr, k + 1, &d);
             f_here = f_next;
             k += 1;
             if k % stride == 0 || k == total {
                 out.t.push(k as f64 * dt);
-                out.y.push(next.clone());
+                out.y.push(next.to_vec());
             }
         }
     }
