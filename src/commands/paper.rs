@@ -229,50 +229,64 @@ fn paper_experiments(
             values.push(("exp1_amplitude", o.amplitude));
         }
     }
-    let d = &designs[0];
-    let inp = Inputs {
-        plant: d.plant,
-        primary,
-        h: d.h,
-        wd: d.wd,
-        force: e.absorber.force_amplitude,
-        t_on: e.absorber.switch_on,
-        t_end: e.absorber.duration,
-    };
     let column = |run: &crate::commands::simulate::Run, c: usize| -> (Vec<f64>, Vec<f64>) {
         (
             run.rows.iter().map(|r| r[0]).collect(),
             run.rows.iter().map(|r| r[c]).collect(),
         )
     };
-    for (scenario, name) in [
-        (Scenario::Primary, "experiment2_primary_alone.csv"),
-        (Scenario::Passive, "experiment2_passive.csv"),
-        (Scenario::Absorber, "experiment2_dr.csv"),
-    ] {
-        let run = run_scenario(scenario, &inp, &settings)?;
-        write_run(&dir.join(name), &run)?;
-        let (t, x) = column(&run, 1);
-        match scenario {
-            Scenario::Primary => {
-                let o = run
-                    .oscillation
-                    .ok_or_else(|| anyhow!("primary alone: no oscillation"))?;
-                values.push(("exp2_primary_alone", o.amplitude));
-            }
-            Scenario::Passive => values.push(("exp2_passive_window", amplitude(&t, &x, 4.0, 5.0))),
-            _ => {
-                let late = amplitude(&t, &x, 19.0, 20.0);
-                values.push(("exp2_dr_window", late));
-                lines.push(format!(
-                    "experiment 2, w = {}: primary amplitude {} m (passive, 4 to 5 s) -> {} m (DR, 19 to 20 s)",
-                    d.wd,
-                    sig(amplitude(&t, &x, 4.0, 5.0), 6),
-                    sig(late, 6)
-                ));
+    // experiment 2 at both forcing frequencies, the DR absorber tuned to each; the references
+    // are for the first
+    for (i, d) in designs.iter().enumerate() {
+        let inp = Inputs {
+            plant: d.plant,
+            primary,
+            h: d.h,
+            wd: d.wd,
+            force: e.absorber.force_amplitude,
+            t_on: e.absorber.switch_on,
+            t_end: e.absorber.duration,
+        };
+        let mut passive_window = f64::NAN;
+        for (scenario, name) in [
+            (Scenario::Primary, "primary_alone"),
+            (Scenario::Passive, "passive"),
+            (Scenario::Absorber, "dr"),
+        ] {
+            let run = run_scenario(scenario, &inp, &settings)?;
+            write_run(&dir.join(format!("experiment2_w{}_{name}.csv", d.wd)), &run)?;
+            let (t, x) = column(&run, 1);
+            match scenario {
+                Scenario::Primary => {
+                    let o = run
+                        .oscillation
+                        .ok_or_else(|| anyhow!("primary alone: no oscillation"))?;
+                    if i == 0 {
+                        values.push(("exp2_primary_alone", o.amplitude));
+                    }
+                }
+                Scenario::Passive => {
+                    passive_window = amplitude(&t, &x, 4.0, 5.0);
+                    if i == 0 {
+                        values.push(("exp2_passive_window", passive_window));
+                    }
+                }
+                _ => {
+                    let late = amplitude(&t, &x, 19.0, 20.0);
+                    if i == 0 {
+                        values.push(("exp2_dr_window", late));
+                    }
+                    lines.push(format!(
+                        "experiment 2, w = {}: primary amplitude {} m (passive, 4 to 5 s) -> {} m (DR, 19 to 20 s)",
+                        d.wd,
+                        sig(passive_window, 6),
+                        sig(late, 6)
+                    ));
+                }
             }
         }
     }
+    let d = &designs[0];
     // the experiment as implemented: 1 kHz, ZOH, delay as samples, three velocity estimates
     {
         use analysis::simulate::{SampledLoop, VelocityEstimate, sampled_pair};
@@ -310,7 +324,8 @@ fn paper_experiments(
     values.push(("exp2_coupled_root_re", first.re));
     values.push(("exp2_coupled_root_im", first.im));
     lines.push(format!(
-        "experiment 2: the coupled loop's rightmost root {} + {} i (certified in [-1, 1] x [0, 40])",
+        "experiment 2, w = {}: the coupled loop's rightmost root {} + {} i (certified in [-1, 1] x [0, 40])",
+        d.wd,
         sig(first.re, 10),
         sig(first.im, 10)
     ));

@@ -5,7 +5,7 @@
 //! ```
 //!
 //! in phases with their own matrices and input (the control law switched on at an exact time),
-//! from a zero history. The method of steps with the classical Runge-Kutta scheme (order 4) and
+//! from a zero history or a given one. The method of steps with the classical Runge-Kutta scheme (order 4) and
 //! a step `dt` that divides every delay: the delayed states at the stage times are grid values
 //! or interval midpoints, the latter from the cubic Hermite interpolant of the stored solution
 //! and derivatives (order 4 as well). At a switch, the derivative from the left ends the last
@@ -214,11 +214,34 @@ fn ring_buffers(phases: &[Phase], dt: f64, n: usize) -> (Slots, Vec<f64>, Vec<f6
     (Slots { mask: ring - 1, n }, buffer(), buffer(), buffer())
 }
 
+/// The history `t -> (y(t), y'(t))` for `t <= 0`.
+pub type History<'a> = &'a dyn Fn(f64) -> (Vec<f64>, Vec<f64>);
+
 /// Simulates the phases in order from `y = 0` (and a zero history) at `t = 0`.
 ///
 /// Accuracy: the scheme is of order 4 in `dt` away from switches; at `dt = 1e-4` s the paper's
 /// experiments agree with the reference simulations to about 1e-10 m.
 pub fn simulate(phases: &[Phase], settings: &SimSettings) -> Result<Trajectory, SimulateError> {
+    let n = phases.first().map_or(0, |p| p.b.len());
+    simulate_from(phases, &|_| (vec![0.0; n], vec![0.0; n]), settings)
+}
+
+/// Simulates the phases in order from the history `t -> (y(t), y'(t))`, `t <= 0` (which must
+/// return vectors of the state's dimension; `y(0)` is the initial state).
+///
+/// ```
+/// use analysis::simulate::{Phase, SimSettings, Signal, simulate_from};
+/// use ndarray::array;
+/// // y'(t) = -y(t - 1), y = 1 for t <= 0: y(t) = 1 - t on [0, 1]
+/// let p = Phase { until: 1.0, a0: array![[0.0]], delayed: vec![(1.0, array![[-1.0]])], b: array![0.0], input: Signal::Zero };
+/// let traj = simulate_from(&[p], &|_| (vec![1.0], vec![0.0]), &SimSettings::default()).unwrap();
+/// assert!((traj.y.last().unwrap()[0] - 0.0).abs() < 1e-12);
+/// ```
+pub fn simulate_from(
+    phases: &[Phase],
+    history: History,
+    settings: &SimSettings,
+) -> Result<Trajectory, SimulateError> {
     let dt = positive("dt", settings.dt)?;
     positive("stride", settings.stride as f64)?;
     let n = phases.first().map_or(0, |p| p.b.len());
@@ -245,22 +268,27 @@ pub fn simulate(phases: &[Phase], settings: &SimSettings) -> Result<Trajectory, 
     if settings.method == Method::Exponential {
         let stride = settings.stride;
         return match n {
-            1 => Ok(exponential::<1>(phases, &ends, total, dt, stride)),
-            2 => Ok(exponential::<2>(phases, &ends, total, dt, stride)),
-            3 => Ok(exponential::<3>(phases, &ends, total, dt, stride)),
-            4 => Ok(exponential::<4>(phases, &ends, total, dt, stride)),
-            5 => Ok(exponential::<5>(phases, &ends, total, dt, stride)),
-            6 => Ok(exponential::<6>(phases, &ends, total, dt, stride)),
-            7 => Ok(exponential::<7>(phases, &ends, total, dt, stride)),
-            8 => Ok(exponential::<8>(phases, &ends, total, dt, stride)),
+            1 => Ok(exponential::<1>(phases, history, &ends, total, dt, stride)),
+            2 => Ok(exponential::<2>(phases, history, &ends, total, dt, stride)),
+            3 => Ok(exponential::<3>(phases, history, &ends, total, dt, stride)),
+            4 => Ok(exponential::<4>(phases, history, &ends, total, dt, stride)),
+            5 => Ok(exponential::<5>(phases, history, &ends, total, dt, stride)),
+            6 => Ok(exponential::<6>(phases, history, &ends, total, dt, stride)),
+            7 => Ok(exponential::<7>(phases, history, &ends, total, dt, stride)),
+            8 => Ok(exponential::<8>(phases, history, &ends, total, dt, stride)),
             _ => Err(SimulateError::Dimension { n }),
         };
     }
     let (slots, mut y, mut fl, mut fr) = ring_buffers(phases, dt, n);
     let slot = |k: usize| slots.at(k);
+    let y0 = history(0.0).0;
+    if y0.len() != n {
+        return Err(SimulateError::Dimension { n });
+    }
+    y[..n].copy_from_slice(&y0);
     let mut out = Trajectory {
         t: vec![0.0],
-        y: vec![vec![0.0; n]],
+        y: vec![y0],
         dt,
     };
     let mut k = 0usize;
@@ -302,15 +330,15 @@ pub fn simulate(phases: &[Phase], settings: &SimSettings) -> Result<Trajectory, 
                 d[r] = acc;
             }
         };
-        // y(t_node - lag) for every lag, zero before t = 0
+        // y(t_node - lag) for every lag, from the history before t = 0
         let node_values = |y: &[f64], node: usize, out: &mut [f64]| {
             for (j, &lag) in lags.iter().enumerate() {
-                for c in 0..n {
-                    out[j * n + c] = if node < lag {
-                        0.0
-                    } else {
-                        y[slot(node - lag) + c]
-                    };
+                if node < lag {
+                    let past = history((node as f64 - lag as f64) * dt).0;
+                    out[j * n..(j + 1) * n].copy_from_slice(&past);
+                } else {
+                    out[j * n..(j + 1) * n]
+                        .copy_from_slice(&y[slot(node - lag)..slot(node - lag) + n]);
                 }
             }
         };
@@ -329,15 +357,17 @@ pub fn simulate(phases: &[Phase], settings: &SimSettings) -> Result<Trajectory, 
             let t = k as f64 * dt;
             let (lo, hi) = (slot(k), slot(k + 1));
             // the delayed states at t + dt/2: midpoints of [node - lag, node - lag + 1] by
-            // cubic Hermite interpolation (zero history before t = 0)
+            // cubic Hermite interpolation (from the history itself before t = 0)
             for (j, &lag) in lags.iter().enumerate() {
+                if k < lag {
+                    let past = history(t + 0.5 * dt - lag as f64 * dt).0;
+                    mid[j * n..(j + 1) * n].copy_from_slice(&past);
+                    continue;
+                }
                 for c in 0..n {
-                    mid[j * n + c] = if k < lag {
-                        0.0
-                    } else {
-                        let (i0, i1) = (slot(k - lag), slot(k + 1 - lag));
-                        0.5 * (y[i0 + c] + y[i1 + c]) + dt * (fr[i0 + c] - fl[i1 + c]) / 8.0
-                    };
+                    let (i0, i1) = (slot(k - lag), slot(k + 1 - lag));
+                    mid[j * n + c] =
+                        0.5 * (y[i0 + c] + y[i1 + c]) + dt * (fr[i0 + c] - fl[i1 + c]) / 8.0;
                 }
             }
             node_values(&y, k + 1, &mut at_node);
@@ -383,6 +413,7 @@ pub fn simulate(phases: &[Phase], settings: &SimSettings) -> Result<Trajectory, 
 /// `[[A0, I, 0, 0, 0], [0, 0, I, 0, 0], [0, 0, 0, I, 0], [0, 0, 0, 0, I], [0; 5]] dt`.
 fn exponential<const N: usize>(
     phases: &[Phase],
+    history: History,
     ends: &[usize],
     total: usize,
     dt: f64,
@@ -411,8 +442,10 @@ fn exponential<const N: usize>(
         y: Vec::with_capacity(samples),
         dt,
     };
+    let y0 = history(0.0).0;
+    y[..N].copy_from_slice(&y0);
     out.t.push(0.0);
-    out.y.push(vec![0.0; N]);
+    out.y.push(y0);
     let mut k = 0usize;
     let inv_dt = 1.0 / dt;
     for (phase, &end) in phases.iter().zip(ends) {
@@ -461,11 +494,19 @@ fn exponential<const N: usize>(
             let mut dg: [f64; N] = std::array::from_fn(|r| b[r] * df);
             for (lag, a) in &lags {
                 let lag = *lag;
-                if node < lag || (node == lag && !from_right) {
-                    continue; // zero history, whose derivative is 0 up to t = 0
-                }
-                let yd = get(y, node - lag);
-                let d = get(if from_right { fr } else { fl }, node - lag);
+                let (yd, d) = if node < lag || (node == lag && !from_right) {
+                    // the history, up to t = 0 from the left
+                    let (hy, hd) = history((node as f64 - lag as f64) * dt);
+                    (
+                        std::array::from_fn(|c| hy[c]),
+                        std::array::from_fn(|c| hd[c]),
+                    )
+                } else {
+                    (
+                        get(y, node - lag),
+                        get(if from_right { fr } else { fl }, node - lag),
+                    )
+                };
                 mul(a, &yd, &mut g);
                 mul(a, &d, &mut dg);
             }
@@ -516,4 +557,62 @@ fn exponential<const N: usize>(
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ndarray::array;
+
+    /// `y' = -y(t - 1)`, `y = 1` for `t <= 0`: `y = 1 - t` on `[0, 1]`,
+    /// `y = t^2/2 - 2 t + 3/2` on `[1, 2]` (method of steps by hand).
+    #[test]
+    fn both_schemes_are_exact_on_a_polynomial_solution_with_a_given_history() {
+        let p = Phase {
+            until: 2.0,
+            a0: array![[0.0]],
+            delayed: vec![(1.0, array![[-1.0]])],
+            b: array![0.0],
+            input: Signal::Zero,
+        };
+        for method in [Method::Rk4, Method::Exponential] {
+            let settings = SimSettings {
+                dt: 0.01,
+                stride: 50,
+                method,
+            };
+            let traj = simulate_from(&[p.clone()], &|_| (vec![1.0], vec![0.0]), &settings).unwrap();
+            for (t, y) in traj.t.iter().zip(&traj.y) {
+                let want = if *t <= 1.0 {
+                    1.0 - t
+                } else {
+                    t * t / 2.0 - 2.0 * t + 1.5
+                };
+                assert!(
+                    (y[0] - want).abs() < 1e-12,
+                    "{method:?} at {t}: {} vs {want}",
+                    y[0]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn steps_must_divide_delays_and_switches() {
+        let p = Phase {
+            until: 1.0,
+            a0: array![[0.0]],
+            delayed: vec![(0.25, array![[-1.0]])],
+            b: array![0.0],
+            input: Signal::Zero,
+        };
+        let bad = SimSettings {
+            dt: 0.3,
+            ..SimSettings::default()
+        };
+        assert!(matches!(
+            simulate(&[p], &bad),
+            Err(SimulateError::SwitchOffGrid { .. })
+        ));
+    }
 }
