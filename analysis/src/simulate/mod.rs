@@ -581,7 +581,12 @@ mod tests {
                 stride: 50,
                 method,
             };
-            let traj = simulate_from(&[p.clone()], &|_| (vec![1.0], vec![0.0]), &settings).unwrap();
+            let traj = simulate_from(
+                std::slice::from_ref(&p),
+                &|_| (vec![1.0], vec![0.0]),
+                &settings,
+            )
+            .unwrap();
             for (t, y) in traj.t.iter().zip(&traj.y) {
                 let want = if *t <= 1.0 {
                     1.0 - t
