@@ -196,15 +196,13 @@ fn paper_experiments(
     let mut values = Vec::new();
     let mut lines = Vec::new();
     for (i, d) in designs.iter().enumerate() {
-        let inp = Inputs {
-            plant: d.plant,
+        let inp = Inputs::for_design(
+            d,
             primary,
-            h: d.h,
-            wd: d.wd,
-            force: e.sdof.step_force,
-            t_on: e.sdof.switch_on,
-            t_end: e.sdof.duration,
-        };
+            e.sdof.step_force,
+            e.sdof.switch_on,
+            e.sdof.duration,
+        );
         let run = run_scenario(Scenario::Sdof, &inp, &settings)?;
         write_run(&dir.join(format!("experiment1_wd{}.csv", d.wd)), &run)?;
         let o = run
@@ -238,15 +236,13 @@ fn paper_experiments(
     // experiment 2 at both forcing frequencies, the DR absorber tuned to each; the references
     // are for the first
     for (i, d) in designs.iter().enumerate() {
-        let inp = Inputs {
-            plant: d.plant,
+        let inp = Inputs::for_design(
+            d,
             primary,
-            h: d.h,
-            wd: d.wd,
-            force: e.absorber.force_amplitude,
-            t_on: e.absorber.switch_on,
-            t_end: e.absorber.duration,
-        };
+            e.absorber.force_amplitude,
+            e.absorber.switch_on,
+            e.absorber.duration,
+        );
         let mut passive_window = f64::NAN;
         for (scenario, name) in [
             (Scenario::Primary, "primary_alone"),

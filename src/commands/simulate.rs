@@ -132,6 +132,21 @@ pub struct Inputs {
     pub t_end: f64,
 }
 
+impl Inputs {
+    /// The inputs of a scenario for a design's plant, delay and frequency.
+    pub fn for_design(d: &Design, primary: Plant, force: f64, t_on: f64, t_end: f64) -> Self {
+        Self {
+            plant: d.plant,
+            primary,
+            h: d.h,
+            wd: d.wd,
+            force,
+            t_on,
+            t_end,
+        }
+    }
+}
+
 impl SimulateCommand {
     fn inputs(&self) -> anyhow::Result<Inputs> {
         let config = match &self.config {
