@@ -225,4 +225,14 @@ fn bad_regions_are_errors() {
         find_roots(&q, &Region::new(-10.0, 2.0, 0.0, 30.0).unwrap(), &tiny),
         Err(analysis::roots::RootError::GridTooLarge { .. })
     ));
+    // a region no grid could map is refused before its contour is walked (this would take
+    // about 1e7 certified steps)
+    assert!(matches!(
+        find_roots(
+            &q,
+            &Region::new(-10.0, 2.0, 0.0, 1e7).unwrap(),
+            &RootSettings::default()
+        ),
+        Err(analysis::roots::RootError::GridTooLarge { .. })
+    ));
 }

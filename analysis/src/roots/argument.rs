@@ -20,10 +20,12 @@ use rayon::prelude::*;
 /// below the quarter turn that quadrant counting needs).
 const THETA: f64 = 0.9;
 
-/// Evaluations allowed on one contour: far above what a certifiable contour needs (a few
-/// thousand for the reference cases); a contour in the rounding noise of a multiple root
-/// would otherwise creep on with vanishing steps.
-const BUDGET: usize = 50_000;
+/// Evaluations allowed on one contour piece, plus `BUDGET_PER_RADIAN` per radian of the
+/// longest delay's phase along it: far above what a certifiable piece needs (a few dozen); a
+/// contour in the rounding noise of a multiple root would otherwise creep on with vanishing
+/// steps.
+const BUDGET: usize = 20_000;
+const BUDGET_PER_RADIAN: f64 = 1_000.0;
 
 /// A rectangle `[re_min, re_max] x [im_min, im_max]`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -44,11 +46,14 @@ impl Rect {
     }
 }
 
-/// The contour passes too close to a root for the count to be certified.
+/// The count could not be certified: the contour passes too close to a root (or through the
+/// rounding noise of a multiple one), or the step budget ran out.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct TooClose {
     /// Where the certified step collapsed.
     pub at: Complex64,
+    /// Whether the step budget ran out (rather than a step collapsing near a root).
+    pub budget: bool,
 }
 
 /// A certified root count.
@@ -105,7 +110,10 @@ pub(crate) fn count_roots(
     let (quadrant_changes, evaluations) = quadrant_changes(q, &path, parallel)?;
     // a closed contour winds 4 quadrants per root; the mirrored half, between real values, 2
     if quadrant_changes < 0 || quadrant_changes % quarter_turns != 0 {
-        return Err(TooClose { at: path[0] });
+        return Err(TooClose {
+            at: path[0],
+            budget: false,
+        });
     }
     Ok(Count {
         roots: (quadrant_changes / quarter_turns) as usize,
@@ -197,6 +205,7 @@ fn piece_arg_change(
     let mut total = 0;
     let len = modulus(z1 - z0);
     let dir = (z1 - z0) / len;
+    let budget = BUDGET + (BUDGET_PER_RADIAN * max_delay * len).min(1e9) as usize;
     let mut t = 0.0;
     while t < len {
         let s = z0 + dir * t;
@@ -216,7 +225,10 @@ fn piece_arg_change(
             // the margin of |q| over its rounding error
             let m = modulus(v) - 64.0 * f64::EPSILON * scale;
             if m <= 0.0 {
-                return Err(TooClose { at: s });
+                return Err(TooClose {
+                    at: s,
+                    budget: false,
+                });
             }
             // largest delta with delta |q'| + delta^2 M2 / 2 <= THETA m
             delta =
@@ -227,8 +239,11 @@ fn piece_arg_change(
             radius = 2.0 * delta;
         }
         let delta = delta.min(remaining);
-        if delta <= 1e-13 * length || evaluations >= BUDGET {
-            return Err(TooClose { at: s });
+        if delta <= 1e-13 * length || evaluations >= budget {
+            return Err(TooClose {
+                at: s,
+                budget: evaluations >= budget,
+            });
         }
         let (next, t_next) = if delta >= remaining {
             (z1, len)

@@ -678,6 +678,23 @@ pub fn find_roots_near(
         counters: Counters::default(),
     };
 
+    // The grid cannot be coarser than the heuristic without its count term: refuse a region
+    // that could not be mapped before spending anything on its contour.
+    {
+        let (w, h) = (upper.re_max - upper.re_min, upper.im_max - upper.im_min);
+        let coarsest = settings
+            .grid_step
+            .unwrap_or_else(|| grid_step_heuristic(q, w, if mirrored { 2.0 * h } else { h }, 0));
+        let nodes = ((w / coarsest).ceil() + 3.0) * ((h / coarsest).ceil() + 3.0);
+        if nodes > settings.max_grid_nodes as f64 {
+            return Err(RootError::GridTooLarge {
+                nodes: nodes.min(usize::MAX as f64) as usize,
+                step: coarsest,
+                limit: settings.max_grid_nodes,
+            });
+        }
+    }
+
     // The verification region: enlarged by a hair so roots on the edges are interior, more if
     // the contour passes too close to a root.
     let size = upper.re_max - upper.re_min + upper.im_max - upper.im_min;
@@ -698,19 +715,26 @@ pub fn find_roots_near(
             }
             Err(e) => {
                 failure = Some(e);
+                if e.budget {
+                    break; // a larger margin will not make the contour cheaper
+                }
                 margin *= 10.0;
             }
         }
     }
     let neutral_strip = bound::neutral_strip(q);
     let Some((vrect, winding)) = verified else {
-        let at = failure.map_or(Complex64::new(f64::NAN, f64::NAN), |e| e.at);
+        let reason = match failure {
+            Some(TooClose { at, budget: true }) => format!(
+                "argument principle: the step budget ran out near {at} (a very long contour or a multiple root's rounding noise on it)"
+            ),
+            Some(TooClose { at, .. }) => {
+                format!("argument principle: the contour cannot be kept off a root near {at}")
+            }
+            None => "argument principle: no contour was tried".to_string(),
+        };
         return Ok(RootReport {
-            status: Status::NotConverged {
-                reason: format!(
-                    "argument principle: the contour cannot be kept off a root near {at}"
-                ),
-            },
+            status: Status::NotConverged { reason },
             roots: Vec::new(),
             count: 0,
             region: *region,
