@@ -97,6 +97,8 @@ pub struct Experiment {
     pub bandwidth: [f64; 2],
     /// How velocity is estimated (informative).
     pub velocity_filter: String,
+    /// Cut-off of the velocity filter, Hz.
+    pub velocity_cutoff_hz: f64,
     /// Experiment 1.
     pub sdof: SdofExperiment,
     /// Experiment 2.

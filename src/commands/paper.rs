@@ -288,12 +288,15 @@ fn paper_experiments(
         use analysis::simulate::{SampledLoop, VelocityEstimate, sampled_pair};
         for d in designs {
             let mut parts = Vec::new();
+            let filtered = format!("difference + {} Hz low-pass", e.velocity_cutoff_hz);
             for (name, v) in [
                 ("exact velocity", VelocityEstimate::Exact),
                 ("backward difference", VelocityEstimate::Difference),
                 (
-                    "difference + 50 Hz low-pass (cut-off assumed)",
-                    VelocityEstimate::Filtered { cutoff_hz: 50.0 },
+                    filtered.as_str(),
+                    VelocityEstimate::Filtered {
+                        cutoff_hz: e.velocity_cutoff_hz,
+                    },
                 ),
             ] {
                 let lp = SampledLoop::for_design(d, e.sampling_period, v)?;

@@ -73,9 +73,9 @@ pub struct SimulateCommand {
     /// Velocity estimate of the sampled controller.
     #[arg(long, value_enum, default_value = "filtered", requires = "sampled")]
     velocity: Velocity,
-    /// Cut-off of the velocity filter, Hz (the paper does not state it).
-    #[arg(long, default_value_t = 50.0, requires = "sampled")]
-    cutoff_hz: f64,
+    /// Cut-off of the velocity filter, Hz (default: the parameter file's, 100 Hz).
+    #[arg(long, requires = "sampled")]
+    cutoff_hz: Option<f64>,
     /// Encoder resolution in m (quantised position measurement).
     #[arg(long, requires = "sampled")]
     quantum: Option<f64>,
@@ -307,12 +307,14 @@ fn run_sampled(cmd: &SimulateCommand, inp: &Inputs) -> anyhow::Result<()> {
     };
     let period = cmd
         .period
-        .or(config.experiment.map(|e| e.sampling_period))
+        .or(config.experiment.as_ref().map(|e| e.sampling_period))
         .ok_or_else(|| anyhow!("missing --period"))?;
+    let cutoff_hz = cmd
+        .cutoff_hz
+        .or(config.experiment.as_ref().map(|e| e.velocity_cutoff_hz))
+        .ok_or_else(|| anyhow!("missing --cutoff-hz"))?;
     let velocity = match cmd.velocity {
-        Velocity::Filtered => VelocityEstimate::Filtered {
-            cutoff_hz: cmd.cutoff_hz,
-        },
+        Velocity::Filtered => VelocityEstimate::Filtered { cutoff_hz },
         Velocity::Difference => VelocityEstimate::Difference,
         Velocity::Exact => VelocityEstimate::Exact,
     };
