@@ -36,6 +36,8 @@ enum Command {
     Map(commands::map::MapCommand),
     /// Simulate one of the paper's experiments (ideal, continuous time), as CSV.
     Simulate(commands::simulate::SimulateCommand),
+    /// How the designed root moves with errors in m, c, k, h, g1, g2, kd (first order).
+    Sensitivity(commands::sensitivity::SensitivityCommand),
 }
 
 fn main() -> ExitCode {
@@ -55,6 +57,7 @@ fn main() -> ExitCode {
         Command::Boundary(cmd) => commands::boundary::run(cmd),
         Command::Map(cmd) => commands::map::run(cmd),
         Command::Simulate(cmd) => commands::simulate::run(cmd).map(|()| true),
+        Command::Sensitivity(cmd) => commands::sensitivity::run(cmd).map(|()| true),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

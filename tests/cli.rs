@@ -515,3 +515,25 @@ fn simulate_writes_the_experiments_and_the_sampled_loop() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn sensitivity_lists_every_parameter() {
+    let mut args = PAPER.to_vec();
+    args[0] = "sensitivity";
+    args.push("--json");
+    let out = drtk(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rows = v["sensitivities"].as_array().unwrap();
+    let names: Vec<&str> = rows
+        .iter()
+        .map(|r| r["parameter"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["m", "c", "k", "h", "g1", "g2", "kd"]);
+    // c and kd enter the loop identically
+    assert_eq!(rows[1]["d_re"], rows[6]["d_re"]);
+}

@@ -22,6 +22,7 @@
 //!   roots at every point of a `(h, zeta_bar, wd)` grid.
 //! - [`roots`]: characteristic roots in a region (QPmR-style grid mapping, Newton refinement,
 //!   argument-principle verification), rightmost roots and the decay margin of a design.
+//! - [`sensitivity`]: how the designed root moves with parameter errors (first order, exact).
 //! - [`simulate`]: time-domain simulation of the delay equations (method of steps, RK4 with
 //!   Hermite interpolation), with the paper's experiments as models.
 //! - [`tolerance`]: the one tolerance type used by every iterative routine.
@@ -36,6 +37,7 @@ pub mod plant;
 pub mod quasipoly;
 pub mod roots;
 mod scalar;
+pub mod sensitivity;
 pub mod simulate;
 pub mod tolerance;
 

@@ -6,4 +6,5 @@ pub mod map;
 pub mod paper;
 pub mod qp;
 pub mod roots;
+pub mod sensitivity;
 pub mod simulate;
