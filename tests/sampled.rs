@@ -56,3 +56,43 @@ fn as_the_period_shrinks_the_pair_returns_to_the_axis() {
         "omega {omega} at T = {t}"
     );
 }
+
+#[test]
+fn compensated_gains_sustain_the_implemented_oscillation() {
+    use analysis::simulate::compensate;
+    // the paper's settings: fs = 1 kHz, fc = 100 Hz
+    for wd in [13.823, 16.537] {
+        let d = design(&table_one(), &DesignInput::new(0.012, wd)).unwrap();
+        let lp = SampledLoop::for_design(&d, 1e-3, VelocityEstimate::Filtered { cutoff_hz: 100.0 })
+            .unwrap();
+        let c = compensate(&d, &lp).unwrap();
+        assert!(c.converged, "{c:?}");
+        assert!(
+            c.before.growth_rate.abs() > 1e-2,
+            "uncompensated {:e}",
+            c.before.growth_rate
+        );
+        assert!(
+            c.after.growth_rate.abs() < 1e-6,
+            "compensated {:e}",
+            c.after.growth_rate
+        );
+        assert!((c.after.omega - wd).abs() < 1e-6 * wd);
+        // every other eigenvalue stays inside the unit circle
+        assert!(c.after.max_growth_rate < 1e-6);
+        // and the sampled simulation agrees: sustained at wd
+        let dc = analysis::design::Design {
+            g1: c.g1,
+            g2: c.g2,
+            ..d.clone()
+        };
+        let traj = simulate_sampled(&dc, &lp, 5.0, 3.0, 40.0).unwrap();
+        let x: Vec<f64> = traj.y.iter().map(|y| y[0]).collect();
+        let osc = oscillation(&traj.t, &x, 10.0, 40.0).unwrap();
+        assert!(
+            osc.growth_rate.abs() < 1e-6,
+            "simulated {:e}",
+            osc.growth_rate
+        );
+    }
+}

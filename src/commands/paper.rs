@@ -309,6 +309,24 @@ fn paper_experiments(
                 d.wd,
                 parts.join(", ")
             ));
+            let lp = SampledLoop::for_design(
+                d,
+                e.sampling_period,
+                VelocityEstimate::Filtered {
+                    cutoff_hz: e.velocity_cutoff_hz,
+                },
+            )?;
+            let c = analysis::simulate::compensate(d, &lp)?;
+            lines.push(format!(
+                "  compensated for it: g1 = {} N/m, g2 = {} N s/m (design {}, {}): growth {} -> {} per s{}",
+                sig(c.g1, 8),
+                sig(c.g2, 8),
+                sig(d.g1, 8),
+                sig(d.g2, 8),
+                sig(c.before.growth_rate, 3),
+                sig(c.after.growth_rate, 2),
+                if c.converged { "" } else { " (NOT CONVERGED)" }
+            ));
         }
     }
     let q = analysis::simulate::absorber_quasipolynomial(d, &primary);

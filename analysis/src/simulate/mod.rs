@@ -21,8 +21,8 @@ pub use models::{
     AbsorberSetup, absorber_experiment, absorber_quasipolynomial, primary_alone, sdof_experiment,
 };
 pub use sampled::{
-    SampledLoop, SampledPair, VelocityEstimate, discretize, expm, sampled_pair, simulate_sampled,
-    transition_matrix,
+    Compensated, SampledLoop, SampledPair, VelocityEstimate, compensate, discretize, expm,
+    sampled_pair, simulate_sampled, transition_matrix,
 };
 
 use crate::error::{ParameterError, positive};

@@ -328,3 +328,75 @@ mod tests {
         assert!((phi[[0, 1]] - 0.1).abs() < 1e-16 && (gamma[0] - 0.005).abs() < 1e-17);
     }
 }
+
+/// Gains chosen for the sampled loop itself, so that the implemented oscillation is exactly
+/// sustained at `wd`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Compensated {
+    /// Compensated `g1`, N/m.
+    pub g1: f64,
+    /// Compensated `g2`, N s/m.
+    pub g2: f64,
+    /// The sampled pair with the design's gains.
+    pub before: SampledPair,
+    /// The sampled pair with the compensated gains.
+    pub after: SampledPair,
+    /// Newton iterations.
+    pub iterations: usize,
+    /// Whether `|ln|z|| + |arg z - wd T| <= 1e-13` was reached.
+    pub converged: bool,
+}
+
+/// Compensates `design` for its implementation `lp`: Newton's method on `(g1, g2)` (Jacobian by
+/// central differences, relative step 1e-7) for the eigenvalue of the sampled loop nearest
+/// `e^{i wd T}` to be exactly `e^{i wd T}` (growth rate 0, frequency `wd`); at most 30
+/// iterations, stopping at a residual of 1e-13.
+pub fn compensate(design: &Design, lp: &SampledLoop) -> Result<Compensated, SimulateError> {
+    let t = lp.period;
+    let before = sampled_pair(design, lp)?;
+    let residual = |g1: f64, g2: f64| -> Result<(f64, f64), SimulateError> {
+        let d = Design {
+            g1,
+            g2,
+            ..design.clone()
+        };
+        let p = sampled_pair(&d, lp)?;
+        Ok((p.z.norm().ln(), p.z.arg() - design.wd * t))
+    };
+    let (mut g1, mut g2) = (design.g1, design.g2);
+    let mut r = residual(g1, g2)?;
+    let mut iterations = 0;
+    while r.0.abs() + r.1.abs() > 1e-13 && iterations < 30 {
+        iterations += 1;
+        let (h1, h2) = (1e-7 * g1.abs().max(1.0), 1e-7 * g2.abs().max(1.0));
+        let (a1, b1) = (residual(g1 + h1, g2)?, residual(g1 - h1, g2)?);
+        let (a2, b2) = (residual(g1, g2 + h2)?, residual(g1, g2 - h2)?);
+        let j = [
+            [(a1.0 - b1.0) / (2.0 * h1), (a2.0 - b2.0) / (2.0 * h2)],
+            [(a1.1 - b1.1) / (2.0 * h1), (a2.1 - b2.1) / (2.0 * h2)],
+        ];
+        let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
+        if det == 0.0 || !det.is_finite() {
+            break;
+        }
+        g1 -= (j[1][1] * r.0 - j[0][1] * r.1) / det;
+        g2 -= (-j[1][0] * r.0 + j[0][0] * r.1) / det;
+        r = residual(g1, g2)?;
+    }
+    let after = sampled_pair(
+        &Design {
+            g1,
+            g2,
+            ..design.clone()
+        },
+        lp,
+    )?;
+    Ok(Compensated {
+        g1,
+        g2,
+        before,
+        after,
+        iterations,
+        converged: r.0.abs() + r.1.abs() <= 1e-13,
+    })
+}
