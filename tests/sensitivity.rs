@@ -41,3 +41,69 @@ proptest! {
         }
     }
 }
+
+fn paper_design() -> analysis::design::Design {
+    design(
+        &Plant::new(1.861, 2.495, 355.6).unwrap(),
+        &DesignInput::new(0.012, 13.823),
+    )
+    .unwrap()
+}
+
+#[test]
+fn monte_carlo_is_the_same_for_any_thread_count_and_follows_the_derivatives() {
+    use analysis::sensitivity::{ErrorDistribution, MonteCarloSettings, monte_carlo};
+    let d = paper_design();
+    let settings = MonteCarloSettings {
+        samples: 2000,
+        seed: 7,
+        errors: vec![
+            ("m".into(), ErrorDistribution::Normal { percent: 1.0 }),
+            ("k".into(), ErrorDistribution::Uniform { percent: 2.0 }),
+            ("g2".into(), ErrorDistribution::Normal { percent: 0.5 }),
+        ],
+        roots: RootSettings::default(),
+    };
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let a = one.install(|| monte_carlo(&d, &settings)).unwrap();
+    let b = monte_carlo(&d, &settings).unwrap();
+    assert_eq!(a, b);
+    assert_eq!(a.failed, 0);
+    // to first order Re s* = sum_p (d Re/dp) delta_p: its standard deviation from the
+    // sensitivities (uniform: sd = a / sqrt 3) bounds the sample's spread
+    let s = root_sensitivities(&d);
+    let per = |name: &str| {
+        s.iter()
+            .find(|r| r.parameter == name)
+            .unwrap()
+            .d_re_per_percent
+    };
+    let sd =
+        (per("m").powi(2) + (per("k") * 2.0 / 3f64.sqrt()).powi(2) + (per("g2") * 0.5).powi(2))
+            .sqrt();
+    let g = a.growth_rate.unwrap();
+    assert!(g.mean.abs() < 0.1 * sd, "mean {} vs sd {sd}", g.mean);
+    // the 5-95 % range of a near-normal sample is about 3.3 sd
+    let range = g.p95 - g.p05;
+    assert!(
+        range > 2.5 * sd && range < 4.0 * sd,
+        "range {range} vs sd {sd}"
+    );
+    assert!(a.probability_of_growth > 0.3 && a.probability_of_growth < 0.7);
+}
+
+#[test]
+fn unknown_parameters_are_errors() {
+    use analysis::sensitivity::{ErrorDistribution, MonteCarloSettings, monte_carlo};
+    let settings = MonteCarloSettings {
+        samples: 1,
+        seed: 1,
+        errors: vec![("mass".into(), ErrorDistribution::Uniform { percent: 1.0 })],
+        roots: RootSettings::default(),
+    };
+    let err = monte_carlo(&paper_design(), &settings).unwrap_err();
+    assert!(err.to_string().contains("unknown parameter 'mass'"));
+}

@@ -4,6 +4,7 @@ use crate::boundary::BoundaryError;
 use crate::design::DesignError;
 use crate::quasipoly::QuasipolyError;
 use crate::roots::RootError;
+use crate::sensitivity::SensitivityError;
 use crate::simulate::SimulateError;
 
 /// Every error of the analysis crate.
@@ -27,6 +28,9 @@ pub enum Error {
     /// A simulation cannot start (step not dividing a delay, bad sizes).
     #[error(transparent)]
     Simulate(#[from] SimulateError),
+    /// A sensitivity study cannot start (unknown parameter).
+    #[error(transparent)]
+    Sensitivity(#[from] SensitivityError),
 }
 
 /// A scalar parameter that is not finite or breaks its sign bound; names the parameter.

@@ -12,6 +12,17 @@ use crate::roots::{Region, RootSettings, Status, find_roots_near};
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
+/// Why a sensitivity study cannot start.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SensitivityError {
+    /// A parameter name that is not one of [`PARAMETERS`].
+    #[error("unknown parameter '{name}': expected one of m, c, k, h, g1, g2, kd")]
+    UnknownParameter {
+        /// The name given.
+        name: String,
+    },
+}
+
 /// The parameters a DR design depends on.
 pub const PARAMETERS: [&str; 7] = ["m", "c", "k", "h", "g1", "g2", "kd"];
 
@@ -113,11 +124,172 @@ pub fn perturbed_root(
     settings: &RootSettings,
 ) -> Result<Option<Complex64>, crate::Error> {
     let (plant, law) = with_parameter(design, parameter, value);
-    let q = plant.closed_loop(&law)?;
-    let wd = design.wd;
+    root_near(&plant, &law, design.wd, settings)
+}
+
+/// A parameter error's distribution, relative to the nominal value, in percent.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum ErrorDistribution {
+    /// Uniform on `[-percent, +percent]` %.
+    Uniform {
+        /// Half-width, %.
+        percent: f64,
+    },
+    /// Normal with standard deviation `percent` %.
+    Normal {
+        /// Standard deviation, %.
+        percent: f64,
+    },
+}
+
+/// Settings of [`monte_carlo`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MonteCarloSettings {
+    /// Number of perturbed designs.
+    pub samples: usize,
+    /// Seed: sample `i` draws from the ChaCha8 stream `i` of this seed, so results do not depend
+    /// on the thread count.
+    pub seed: u64,
+    /// The parameters in error (names of [`PARAMETERS`]) and their distributions.
+    pub errors: Vec<(String, ErrorDistribution)>,
+    /// Root-finder settings for the re-solved roots.
+    pub roots: RootSettings,
+}
+
+/// Quantiles of a sample (sorted order statistics, nearest rank).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Quantiles {
+    /// Smallest value.
+    pub min: f64,
+    /// 5 % quantile.
+    pub p05: f64,
+    /// Median.
+    pub p50: f64,
+    /// 95 % quantile.
+    pub p95: f64,
+    /// Largest value.
+    pub max: f64,
+    /// Mean.
+    pub mean: f64,
+}
+
+impl Quantiles {
+    fn of(mut v: Vec<f64>) -> Option<Self> {
+        if v.is_empty() {
+            return None;
+        }
+        v.sort_by(f64::total_cmp);
+        let at = |p: f64| v[((p * (v.len() - 1) as f64).round() as usize).min(v.len() - 1)];
+        Some(Self {
+            min: v[0],
+            p05: at(0.05),
+            p50: at(0.5),
+            p95: at(0.95),
+            max: v[v.len() - 1],
+            mean: v.iter().sum::<f64>() / v.len() as f64,
+        })
+    }
+}
+
+/// The distribution of the designed root under random parameter errors.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MonteCarlo {
+    /// Samples drawn.
+    pub samples: usize,
+    /// Samples whose root near `i wd` could not be verified (left out of the statistics).
+    pub failed: usize,
+    /// Growth rate `Re s*`, 1/s.
+    pub growth_rate: Option<Quantiles>,
+    /// Frequency `Im s*`, rad/s.
+    pub frequency: Option<Quantiles>,
+    /// Fraction of the verified samples whose oscillation grows (`Re s* > 0`).
+    pub probability_of_growth: f64,
+}
+
+/// Monte Carlo of the designed root: each sample perturbs the listed parameters (gains of the
+/// nominal design otherwise) and re-solves the certified root near `i wd`; samples run in
+/// parallel (rayon) and come back in index order.
+pub fn monte_carlo(
+    design: &Design,
+    settings: &MonteCarloSettings,
+) -> Result<MonteCarlo, crate::Error> {
+    use rand::{Rng, SeedableRng};
+    use rand_distr::{Distribution, StandardNormal};
+    use rayon::prelude::*;
+    for (name, dist) in &settings.errors {
+        if !PARAMETERS.contains(&name.as_str()) {
+            return Err(SensitivityError::UnknownParameter { name: name.clone() }.into());
+        }
+        let (ErrorDistribution::Uniform { percent } | ErrorDistribution::Normal { percent }) =
+            *dist;
+        crate::error::nonnegative("percent", percent)?;
+    }
+    let results: Vec<Result<Option<Complex64>, crate::Error>> = (0..settings.samples)
+        .into_par_iter()
+        .map(|i| {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(settings.seed);
+            rng.set_stream(i as u64);
+            let mut plant = design.plant;
+            let mut law = design.law();
+            for (name, dist) in &settings.errors {
+                let delta = match *dist {
+                    ErrorDistribution::Uniform { percent } => {
+                        percent * (2.0 * rng.random::<f64>() - 1.0)
+                    }
+                    ErrorDistribution::Normal { percent } => {
+                        let z: f64 = StandardNormal.sample(&mut rng);
+                        percent * z
+                    }
+                };
+                let f = 1.0 + delta / 100.0;
+                match name.as_str() {
+                    "m" => plant.m *= f,
+                    "c" => plant.c *= f,
+                    "k" => plant.k *= f,
+                    "h" => law.h *= f,
+                    "g1" => law.g1 *= f,
+                    "g2" => law.g2 *= f,
+                    _ => law.kd *= f,
+                }
+            }
+            root_near(&plant, &law, design.wd, &settings.roots)
+        })
+        .collect();
+    let mut roots = Vec::with_capacity(results.len());
+    let mut failed = 0;
+    for r in results {
+        match r {
+            Ok(Some(s)) => roots.push(s),
+            Ok(None) | Err(_) => failed += 1,
+        }
+    }
+    let growing = roots.iter().filter(|s| s.re > 0.0).count();
+    Ok(MonteCarlo {
+        samples: settings.samples,
+        failed,
+        probability_of_growth: if roots.is_empty() {
+            0.0
+        } else {
+            growing as f64 / roots.len() as f64
+        },
+        growth_rate: Quantiles::of(roots.iter().map(|s| s.re).collect()),
+        frequency: Quantiles::of(roots.iter().map(|s| s.im).collect()),
+    })
+}
+
+/// The certified root of the loop `(plant, law)` in a box around `i wd`.
+fn root_near(
+    plant: &Plant,
+    law: &DrLaw,
+    wd: f64,
+    settings: &RootSettings,
+) -> Result<Option<Complex64>, crate::Error> {
+    let q = plant.closed_loop(law)?;
     let region = Region::new(-0.05 * wd, 0.05 * wd, 0.9 * wd, 1.1 * wd)?;
     let settings = RootSettings {
         conjugates: false,
+        parallel: false,
         ..settings.clone()
     };
     let report = find_roots_near(&q, &region, &settings, &[Complex64::new(0.0, wd)])?;

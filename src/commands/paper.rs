@@ -329,6 +329,17 @@ fn paper_experiments(
             ));
         }
     }
+    for d in designs {
+        let parts: Vec<String> = analysis::sensitivity::root_sensitivities(d)
+            .iter()
+            .map(|r| format!("{} {}", r.parameter, sig(r.d_re_per_percent, 2)))
+            .collect();
+        lines.push(format!(
+            "sensitivity, wd = {}: growth per +1 % error (1/s): {}",
+            d.wd,
+            parts.join(", ")
+        ));
+    }
     let q = analysis::simulate::absorber_quasipolynomial(d, &primary);
     let region = Region::new(-1.0, 1.0, 0.0, 40.0)?;
     let report = find_roots(&q, &region, &RootSettings::default())?;
