@@ -43,34 +43,30 @@ pub struct RootSensitivity {
     pub d_im_per_percent: f64,
 }
 
-/// The plant and law of a design with one parameter replaced.
-fn with_parameter(design: &Design, name: &str, value: f64) -> (Plant, DrLaw) {
-    let mut plant = design.plant;
-    let mut law = design.law();
+/// The field of `plant` or `law` that a parameter name (one of [`PARAMETERS`]) denotes.
+fn field<'a>(plant: &'a mut Plant, law: &'a mut DrLaw, name: &str) -> &'a mut f64 {
     match name {
-        "m" => plant.m = value,
-        "c" => plant.c = value,
-        "k" => plant.k = value,
-        "h" => law.h = value,
-        "g1" => law.g1 = value,
-        "g2" => law.g2 = value,
-        "kd" => law.kd = value,
+        "m" => &mut plant.m,
+        "c" => &mut plant.c,
+        "k" => &mut plant.k,
+        "h" => &mut law.h,
+        "g1" => &mut law.g1,
+        "g2" => &mut law.g2,
+        "kd" => &mut law.kd,
         _ => unreachable!("one of PARAMETERS"),
     }
+}
+
+/// The plant and law of a design with one parameter replaced.
+fn with_parameter(design: &Design, name: &str, value: f64) -> (Plant, DrLaw) {
+    let (mut plant, mut law) = (design.plant, design.law());
+    *field(&mut plant, &mut law, name) = value;
     (plant, law)
 }
 
 fn nominal(design: &Design, name: &str) -> f64 {
-    match name {
-        "m" => design.plant.m,
-        "c" => design.plant.c,
-        "k" => design.plant.k,
-        "h" => design.h,
-        "g1" => design.g1,
-        "g2" => design.g2,
-        "kd" => design.kd,
-        _ => unreachable!("one of PARAMETERS"),
-    }
+    let (mut plant, mut law) = (design.plant, design.law());
+    *field(&mut plant, &mut law, name)
 }
 
 /// `ds*/dp` for every parameter, at `s* = i wd` (exact: no finite differences).
@@ -242,16 +238,7 @@ pub fn monte_carlo(
                         percent * z
                     }
                 };
-                let f = 1.0 + delta / 100.0;
-                match name.as_str() {
-                    "m" => plant.m *= f,
-                    "c" => plant.c *= f,
-                    "k" => plant.k *= f,
-                    "h" => law.h *= f,
-                    "g1" => law.g1 *= f,
-                    "g2" => law.g2 *= f,
-                    _ => law.kd *= f,
-                }
+                *field(&mut plant, &mut law, name) *= 1.0 + delta / 100.0;
             }
             root_near(&plant, &law, design.wd, &settings.roots)
         })
