@@ -537,3 +537,93 @@ fn sensitivity_lists_every_parameter() {
     // c and kd enter the loop identically
     assert_eq!(rows[1]["d_re"], rows[6]["d_re"]);
 }
+
+#[test]
+fn sensitivity_monte_carlo_worst_case_and_sampled_write_their_files() {
+    let dir = std::env::temp_dir().join(format!("drtk-cli-sensitivity-{}", std::process::id()));
+    let mut args = PAPER.to_vec();
+    args[0] = "sensitivity";
+    let dir_s = dir.to_str().unwrap();
+    args.extend([
+        "--monte-carlo",
+        "300",
+        "--errors",
+        "m=1%,k=uniform:2%,g2=0.5%",
+        "--absorber",
+        "--primary",
+        "2.793,4.325,763.8",
+        "--worst-case",
+        "--sampled",
+        "fs=1000/2000,fc=100/none",
+        "--json",
+        "--out",
+        dir_s,
+    ]);
+    let out = drtk(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let mc = &v["monte_carlo"];
+    assert_eq!(mc["samples"], 300);
+    assert_eq!(mc["errors"][1][1]["kind"], "uniform");
+    assert!(mc["growth_rate"]["p95"].as_f64().unwrap() > 0.0);
+    assert!(mc["residual_amplitude"]["p50"].as_f64().unwrap() > 0.0);
+    let g = &v["worst_case"]["growth"];
+    // the box's half-widths are the percentages: m 1 %, k 2 %, g2 0.5 %
+    let errs = g["errors"].as_array().unwrap();
+    assert!((errs[1][1].as_f64().unwrap().abs() - 2.0).abs() < 1e-15);
+    assert!(g["value"].as_f64().unwrap() > 0.0);
+    assert_eq!(v["sampled"].as_array().unwrap().len(), 4);
+    let csv = std::fs::read_to_string(dir.join("monte_carlo.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "index,error_m_percent,error_k_percent,error_g2_percent,growth_rate,frequency,\
+         decay_margin,rhp_count,stable,status,residual_amplitude,coupled_stable"
+    );
+    assert_eq!(lines.count(), 300);
+    for f in [
+        "sensitivity.csv",
+        "monte_carlo.json",
+        "worst_case.json",
+        "sampled.csv",
+    ] {
+        assert!(dir.join(f).exists(), "{f}");
+    }
+    let sampled = std::fs::read_to_string(dir.join("sampled.csv")).unwrap();
+    assert!(sampled.starts_with("fs_hz,velocity,cutoff_hz,latency,growth_rate,"));
+    // the same seed gives the same samples
+    let again = drtk(&args);
+    assert_eq!(again.stdout, out.stdout);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn sensitivity_rejects_bad_errors_and_settings() {
+    let base = {
+        let mut a = PAPER.to_vec();
+        a[0] = "sensitivity";
+        a
+    };
+    let with_args = |extra: &[&'static str]| {
+        let mut a = base.clone();
+        a.extend_from_slice(extra);
+        a
+    };
+    assert_usage_error(
+        &with_args(&["--monte-carlo", "10", "--errors", "mass=1%"]),
+        &["unknown parameter 'mass'"],
+    );
+    assert_usage_error(
+        &with_args(&["--monte-carlo", "10", "--errors", "m=-1%"]),
+        &["m = -1", ">= 0"],
+    );
+    assert_usage_error(&with_args(&["--worst-case"]), &["need --errors"]);
+    assert_usage_error(
+        &with_args(&["--sampled", "fs=1000,q=3"]),
+        &["unknown key 'q'"],
+    );
+}

@@ -54,16 +54,15 @@ fn paper_design() -> analysis::design::Design {
 fn monte_carlo_is_the_same_for_any_thread_count_and_follows_the_derivatives() {
     use analysis::sensitivity::{ErrorDistribution, MonteCarloSettings, monte_carlo};
     let d = paper_design();
-    let settings = MonteCarloSettings {
-        samples: 2000,
-        seed: 7,
-        errors: vec![
+    let mut settings = MonteCarloSettings::new(
+        2000,
+        vec![
             ("m".into(), ErrorDistribution::Normal { percent: 1.0 }),
             ("k".into(), ErrorDistribution::Uniform { percent: 2.0 }),
             ("g2".into(), ErrorDistribution::Normal { percent: 0.5 }),
         ],
-        roots: RootSettings::default(),
-    };
+    );
+    settings.seed = 7;
     let one = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
@@ -98,12 +97,208 @@ fn monte_carlo_is_the_same_for_any_thread_count_and_follows_the_derivatives() {
 #[test]
 fn unknown_parameters_are_errors() {
     use analysis::sensitivity::{ErrorDistribution, MonteCarloSettings, monte_carlo};
-    let settings = MonteCarloSettings {
-        samples: 1,
-        seed: 1,
-        errors: vec![("mass".into(), ErrorDistribution::Uniform { percent: 1.0 })],
-        roots: RootSettings::default(),
-    };
+    let settings = MonteCarloSettings::new(
+        1,
+        vec![("mass".into(), ErrorDistribution::Uniform { percent: 1.0 })],
+    );
     let err = monte_carlo(&paper_design(), &settings).unwrap_err();
     assert!(err.to_string().contains("unknown parameter 'mass'"));
+    let twice = MonteCarloSettings::new(
+        1,
+        vec![
+            ("m".into(), ErrorDistribution::Uniform { percent: 1.0 }),
+            ("m".into(), ErrorDistribution::Normal { percent: 1.0 }),
+        ],
+    );
+    let err = monte_carlo(&paper_design(), &twice).unwrap_err();
+    assert!(err.to_string().contains("'m' is listed twice"), "{err}");
+}
+
+fn paper_primary() -> Plant {
+    Plant::new(2.793, 4.325, 763.8).unwrap()
+}
+
+#[test]
+fn without_errors_every_sample_is_the_nominal_design() {
+    use analysis::sensitivity::{
+        AbsorberForcing, ErrorDistribution, MonteCarloSettings, monte_carlo,
+    };
+    let d = paper_design();
+    let mut settings = MonteCarloSettings::new(
+        50,
+        vec![("k".into(), ErrorDistribution::Normal { percent: 0.0 })],
+    );
+    settings.absorber = Some(AbsorberForcing {
+        primary: paper_primary(),
+        force: 4.0,
+        omega: d.wd,
+    });
+    let mc = monte_carlo(&d, &settings).unwrap();
+    assert_eq!(mc.failed, 0);
+    let g = mc.growth_rate.unwrap();
+    assert!(g.min.abs() < 1e-12 && g.max.abs() < 1e-12, "{g:?}");
+    // the paper's decay margin, -288 1/s (SPEC.md section 6), is the nominal design's
+    let dm = mc.nominal_decay_margin.unwrap();
+    assert!((dm + 288.0).abs() < 1.0, "{dm}");
+    assert!((mc.decay_margin.unwrap().p50 - dm).abs() < 1e-9);
+    // the tuned absorber leaves no steady vibration of the primary: A(i wd) = 0
+    let alone = mc.primary_alone_amplitude.unwrap();
+    assert!(mc.residual_amplitude.unwrap().max < 1e-12 * alone);
+    assert_eq!(mc.probability_coupled_stable, Some(1.0));
+}
+
+/// The residual amplitude of the frequency response is the steady state that a time simulation
+/// of the coupled loop reaches (a mistuned absorber: 1 % mass error, kd 2 % low).
+#[test]
+fn residual_amplitude_is_the_simulated_steady_state() {
+    use analysis::design::Design;
+    use analysis::sensitivity::{AbsorberForcing, with_errors};
+    use analysis::simulate::{
+        AbsorberSetup, Method, SimSettings, absorber_experiment, amplitude, simulate,
+    };
+    let d = paper_design();
+    let (plant, law) = with_errors(&d, [("m", 1.0), ("kd", -2.0)]);
+    let forcing = AbsorberForcing {
+        primary: paper_primary(),
+        force: 4.0,
+        omega: d.wd,
+    };
+    let predicted = forcing.residual_amplitude(&plant, &law);
+    let true_loop = Design {
+        plant,
+        g1: law.g1,
+        g2: law.g2,
+        kd: law.kd,
+        ..d.clone()
+    };
+    let setup = AbsorberSetup {
+        primary: paper_primary(),
+        force: 4.0,
+        omega: d.wd,
+        t_on: Some(0.0),
+        t_end: 500.0,
+    };
+    let settings = SimSettings {
+        dt: 1e-3,
+        stride: 1,
+        method: Method::Exponential,
+    };
+    let traj = simulate(&absorber_experiment(&true_loop, &setup), &settings).unwrap();
+    // this mistuned loop's slowest free motion decays at about -0.05 1/s (measured from the
+    // simulated transient): e^-24 of it is left after 480 s
+    let simulated = amplitude(&traj.t, &traj.component(0), 480.0, 500.0);
+    assert!(predicted > 1e-5, "{predicted}");
+    assert!(
+        (simulated - predicted).abs() < 1e-5 * predicted,
+        "simulated {simulated:e}, predicted {predicted:e}"
+    );
+}
+
+#[test]
+fn worst_case_bounds_every_sample_of_the_box_and_matches_first_order() {
+    use analysis::sensitivity::{
+        ErrorDistribution, MonteCarloSettings, WorstCaseSettings, monte_carlo, worst_case,
+    };
+    let d = paper_design();
+    let box_ = [("m", 0.3), ("k", 0.3), ("h", 0.2), ("g2", 0.2)];
+    let wc = worst_case(
+        &d,
+        &WorstCaseSettings::new(box_.iter().map(|(n, w)| (n.to_string(), *w)).collect()),
+    )
+    .unwrap();
+    assert_eq!((wc.vertices, wc.failed_vertices), (16, 0));
+    let g = &wc.growth;
+    // a small box: the response is almost linear, the worst point a vertex, and its value the
+    // first-order estimate to a few parts in a thousand
+    assert!(g.at_vertex, "{g:?}");
+    assert!(
+        (g.value - g.linear_estimate).abs() < 5e-3 * g.linear_estimate,
+        "{g:?}"
+    );
+    // the worst vertex errs in the direction of each derivative
+    let s = root_sensitivities(&d);
+    for (name, e) in &g.errors {
+        let r = s.iter().find(|r| &r.parameter == name).unwrap();
+        assert!(e * r.d_re_per_percent > 0.0, "{name}");
+    }
+    assert!(!g.response.as_ref().unwrap().stable);
+    // no sample drawn inside the box is worse
+    let mut mc = MonteCarloSettings::new(
+        3000,
+        box_.iter()
+            .map(|(n, w)| (n.to_string(), ErrorDistribution::Uniform { percent: *w }))
+            .collect(),
+    );
+    mc.seed = 3;
+    let r = monte_carlo(&d, &mc).unwrap();
+    let growth = r.growth_rate.unwrap();
+    assert!(
+        growth.max <= g.value && growth.max > 0.5 * g.value,
+        "{growth:?} vs {}",
+        g.value
+    );
+    let shift = r
+        .sample
+        .iter()
+        .filter_map(|s| s.response.as_ref())
+        .map(|x| (x.frequency - d.wd).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        shift <= wc.frequency_shift.value,
+        "{shift} vs {:?}",
+        wc.frequency_shift
+    );
+}
+
+/// The implementation's growth rate is explained by its lags (ZOH T/2, difference T/2, filter
+/// phase): the lagged continuous loop and the sampled loop's eigenvalues agree, better as T -> 0.
+#[test]
+fn implementation_growth_is_explained_by_equivalent_delays() {
+    use analysis::sensitivity::implementation::{ImplementationGrid, implementation_effects};
+    use analysis::simulate::VelocityEstimate;
+    let d = paper_design();
+    let grid = ImplementationGrid {
+        sample_rates_hz: vec![500.0, 1000.0, 4000.0],
+        velocity: vec![
+            VelocityEstimate::Difference,
+            VelocityEstimate::Filtered { cutoff_hz: 100.0 },
+        ],
+        latencies: vec![0, 1],
+        compensate: false,
+    };
+    let rows = implementation_effects(&d, &grid);
+    assert_eq!(rows.len(), 12);
+    let mut previous: Option<f64> = None;
+    for r in &rows {
+        assert_eq!(r.status, "ok");
+        let (exact, lagged) = (r.growth_rate.unwrap(), r.predicted_growth_rate.unwrap());
+        assert!(exact < -5e-4, "{r:?}"); // every estimate here damps the oscillation
+        let rel = (lagged - exact).abs() / exact.abs();
+        assert!(rel < 0.08, "{r:?}: relative {rel}");
+        if r.velocity == "difference" && r.latency == 0 {
+            if let Some(p) = previous {
+                assert!(
+                    rel < p,
+                    "agreement does not improve with fs: {rel} after {p}"
+                );
+            }
+            previous = Some(rel);
+        }
+        // the lags: T/2 on every channel (plus latency), T/2 more on velocity
+        let t = 1.0 / r.fs_hz;
+        assert!((r.delay_position - (0.5 + r.latency as f64) * t).abs() < 1e-15);
+    }
+    // a rate that does not divide h = 0.012 s is a row with its reason, not a failure
+    let odd = implementation_effects(
+        &d,
+        &ImplementationGrid {
+            sample_rates_hz: vec![700.0],
+            ..grid
+        },
+    );
+    assert!(
+        odd.iter()
+            .all(|r| r.status.contains("not a whole number of steps")),
+        "{odd:?}"
+    );
 }

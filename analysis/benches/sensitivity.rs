@@ -1,8 +1,8 @@
-//! Monte Carlo of 10^5 perturbed designs, each with its certified root near i wd.
+//! Monte Carlo of 10^5 perturbed designs, each with its certified spectrum above the nominal
+//! decay margin (growth rate, frequency, decay margin).
 
 use analysis::design::{DesignInput, design};
 use analysis::plant::Plant;
-use analysis::roots::RootSettings;
 use analysis::sensitivity::{ErrorDistribution, MonteCarloSettings, monte_carlo};
 use criterion::{Criterion, criterion_group, criterion_main};
 
@@ -12,15 +12,13 @@ fn bench(c: &mut Criterion) {
         &DesignInput::new(0.012, 13.823),
     )
     .unwrap();
-    let settings = MonteCarloSettings {
-        samples: 100_000,
-        seed: 1,
-        errors: ["m", "c", "k", "h", "g1", "g2", "kd"]
+    let settings = MonteCarloSettings::new(
+        100_000,
+        ["m", "c", "k", "h", "g1", "g2", "kd"]
             .iter()
             .map(|p| (p.to_string(), ErrorDistribution::Normal { percent: 1.0 }))
             .collect(),
-        roots: RootSettings::default(),
-    };
+    );
     let mut group = c.benchmark_group("monte_carlo");
     group.sample_size(10);
     group.bench_function("paper_design_1e5_samples", |b| {

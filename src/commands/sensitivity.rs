@@ -1,19 +1,222 @@
-//! `drtk sensitivity`: how the designed root moves with parameter errors (first order).
+//! `drtk sensitivity`: how the designed root moves with parameter errors, first order and
+//! exactly (Monte Carlo, worst case), and how the sampled implementation detunes it.
 
 use crate::commands::design::DesignArgs;
+use crate::config::Config;
 use crate::report::{Table, sig};
-use analysis::sensitivity::root_sensitivities;
-use anyhow::bail;
+use analysis::design::Design;
+use analysis::plant::Plant;
+use analysis::sensitivity::implementation::{
+    ImplementationEffect, ImplementationGrid, implementation_effects,
+};
+use analysis::sensitivity::{
+    AbsorberForcing, ErrorDistribution, MonteCarlo, MonteCarloSettings, Quantiles, RootSensitivity,
+    WorstCase, WorstCaseSettings, check_parameter, monte_carlo, root_sensitivities, worst_case,
+};
+use analysis::simulate::VelocityEstimate;
+use anyhow::{Context, anyhow, bail};
 use clap::Args;
+use std::path::{Path, PathBuf};
 
 /// `drtk sensitivity` flags.
 #[derive(Debug, Clone, Args)]
 pub struct SensitivityCommand {
     #[command(flatten)]
     design: DesignArgs,
-    /// Print JSON: the design's wd and one object per parameter.
+    /// Monte Carlo of N perturbed designs (errors from --errors), each re-solved exactly.
+    #[arg(long, value_name = "N")]
+    monte_carlo: Option<usize>,
+    /// Parameter errors in percent: `m=1%,k=2%` (normal, standard deviation 1 % and 2 % in a
+    /// Monte Carlo; half-widths of the box for --worst-case), or per parameter
+    /// `m=uniform:1%`, `k=normal:2%`.
+    #[arg(long, value_name = "LIST")]
+    errors: Option<String>,
+    /// Seed of the Monte Carlo (same seed, same samples, whatever the thread count).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Also the primary's residual amplitude at wd in the absorber set-up (primary from
+    /// --primary or the config's [primary]; force from --force, the config or 1 N).
+    #[arg(long)]
+    absorber: bool,
+    /// The primary structure for --absorber: `m,c,k` (SI units).
+    #[arg(long, value_name = "M,C,K")]
+    primary: Option<String>,
+    /// Force amplitude for --absorber, N.
+    #[arg(long)]
+    force: Option<f64>,
+    /// The worst growth rate and frequency shift over the box of --errors.
+    #[arg(long)]
+    worst_case: bool,
+    /// Sampled-data implementations: `fs=1000,fc=100,latency=0`; each key takes a list
+    /// separated by `/` (`fs=500/1000/2000,fc=50/100/none/exact`): every combination.
+    /// `fc=none` is the plain backward difference, `fc=exact` the exact velocity. Repeatable.
+    #[arg(long, value_name = "SETTINGS")]
+    sampled: Vec<String>,
+    /// Print JSON (every computed part in one object) instead of tables.
     #[arg(long)]
     json: bool,
+    /// Also write the results as files into DIR: sensitivity.csv, monte_carlo.csv (one row per
+    /// sample) and monte_carlo.json (summary), worst_case.json, sampled.csv.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+}
+
+/// Parses `--errors`: `name=P%` with `default` distribution, or `name=uniform:P%` /
+/// `name=normal:P%`.
+pub fn parse_errors(
+    text: &str,
+    default: fn(f64) -> ErrorDistribution,
+) -> anyhow::Result<Vec<(String, ErrorDistribution)>> {
+    let mut out = Vec::new();
+    for item in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let (name, value) = item
+            .split_once('=')
+            .ok_or_else(|| anyhow!("--errors: '{item}' is not name=percent (e.g. m=1%)"))?;
+        let name = name.trim();
+        check_parameter(name).map_err(|e| anyhow!("--errors: {e}"))?;
+        let value = value.trim();
+        let (make, inner): (fn(f64) -> ErrorDistribution, &str) =
+            if let Some(v) = value.strip_prefix("uniform:") {
+                (|p| ErrorDistribution::Uniform { percent: p }, v)
+            } else if let Some(v) = value.strip_prefix("normal:") {
+                (|p| ErrorDistribution::Normal { percent: p }, v)
+            } else {
+                (default, value)
+            };
+        let number = inner.trim().strip_suffix('%').unwrap_or(inner.trim());
+        let percent: f64 = number
+            .parse()
+            .map_err(|_| anyhow!("--errors: '{inner}' in '{item}' is not a percentage"))?;
+        if !(percent.is_finite() && percent >= 0.0) {
+            bail!("--errors: {name} = {percent} %: must be a finite number >= 0");
+        }
+        out.push((name.to_string(), make(percent)));
+    }
+    if out.is_empty() {
+        bail!("--errors: no parameter given (e.g. --errors m=1%,k=2%)");
+    }
+    Ok(out)
+}
+
+/// Parses one `--sampled` value into the grid of implementations it lists.
+pub fn parse_sampled(text: &str) -> anyhow::Result<ImplementationGrid> {
+    let mut grid = ImplementationGrid {
+        sample_rates_hz: Vec::new(),
+        velocity: Vec::new(),
+        latencies: vec![0],
+        compensate: true,
+    };
+    for item in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let (key, values) = item
+            .split_once('=')
+            .ok_or_else(|| anyhow!("--sampled: '{item}' is not key=value (fs, fc or latency)"))?;
+        let values: Vec<&str> = values.split('/').map(str::trim).collect();
+        let number = |v: &str| -> anyhow::Result<f64> {
+            let x: f64 = v
+                .parse()
+                .map_err(|_| anyhow!("--sampled: {key} = '{v}' is not a number"))?;
+            if !(x.is_finite() && x > 0.0) {
+                bail!("--sampled: {key} = {v}: must be a finite number > 0");
+            }
+            Ok(x)
+        };
+        match key.trim() {
+            "fs" => {
+                grid.sample_rates_hz = values.iter().map(|v| number(v)).collect::<Result<_, _>>()?
+            }
+            "fc" => {
+                grid.velocity = values
+                    .iter()
+                    .map(|&v| match v {
+                        "none" => Ok(VelocityEstimate::Difference),
+                        "exact" => Ok(VelocityEstimate::Exact),
+                        _ => number(v).map(|cutoff_hz| VelocityEstimate::Filtered { cutoff_hz }),
+                    })
+                    .collect::<Result<_, _>>()?
+            }
+            "latency" => {
+                grid.latencies = values
+                    .iter()
+                    .map(|v| {
+                        v.parse::<usize>().map_err(|_| {
+                            anyhow!("--sampled: latency = '{v}' is not a whole number of samples")
+                        })
+                    })
+                    .collect::<Result<_, _>>()?
+            }
+            other => bail!("--sampled: unknown key '{other}' (expected fs, fc or latency)"),
+        }
+    }
+    if grid.sample_rates_hz.is_empty() {
+        bail!("--sampled '{text}': give the sampling rate, e.g. fs=1000");
+    }
+    if grid.velocity.is_empty() {
+        grid.velocity = vec![VelocityEstimate::Difference];
+    }
+    Ok(grid)
+}
+
+fn parse_plant(text: &str) -> anyhow::Result<Plant> {
+    let v: Vec<f64> = text
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| anyhow!("--primary '{text}': expected three numbers m,c,k"))?;
+    let [m, c, k] = v.as_slice() else {
+        bail!("--primary '{text}': expected three numbers m,c,k");
+    };
+    Plant::new(*m, *c, *k).map_err(|e| anyhow!("--primary: {e}"))
+}
+
+/// Everything `drtk sensitivity` computed, as its JSON output.
+#[derive(serde::Serialize)]
+struct Output<'a> {
+    wd: f64,
+    sensitivities: &'a [RootSensitivity],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    monte_carlo: Option<MonteCarloSummary<'a>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    worst_case: Option<&'a WorstCase>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    sampled: Option<&'a [ImplementationEffect]>,
+}
+
+/// The Monte Carlo result without its samples (those go to monte_carlo.csv).
+#[derive(serde::Serialize)]
+struct MonteCarloSummary<'a> {
+    seed: u64,
+    errors: &'a [(String, ErrorDistribution)],
+    samples: usize,
+    failed: usize,
+    growth_rate: Option<Quantiles>,
+    frequency: Option<Quantiles>,
+    decay_margin: Option<Quantiles>,
+    probability_of_growth: f64,
+    probability_other_unstable: f64,
+    residual_amplitude: Option<Quantiles>,
+    primary_alone_amplitude: Option<f64>,
+    probability_coupled_stable: Option<f64>,
+    nominal_decay_margin: Option<f64>,
+}
+
+impl<'a> MonteCarloSummary<'a> {
+    fn of(mc: &'a MonteCarlo, settings: &'a MonteCarloSettings) -> Self {
+        Self {
+            seed: settings.seed,
+            errors: &settings.errors,
+            samples: mc.samples,
+            failed: mc.failed,
+            growth_rate: mc.growth_rate,
+            frequency: mc.frequency,
+            decay_margin: mc.decay_margin,
+            probability_of_growth: mc.probability_of_growth,
+            probability_other_unstable: mc.probability_other_unstable,
+            residual_amplitude: mc.residual_amplitude,
+            primary_alone_amplitude: mc.primary_alone_amplitude,
+            probability_coupled_stable: mc.probability_coupled_stable,
+            nominal_decay_margin: mc.nominal_decay_margin,
+        }
+    }
 }
 
 /// Runs `drtk sensitivity`.
@@ -23,13 +226,98 @@ pub fn run(cmd: &SensitivityCommand) -> anyhow::Result<()> {
         bail!("drtk sensitivity takes a single design: give one --wd");
     };
     let rows = root_sensitivities(d);
+    let needs_errors = cmd.monte_carlo.is_some() || cmd.worst_case;
+    if cmd.errors.is_some() && !needs_errors {
+        bail!("--errors is used by --monte-carlo N and --worst-case: give one of them");
+    }
+    if cmd.absorber && cmd.monte_carlo.is_none() {
+        bail!("--absorber adds the residual amplitude to a Monte Carlo: give --monte-carlo N");
+    }
+    let errors = match (&cmd.errors, needs_errors) {
+        (Some(text), _) => parse_errors(text, |p| ErrorDistribution::Normal { percent: p })?,
+        (None, true) => bail!("--monte-carlo and --worst-case need --errors (e.g. m=1%,k=2%)"),
+        (None, false) => Vec::new(),
+    };
+    let mc = match cmd.monte_carlo {
+        Some(n) => {
+            let mut settings = MonteCarloSettings::new(n, errors.clone());
+            settings.seed = cmd.seed;
+            if cmd.absorber {
+                settings.absorber = Some(absorber_forcing(cmd, d)?);
+            }
+            let result = monte_carlo(d, &settings)?;
+            Some((settings, result))
+        }
+        None => None,
+    };
+    let wc = if cmd.worst_case {
+        let bounds = errors
+            .iter()
+            .map(|(n, e)| (n.clone(), e.percent()))
+            .collect();
+        Some(worst_case(d, &WorstCaseSettings::new(bounds))?)
+    } else {
+        None
+    };
+    let mut sampled = Vec::new();
+    for text in &cmd.sampled {
+        sampled.extend(implementation_effects(d, &parse_sampled(text)?));
+    }
+    if let Some(dir) = &cmd.out {
+        write_files(dir, &rows, mc.as_ref(), wc.as_ref(), &sampled)?;
+    }
     if cmd.json {
-        println!(
-            "{}",
-            serde_json::json!({ "wd": d.wd, "sensitivities": rows })
-        );
+        let out = Output {
+            wd: d.wd,
+            sensitivities: &rows,
+            monte_carlo: mc.as_ref().map(|(s, r)| MonteCarloSummary::of(r, s)),
+            worst_case: wc.as_ref(),
+            sampled: (!cmd.sampled.is_empty()).then_some(sampled.as_slice()),
+        };
+        println!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
+    print_sensitivities(d, &rows);
+    if let Some((settings, result)) = &mc {
+        print_monte_carlo(settings, result);
+    }
+    if let Some(wc) = &wc {
+        print_worst_case(wc);
+    }
+    if !sampled.is_empty() {
+        print_sampled(d, &sampled);
+    }
+    if let Some(dir) = &cmd.out {
+        println!("\nfiles written to {}", dir.display());
+    }
+    Ok(())
+}
+
+fn absorber_forcing(cmd: &SensitivityCommand, d: &Design) -> anyhow::Result<AbsorberForcing> {
+    let config = match &cmd.design.config {
+        Some(path) => Config::load(path)?,
+        None => Config::default(),
+    };
+    let primary = match &cmd.primary {
+        Some(text) => parse_plant(text)?,
+        None => config.primary.ok_or_else(|| {
+            anyhow!(
+                "--absorber needs the primary structure: --primary m,c,k or [primary] in --config"
+            )
+        })?,
+    };
+    let force = cmd
+        .force
+        .or(config.experiment.map(|e| e.absorber.force_amplitude))
+        .unwrap_or(1.0);
+    Ok(AbsorberForcing {
+        primary,
+        force,
+        omega: d.wd,
+    })
+}
+
+fn print_sensitivities(d: &Design, rows: &[RootSensitivity]) {
     println!(
         "First-order motion of the designed root s* = i {} (gains fixed, one parameter in error)\n",
         d.wd
@@ -43,7 +331,7 @@ pub fn run(cmd: &SensitivityCommand) -> anyhow::Result<()> {
         "frequency shift per +1 % (rad/s)",
     ])
     .right(&[1, 2, 3, 4, 5]);
-    for r in &rows {
+    for r in rows {
         t.row(vec![
             r.parameter.clone(),
             sig(r.value, 8),
@@ -54,5 +342,213 @@ pub fn run(cmd: &SensitivityCommand) -> anyhow::Result<()> {
         ]);
     }
     print!("{}", t.render());
+}
+
+fn describe(errors: &[(String, ErrorDistribution)]) -> String {
+    errors
+        .iter()
+        .map(|(n, e)| match e {
+            ErrorDistribution::Uniform { percent } => format!("{n} uniform +-{percent} %"),
+            ErrorDistribution::Normal { percent } => format!("{n} normal sd {percent} %"),
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn print_monte_carlo(settings: &MonteCarloSettings, mc: &MonteCarlo) {
+    println!(
+        "\nMonte Carlo: {} samples (seed {}), errors {}; {} not verified\n",
+        mc.samples,
+        settings.seed,
+        describe(&settings.errors),
+        mc.failed
+    );
+    let mut t = Table::new(&[
+        "quantity", "min", "5 %", "median", "95 %", "max", "mean", "sd",
+    ])
+    .right(&[1, 2, 3, 4, 5, 6, 7]);
+    let mut add = |name: &str, q: &Option<Quantiles>| {
+        if let Some(q) = q {
+            t.row(
+                std::iter::once(name.to_string())
+                    .chain([q.min, q.p05, q.p50, q.p95, q.max, q.mean, q.sd].map(|x| sig(x, 4)))
+                    .collect(),
+            );
+        }
+    };
+    add("growth rate (1/s)", &mc.growth_rate);
+    add("frequency (rad/s)", &mc.frequency);
+    add("decay margin (1/s)", &mc.decay_margin);
+    add("residual amplitude (m)", &mc.residual_amplitude);
+    print!("{}", t.render());
+    println!(
+        "probability of growth {}; other roots unstable {}",
+        sig(mc.probability_of_growth, 4),
+        sig(mc.probability_other_unstable, 4)
+    );
+    if let (Some(alone), Some(p)) = (mc.primary_alone_amplitude, mc.probability_coupled_stable) {
+        println!(
+            "absorber: primary alone {} m; coupled loop stable in {} of the samples",
+            sig(alone, 4),
+            sig(p, 4)
+        );
+    }
+}
+
+fn print_worst_case(wc: &WorstCase) {
+    println!(
+        "\nWorst case over the box ({} vertices checked, {} without a verified root, then local ascent)\n",
+        wc.vertices, wc.failed_vertices
+    );
+    let mut t = Table::new(&[
+        "objective",
+        "worst value",
+        "first-order estimate",
+        "growth rate (1/s)",
+        "frequency (rad/s)",
+        "stable",
+        "errors (%)",
+    ])
+    .right(&[1, 2, 3, 4]);
+    for (name, e) in [
+        ("growth rate (1/s)", &wc.growth),
+        ("|frequency - wd| (rad/s)", &wc.frequency_shift),
+    ] {
+        let errors = e
+            .errors
+            .iter()
+            .map(|(n, v)| format!("{n} {:+}", sig(*v, 4)))
+            .collect::<Vec<_>>()
+            .join(" ");
+        t.row(vec![
+            name.into(),
+            sig(e.value, 4),
+            sig(e.linear_estimate, 4),
+            sig(e.growth_rate, 4),
+            sig(e.frequency, 7),
+            e.response
+                .as_ref()
+                .map_or("unverified".into(), |r| r.stable.to_string()),
+            format!("{errors}{}", if e.at_vertex { " (vertex)" } else { "" }),
+        ]);
+    }
+    print!("{}", t.render());
+}
+
+fn print_sampled(d: &Design, rows: &[ImplementationEffect]) {
+    println!(
+        "\nSampled-data implementation of wd = {}: growth rate of the implemented oscillation\n",
+        d.wd
+    );
+    let mut t = Table::new(&[
+        "fs (Hz)",
+        "velocity",
+        "latency",
+        "growth (1/s)",
+        "lag model (1/s)",
+        "lag pos (ms)",
+        "lag vel (ms)",
+        "compensated g1",
+        "compensated g2",
+        "growth after",
+        "status",
+    ])
+    .right(&[0, 2, 3, 4, 5, 6, 7, 8, 9]);
+    let o = |x: Option<f64>, n: usize| x.map_or("-".into(), |x| sig(x, n));
+    for r in rows {
+        t.row(vec![
+            sig(r.fs_hz, 6),
+            match r.cutoff_hz {
+                Some(fc) => format!("filter {fc} Hz"),
+                None => r.velocity.clone(),
+            },
+            r.latency.to_string(),
+            o(r.growth_rate, 3),
+            o(r.predicted_growth_rate, 3),
+            sig(1e3 * r.delay_position, 3),
+            sig(1e3 * r.delay_velocity, 3),
+            o(r.compensated_g1, 8),
+            o(r.compensated_g2, 8),
+            o(r.compensated_growth_rate, 2),
+            r.status.clone(),
+        ]);
+    }
+    print!("{}", t.render());
+}
+
+fn create(dir: &Path, name: &str) -> anyhow::Result<std::fs::File> {
+    let path = dir.join(name);
+    std::fs::File::create(&path).with_context(|| format!("cannot write {}", path.display()))
+}
+
+fn write_files(
+    dir: &Path,
+    rows: &[RootSensitivity],
+    mc: Option<&(MonteCarloSettings, MonteCarlo)>,
+    wc: Option<&WorstCase>,
+    sampled: &[ImplementationEffect],
+) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let mut w = csv::Writer::from_writer(create(dir, "sensitivity.csv")?);
+    for r in rows {
+        w.serialize(r)?;
+    }
+    w.flush()?;
+    if let Some((settings, result)) = mc {
+        let mut w = csv::Writer::from_writer(create(dir, "monte_carlo.csv")?);
+        let mut header: Vec<String> = vec!["index".into()];
+        header.extend(
+            settings
+                .errors
+                .iter()
+                .map(|(n, _)| format!("error_{n}_percent")),
+        );
+        header.extend(
+            [
+                "growth_rate",
+                "frequency",
+                "decay_margin",
+                "rhp_count",
+                "stable",
+                "status",
+                "residual_amplitude",
+                "coupled_stable",
+            ]
+            .map(String::from),
+        );
+        w.write_record(&header)?;
+        let opt = |x: Option<String>| x.unwrap_or_default();
+        for s in &result.sample {
+            let mut rec: Vec<String> = vec![s.index.to_string()];
+            rec.extend(s.errors.iter().map(|e| format!("{e:e}")));
+            let r = s.response.as_ref();
+            rec.push(opt(r.map(|r| format!("{:e}", r.growth_rate))));
+            rec.push(opt(r.map(|r| format!("{:e}", r.frequency))));
+            rec.push(opt(r
+                .and_then(|r| r.decay_margin)
+                .map(|m| format!("{m:e}"))));
+            rec.push(opt(r.map(|r| r.rhp_count.to_string())));
+            rec.push(opt(r.map(|r| r.stable.to_string())));
+            rec.push(r.map_or("no root near i wd".into(), |r| r.status.clone()));
+            rec.push(opt(s.residual_amplitude.map(|a| format!("{a:e}"))));
+            rec.push(opt(s.coupled_stable.map(|b| b.to_string())));
+            w.write_record(&rec)?;
+        }
+        w.flush()?;
+        serde_json::to_writer_pretty(
+            create(dir, "monte_carlo.json")?,
+            &MonteCarloSummary::of(result, settings),
+        )?;
+    }
+    if let Some(wc) = wc {
+        serde_json::to_writer_pretty(create(dir, "worst_case.json")?, wc)?;
+    }
+    if !sampled.is_empty() {
+        let mut w = csv::Writer::from_writer(create(dir, "sampled.csv")?);
+        for r in sampled {
+            w.serialize(r)?;
+        }
+        w.flush()?;
+    }
     Ok(())
 }

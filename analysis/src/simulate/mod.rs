@@ -18,11 +18,13 @@ mod sampled;
 
 pub use envelope::{Oscillation, amplitude, oscillation};
 pub use models::{
-    AbsorberSetup, absorber_experiment, absorber_quasipolynomial, primary_alone, sdof_experiment,
+    AbsorberSetup, absorber_experiment, absorber_quasipolynomial, coupled_quasipolynomial,
+    primary_alone, sdof_experiment,
 };
 pub use sampled::{
-    Compensated, SampledLoop, SampledPair, VelocityEstimate, compensate, discretize, expm,
-    sampled_pair, simulate_sampled, transition_matrix,
+    Compensated, EquivalentDelay, EquivalentLoop, SampledLoop, SampledPair, VelocityEstimate,
+    compensate, discretize, equivalent_loop, expm, sampled_pair, simulate_sampled,
+    transition_matrix,
 };
 
 use crate::error::{ParameterError, positive};

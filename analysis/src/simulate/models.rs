@@ -114,9 +114,21 @@ pub fn primary_alone(primary: &Plant, force: f64, omega: f64, t_end: f64) -> Vec
     }]
 }
 
-/// The coupled loop's characteristic quasipolynomial (SPEC.md section 5):
-/// `(mp s^2 + cp s + kp + ka)(ma s^2 + (ca + kd) s + ka + (g1 + g2 s) e^{-h s}) - ka^2`.
+/// The coupled loop's characteristic quasipolynomial (SPEC.md section 5) for `design` on
+/// `primary`: see [`coupled_quasipolynomial`].
 pub fn absorber_quasipolynomial(design: &Design, primary: &Plant) -> Quasipolynomial {
+    coupled_quasipolynomial(primary, &design.plant, &design.law())
+        .expect("finite coefficients of a validated design")
+}
+
+/// The coupled loop's characteristic quasipolynomial (SPEC.md section 5):
+/// `(mp s^2 + cp s + kp + ka)(ma s^2 + (ca + kd) s + ka + (g1 + g2 s) e^{-h s}) - ka^2`
+/// for the absorber `(ma, ca, ka)` with the DR law `law` on the primary `(mp, cp, kp)`.
+pub fn coupled_quasipolynomial(
+    primary: &Plant,
+    absorber: &Plant,
+    law: &crate::plant::DrLaw,
+) -> Result<Quasipolynomial, crate::quasipoly::QuasipolyError> {
     let Plant {
         m: mp,
         c: cp,
@@ -126,10 +138,10 @@ pub fn absorber_quasipolynomial(design: &Design, primary: &Plant) -> Quasipolyno
         m: ma,
         c: ca,
         k: ka,
-    } = design.plant;
+    } = *absorber;
     let p = [kp + ka, cp, mp];
-    let a = [ka, ca + design.kd, ma];
-    let g = [design.g1, design.g2];
+    let a = [ka, ca + law.kd, ma];
+    let g = [law.g1, law.g2];
     let mul = |x: &[f64], y: &[f64]| {
         let mut out = vec![0.0; x.len() + y.len() - 1];
         for (i, xi) in x.iter().enumerate() {
@@ -141,6 +153,5 @@ pub fn absorber_quasipolynomial(design: &Design, primary: &Plant) -> Quasipolyno
     };
     let mut free = mul(&p, &a);
     free[0] -= ka * ka;
-    Quasipolynomial::new(vec![0.0, design.h], vec![free, mul(&p, &g)])
-        .expect("finite coefficients of a validated design")
+    Quasipolynomial::new(vec![0.0, law.h], vec![free, mul(&p, &g)])
 }

@@ -343,14 +343,19 @@ pub struct Compensated {
     pub after: SampledPair,
     /// Newton iterations.
     pub iterations: usize,
-    /// Whether `|ln|z|| + |arg z - wd T| <= 1e-13` was reached.
+    /// Whether the growth rate is within 1e-8 per s of 0 and the frequency within 1e-8 rad/s of
+    /// `wd`.
     pub converged: bool,
 }
 
 /// Compensates `design` for its implementation `lp`: Newton's method on `(g1, g2)` (Jacobian by
 /// central differences, relative step 1e-7) for the eigenvalue of the sampled loop nearest
 /// `e^{i wd T}` to be exactly `e^{i wd T}` (growth rate 0, frequency `wd`); at most 30
-/// iterations, stopping at a residual of 1e-13.
+/// iterations, stopping at a residual `|ln|z|| + |arg z - wd T|` of 1e-14 or when it no longer
+/// halves (the eigenvalues' rounding floor, which grows with the loop's dimension `N`).
+/// Converged means a growth rate below 1e-8 per s and a frequency error below 1e-8 rad/s in
+/// magnitude (the eigenvalues' rounding allows about 1e-9 per s for the 1 kHz, `N = 12` loop
+/// and grows with `N`).
 pub fn compensate(design: &Design, lp: &SampledLoop) -> Result<Compensated, SimulateError> {
     let t = lp.period;
     let before = sampled_pair(design, lp)?;
@@ -366,7 +371,9 @@ pub fn compensate(design: &Design, lp: &SampledLoop) -> Result<Compensated, Simu
     let (mut g1, mut g2) = (design.g1, design.g2);
     let mut r = residual(g1, g2)?;
     let mut iterations = 0;
-    while r.0.abs() + r.1.abs() > 1e-13 && iterations < 30 {
+    let size = |r: (f64, f64)| r.0.abs() + r.1.abs();
+    let mut best = (g1, g2, size(r));
+    while size(r) > 1e-14 && iterations < 30 {
         iterations += 1;
         let (h1, h2) = (1e-7 * g1.abs().max(1.0), 1e-7 * g2.abs().max(1.0));
         let (a1, b1) = (residual(g1 + h1, g2)?, residual(g1 - h1, g2)?);
@@ -382,7 +389,17 @@ pub fn compensate(design: &Design, lp: &SampledLoop) -> Result<Compensated, Simu
         g1 -= (j[1][1] * r.0 - j[0][1] * r.1) / det;
         g2 -= (-j[1][0] * r.0 + j[0][0] * r.1) / det;
         r = residual(g1, g2)?;
+        if size(r) < best.2 {
+            let stalled = size(r) > 0.5 * best.2;
+            best = (g1, g2, size(r));
+            if stalled {
+                break;
+            }
+        } else {
+            break;
+        }
     }
+    let (g1, g2, _) = best;
     let after = sampled_pair(
         &Design {
             g1,
@@ -397,6 +414,100 @@ pub fn compensate(design: &Design, lp: &SampledLoop) -> Result<Compensated, Simu
         before,
         after,
         iterations,
-        converged: r.0.abs() + r.1.abs() <= 1e-13,
+        converged: after.growth_rate.abs() <= 1e-8 && (after.z.arg() / t - design.wd).abs() <= 1e-8,
     })
+}
+
+/// The implementation's extra lags at the designed frequency, as delays.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EquivalentDelay {
+    /// On every channel: the zero-order hold's `T/2` plus the latency, s.
+    pub position: f64,
+    /// On the velocity channels (`g2`, `kd`): `position`, plus `T/2` of the backward difference,
+    /// plus the filter's phase lag `atan(wd tau) / wd`, s.
+    pub velocity: f64,
+}
+
+/// The continuous loop that explains the implementation by lags: the designed root of
+/// `Q(s) = m s^2 + c s + k + e^{-s d} [g1 e^{-s h} + s V(s) (kd + g2 e^{-s h})]`, `d = T/2 +`
+/// latency, `V(s) = e^{-s T/2} / (1 + tau s)` (filtered difference; `tau = 1/(2 pi fc)`),
+/// `e^{-s T/2}` (plain difference) or `1` (exact velocity).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EquivalentLoop {
+    /// The lags as delays at `wd`.
+    pub delays: EquivalentDelay,
+    /// The root of the lagged loop near `i wd`.
+    pub root: Complex64,
+    /// Newton's method reached `|ds| <= 1e-13 wd` within 50 iterations.
+    pub converged: bool,
+}
+
+impl SampledLoop {
+    fn filter_tau(&self) -> Option<f64> {
+        match self.velocity {
+            VelocityEstimate::Filtered { cutoff_hz } => {
+                Some(1.0 / (2.0 * std::f64::consts::PI * cutoff_hz))
+            }
+            _ => None,
+        }
+    }
+
+    /// The lags of this implementation at frequency `w`, as delays (see [`EquivalentDelay`]).
+    pub fn equivalent_delays(&self, w: f64) -> EquivalentDelay {
+        let t = self.period;
+        let position = t / 2.0 + self.latency as f64 * t;
+        let velocity = match self.velocity {
+            VelocityEstimate::Exact => position,
+            VelocityEstimate::Difference => position + t / 2.0,
+            VelocityEstimate::Filtered { .. } => {
+                let tau = self.filter_tau().expect("filtered");
+                position + t / 2.0 + (w * tau).atan() / w
+            }
+        };
+        EquivalentDelay { position, velocity }
+    }
+}
+
+/// The designed root of the lagged continuous loop of [`EquivalentLoop`]: Newton's method from
+/// `i wd` with a central-difference derivative (step `1e-6 wd`; the root is then accurate to
+/// about 1e-10 relative, enough to explain a growth rate, not to certify one).
+pub fn equivalent_loop(design: &Design, lp: &SampledLoop) -> EquivalentLoop {
+    let Plant { m, c, k } = design.plant;
+    let (t, wd) = (lp.period, design.wd);
+    let d = t / 2.0 + lp.latency as f64 * t;
+    let tau = lp.filter_tau();
+    let v = |s: Complex64| match lp.velocity {
+        VelocityEstimate::Exact => Complex64::new(1.0, 0.0),
+        VelocityEstimate::Difference => (-s * t / 2.0).exp(),
+        VelocityEstimate::Filtered { .. } => {
+            (-s * t / 2.0).exp() / (1.0 + tau.expect("filtered") * s)
+        }
+    };
+    let q = |s: Complex64| {
+        let e = (-s * design.h).exp();
+        m * s * s
+            + c * s
+            + k
+            + (-s * d).exp() * (design.g1 * e + s * v(s) * (design.kd + design.g2 * e))
+    };
+    let mut s = Complex64::new(0.0, wd);
+    let eps = 1e-6 * wd;
+    let mut converged = false;
+    for _ in 0..50 {
+        let dq = (q(s + eps) - q(s - eps)) / (2.0 * eps);
+        let ds = q(s) / dq;
+        s -= ds;
+        if !s.re.is_finite() || !s.im.is_finite() {
+            break;
+        }
+        if ds.norm() <= 1e-13 * wd {
+            converged = true;
+            break;
+        }
+    }
+    EquivalentLoop {
+        delays: lp.equivalent_delays(wd),
+        root: s,
+        converged,
+    }
 }
