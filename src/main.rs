@@ -1,6 +1,6 @@
 //! `drtk`: the command line of the delayed-resonator toolkit.
 //!
-//! The binary is thin: it parses arguments, calls `analysis` (and later `sweeps`) and formats the
+//! The binary is thin: it parses arguments, calls `analysis` and `sweeps` and formats the
 //! results. Exit codes: 0 success, 1 a run that finished with failures (e.g. a number of the
 //! paper not reproduced), 2 bad usage or input (with a one-line message on stderr).
 
@@ -36,8 +36,11 @@ enum Command {
     Map(commands::map::MapCommand),
     /// Simulate one of the paper's experiments (ideal, continuous time), as CSV.
     Simulate(commands::simulate::SimulateCommand),
-    /// How the designed root moves with errors in m, c, k, h, g1, g2, kd (first order).
+    /// How the designed root moves with errors in m, c, k, h, g1, g2, kd: first order, Monte
+    /// Carlo, worst case, sampled implementation.
     Sensitivity(commands::sensitivity::SensitivityCommand),
+    /// Parameter studies from a spec file: run (shards, threads, resume), merge, status, slurm.
+    Sweep(commands::sweep::SweepCommand),
 }
 
 fn main() -> ExitCode {
@@ -58,6 +61,7 @@ fn main() -> ExitCode {
         Command::Map(cmd) => commands::map::run(cmd),
         Command::Simulate(cmd) => commands::simulate::run(cmd).map(|()| true),
         Command::Sensitivity(cmd) => commands::sensitivity::run(cmd).map(|()| true),
+        Command::Sweep(cmd) => commands::sweep::run(cmd),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

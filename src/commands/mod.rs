@@ -8,3 +8,4 @@ pub mod qp;
 pub mod roots;
 pub mod sensitivity;
 pub mod simulate;
+pub mod sweep;

@@ -88,6 +88,27 @@ impl Axis {
         Ok(axis)
     }
 
+    /// An explicit list of values (non-empty, finite).
+    pub fn list(values: Vec<f64>) -> Result<Self, AxisError> {
+        let text = format!("{values:?}");
+        let axis = Axis::List { values };
+        axis.validate(&text)?;
+        Ok(axis)
+    }
+
+    /// The number of values.
+    pub fn len(&self) -> usize {
+        match self {
+            Axis::Linear { count, .. } | Axis::Log { count, .. } => *count,
+            Axis::List { values } => values.len(),
+        }
+    }
+
+    /// Whether the axis has no values (never, once validated).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
     fn validate(&self, text: &str) -> Result<(), AxisError> {
         let bad = |why| AxisError::BadValue {
             text: text.into(),

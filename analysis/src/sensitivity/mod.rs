@@ -240,6 +240,23 @@ pub struct Reference {
     pub roots: Vec<Complex64>,
     /// The nominal decay margin (largest real part of the other roots), 1/s.
     pub decay_margin: Option<f64>,
+    /// The nominal parameters, in [`PARAMETERS`] order.
+    pub nominal: [f64; 7],
+    /// `ds*/dp` at the nominal design, in [`PARAMETERS`] order.
+    pub gradient: [Complex64; 7],
+}
+
+impl Reference {
+    /// The first-order position of the designed root for the loop `(plant, law)`:
+    /// `i wd + sum_p ds*/dp (p - p_nominal)`.
+    pub fn predicted(&self, plant: &Plant, law: &DrLaw) -> Complex64 {
+        let (mut plant, mut law) = (*plant, *law);
+        let mut s = Complex64::new(0.0, self.wd);
+        for (i, name) in PARAMETERS.iter().enumerate() {
+            s += self.gradient[i] * (*field(&mut plant, &mut law, name) - self.nominal[i]);
+        }
+        s
+    }
 }
 
 impl Reference {
@@ -262,6 +279,8 @@ impl Reference {
             floor,
             roots: dm.rightmost.roots.iter().map(|r| r.s()).collect(),
             decay_margin: dm.margin,
+            nominal: PARAMETERS.map(|p| nominal(design, p)),
+            gradient: root_gradient(&design.plant, &design.law(), Complex64::new(0.0, design.wd)),
         })
     }
 }
@@ -286,8 +305,9 @@ pub struct Response {
     pub status: String,
 }
 
-/// The spectrum of the loop `(plant, law)` above the reference's floor, from the nominal roots:
-/// the root nearest `i wd` (within `0.1 wd`) continues the designed pair.
+/// The spectrum of the loop `(plant, law)` above the reference's floor, from the nominal roots
+/// and the first-order prediction of the designed root ([`Reference::predicted`]): the root
+/// nearest the prediction continues the designed pair when it lies within `0.1 wd` of it.
 /// `Ok(None)` when no root lies that near.
 pub fn response(
     plant: &Plant,
@@ -296,8 +316,10 @@ pub fn response(
     settings: &RootSettings,
 ) -> Result<Option<Response>, crate::Error> {
     let q = plant.closed_loop(law)?;
-    let sp = crate::admissible::spectrum_above(&q, reference.floor, settings, &reference.roots)?;
-    let target = Complex64::new(0.0, reference.wd);
+    let target = reference.predicted(plant, law);
+    let mut guesses = reference.roots.clone();
+    guesses.push(target);
+    let sp = crate::admissible::spectrum_above(&q, reference.floor, settings, &guesses)?;
     let Some((ip, pair)) = sp
         .roots
         .iter()

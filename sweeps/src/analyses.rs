@@ -1,0 +1,517 @@
+//! The analyses a sweep runs per point, their settings (the spec's `[settings]`) and their
+//! result columns.
+//!
+//! | analysis      | parameters                              | settings                                  |
+//! |---------------|-----------------------------------------|-------------------------------------------|
+//! | `admissible`  | m, c, k, h, zeta_bar, wd                | `analysis::admissible::MapSettings` fields |
+//! | `roots`       | m, c, k, h, wd; kd or zeta_bar optional | `floor_factor` (5)                        |
+//! | `sensitivity` | as `roots`                              | none                                      |
+//! | `monte_carlo` | as `roots`                              | `samples`, `seed`, `errors`               |
+//! | `simulation`  | as `roots`                              | `step_force`, `t_on`, `t_end`, `dt`       |
+//!
+//! Without `kd` or `zeta_bar` a design takes the minimal virtual damping.
+
+use crate::spec::{AnalysisKind, POINT_PARAMETERS, Spec};
+use analysis::admissible::{MapSettings, Neighbour, evaluate_point};
+use analysis::design::{Design, DesignInput, VirtualDamping, design};
+use analysis::plant::Plant;
+use analysis::roots::{RootSettings, decay_margin, status_name};
+use analysis::sensitivity::{ErrorDistribution, MonteCarloSettings, PARAMETERS, monte_carlo};
+use analysis::simulate::{Method, SimSettings, oscillation, sdof_experiment, simulate};
+use serde::Deserialize;
+
+/// Why a spec's analysis cannot run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AnalysisError {
+    /// A parameter the analysis needs is neither fixed nor an axis.
+    #[error("the {analysis} analysis needs parameter '{name}' (fixed or as an axis)")]
+    Missing {
+        /// The analysis.
+        analysis: &'static str,
+        /// The parameter.
+        name: &'static str,
+    },
+    /// A parameter the analysis does not take, or two that conflict.
+    #[error("{0}")]
+    Conflict(String),
+    /// The `[settings]` table does not fit the analysis.
+    #[error("{0}")]
+    Settings(String),
+}
+
+impl AnalysisError {
+    /// The spec field the error is about.
+    pub fn field(&self) -> &'static str {
+        match self {
+            Self::Missing { .. } | Self::Conflict(_) => "fixed/axis",
+            Self::Settings(_) => "settings",
+        }
+    }
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct RootsSettings {
+    floor_factor: f64,
+    roots: RootSettings,
+}
+
+impl Default for RootsSettings {
+    fn default() -> Self {
+        Self {
+            floor_factor: 5.0,
+            roots: RootSettings {
+                parallel: false,
+                ..RootSettings::default()
+            },
+        }
+    }
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Empty {}
+
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(rename_all = "lowercase")]
+enum ErrorKind {
+    Uniform,
+    Normal,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ErrorSpec {
+    parameter: String,
+    kind: ErrorKind,
+    percent: f64,
+}
+
+impl ErrorSpec {
+    fn distribution(&self) -> ErrorDistribution {
+        match self.kind {
+            ErrorKind::Uniform => ErrorDistribution::Uniform {
+                percent: self.percent,
+            },
+            ErrorKind::Normal => ErrorDistribution::Normal {
+                percent: self.percent,
+            },
+        }
+    }
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct McSettings {
+    samples: usize,
+    #[serde(default = "one")]
+    seed: u64,
+    errors: Vec<ErrorSpec>,
+}
+
+fn one() -> u64 {
+    1
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct SimulationSettings {
+    step_force: f64,
+    t_on: f64,
+    t_end: f64,
+    dt: f64,
+}
+
+impl Default for SimulationSettings {
+    fn default() -> Self {
+        // experiment 1 of the paper, with the exponential scheme at its 1 kHz step
+        Self {
+            step_force: 5.0,
+            t_on: 3.0,
+            t_end: 20.0,
+            dt: 1e-3,
+        }
+    }
+}
+
+/// A spec's analysis with its settings, ready to evaluate points.
+#[derive(Debug, Clone)]
+pub enum Analysis {
+    /// See [`AnalysisKind::Admissible`].
+    Admissible(MapSettings),
+    /// See [`AnalysisKind::Roots`].
+    Roots {
+        /// Floor `-floor_factor / h`.
+        floor_factor: f64,
+        /// Root-finder settings.
+        roots: RootSettings,
+    },
+    /// See [`AnalysisKind::Sensitivity`].
+    Sensitivity,
+    /// See [`AnalysisKind::MonteCarlo`] (the same seed at every point: common random numbers).
+    MonteCarlo(MonteCarloSettings),
+    /// See [`AnalysisKind::Simulation`].
+    Simulation {
+        /// Step force before the switch-on, N.
+        step_force: f64,
+        /// Switch-on time, s.
+        t_on: f64,
+        /// End, s.
+        t_end: f64,
+        /// Step (exponential scheme), s.
+        dt: f64,
+    },
+}
+
+/// Per-chunk state: what the previous point passes on (continuation along the last axis).
+#[derive(Debug, Default)]
+pub struct State {
+    neighbour: Option<((f64, f64), Neighbour)>,
+}
+
+/// A point's parameters: `POINT_PARAMETERS` order, `None` where unset.
+pub type Params = [Option<f64>; 7];
+
+fn get(p: &Params, name: &str) -> Option<f64> {
+    POINT_PARAMETERS
+        .iter()
+        .position(|n| *n == name)
+        .and_then(|i| p[i])
+}
+
+fn settings<T: serde::de::DeserializeOwned>(table: &toml::Table) -> Result<T, AnalysisError> {
+    toml::Value::Table(table.clone())
+        .try_into()
+        .map_err(|e: toml::de::Error| AnalysisError::Settings(e.message().to_string()))
+}
+
+/// Formats a number for a CSV cell: the shortest representation that reads back exactly.
+pub fn cell(x: f64) -> String {
+    if x.is_finite() {
+        ryu::Buffer::new().format_finite(x).to_string()
+    } else {
+        format!("{x}")
+    }
+}
+
+fn opt(x: Option<f64>) -> String {
+    x.map(cell).unwrap_or_default()
+}
+
+const DESIGN_PARAMETERS: [&str; 5] = ["m", "c", "k", "h", "wd"];
+
+impl Analysis {
+    /// The analysis of `spec`, its settings and parameters checked.
+    pub fn new(spec: &Spec) -> Result<Self, AnalysisError> {
+        let set: Vec<&str> = spec
+            .fixed
+            .keys()
+            .map(String::as_str)
+            .chain(spec.axes.iter().map(|a| a.name.as_str()))
+            .collect();
+        let name = match spec.analysis {
+            AnalysisKind::Admissible => "admissible",
+            AnalysisKind::Roots => "roots",
+            AnalysisKind::Sensitivity => "sensitivity",
+            AnalysisKind::MonteCarlo => "monte_carlo",
+            AnalysisKind::Simulation => "simulation",
+        };
+        let needs: &[&'static str] = match spec.analysis {
+            AnalysisKind::Admissible => &["m", "c", "k", "h", "zeta_bar", "wd"],
+            _ => &DESIGN_PARAMETERS,
+        };
+        for n in needs {
+            if !set.contains(n) {
+                return Err(AnalysisError::Missing {
+                    analysis: name,
+                    name: n,
+                });
+            }
+        }
+        if spec.analysis == AnalysisKind::Admissible && set.contains(&"kd") {
+            return Err(AnalysisError::Conflict(
+                "the admissible analysis sets kd from zeta_bar: remove kd".into(),
+            ));
+        }
+        if set.contains(&"kd") && set.contains(&"zeta_bar") {
+            return Err(AnalysisError::Conflict(
+                "kd and zeta_bar both set the virtual damping: give one".into(),
+            ));
+        }
+        let t = &spec.settings;
+        Ok(match spec.analysis {
+            AnalysisKind::Admissible => Analysis::Admissible(settings(t)?),
+            AnalysisKind::Roots => {
+                let s: RootsSettings = settings(t)?;
+                if !(s.floor_factor.is_finite() && s.floor_factor > 0.0) {
+                    return Err(AnalysisError::Settings("floor_factor must be > 0".into()));
+                }
+                Analysis::Roots {
+                    floor_factor: s.floor_factor,
+                    roots: s.roots,
+                }
+            }
+            AnalysisKind::Sensitivity => {
+                let _: Empty = settings(t)?;
+                Analysis::Sensitivity
+            }
+            AnalysisKind::MonteCarlo => {
+                let s: McSettings = settings(t)?;
+                if s.samples == 0 {
+                    return Err(AnalysisError::Settings("samples must be >= 1".into()));
+                }
+                for e in &s.errors {
+                    analysis::sensitivity::check_parameter(&e.parameter)
+                        .map_err(|e| AnalysisError::Settings(e.to_string()))?;
+                    if !(e.percent.is_finite() && e.percent >= 0.0) {
+                        return Err(AnalysisError::Settings(format!(
+                            "errors: {} percent = {}: must be a finite number >= 0",
+                            e.parameter, e.percent
+                        )));
+                    }
+                }
+                let mut mc = MonteCarloSettings::new(
+                    s.samples,
+                    s.errors
+                        .into_iter()
+                        .map(|e| (e.parameter.clone(), e.distribution()))
+                        .collect(),
+                );
+                mc.seed = s.seed;
+                mc.roots.parallel = false;
+                Analysis::MonteCarlo(mc)
+            }
+            AnalysisKind::Simulation => {
+                let s: SimulationSettings = settings(t)?;
+                if !(s.dt > 0.0 && s.t_on >= 0.0 && s.t_end > s.t_on) {
+                    return Err(AnalysisError::Settings(
+                        "need dt > 0 and 0 <= t_on < t_end".into(),
+                    ));
+                }
+                Analysis::Simulation {
+                    step_force: s.step_force,
+                    t_on: s.t_on,
+                    t_end: s.t_end,
+                    dt: s.dt,
+                }
+            }
+        })
+    }
+
+    /// The result columns, after the parameters and before `status`, `error`.
+    pub fn columns(&self) -> Vec<String> {
+        let v: Vec<&str> = match self {
+            Analysis::Admissible(_) => vec![
+                "kd",
+                "d",
+                "margin_d",
+                "margin_upper",
+                "margin_lower",
+                "theorem_applies",
+                "w_hat",
+                "wd_below_w_hat",
+                "b1",
+                "b2",
+                "g1",
+                "g2",
+                "in_band",
+                "gains_ok",
+                "rhp_count",
+                "pair_simple",
+                "pair_re",
+                "decay_margin",
+                "floor",
+                "roots_status",
+                "is_dr",
+                "contradicts_theorem",
+                "roots_found",
+                "grid_nodes",
+                "contour_evaluations",
+            ],
+            Analysis::Roots { .. } => vec![
+                "kd",
+                "g1",
+                "g2",
+                "w_hat",
+                "pair_re",
+                "decay_margin",
+                "other_re",
+                "other_im",
+                "roots_found",
+                "roots_status",
+            ],
+            Analysis::Sensitivity => {
+                return ["g1", "g2", "kd"]
+                    .iter()
+                    .map(|s| s.to_string())
+                    .chain(PARAMETERS.iter().map(|p| format!("growth_per_percent_{p}")))
+                    .chain(PARAMETERS.iter().map(|p| format!("shift_per_percent_{p}")))
+                    .collect();
+            }
+            Analysis::MonteCarlo(_) => vec![
+                "g1",
+                "g2",
+                "kd",
+                "samples",
+                "failed",
+                "growth_p05",
+                "growth_p50",
+                "growth_p95",
+                "growth_mean",
+                "growth_sd",
+                "frequency_p50",
+                "probability_of_growth",
+                "decay_margin_p50",
+            ],
+            Analysis::Simulation { .. } => vec![
+                "g1",
+                "g2",
+                "kd",
+                "growth_rate",
+                "frequency",
+                "amplitude",
+                "peaks",
+            ],
+        };
+        v.into_iter().map(String::from).collect()
+    }
+
+    /// Evaluates one point; an `Err` is the point's recorded failure.
+    pub fn evaluate(&self, p: &Params, state: &mut State) -> Result<Vec<String>, String> {
+        let need = |name: &str| get(p, name).ok_or_else(|| format!("{name} is not set"));
+        let plant = || -> Result<Plant, String> {
+            Plant::new(need("m")?, need("c")?, need("k")?).map_err(|e| e.to_string())
+        };
+        let designed = || -> Result<Design, String> {
+            let plant = plant()?;
+            let mut input = DesignInput::new(need("h")?, need("wd")?);
+            if let Some(kd) = get(p, "kd") {
+                input.virtual_damping = VirtualDamping::Given(kd);
+            } else if let Some(zb) = get(p, "zeta_bar") {
+                let kd = 2.0 * (zb - plant.zeta()) * plant.m * plant.wn();
+                input.virtual_damping = VirtualDamping::Given(kd);
+            }
+            design(&plant, &input).map_err(|e| e.to_string())
+        };
+        match self {
+            Analysis::Admissible(settings) => {
+                let plant = plant()?;
+                let (h, zb, wd) = (need("h")?, need("zeta_bar")?, need("wd")?);
+                let previous = state
+                    .neighbour
+                    .as_ref()
+                    .filter(|(key, _)| *key == (h, zb))
+                    .map(|(_, n)| n);
+                let (m, next) = evaluate_point(&plant, h, zb, wd, settings, previous)
+                    .map_err(|e| e.to_string())?;
+                state.neighbour = Some(((h, zb), next));
+                Ok(vec![
+                    cell(m.kd),
+                    cell(m.d),
+                    cell(m.margin_d),
+                    cell(m.margin_upper),
+                    cell(m.margin_lower),
+                    m.theorem_applies.to_string(),
+                    opt(m.w_hat),
+                    m.wd_below_w_hat.to_string(),
+                    cell(m.b1),
+                    cell(m.b2),
+                    cell(m.g1),
+                    cell(m.g2),
+                    m.in_band.to_string(),
+                    m.gains_ok.to_string(),
+                    m.rhp_count.to_string(),
+                    m.pair_simple.to_string(),
+                    opt(m.pair_re),
+                    opt(m.decay_margin),
+                    cell(m.floor),
+                    m.status,
+                    m.is_dr.to_string(),
+                    m.contradicts_theorem.to_string(),
+                    m.roots_found.to_string(),
+                    m.grid_nodes.to_string(),
+                    m.contour_evaluations.to_string(),
+                ])
+            }
+            Analysis::Roots {
+                floor_factor,
+                roots,
+            } => {
+                let d = designed()?;
+                let dm = decay_margin(&d.quasipolynomial(), d.wd, -floor_factor / d.h, roots)
+                    .map_err(|e| e.to_string())?;
+                let other = dm.others.first();
+                Ok(vec![
+                    cell(d.kd),
+                    cell(d.g1),
+                    cell(d.g2),
+                    cell(d.w_hat),
+                    opt(dm.designed.map(|r| r.re)),
+                    opt(dm.margin),
+                    opt(other.map(|r| r.re)),
+                    opt(other.map(|r| r.im)),
+                    dm.rightmost.roots.len().to_string(),
+                    status_name(&dm.rightmost.report.status).to_string(),
+                ])
+            }
+            Analysis::Sensitivity => {
+                let d = designed()?;
+                let s = analysis::sensitivity::root_sensitivities(&d);
+                Ok([d.g1, d.g2, d.kd]
+                    .into_iter()
+                    .chain(s.iter().map(|r| r.d_re_per_percent))
+                    .chain(s.iter().map(|r| r.d_im_per_percent))
+                    .map(cell)
+                    .collect())
+            }
+            Analysis::MonteCarlo(settings) => {
+                let d = designed()?;
+                let r = monte_carlo(&d, settings).map_err(|e| e.to_string())?;
+                let g = r.growth_rate;
+                Ok(vec![
+                    cell(d.g1),
+                    cell(d.g2),
+                    cell(d.kd),
+                    r.samples.to_string(),
+                    r.failed.to_string(),
+                    opt(g.map(|q| q.p05)),
+                    opt(g.map(|q| q.p50)),
+                    opt(g.map(|q| q.p95)),
+                    opt(g.map(|q| q.mean)),
+                    opt(g.map(|q| q.sd)),
+                    opt(r.frequency.map(|q| q.p50)),
+                    cell(r.probability_of_growth),
+                    opt(r.decay_margin.map(|q| q.p50)),
+                ])
+            }
+            Analysis::Simulation {
+                step_force,
+                t_on,
+                t_end,
+                dt,
+            } => {
+                let d = designed()?;
+                let sim = SimSettings {
+                    dt: *dt,
+                    stride: 1,
+                    method: Method::Exponential,
+                };
+                let traj = simulate(&sdof_experiment(&d, *step_force, *t_on, *t_end), &sim)
+                    .map_err(|e| e.to_string())?;
+                let x = traj.component(0);
+                // the envelope after one second of settling of the faster roots
+                let osc = oscillation(&traj.t, &x, (t_on + 1.0).min(*t_end), *t_end)
+                    .ok_or("fewer than three peaks after the switch-on")?;
+                Ok(vec![
+                    cell(d.g1),
+                    cell(d.g2),
+                    cell(d.kd),
+                    cell(osc.growth_rate),
+                    cell(osc.omega),
+                    cell(osc.amplitude),
+                    osc.peaks.to_string(),
+                ])
+            }
+        }
+    }
+}

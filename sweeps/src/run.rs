@@ -1,0 +1,445 @@
+//! Running a shard: chunks in parallel, each written to a temporary file and renamed into place
+//! when complete, finished chunks skipped (resume), a point's failure recorded in its row.
+//!
+//! The output directory holds
+//! - `sweep.json`: the spec, its hash, the columns and the number of points and chunks;
+//! - `spec.toml`: the spec's text as given;
+//! - `chunks/chunk-<c>-<hash12>.csv`: chunk `c` (6 digits), header and one row per id;
+//! - `shards/shard-<k>-of-<n>.json`: statistics of the last run of each shard.
+
+use crate::analyses::{Analysis, State, cell};
+use crate::plan::{Plan, Shard};
+use crate::spec::Spec;
+use serde::{Deserialize, Serialize};
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
+
+/// Why a run, merge or status cannot proceed.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// A file could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A file is not what the sweep wrote.
+    #[error("{path}: {why}")]
+    Corrupt {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        why: String,
+    },
+    /// The output directory holds results of another spec.
+    #[error(
+        "{dir} holds results of spec {theirs}, not of this spec ({ours}): use another output directory"
+    )]
+    DifferentSpec {
+        /// The directory.
+        dir: PathBuf,
+        /// This spec's hash.
+        ours: String,
+        /// The directory's.
+        theirs: String,
+    },
+    /// The spec's analysis cannot run.
+    #[error(transparent)]
+    Analysis(#[from] crate::analyses::AnalysisError),
+    /// A shard of another spec, or missing chunks, at merge.
+    #[error("{0}")]
+    Incomplete(String),
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
+    move |source| RunError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// How progress is shown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Progress {
+    /// A progress bar on a terminal, log lines otherwise.
+    #[default]
+    Auto,
+    /// Log lines on stderr every interval (Slurm logs).
+    Log,
+    /// Nothing.
+    Quiet,
+}
+
+/// Options of [`run`].
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// The shard to run.
+    pub shard: Shard,
+    /// Threads (default: rayon's, i.e. the number of cores).
+    pub threads: Option<usize>,
+    /// Progress display.
+    pub progress: Progress,
+    /// Interval of log lines.
+    pub log_interval: Duration,
+    /// The output directory (default: the spec's).
+    pub dir: Option<PathBuf>,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        Self {
+            shard: Shard::ALL,
+            threads: None,
+            progress: Progress::Auto,
+            log_interval: Duration::from_secs(30),
+            dir: None,
+        }
+    }
+}
+
+/// What `sweep.json` records.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepFile {
+    /// The spec, parsed.
+    pub spec: Spec,
+    /// Its hash ([`Spec::hash`]).
+    pub spec_hash: String,
+    /// The CSV columns.
+    pub columns: Vec<String>,
+    /// Points.
+    pub points: usize,
+    /// Chunks.
+    pub chunks: usize,
+    /// The version of drtk that wrote it.
+    pub tool_version: String,
+}
+
+/// Statistics of one run of a shard (`shards/shard-<k>-of-<n>.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ShardStats {
+    /// The spec's hash.
+    pub spec_hash: String,
+    /// Shard index.
+    pub k: usize,
+    /// Shard count.
+    pub n: usize,
+    /// Chunks of this shard.
+    pub chunks: usize,
+    /// Chunks computed by this run.
+    pub chunks_computed: usize,
+    /// Chunks found complete and skipped.
+    pub chunks_skipped: usize,
+    /// Points of this shard.
+    pub points: usize,
+    /// Points computed by this run.
+    pub points_computed: usize,
+    /// Points of this shard whose analysis failed (in all its chunks).
+    pub failed: usize,
+    /// Wall time of this run, s.
+    pub seconds: f64,
+    /// Points computed per second.
+    pub points_per_second: f64,
+    /// Threads used.
+    pub threads: usize,
+    /// The version of drtk.
+    pub tool_version: String,
+}
+
+/// The directory layout of a sweep's output.
+#[derive(Debug, Clone)]
+pub struct Layout {
+    /// The output directory.
+    pub dir: PathBuf,
+    hash12: String,
+}
+
+impl Layout {
+    /// The layout of `dir` for the spec hash `hash`.
+    pub fn new(dir: &Path, hash: &str) -> Self {
+        Self {
+            dir: dir.to_path_buf(),
+            hash12: hash[..12].to_string(),
+        }
+    }
+
+    /// `sweep.json`.
+    pub fn sweep_file(&self) -> PathBuf {
+        self.dir.join("sweep.json")
+    }
+
+    /// The chunk directory.
+    pub fn chunk_dir(&self) -> PathBuf {
+        self.dir.join("chunks")
+    }
+
+    /// The file of chunk `c`.
+    pub fn chunk(&self, c: usize) -> PathBuf {
+        self.chunk_dir()
+            .join(format!("chunk-{c:06}-{}.csv", self.hash12))
+    }
+
+    /// The shard statistics directory.
+    pub fn shard_dir(&self) -> PathBuf {
+        self.dir.join("shards")
+    }
+
+    /// The statistics file of a shard.
+    pub fn shard(&self, s: Shard) -> PathBuf {
+        self.shard_dir()
+            .join(format!("shard-{}-of-{}.json", s.k, s.n))
+    }
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file in the same directory, then a rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RunError> {
+    let tmp = path.with_extension(format!("tmp.{}", std::process::id()));
+    let mut f = std::fs::File::create(&tmp).map_err(io(&tmp))?;
+    f.write_all(bytes).map_err(io(&tmp))?;
+    f.sync_all().map_err(io(&tmp))?;
+    drop(f);
+    std::fs::rename(&tmp, path).map_err(io(path))
+}
+
+/// Reads `sweep.json` of a directory.
+pub fn read_sweep_file(dir: &Path) -> Result<SweepFile, RunError> {
+    let path = dir.join("sweep.json");
+    let text = std::fs::read_to_string(&path).map_err(io(&path))?;
+    serde_json::from_str(&text).map_err(|e| RunError::Corrupt {
+        path,
+        why: e.to_string(),
+    })
+}
+
+/// The output directory of a spec, and its `sweep.json` content (written when absent; a
+/// different spec's directory is refused).
+pub fn prepare(spec: &Spec, text: &str, dir: &Path) -> Result<(Layout, SweepFile), RunError> {
+    let analysis = Analysis::new(spec)?;
+    let plan = Plan::new(spec);
+    let hash = spec.hash();
+    let mut columns: Vec<String> = vec!["id".into()];
+    columns.extend(plan.names.iter().cloned());
+    columns.extend(analysis.columns());
+    columns.extend(["status".into(), "error".into()]);
+    let file = SweepFile {
+        spec: spec.clone(),
+        spec_hash: hash.clone(),
+        columns,
+        points: plan.len(),
+        chunks: plan.chunks(),
+        tool_version: env!("CARGO_PKG_VERSION").into(),
+    };
+    let layout = Layout::new(dir, &hash);
+    for d in [layout.dir.clone(), layout.chunk_dir(), layout.shard_dir()] {
+        std::fs::create_dir_all(&d).map_err(io(&d))?;
+    }
+    if layout.sweep_file().exists() {
+        let theirs = read_sweep_file(dir)?;
+        if theirs.spec_hash != hash {
+            return Err(RunError::DifferentSpec {
+                dir: dir.to_path_buf(),
+                ours: hash,
+                theirs: theirs.spec_hash,
+            });
+        }
+    } else {
+        let json = serde_json::to_vec_pretty(&file).expect("serialises");
+        write_atomic(&layout.sweep_file(), &json)?;
+        write_atomic(&dir.join("spec.toml"), text.as_bytes())?;
+    }
+    Ok((layout, file))
+}
+
+/// The CSV bytes of chunk `c` (header and rows) and its number of failed points.
+fn compute_chunk(
+    plan: &Plan,
+    analysis: &Analysis,
+    columns: &[String],
+    c: usize,
+    done: &AtomicUsize,
+) -> (Vec<u8>, usize) {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(columns).expect("in memory");
+    let mut state = State::default();
+    let mut failed = 0;
+    let width = columns.len();
+    for id in plan.chunk_ids(c) {
+        let mut row: Vec<String> = Vec::with_capacity(width);
+        row.push(id.to_string());
+        row.extend(plan.values(id).into_iter().map(cell));
+        let result = analysis.evaluate(&plan.params(id), &mut state);
+        match result {
+            Ok(values) => {
+                row.extend(values);
+                row.push("ok".into());
+                row.push(String::new());
+            }
+            Err(e) => {
+                failed += 1;
+                row.resize(width - 2, String::new());
+                row.push("failed".into());
+                row.push(e);
+            }
+        }
+        w.write_record(&row).expect("in memory");
+        done.fetch_add(1, Ordering::Relaxed);
+    }
+    (w.into_inner().expect("in memory"), failed)
+}
+
+/// Failed points recorded in a complete chunk file.
+fn failures_in(path: &Path) -> Result<usize, RunError> {
+    let mut r = csv::Reader::from_path(path).map_err(|e| RunError::Corrupt {
+        path: path.into(),
+        why: e.to_string(),
+    })?;
+    let headers = r.headers().map_err(|e| RunError::Corrupt {
+        path: path.into(),
+        why: e.to_string(),
+    })?;
+    let status = headers.len().saturating_sub(2);
+    let mut failed = 0;
+    for rec in r.records() {
+        let rec = rec.map_err(|e| RunError::Corrupt {
+            path: path.into(),
+            why: e.to_string(),
+        })?;
+        failed += usize::from(rec.get(status) == Some("failed"));
+    }
+    Ok(failed)
+}
+
+/// Runs one shard of `spec` (its `text` is stored beside the results) and returns its
+/// statistics, also written to `shards/`.
+pub fn run(spec: &Spec, text: &str, options: &RunOptions) -> Result<ShardStats, RunError> {
+    let dir = options
+        .dir
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(&spec.output.dir));
+    let (layout, file) = prepare(spec, text, &dir)?;
+    let analysis = Analysis::new(spec)?;
+    let plan = Plan::new(spec);
+    let mine = plan.shard_chunks(options.shard);
+    let (done_chunks, todo): (Vec<usize>, Vec<usize>) =
+        mine.iter().partition(|&&c| layout.chunk(c).exists());
+    let points: usize = mine.iter().map(|&c| plan.chunk_ids(c).len()).sum();
+    let todo_points: usize = todo.iter().map(|&c| plan.chunk_ids(c).len()).sum();
+    let pool = {
+        let mut b = rayon::ThreadPoolBuilder::new();
+        if let Some(t) = options.threads {
+            b = b.num_threads(t);
+        }
+        b.build().expect("a thread pool")
+    };
+    let threads = pool.current_num_threads();
+    let done = AtomicUsize::new(0);
+    let stop = AtomicBool::new(false);
+    let start = Instant::now();
+    let label = format!("shard {}", options.shard);
+    let results: Vec<Result<usize, RunError>> = std::thread::scope(|scope| {
+        let reporter = spawn_progress(scope, options, &label, todo_points, &done, &stop);
+        let results = pool.install(|| {
+            use rayon::prelude::*;
+            todo.par_iter()
+                .map(|&c| {
+                    let (bytes, failed) = compute_chunk(&plan, &analysis, &file.columns, c, &done);
+                    write_atomic(&layout.chunk(c), &bytes)?;
+                    Ok(failed)
+                })
+                .collect()
+        });
+        stop.store(true, Ordering::Relaxed);
+        if let Some(r) = reporter {
+            r.join().ok();
+        }
+        results
+    });
+    let mut failed = 0;
+    for r in results {
+        failed += r?;
+    }
+    for &c in &done_chunks {
+        failed += failures_in(&layout.chunk(c))?;
+    }
+    let seconds = start.elapsed().as_secs_f64();
+    let stats = ShardStats {
+        spec_hash: file.spec_hash.clone(),
+        k: options.shard.k,
+        n: options.shard.n,
+        chunks: mine.len(),
+        chunks_computed: todo.len(),
+        chunks_skipped: done_chunks.len(),
+        points,
+        points_computed: todo_points,
+        failed,
+        seconds,
+        points_per_second: if seconds > 0.0 {
+            todo_points as f64 / seconds
+        } else {
+            0.0
+        },
+        threads,
+        tool_version: env!("CARGO_PKG_VERSION").into(),
+    };
+    let json = serde_json::to_vec_pretty(&stats).expect("serialises");
+    write_atomic(&layout.shard(options.shard), &json)?;
+    Ok(stats)
+}
+
+fn spawn_progress<'s>(
+    scope: &'s std::thread::Scope<'s, '_>,
+    options: &RunOptions,
+    label: &'s str,
+    total: usize,
+    done: &'s AtomicUsize,
+    stop: &'s AtomicBool,
+) -> Option<std::thread::ScopedJoinHandle<'s, ()>> {
+    let bar = match options.progress {
+        Progress::Quiet => return None,
+        Progress::Auto => std::io::stderr().is_terminal(),
+        Progress::Log => false,
+    };
+    let interval = options.log_interval;
+    Some(scope.spawn(move || {
+        let start = Instant::now();
+        if bar {
+            let pb = indicatif::ProgressBar::new(total as u64);
+            pb.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{prefix} [{bar:40}] {pos}/{len} points, {per_sec}, {eta} left",
+                )
+                .expect("a valid template")
+                .progress_chars("=> "),
+            );
+            pb.set_prefix(label.to_string());
+            while !stop.load(Ordering::Relaxed) {
+                pb.set_position(done.load(Ordering::Relaxed) as u64);
+                std::thread::sleep(Duration::from_millis(100));
+            }
+            pb.set_position(done.load(Ordering::Relaxed) as u64);
+            pb.finish();
+        } else {
+            let mut last = Instant::now();
+            let line = |n: usize| {
+                let t = start.elapsed().as_secs_f64();
+                let rate = n as f64 / t.max(1e-9);
+                let left = (total - n.min(total)) as f64 / rate.max(1e-9);
+                eprintln!(
+                    "{label}: {n}/{total} points ({:.1} %), {rate:.0} points/s, {left:.0} s left",
+                    100.0 * n as f64 / total.max(1) as f64
+                );
+            };
+            while !stop.load(Ordering::Relaxed) {
+                std::thread::sleep(Duration::from_millis(50));
+                if last.elapsed() >= interval {
+                    line(done.load(Ordering::Relaxed));
+                    last = Instant::now();
+                }
+            }
+            line(done.load(Ordering::Relaxed));
+        }
+    }))
+}

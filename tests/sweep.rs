@@ -1,0 +1,292 @@
+//! `drtk sweep` end to end: identical merged bytes whatever the threads, shards or
+//! interruptions; resume after SIGKILL; merge refusing foreign or incomplete results; Slurm
+//! scripts.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+fn drtk(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_drtk"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap()
+}
+
+fn ok(out: &Output) -> String {
+    assert!(
+        out.status.success(),
+        "stdout {}\nstderr {}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("drtk-sweep-{name}-{}", std::process::id()));
+    std::fs::remove_dir_all(&d).ok();
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// An admissible map of the paper's plant: 3 x 2 x 100 points in chunks of 40.
+const ADMISSIBLE: &str = r#"
+analysis = "admissible"
+[fixed]
+m = 1.861
+c = 2.495
+k = 355.6
+[[axis]]
+name = "h"
+values = "0.006:0.012:3"
+[[axis]]
+name = "zeta_bar"
+values = [0.3, 0.5]
+[[axis]]
+name = "wd"
+values = "1:60:100"
+[output]
+dir = "unused"
+chunk_size = 40
+"#;
+
+fn write_spec(dir: &Path, text: &str) -> PathBuf {
+    let p = dir.join("spec.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn run_and_merge(spec: &Path, out: &Path, extra: &[&[&str]]) -> Vec<u8> {
+    let (s, o) = (spec.to_str().unwrap(), out.to_str().unwrap());
+    for args in extra {
+        let mut a = vec!["sweep", "run", s, "--out", o, "--quiet"];
+        a.extend_from_slice(args);
+        ok(&drtk(&a));
+    }
+    ok(&drtk(&["sweep", "merge", o]));
+    std::fs::read(out.join("results.csv")).unwrap()
+}
+
+#[test]
+fn merged_bytes_do_not_depend_on_threads_or_shards() {
+    let dir = tmp("threads");
+    let spec = write_spec(&dir, ADMISSIBLE);
+    let one = run_and_merge(&spec, &dir.join("one"), &[&["--threads", "1"]]);
+    let two = run_and_merge(&spec, &dir.join("two"), &[&["--threads", "2"]]);
+    let shards = run_and_merge(
+        &spec,
+        &dir.join("three"),
+        &[
+            &["--shard", "2/3", "--threads", "2"],
+            &["--shard", "0/3", "--threads", "1"],
+            &["--shard", "1/3"],
+        ],
+    );
+    assert_eq!(one, two);
+    assert_eq!(one, shards);
+    // one header and 600 rows in id order, every point verified; the paper's plant is a DR
+    // below w_hat (SPEC.md: Theorem 1 holds)
+    let text = String::from_utf8(one).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(&header[..7], ["id", "c", "k", "m", "h", "zeta_bar", "wd"]);
+    assert_eq!(&header[header.len() - 2..], ["status", "error"]);
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 600);
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    for (i, r) in rows.iter().enumerate() {
+        assert_eq!(r[0], i.to_string());
+        assert_eq!(r[col("status")], "ok");
+        assert_eq!(r[col("roots_status")], "verified");
+        assert_eq!(r[col("contradicts_theorem")], "false");
+    }
+    let sidecar: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("three/results.json")).unwrap()).unwrap();
+    assert_eq!(sidecar["sweep"]["points"], 600);
+    assert_eq!(sidecar["shards"].as_array().unwrap().len(), 3);
+    assert_eq!(sidecar["sweep"]["spec_hash"].as_str().unwrap().len(), 64);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Monte Carlo batches: slow enough per chunk to be killed part-way.
+const SLOW: &str = r#"
+analysis = "monte_carlo"
+[fixed]
+m = 1.861
+c = 2.495
+k = 355.6
+h = 0.012
+[[axis]]
+name = "wd"
+values = "6:16:30"
+[settings]
+samples = 3000
+errors = [{ parameter = "k", kind = "normal", percent = 1.0 }]
+[output]
+dir = "unused"
+chunk_size = 2
+"#;
+
+#[test]
+fn a_killed_run_resumes_to_the_same_bytes() {
+    let dir = tmp("kill");
+    let spec = write_spec(&dir, SLOW);
+    let reference = run_and_merge(&spec, &dir.join("whole"), &[&[]]);
+    let out = dir.join("killed");
+    let chunks = out.join("chunks");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_drtk"))
+        .args([
+            "sweep",
+            "run",
+            spec.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            "1",
+            "--quiet",
+        ])
+        .spawn()
+        .unwrap();
+    let complete = |d: &Path| {
+        std::fs::read_dir(d).map_or(0, |rd| {
+            rd.filter(|e| {
+                e.as_ref()
+                    .is_ok_and(|e| e.path().extension().is_some_and(|x| x == "csv"))
+            })
+            .count()
+        })
+    };
+    let start = Instant::now();
+    while complete(&chunks) < 2 && start.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let done = complete(&chunks);
+    assert!(
+        (2..15).contains(&done),
+        "{done} of 15 chunks complete when killed"
+    );
+    // status names the missing chunks; merge refuses them
+    let st = drtk(&["sweep", "status", out.to_str().unwrap()]);
+    assert_eq!(st.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&st.stdout).contains("missing chunk"));
+    let m = drtk(&["sweep", "merge", out.to_str().unwrap()]);
+    assert_eq!(m.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&m.stderr).contains("chunks missing"));
+    // resume: finished chunks are skipped, the rest computed
+    let resumed = run_and_merge(&spec, &out, &[&[]]);
+    assert_eq!(resumed, reference);
+    let stats: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("shards/shard-0-of-1.json")).unwrap())
+            .unwrap();
+    assert_eq!(stats["chunks_skipped"], done);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn merge_refuses_missing_ids_and_foreign_shards_and_failures_are_rows() {
+    let dir = tmp("refuse");
+    // wd = 1000 is above w_hat = 140: that point fails and is recorded, the sweep goes on
+    let spec_text = r#"
+analysis = "roots"
+[fixed]
+m = 1.861
+c = 2.495
+k = 355.6
+h = 0.012
+[[axis]]
+name = "wd"
+values = [5.0, 10.0, 1000.0, 13.823]
+[output]
+dir = "unused"
+chunk_size = 1
+"#;
+    let spec = write_spec(&dir, spec_text);
+    let out = dir.join("o");
+    let o = out.to_str().unwrap();
+    let r = drtk(&[
+        "sweep",
+        "run",
+        spec.to_str().unwrap(),
+        "--out",
+        o,
+        "--quiet",
+    ]);
+    assert_eq!(r.status.code(), Some(1), "some points failed");
+    assert!(String::from_utf8_lossy(&r.stderr).contains("1 points failed"));
+    let m = drtk(&["sweep", "merge", o]);
+    assert_eq!(m.status.code(), Some(1));
+    let csv = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    let failed: Vec<&str> = csv.lines().filter(|l| l.contains(",failed,")).collect();
+    assert_eq!(failed.len(), 1);
+    assert!(
+        failed[0].starts_with("2,") && failed[0].contains("w_hat"),
+        "{}",
+        failed[0]
+    );
+    // a missing chunk is named with its ids
+    let chunk = std::fs::read_dir(out.join("chunks"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.to_string_lossy().contains("chunk-000001"))
+        .unwrap();
+    let saved = std::fs::read(&chunk).unwrap();
+    std::fs::remove_file(&chunk).unwrap();
+    let m = drtk(&["sweep", "merge", o]);
+    assert!(String::from_utf8_lossy(&m.stderr).contains("chunk 1 (ids 1..1)"));
+    std::fs::write(&chunk, saved).unwrap();
+    // a shard file of another spec is named
+    let foreign = out.join("shards/shard-0-of-2.json");
+    let mut s: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("shards/shard-0-of-1.json")).unwrap())
+            .unwrap();
+    s["spec_hash"] = "0".repeat(64).into();
+    std::fs::write(&foreign, s.to_string()).unwrap();
+    let m = drtk(&["sweep", "merge", o]);
+    assert_eq!(m.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&m.stderr).contains("shard-0-of-2.json"));
+    // a different spec into the same directory is refused
+    let other = write_spec(&dir, &spec_text.replace("13.823", "13.9"));
+    let r = drtk(&["sweep", "run", other.to_str().unwrap(), "--out", o]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("holds results of spec"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn slurm_scripts_run_the_spec_as_an_array_with_a_dependent_merge() {
+    let dir = tmp("slurm");
+    let spec = write_spec(
+        &dir,
+        &ADMISSIBLE.replace("dir = \"unused\"", &format!("dir = {:?}", dir.join("o"))),
+    );
+    let out = ok(&drtk(&[
+        "sweep",
+        "slurm",
+        spec.to_str().unwrap(),
+        "--tasks",
+        "3",
+        "--cpus-per-task",
+        "2",
+        "--time",
+        "00:10:00",
+    ]));
+    assert!(out.contains("3 tasks of 2 CPUs"), "{out}");
+    let array = std::fs::read_to_string(dir.join("o/slurm/array.sbatch")).unwrap();
+    for line in [
+        "#SBATCH --array=0-2",
+        "#SBATCH --cpus-per-task=2",
+        "#SBATCH --time=00:10:00",
+        " sweep run ",
+    ] {
+        assert!(array.contains(line), "{line} not in {array}");
+    }
+    let submit = std::fs::read_to_string(dir.join("o/slurm/submit.sh")).unwrap();
+    assert!(submit.contains("--dependency=afterok:"));
+    let merge = std::fs::read_to_string(dir.join("o/slurm/merge.sbatch")).unwrap();
+    assert!(merge.contains(" sweep merge "));
+    std::fs::remove_dir_all(&dir).ok();
+}
