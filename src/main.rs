@@ -39,6 +39,8 @@ enum Command {
     /// How the designed root moves with errors in m, c, k, h, g1, g2, kd: first order, Monte
     /// Carlo, worst case, sampled implementation.
     Sensitivity(commands::sensitivity::SensitivityCommand),
+    /// Identify m, c, k from step tests and a sine sweep (CSV of t, u, x).
+    Identify(commands::identify::IdentifyCommand),
     /// Parameter studies from a spec file: run (shards, threads, resume), merge, status, slurm.
     Sweep(commands::sweep::SweepCommand),
 }
@@ -62,6 +64,7 @@ fn main() -> ExitCode {
         Command::Simulate(cmd) => commands::simulate::run(cmd).map(|()| true),
         Command::Sensitivity(cmd) => commands::sensitivity::run(cmd).map(|()| true),
         Command::Sweep(cmd) => commands::sweep::run(cmd),
+        Command::Identify(cmd) => commands::identify::run(cmd).map(|()| true),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

@@ -627,3 +627,77 @@ fn sensitivity_rejects_bad_errors_and_settings() {
         &["unknown key 'q'"],
     );
 }
+
+#[test]
+fn identify_reads_csv_writes_a_plant_and_names_bad_lines() {
+    let dir = std::env::temp_dir().join(format!("drtk-cli-identify-{}", std::process::id()));
+    let d = dir.to_str().unwrap();
+    let out = drtk(&["identify", "--synthetic", d]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let plant = dir.join("plant.toml");
+    let steps: Vec<String> = ["1", "2", "3"]
+        .iter()
+        .map(|f| dir.join(format!("steps_{f}N.csv")).display().to_string())
+        .collect();
+    let sweep = dir.join("sweep.csv").display().to_string();
+    let mut args = vec!["identify", "--step"];
+    args.extend(steps.iter().map(String::as_str));
+    args.extend([
+        "--sweep",
+        &sweep,
+        "--json",
+        "--write-plant",
+        plant.to_str().unwrap(),
+    ]);
+    let out = drtk(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let m = v["fit"]["plant"]["m"].as_f64().unwrap();
+    assert!((m - 1.861).abs() < 1e-5, "{m}");
+    assert!(v["validation_fit_percent"]["fit"].as_f64().unwrap() > 99.9);
+    // the plant file is a config that drtk design reads
+    let out = drtk(&[
+        "design",
+        "--config",
+        plant.to_str().unwrap(),
+        "--h",
+        "0.012",
+        "--wd",
+        "13.823",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // bad files name the file and the line
+    let bad = dir.join("bad.csv");
+    std::fs::write(&bad, "t,u,x\n0,0,0\n0.001,0,0\n0.001,0,0\n").unwrap();
+    let b = bad.to_str().unwrap();
+    assert_usage_error(
+        &["identify", "--sweep", b],
+        &["bad.csv, line 4", "does not increase"],
+    );
+    std::fs::write(&bad, "t,u,x\n0,0,0\n0.001,NaN,0\n0.002,0,0\n").unwrap();
+    assert_usage_error(&["identify", "--sweep", b], &["bad.csv, line 3", "u = NaN"]);
+    std::fs::write(&bad, "t,u,x\n0,0,0\n0.001,abc,0\n").unwrap();
+    assert_usage_error(
+        &["identify", "--sweep", b],
+        &["bad.csv, line 3", "'abc' is not a number"],
+    );
+    std::fs::write(&bad, "time,force,pos\n0,0,0\n").unwrap();
+    assert_usage_error(
+        &["identify", "--sweep", b],
+        &["bad.csv, line 1", "no column 't'", "--columns"],
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

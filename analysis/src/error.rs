@@ -2,6 +2,7 @@
 
 use crate::boundary::BoundaryError;
 use crate::design::DesignError;
+use crate::identify::IdentifyError;
 use crate::quasipoly::QuasipolyError;
 use crate::roots::RootError;
 use crate::sensitivity::SensitivityError;
@@ -31,6 +32,9 @@ pub enum Error {
     /// A sensitivity study cannot start (unknown parameter).
     #[error(transparent)]
     Sensitivity(#[from] SensitivityError),
+    /// An identification step cannot proceed (bad record, no peak, failed fit).
+    #[error(transparent)]
+    Identify(#[from] IdentifyError),
 }
 
 /// A scalar parameter that is not finite or breaks its sign bound; names the parameter.

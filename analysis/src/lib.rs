@@ -33,6 +33,7 @@ pub mod admissible;
 pub mod boundary;
 pub mod design;
 mod error;
+pub mod identify;
 pub mod plant;
 pub mod quasipoly;
 pub mod roots;

@@ -2,6 +2,7 @@
 
 pub mod boundary;
 pub mod design;
+pub mod identify;
 pub mod map;
 pub mod paper;
 pub mod qp;

@@ -185,17 +185,57 @@ fn settings<T: serde::de::DeserializeOwned>(table: &toml::Table) -> Result<T, An
         .map_err(|e: toml::de::Error| AnalysisError::Settings(e.message().to_string()))
 }
 
-/// Formats a number for a CSV cell: the shortest representation that reads back exactly.
-pub fn cell(x: f64) -> String {
-    if x.is_finite() {
-        ryu::Buffer::new().format_finite(x).to_string()
-    } else {
-        format!("{x}")
+/// One result cell; formatted only when written, without allocating for numbers.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Cell {
+    /// A number, written in the shortest form that reads back exactly.
+    Number(f64),
+    /// A number or nothing (an empty cell).
+    Maybe(Option<f64>),
+    /// A count.
+    Count(usize),
+    /// A flag, `true` or `false`.
+    Flag(bool),
+    /// Text.
+    Text(String),
+}
+
+impl Cell {
+    /// Writes the cell as one CSV field.
+    pub fn write<W: std::io::Write>(&self, w: &mut csv::Writer<W>) -> csv::Result<()> {
+        match self {
+            Cell::Number(x) | Cell::Maybe(Some(x)) => write_number(w, *x),
+            Cell::Maybe(None) => w.write_field(""),
+            Cell::Count(n) => w.write_field(n.to_string()),
+            Cell::Flag(b) => w.write_field(if *b { "true" } else { "false" }),
+            Cell::Text(t) => w.write_field(t),
+        }
     }
 }
 
-fn opt(x: Option<f64>) -> String {
-    x.map(cell).unwrap_or_default()
+/// Writes a number as a CSV field: the shortest representation that reads back exactly.
+pub fn write_number<W: std::io::Write>(w: &mut csv::Writer<W>, x: f64) -> csv::Result<()> {
+    if x.is_finite() {
+        w.write_field(ryu::Buffer::new().format_finite(x))
+    } else {
+        w.write_field(format!("{x}"))
+    }
+}
+
+fn cell(x: f64) -> Cell {
+    Cell::Number(x)
+}
+
+fn opt(x: Option<f64>) -> Cell {
+    Cell::Maybe(x)
+}
+
+fn flag(b: bool) -> Cell {
+    Cell::Flag(b)
+}
+
+fn count(n: usize) -> Cell {
+    Cell::Count(n)
 }
 
 const DESIGN_PARAMETERS: [&str; 5] = ["m", "c", "k", "h", "wd"];
@@ -377,7 +417,7 @@ impl Analysis {
     }
 
     /// Evaluates one point; an `Err` is the point's recorded failure.
-    pub fn evaluate(&self, p: &Params, state: &mut State) -> Result<Vec<String>, String> {
+    pub fn evaluate(&self, p: &Params, state: &mut State) -> Result<Vec<Cell>, String> {
         let need = |name: &str| get(p, name).ok_or_else(|| format!("{name} is not set"));
         let plant = || -> Result<Plant, String> {
             Plant::new(need("m")?, need("c")?, need("k")?).map_err(|e| e.to_string())
@@ -411,26 +451,26 @@ impl Analysis {
                     cell(m.margin_d),
                     cell(m.margin_upper),
                     cell(m.margin_lower),
-                    m.theorem_applies.to_string(),
+                    flag(m.theorem_applies),
                     opt(m.w_hat),
-                    m.wd_below_w_hat.to_string(),
+                    flag(m.wd_below_w_hat),
                     cell(m.b1),
                     cell(m.b2),
                     cell(m.g1),
                     cell(m.g2),
-                    m.in_band.to_string(),
-                    m.gains_ok.to_string(),
-                    m.rhp_count.to_string(),
-                    m.pair_simple.to_string(),
+                    flag(m.in_band),
+                    flag(m.gains_ok),
+                    count(m.rhp_count),
+                    flag(m.pair_simple),
                     opt(m.pair_re),
                     opt(m.decay_margin),
                     cell(m.floor),
-                    m.status,
-                    m.is_dr.to_string(),
-                    m.contradicts_theorem.to_string(),
-                    m.roots_found.to_string(),
-                    m.grid_nodes.to_string(),
-                    m.contour_evaluations.to_string(),
+                    Cell::Text(m.status),
+                    flag(m.is_dr),
+                    flag(m.contradicts_theorem),
+                    count(m.roots_found),
+                    count(m.grid_nodes),
+                    count(m.contour_evaluations),
                 ])
             }
             Analysis::Roots {
@@ -450,8 +490,8 @@ impl Analysis {
                     opt(dm.margin),
                     opt(other.map(|r| r.re)),
                     opt(other.map(|r| r.im)),
-                    dm.rightmost.roots.len().to_string(),
-                    status_name(&dm.rightmost.report.status).to_string(),
+                    count(dm.rightmost.roots.len()),
+                    Cell::Text(status_name(&dm.rightmost.report.status).to_string()),
                 ])
             }
             Analysis::Sensitivity => {
@@ -472,8 +512,8 @@ impl Analysis {
                     cell(d.g1),
                     cell(d.g2),
                     cell(d.kd),
-                    r.samples.to_string(),
-                    r.failed.to_string(),
+                    count(r.samples),
+                    count(r.failed),
                     opt(g.map(|q| q.p05)),
                     opt(g.map(|q| q.p50)),
                     opt(g.map(|q| q.p95)),
@@ -509,7 +549,7 @@ impl Analysis {
                     cell(osc.growth_rate),
                     cell(osc.omega),
                     cell(osc.amplitude),
-                    osc.peaks.to_string(),
+                    count(osc.peaks),
                 ])
             }
         }

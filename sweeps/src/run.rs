@@ -7,7 +7,7 @@
 //! - `chunks/chunk-<c>-<hash12>.csv`: chunk `c` (6 digits), header and one row per id;
 //! - `shards/shard-<k>-of-<n>.json`: statistics of the last run of each shard.
 
-use crate::analyses::{Analysis, State, cell};
+use crate::analyses::{Analysis, State, write_number};
 use crate::plan::{Plan, Shard};
 use crate::spec::Spec;
 use serde::{Deserialize, Serialize};
@@ -194,12 +194,14 @@ impl Layout {
     }
 }
 
-/// Writes `bytes` to `path` atomically: a temporary file in the same directory, then a rename.
+/// Writes `bytes` to `path` atomically: a temporary file in the same directory, then a rename,
+/// so a killed process leaves either the whole file or none. (No fsync: a chunk is cheap to
+/// recompute, and syncing every chunk costs more than the sweep's own work on small chunks; after
+/// a power loss, check with `drtk sweep merge`, which verifies every chunk's rows.)
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RunError> {
     let tmp = path.with_extension(format!("tmp.{}", std::process::id()));
     let mut f = std::fs::File::create(&tmp).map_err(io(&tmp))?;
     f.write_all(bytes).map_err(io(&tmp))?;
-    f.sync_all().map_err(io(&tmp))?;
     drop(f);
     std::fs::rename(&tmp, path).map_err(io(path))
 }
@@ -265,26 +267,32 @@ fn compute_chunk(
     w.write_record(columns).expect("in memory");
     let mut state = State::default();
     let mut failed = 0;
-    let width = columns.len();
+    let results = columns.len() - 2 - 1 - plan.names.len();
     for id in plan.chunk_ids(c) {
-        let mut row: Vec<String> = Vec::with_capacity(width);
-        row.push(id.to_string());
-        row.extend(plan.values(id).into_iter().map(cell));
-        let result = analysis.evaluate(&plan.params(id), &mut state);
-        match result {
+        let put = |w: &mut csv::Writer<Vec<u8>>| -> csv::Result<()> {
+            w.write_field(id.to_string())?;
+            for x in plan.values(id) {
+                write_number(w, x)?;
+            }
+            Ok(())
+        };
+        put(&mut w).expect("in memory");
+        match analysis.evaluate(&plan.params(id), &mut state) {
             Ok(values) => {
-                row.extend(values);
-                row.push("ok".into());
-                row.push(String::new());
+                debug_assert_eq!(values.len(), results);
+                for v in &values {
+                    v.write(&mut w).expect("in memory");
+                }
+                w.write_record(["ok", ""]).expect("in memory");
             }
             Err(e) => {
                 failed += 1;
-                row.resize(width - 2, String::new());
-                row.push("failed".into());
-                row.push(e);
+                for _ in 0..results {
+                    w.write_field("").expect("in memory");
+                }
+                w.write_record(["failed", e.as_str()]).expect("in memory");
             }
         }
-        w.write_record(&row).expect("in memory");
         done.fetch_add(1, Ordering::Relaxed);
     }
     (w.into_inner().expect("in memory"), failed)

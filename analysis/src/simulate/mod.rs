@@ -86,6 +86,38 @@ pub enum Signal {
         /// Angular frequency, rad/s.
         omega: f64,
     },
+    /// A linear sine sweep from `f0_hz` to `f1_hz` over `[0, duration]`, zero after it:
+    /// `amplitude w(t) sin(2 pi (f0 t + (f1 - f0) t^2 / (2 duration)))`, where `w` rises and
+    /// falls as `sin^2` over `ramp` seconds at both ends (`ramp = 0`: no taper), so that the
+    /// input starts and ends smoothly.
+    Chirp {
+        /// Amplitude.
+        amplitude: f64,
+        /// Start frequency, Hz.
+        f0_hz: f64,
+        /// End frequency, Hz.
+        f1_hz: f64,
+        /// Sweep duration, s.
+        duration: f64,
+        /// Taper length at each end, s.
+        ramp: f64,
+    },
+}
+
+/// The chirp's envelope, its derivative, its phase and its phase rate at `t`.
+fn chirp_parts(f0: f64, f1: f64, d: f64, ramp: f64, t: f64) -> (f64, f64, f64, f64) {
+    use std::f64::consts::PI;
+    let phase = 2.0 * PI * (f0 * t + (f1 - f0) * t * t / (2.0 * d));
+    let rate = 2.0 * PI * (f0 + (f1 - f0) * t / d);
+    let edge = t.min(d - t);
+    let (w, dw) = if ramp > 0.0 && edge < ramp {
+        let a = PI / 2.0 * edge / ramp;
+        let sign = if t < d - t { 1.0 } else { -1.0 };
+        (a.sin().powi(2), sign * PI / ramp * a.sin() * a.cos())
+    } else {
+        (1.0, 0.0)
+    };
+    (w, dw, phase, rate)
 }
 
 impl Signal {
@@ -95,6 +127,19 @@ impl Signal {
             Signal::Zero => 0.0,
             Signal::Constant { value } => value,
             Signal::Sine { amplitude, omega } => amplitude * (omega * t).sin(),
+            Signal::Chirp {
+                amplitude,
+                f0_hz,
+                f1_hz,
+                duration,
+                ramp,
+            } => {
+                if !(0.0..=duration).contains(&t) {
+                    return 0.0;
+                }
+                let (w, _, phase, _) = chirp_parts(f0_hz, f1_hz, duration, ramp, t);
+                amplitude * w * phase.sin()
+            }
         }
     }
 
@@ -103,6 +148,19 @@ impl Signal {
         match *self {
             Signal::Zero | Signal::Constant { .. } => 0.0,
             Signal::Sine { amplitude, omega } => amplitude * omega * (omega * t).cos(),
+            Signal::Chirp {
+                amplitude,
+                f0_hz,
+                f1_hz,
+                duration,
+                ramp,
+            } => {
+                if !(0.0..=duration).contains(&t) {
+                    return 0.0;
+                }
+                let (w, dw, phase, rate) = chirp_parts(f0_hz, f1_hz, duration, ramp, t);
+                amplitude * (dw * phase.sin() + w * rate * phase.cos())
+            }
         }
     }
 }

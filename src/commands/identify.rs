@@ -1,0 +1,320 @@
+//! `drtk identify`: m, c, k from step tests and a sine sweep (CSV files of t, u, x).
+
+use crate::report::sig;
+use analysis::identify::{
+    FitSettings, FrfSettings, IdentifyError, Record, fit, frequency_response, measured, peak_pick,
+    static_stiffness, synthetic, validate,
+};
+use analysis::plant::Plant;
+use analysis::simulate::Signal;
+use anyhow::{Context, anyhow, bail};
+use clap::Args;
+use std::path::{Path, PathBuf};
+
+/// `drtk identify` flags.
+#[derive(Debug, Clone, Args)]
+pub struct IdentifyCommand {
+    /// Step-test records (CSV): the static stiffness k from their steady states.
+    #[arg(long, value_name = "FILE", num_args = 1..)]
+    step: Vec<PathBuf>,
+    /// The sine-sweep record (CSV): frequency response, peak picking and the fit.
+    #[arg(long, value_name = "FILE")]
+    sweep: Option<PathBuf>,
+    /// Column names for time, force and displacement (default t=t,u=u,x=x).
+    #[arg(long, value_name = "t=NAME,u=NAME,x=NAME")]
+    columns: Option<String>,
+    /// Band of the frequency response, Hz (default: the paper's sweep, 0.1,6).
+    #[arg(long, value_name = "LO,HI", default_value = "0.1,6")]
+    band: String,
+    /// Frequencies of the response over the band.
+    #[arg(long, default_value_t = 600)]
+    points: usize,
+    /// The settled part of each step record: its last fraction of the duration.
+    #[arg(long, default_value_t = 0.3)]
+    settle: f64,
+    /// Fix k from the step tests in the least-squares fit (fit m and c only).
+    #[arg(long)]
+    fix_k: bool,
+    /// Write the fitted plant as a parameter file for `drtk design --config`.
+    #[arg(long, value_name = "FILE")]
+    write_plant: Option<PathBuf>,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+    /// Instead: write synthetic experiments of Table I's plant into DIR (steps_1N.csv,
+    /// steps_2N.csv, steps_3N.csv and sweep.csv; the paper's 0.772 N, 0.1-6 Hz, 90 s sweep at
+    /// 1 kHz, then 30 s of rest), with --noise and --quantum.
+    #[arg(long, value_name = "DIR")]
+    synthetic: Option<PathBuf>,
+    /// Synthetic displacement noise, standard deviation in m.
+    #[arg(long, default_value_t = 0.0)]
+    noise: f64,
+    /// Synthetic encoder resolution in m (0: none).
+    #[arg(long, default_value_t = 0.0)]
+    quantum: f64,
+}
+
+struct Columns {
+    t: String,
+    u: String,
+    x: String,
+}
+
+fn parse_columns(text: Option<&str>) -> anyhow::Result<Columns> {
+    let mut c = Columns {
+        t: "t".into(),
+        u: "u".into(),
+        x: "x".into(),
+    };
+    if let Some(text) = text {
+        for item in text.split(',') {
+            let (k, v) = item
+                .split_once('=')
+                .ok_or_else(|| anyhow!("--columns: '{item}' is not key=NAME (t, u or x)"))?;
+            let v = v.trim().to_string();
+            match k.trim() {
+                "t" => c.t = v,
+                "u" => c.u = v,
+                "x" => c.x = v,
+                other => bail!("--columns: unknown key '{other}' (expected t, u or x)"),
+            }
+        }
+    }
+    Ok(c)
+}
+
+/// Reads a record: a CSV file with a header naming the columns; errors name file and line.
+fn read_record(path: &Path, cols: &Columns) -> anyhow::Result<Record> {
+    let mut r =
+        csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let header = r
+        .headers()
+        .with_context(|| format!("{}: no header line", path.display()))?
+        .clone();
+    let find = |name: &str| {
+        header.iter().position(|h| h.trim() == name).ok_or_else(|| {
+            anyhow!(
+                "{}, line 1: no column '{name}' (columns: {}; choose with --columns)",
+                path.display(),
+                header.iter().collect::<Vec<_>>().join(", ")
+            )
+        })
+    };
+    let (it, iu, ix) = (find(&cols.t)?, find(&cols.u)?, find(&cols.x)?);
+    let (mut t, mut u, mut x) = (Vec::new(), Vec::new(), Vec::new());
+    for (i, rec) in r.records().enumerate() {
+        let line = i + 2;
+        let rec = rec.with_context(|| format!("{}, line {line}", path.display()))?;
+        let get = |j: usize, name: &str| -> anyhow::Result<f64> {
+            let s = rec.get(j).unwrap_or("").trim();
+            s.parse::<f64>().map_err(|_| {
+                anyhow!(
+                    "{}, line {line}: {name} = '{s}' is not a number",
+                    path.display()
+                )
+            })
+        };
+        t.push(get(it, &cols.t)?);
+        u.push(get(iu, &cols.u)?);
+        x.push(get(ix, &cols.x)?);
+    }
+    Record::new(t, u, x).map_err(|e| match e {
+        IdentifyError::NotFinite { index, .. } | IdentifyError::NotMonotone { index, .. } => {
+            anyhow!("{}, line {}: {e}", path.display(), index + 2)
+        }
+        other => anyhow!("{}: {other}", path.display()),
+    })
+}
+
+fn write_record(path: &Path, r: &Record) -> anyhow::Result<()> {
+    let mut w =
+        csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
+    w.write_record(["t", "u", "x"])?;
+    for i in 0..r.t.len() {
+        w.write_record([r.t[i].to_string(), r.u[i].to_string(), r.x[i].to_string()])?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+fn write_synthetic(dir: &Path, cmd: &IdentifyCommand) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let plant = Plant::new(1.861, 2.495, 355.6)?;
+    for (i, f) in [1.0, 2.0, 3.0].into_iter().enumerate() {
+        let r = synthetic(&plant, Signal::Constant { value: f }, 1e-3, 30.0)?;
+        let r = measured(&r, cmd.noise, cmd.quantum, i as u64);
+        write_record(&dir.join(format!("steps_{f}N.csv")), &r)?;
+    }
+    let chirp = Signal::Chirp {
+        amplitude: 0.772,
+        f0_hz: 0.1,
+        f1_hz: 6.0,
+        duration: 90.0,
+        ramp: 2.0,
+    };
+    let r = measured(
+        &synthetic(&plant, chirp, 1e-3, 120.0)?,
+        cmd.noise,
+        cmd.quantum,
+        100,
+    );
+    write_record(&dir.join("sweep.csv"), &r)?;
+    println!(
+        "wrote steps_1N.csv, steps_2N.csv, steps_3N.csv and sweep.csv (Table I plant, noise {} m, quantum {} m) into {}",
+        cmd.noise,
+        cmd.quantum,
+        dir.display()
+    );
+    Ok(())
+}
+
+/// Runs `drtk identify`.
+pub fn run(cmd: &IdentifyCommand) -> anyhow::Result<()> {
+    if let Some(dir) = &cmd.synthetic {
+        return write_synthetic(dir, cmd);
+    }
+    if cmd.step.is_empty() && cmd.sweep.is_none() {
+        bail!("give --step FILES (static stiffness) and/or --sweep FILE (frequency response)");
+    }
+    let cols = parse_columns(cmd.columns.as_deref())?;
+    let band: Vec<f64> = cmd
+        .band
+        .split(',')
+        .map(|s| s.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| anyhow!("--band '{}': expected LO,HI in Hz", cmd.band))?;
+    let [lo, hi] = band.as_slice() else {
+        bail!("--band '{}': expected LO,HI in Hz", cmd.band);
+    };
+    if cmd.fix_k && cmd.step.is_empty() {
+        bail!("--fix-k needs --step records for k");
+    }
+    let stiffness = if cmd.step.is_empty() {
+        None
+    } else {
+        let records: Vec<Record> = cmd
+            .step
+            .iter()
+            .map(|p| read_record(p, &cols))
+            .collect::<Result<_, _>>()?;
+        Some(static_stiffness(&records, cmd.settle)?)
+    };
+    let mut out = serde_json::Map::new();
+    if let Some(s) = &stiffness {
+        out.insert("stiffness".into(), serde_json::to_value(s)?);
+    }
+    let mut plant = None;
+    if let Some(path) = &cmd.sweep {
+        let record = read_record(path, &cols)?;
+        let frf = frequency_response(
+            &record,
+            &FrfSettings {
+                band_hz: [*lo, *hi],
+                points: cmd.points,
+            },
+        )?;
+        let settings = FitSettings {
+            fixed_k: if cmd.fix_k {
+                stiffness.as_ref().map(|s| s.k)
+            } else {
+                None
+            },
+            ..FitSettings::default()
+        };
+        let f = fit(&frf, &settings)?;
+        let k_for_peak = stiffness.as_ref().map_or(f.plant.k, |s| s.k);
+        let pk = peak_pick(&frf, k_for_peak)?;
+        let fit_v = validate(&f.plant, &record)?;
+        let peak_v = validate(&pk.plant, &record)?;
+        out.insert("peak_picking".into(), serde_json::to_value(pk)?);
+        out.insert("fit".into(), serde_json::to_value(&f)?);
+        out.insert(
+            "validation_fit_percent".into(),
+            serde_json::json!({ "fit": fit_v.fit_percent, "peak_picking": peak_v.fit_percent }),
+        );
+        plant = Some(f.plant);
+        if !cmd.json {
+            if let Some(s) = &stiffness {
+                print_stiffness(s);
+            }
+            println!(
+                "\nPeak picking (k from {}): peak {} rad/s, half-power {}..{} rad/s",
+                if stiffness.is_some() {
+                    "the steps"
+                } else {
+                    "the fit"
+                },
+                sig(pk.omega_peak, 6),
+                sig(pk.half_power[0], 6),
+                sig(pk.half_power[1], 6)
+            );
+            println!(
+                "  wn = {} rad/s, zeta = {}: m = {} kg, c = {} N s/m; validation fit {} %",
+                sig(pk.wn, 6),
+                sig(pk.zeta, 4),
+                sig(pk.plant.m, 5),
+                sig(pk.plant.c, 4),
+                sig(peak_v.fit_percent, 4)
+            );
+            let se = |i: usize| f.std_errors[i].map_or("fixed or at bound".into(), |s| sig(s, 2));
+            println!(
+                "\nLeast-squares fit of 1/H = k - m w^2 + i c w (m, c, k >= 0, clarabel {}):",
+                f.solver_status
+            );
+            println!(
+                "  m = {} kg (se {}), c = {} N s/m (se {}), k = {} N/m (se {})",
+                sig(f.plant.m, 6),
+                se(0),
+                sig(f.plant.c, 5),
+                se(1),
+                sig(f.plant.k, 6),
+                se(2)
+            );
+            println!(
+                "  relative residual rms {}; validation fit {} %",
+                sig(f.residual_rms, 3),
+                sig(fit_v.fit_percent, 4)
+            );
+        }
+    } else if !cmd.json {
+        print_stiffness(stiffness.as_ref().expect("steps given"));
+    }
+    if let Some(path) = &cmd.write_plant {
+        let Some(p) = plant else {
+            bail!("--write-plant needs --sweep (m and c come from the frequency response)");
+        };
+        let text = format!(
+            "# identified by drtk identify from {}\n[plant]\nm = {:?}   # kg\nc = {:?}   # N s/m\nk = {:?}   # N/m\n",
+            cmd.sweep.as_ref().expect("sweep").display(),
+            p.m,
+            p.c,
+            p.k
+        );
+        std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))?;
+        if !cmd.json {
+            println!("\nplant written to {}", path.display());
+        }
+    }
+    if cmd.json {
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    }
+    Ok(())
+}
+
+fn print_stiffness(s: &analysis::identify::Stiffness) {
+    println!(
+        "Static stiffness from {} step tests: k = {} N/m{}",
+        s.levels.len(),
+        sig(s.k, 6),
+        s.std_error
+            .map_or(String::new(), |e| format!(" (se {})", sig(e, 2)))
+    );
+    for l in &s.levels {
+        println!(
+            "  F = {} N: x = {} m (spread {} m)",
+            sig(l.force, 4),
+            sig(l.displacement, 6),
+            sig(l.spread, 2)
+        );
+    }
+}
