@@ -104,12 +104,16 @@ pub enum Signal {
     },
 }
 
-/// The chirp's envelope, its derivative, its phase and its phase rate at `t`.
-fn chirp_parts(f0: f64, f1: f64, d: f64, ramp: f64, t: f64) -> (f64, f64, f64, f64) {
+/// A chirp's value and derivative at `t` (both 0 outside `[0, duration]`).
+fn chirp(amplitude: f64, f0: f64, f1: f64, d: f64, ramp: f64, t: f64) -> (f64, f64) {
     use std::f64::consts::PI;
+    if !(0.0..=d).contains(&t) {
+        return (0.0, 0.0);
+    }
     let phase = 2.0 * PI * (f0 * t + (f1 - f0) * t * t / (2.0 * d));
     let rate = 2.0 * PI * (f0 + (f1 - f0) * t / d);
     let edge = t.min(d - t);
+    // the sin^2 envelope over the ramps and its derivative
     let (w, dw) = if ramp > 0.0 && edge < ramp {
         let a = PI / 2.0 * edge / ramp;
         let sign = if t < d - t { 1.0 } else { -1.0 };
@@ -117,7 +121,10 @@ fn chirp_parts(f0: f64, f1: f64, d: f64, ramp: f64, t: f64) -> (f64, f64, f64, f
     } else {
         (1.0, 0.0)
     };
-    (w, dw, phase, rate)
+    (
+        amplitude * w * phase.sin(),
+        amplitude * (dw * phase.sin() + w * rate * phase.cos()),
+    )
 }
 
 impl Signal {
@@ -133,13 +140,7 @@ impl Signal {
                 f1_hz,
                 duration,
                 ramp,
-            } => {
-                if !(0.0..=duration).contains(&t) {
-                    return 0.0;
-                }
-                let (w, _, phase, _) = chirp_parts(f0_hz, f1_hz, duration, ramp, t);
-                amplitude * w * phase.sin()
-            }
+            } => chirp(amplitude, f0_hz, f1_hz, duration, ramp, t).0,
         }
     }
 
@@ -154,13 +155,7 @@ impl Signal {
                 f1_hz,
                 duration,
                 ramp,
-            } => {
-                if !(0.0..=duration).contains(&t) {
-                    return 0.0;
-                }
-                let (w, dw, phase, rate) = chirp_parts(f0_hz, f1_hz, duration, ramp, t);
-                amplitude * (dw * phase.sin() + w * rate * phase.cos())
-            }
+            } => chirp(amplitude, f0_hz, f1_hz, duration, ramp, t).1,
         }
     }
 }
@@ -621,6 +616,29 @@ fn exponential<const N: usize>(
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn chirp_derivative_is_the_slope_and_the_sweep_is_tapered() {
+        let c = Signal::Chirp {
+            amplitude: 0.772,
+            f0_hz: 0.1,
+            f1_hz: 6.0,
+            duration: 90.0,
+            ramp: 2.0,
+        };
+        for t in [0.3, 1.7, 2.5, 45.0, 88.9, 89.99] {
+            let h = 1e-6;
+            let fd = (c.at(t + h) - c.at(t - h)) / (2.0 * h);
+            assert!((fd - c.derivative_at(t)).abs() < 1e-6, "t = {t}");
+        }
+        // it starts and ends at rest, with zero slope, and is zero after the sweep
+        for t in [0.0, 90.0, 95.0] {
+            assert!(
+                c.at(t).abs() < 1e-15 && c.derivative_at(t).abs() < 1e-12,
+                "t = {t}"
+            );
+        }
+    }
     use super::*;
     use ndarray::array;
 
