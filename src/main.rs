@@ -6,6 +6,7 @@
 
 mod commands;
 mod config;
+mod figures;
 mod io;
 mod report;
 
@@ -41,6 +42,8 @@ enum Command {
     Sensitivity(commands::sensitivity::SensitivityCommand),
     /// Identify m, c, k from step tests and a sine sweep (CSV of t, u, x).
     Identify(commands::identify::IdentifyCommand),
+    /// Draw the figures (SVG, PNG) that saved results allow, without recomputing.
+    Figures(commands::figures::FiguresCommand),
     /// Parameter studies from a spec file: run (shards, threads, resume), merge, status, slurm.
     Sweep(commands::sweep::SweepCommand),
 }
@@ -64,6 +67,7 @@ fn main() -> ExitCode {
         Command::Simulate(cmd) => commands::simulate::run(cmd).map(|()| true),
         Command::Sensitivity(cmd) => commands::sensitivity::run(cmd).map(|()| true),
         Command::Sweep(cmd) => commands::sweep::run(cmd),
+        Command::Figures(cmd) => commands::figures::run(cmd),
         Command::Identify(cmd) => commands::identify::run(cmd).map(|()| true),
     };
     match result {

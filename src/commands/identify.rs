@@ -41,6 +41,10 @@ pub struct IdentifyCommand {
     /// Print JSON.
     #[arg(long)]
     json: bool,
+    /// Also write DIR/frf.csv: the measured response and both models' at every frequency
+    /// (columns omega, measured_re, measured_im, fit_re, fit_im, peak_re, peak_im).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
     /// Instead: write synthetic experiments of Table I's plant into DIR (steps_1N.csv,
     /// steps_2N.csv, steps_3N.csv and sweep.csv; the paper's 0.772 N, 0.1-6 Hz, 90 s sweep at
     /// 1 kHz, then 30 s of rest), with --noise and --quantum.
@@ -233,6 +237,9 @@ pub fn run(cmd: &IdentifyCommand) -> anyhow::Result<()> {
             serde_json::json!({ "fit": fit_v.fit_percent, "peak_picking": peak_v.fit_percent }),
         );
         plant = Some(f.plant);
+        if let Some(dir) = &cmd.out {
+            write_frf(dir, &frf, &f.plant, &pk.plant)?;
+        }
         if !cmd.json {
             if let Some(s) = &stiffness {
                 print_stiffness(s);
@@ -298,6 +305,39 @@ pub fn run(cmd: &IdentifyCommand) -> anyhow::Result<()> {
     if cmd.json {
         println!("{}", serde_json::to_string_pretty(&out)?);
     }
+    Ok(())
+}
+
+fn write_frf(
+    dir: &Path,
+    frf: &[analysis::identify::FrfPoint],
+    fit: &Plant,
+    peak: &Plant,
+) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let path = dir.join("frf.csv");
+    let mut w = csv::Writer::from_path(&path)
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    w.write_record([
+        "omega",
+        "measured_re",
+        "measured_im",
+        "fit_re",
+        "fit_im",
+        "peak_re",
+        "peak_im",
+    ])?;
+    // H = 1 / (k - m w^2 + i c w), as (re, im)
+    let model = |p: &Plant, w: f64| {
+        let (a, b) = (p.k - p.m * w * w, p.c * w);
+        let d = a * a + b * b;
+        (a / d, -b / d)
+    };
+    for pt in frf {
+        let (a, b) = (model(fit, pt.omega), model(peak, pt.omega));
+        w.write_record([pt.omega, pt.h.re, pt.h.im, a.0, a.1, b.0, b.1].map(|x| x.to_string()))?;
+    }
+    w.flush()?;
     Ok(())
 }
 

@@ -2,6 +2,7 @@
 
 pub mod boundary;
 pub mod design;
+pub mod figures;
 pub mod identify;
 pub mod map;
 pub mod paper;

@@ -563,6 +563,21 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
     };
     std::fs::write(&path, serde_json::to_string_pretty(&output)? + "\n")
         .with_context(|| format!("cannot write {}", path.display()))?;
+    let figures = crate::figures::paper_figures(&dir)?;
+    let mut drawn = Vec::new();
+    for f in &figures {
+        use crate::figures::render::{Format, render};
+        drawn.extend(render(f, &dir, &[Format::Svg, Format::Png])?);
+    }
+    println!(
+        "\nFigures (Fig. 1, Figs. 4 to 7) in {}: {}",
+        dir.display(),
+        drawn
+            .iter()
+            .filter_map(|p| p.file_name().and_then(|n| n.to_str()))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
     let n = output.table.len();
     if all_agree {
         println!(

@@ -1,0 +1,675 @@
+//! Figures from saved results: every figure is built from files the other commands and sweeps
+//! write (CSV, JSON), never from a new computation.
+//!
+//! | figure                     | from                                                    |
+//! |----------------------------|---------------------------------------------------------|
+//! | `gamma`                    | `gamma.csv` (`drtk boundary --csv`, `drtk paper`), `design.json` for the designs |
+//! | `experiment1`              | `experiment1_wd<wd>.csv` (`drtk paper`, `drtk simulate`) |
+//! | `experiment2_w<w>`         | `experiment2_w<w>_{primary_alone,passive,dr}.csv`        |
+//! | `sensitivity`              | `sensitivity.csv` (`drtk sensitivity --out`)             |
+//! | `monte_carlo`              | `monte_carlo.csv`                                        |
+//! | `sampled`                  | `sampled.csv`                                            |
+//! | `admissible_<stem>`        | an admissible map: `drtk map` CSV or a sweep's `results.csv` |
+//! | `frf`                      | `frf.csv` (`drtk identify --out`)                        |
+
+pub mod render;
+pub mod style;
+
+use anyhow::{Context, anyhow, bail};
+use render::{BarPanel, Figure, HeatPanel, HistPanel, Marker, Panel, Series, XyPanel};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// A CSV file as named columns of numbers (non-numeric cells are NaN) and of text.
+pub struct Table {
+    /// The file.
+    pub path: PathBuf,
+    /// Column names in order.
+    pub names: Vec<String>,
+    /// Rows of raw cells.
+    pub rows: Vec<Vec<String>>,
+}
+
+impl Table {
+    /// Reads a CSV file with a header; errors name the file (and the line).
+    pub fn read(path: &Path) -> anyhow::Result<Self> {
+        let mut r = csv::Reader::from_path(path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        let names: Vec<String> = r
+            .headers()
+            .with_context(|| format!("{}: no header line", path.display()))?
+            .iter()
+            .map(String::from)
+            .collect();
+        let mut rows = Vec::new();
+        for (i, rec) in r.records().enumerate() {
+            let rec =
+                rec.with_context(|| format!("{}, line {}: malformed", path.display(), i + 2))?;
+            rows.push(rec.iter().map(String::from).collect());
+        }
+        if rows.is_empty() {
+            bail!("{}: no data rows", path.display());
+        }
+        Ok(Self {
+            path: path.to_path_buf(),
+            names,
+            rows,
+        })
+    }
+
+    fn index(&self, name: &str) -> anyhow::Result<usize> {
+        self.names.iter().position(|n| n == name).ok_or_else(|| {
+            anyhow!(
+                "{}: no column '{name}' (columns: {})",
+                self.path.display(),
+                self.names.join(", ")
+            )
+        })
+    }
+
+    /// Whether the table has every one of `names`.
+    pub fn has(&self, names: &[&str]) -> bool {
+        names.iter().all(|n| self.names.iter().any(|m| m == n))
+    }
+
+    /// A numeric column (empty cells NaN); a cell that is not a number is an error naming the
+    /// line.
+    pub fn col(&self, name: &str) -> anyhow::Result<Vec<f64>> {
+        let j = self.index(name)?;
+        self.rows
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let s = r.get(j).map_or("", |s| s.trim());
+                if s.is_empty() {
+                    return Ok(f64::NAN);
+                }
+                s.parse::<f64>().map_err(|_| {
+                    anyhow!(
+                        "{}, line {}: {name} = '{s}' is not a number",
+                        self.path.display(),
+                        i + 2
+                    )
+                })
+            })
+            .collect()
+    }
+
+    /// A text column.
+    pub fn text(&self, name: &str) -> anyhow::Result<Vec<String>> {
+        let j = self.index(name)?;
+        Ok(self
+            .rows
+            .iter()
+            .map(|r| r.get(j).cloned().unwrap_or_default())
+            .collect())
+    }
+}
+
+fn zip(a: &[f64], b: &[f64]) -> Vec<(f64, f64)> {
+    a.iter()
+        .zip(b)
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+        .map(|(x, y)| (*x, *y))
+        .collect()
+}
+
+/// Fig. 1: the stability region Gamma with the designs.
+pub fn gamma(csv: &Path, design_json: Option<&Path>) -> anyhow::Result<Figure> {
+    let t = Table::read(csv)?;
+    let (branch, b1, b2) = (t.col("branch")?, t.col("b1")?, t.col("b2")?);
+    let mut by: BTreeMap<i64, Vec<(f64, f64)>> = BTreeMap::new();
+    for i in 0..branch.len() {
+        by.entry(branch[i] as i64).or_default().push((b1[i], b2[i]));
+    }
+    let mut series = Vec::new();
+    if let Some(curve) = by.get(&0) {
+        let mut closed = curve.clone();
+        if let Some(&first) = curve.first() {
+            closed.push(first); // the segment on b1 = -a^2
+        }
+        series.push(Series {
+            label: "∂Γ (boundary of Γ)".into(),
+            points: closed,
+            color: Some(0),
+            dashed: false,
+            fill: true,
+        });
+    }
+    for (k, pts) in by.iter().filter(|(k, _)| **k > 0) {
+        series.push(Series {
+            label: if *k == 1 {
+                "further D-subdivision curves".into()
+            } else {
+                String::new()
+            },
+            points: pts.clone(),
+            color: None,
+            dashed: true,
+            fill: false,
+        });
+    }
+    let mut markers = Vec::new();
+    if let Some(path) = design_json {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        let v: serde_json::Value = serde_json::from_str(&text)
+            .with_context(|| format!("{}: malformed JSON", path.display()))?;
+        for d in v["designs"].as_array().into_iter().flatten() {
+            if let (Some(b1), Some(b2), Some(wd)) =
+                (d["b1"].as_f64(), d["b2"].as_f64(), d["wd"].as_f64())
+            {
+                markers.push(Marker {
+                    label: format!("ωd = {wd} rad/s"),
+                    at: (b1, b2),
+                });
+            }
+        }
+    }
+    Ok(Figure {
+        name: "gamma".into(),
+        size: style::ONE_COLUMN,
+        panels: vec![Panel::Xy(XyPanel {
+            x_label: "b₁ = g₁/m (1/s²)".into(),
+            y_label: "b₂ = g₂/m (1/s)".into(),
+            series,
+            markers,
+            // the region and the designs set the view; the further curves run off it
+            range_from: vec![0],
+            ..XyPanel::default()
+        })],
+    })
+}
+
+/// Experiment 1 (Figs. 4 and 5): position and control force of the SDOF DR for each design.
+pub fn experiment1(files: &[(String, PathBuf)], switch_on: Option<f64>) -> anyhow::Result<Figure> {
+    let mut x = Vec::new();
+    let mut u = Vec::new();
+    for (i, (label, path)) in files.iter().enumerate() {
+        let t = Table::read(path)?;
+        let time = t.col("t")?;
+        let pos: Vec<f64> = t.col("x")?.iter().map(|v| 1e3 * v).collect();
+        x.push(Series::line(
+            format!("ωd = {label} rad/s"),
+            zip(&time, &pos),
+            i,
+        ));
+        u.push(Series::line(
+            format!("ωd = {label} rad/s"),
+            zip(&time, &t.col("u")?),
+            i,
+        ));
+    }
+    let vlines: Vec<(f64, String)> = switch_on
+        .map(|s| (s, " DR on".to_string()))
+        .into_iter()
+        .collect();
+    Ok(Figure {
+        name: "experiment1".into(),
+        size: (style::TWO_COLUMN.0, 2 * style::PANEL_HEIGHT + 40),
+        panels: vec![
+            Panel::Xy(XyPanel {
+                x_label: "t (s)".into(),
+                y_label: "x (mm)".into(),
+                series: x,
+                vlines: vlines.clone(),
+                ..XyPanel::default()
+            }),
+            Panel::Xy(XyPanel {
+                x_label: "t (s)".into(),
+                y_label: "u (N)".into(),
+                series: u,
+                vlines,
+                ..XyPanel::default()
+            }),
+        ],
+    })
+}
+
+/// Experiment 2 (Figs. 6 and 7): the primary's and the absorber's displacement, passive
+/// against DR, with the switch-on marked.
+pub fn experiment2(
+    w: &str,
+    alone: Option<&Path>,
+    passive: &Path,
+    dr: &Path,
+    switch_on: Option<f64>,
+) -> anyhow::Result<Figure> {
+    let mm = |v: Vec<f64>| v.into_iter().map(|x| 1e3 * x).collect::<Vec<_>>();
+    let p = Table::read(passive)?;
+    let d = Table::read(dr)?;
+    let mut primary = Vec::new();
+    if let Some(a) = alone {
+        let a = Table::read(a)?;
+        primary.push(Series {
+            label: "primary alone".into(),
+            points: zip(&a.col("t")?, &mm(a.col("x")?)),
+            color: None,
+            dashed: false,
+            fill: false,
+        });
+    }
+    primary.push(Series::line(
+        "passive absorber",
+        zip(&p.col("t")?, &mm(p.col("xp")?)),
+        0,
+    ));
+    primary.push(Series::line(
+        "DR absorber",
+        zip(&d.col("t")?, &mm(d.col("xp")?)),
+        1,
+    ));
+    let absorber = vec![
+        Series::line("passive absorber", zip(&p.col("t")?, &mm(p.col("xa")?)), 0),
+        Series::line("DR absorber", zip(&d.col("t")?, &mm(d.col("xa")?)), 1),
+    ];
+    let vlines: Vec<(f64, String)> = switch_on
+        .map(|s| (s, " DR on".to_string()))
+        .into_iter()
+        .collect();
+    Ok(Figure {
+        name: format!("experiment2_w{w}"),
+        size: (style::TWO_COLUMN.0, 2 * style::PANEL_HEIGHT + 40),
+        panels: vec![
+            Panel::Xy(XyPanel {
+                x_label: "t (s)".into(),
+                y_label: "primary xₚ (mm)".into(),
+                series: primary,
+                vlines: vlines.clone(),
+                ..XyPanel::default()
+            }),
+            Panel::Xy(XyPanel {
+                x_label: "t (s)".into(),
+                y_label: "absorber xₐ (mm)".into(),
+                series: absorber,
+                vlines,
+                ..XyPanel::default()
+            }),
+        ],
+    })
+}
+
+/// Sensitivity bars: growth rate and frequency shift per +1 % of each parameter.
+pub fn sensitivity(csv: &Path) -> anyhow::Result<Figure> {
+    let t = Table::read(csv)?;
+    let names = t.text("parameter")?;
+    let g = t.col("d_re_per_percent")?;
+    let f = t.col("d_im_per_percent")?;
+    let bars = |v: &[f64]| names.iter().cloned().zip(v.iter().copied()).collect();
+    Ok(Figure {
+        name: "sensitivity".into(),
+        size: (style::ONE_COLUMN.0, 2 * style::PANEL_HEIGHT + 40),
+        panels: vec![
+            Panel::Bars(BarPanel {
+                x_label: "parameter in error (+1 %)".into(),
+                y_label: "growth rate (1/s)".into(),
+                bars: bars(&g),
+            }),
+            Panel::Bars(BarPanel {
+                x_label: "parameter in error (+1 %)".into(),
+                y_label: "frequency shift (rad/s)".into(),
+                bars: bars(&f),
+            }),
+        ],
+    })
+}
+
+/// Monte Carlo histograms: growth rate, and residual amplitude where present.
+pub fn monte_carlo(csv: &Path) -> anyhow::Result<Figure> {
+    let t = Table::read(csv)?;
+    let mut panels = vec![Panel::Hist(HistPanel {
+        x_label: "growth rate Re s* (1/s)".into(),
+        values: t.col("growth_rate")?,
+        bins: 40,
+        vline: Some((0.0, "sustained (Re s* = 0)".into())),
+    })];
+    if t.has(&["residual_amplitude"]) {
+        let a: Vec<f64> = t
+            .col("residual_amplitude")?
+            .iter()
+            .map(|v| 1e3 * v)
+            .collect();
+        if a.iter().any(|v| v.is_finite()) {
+            panels.push(Panel::Hist(HistPanel {
+                x_label: "primary residual amplitude (mm)".into(),
+                values: a,
+                bins: 40,
+                vline: None,
+            }));
+        }
+    }
+    let n = panels.len() as u32;
+    Ok(Figure {
+        name: "monte_carlo".into(),
+        size: (style::ONE_COLUMN.0, n * style::PANEL_HEIGHT + 40),
+        panels,
+    })
+}
+
+/// Sampled-data growth rate against the sampling rate, one curve per velocity estimate and
+/// latency.
+pub fn sampled(csv: &Path) -> anyhow::Result<Figure> {
+    let t = Table::read(csv)?;
+    let (fs, g) = (t.col("fs_hz")?, t.col("growth_rate")?);
+    let (v, fc, lat) = (t.text("velocity")?, t.col("cutoff_hz")?, t.col("latency")?);
+    let mut groups: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
+    for i in 0..fs.len() {
+        let key = match v[i].as_str() {
+            "filtered" => format!("filter {} Hz", fc[i]),
+            other => other.to_string(),
+        };
+        let key = if lat[i] > 0.0 {
+            format!("{key}, latency {}", lat[i])
+        } else {
+            key
+        };
+        if g[i].is_finite() {
+            groups.entry(key).or_default().push((fs[i], g[i]));
+        }
+    }
+    let series = groups
+        .into_iter()
+        .enumerate()
+        .map(|(i, (k, mut p))| {
+            p.sort_by(|a, b| a.0.total_cmp(&b.0));
+            Series::line(k, p, i)
+        })
+        .collect();
+    Ok(Figure {
+        name: "sampled".into(),
+        size: style::ONE_COLUMN,
+        panels: vec![Panel::Xy(XyPanel {
+            x_label: "sampling rate fₛ (Hz)".into(),
+            y_label: "growth rate (1/s)".into(),
+            series,
+            hlines: vec![(0.0, String::new())],
+            log_x: true,
+            ..XyPanel::default()
+        })],
+    })
+}
+
+/// Admissible-space heat maps of the decay margin over (h, wd) at the zeta_bar nearest 0.5 and
+/// over (zeta_bar, wd) at the median h, with the Theorem-1 end frequency w_hat drawn over them.
+pub fn admissible(csv: &Path, stem: &str) -> anyhow::Result<Vec<Figure>> {
+    let t = Table::read(csv)?;
+    let (h, z, wd) = (t.col("h")?, t.col("zeta_bar")?, t.col("wd")?);
+    let dm = t.col("decay_margin")?;
+    let rhp = t.col("rhp_count")?;
+    let w_hat = t.col("w_hat")?;
+    let floor = t.col("floor")?;
+    // the root finder's status: `status` in drtk map's CSV, `roots_status` in a sweep's
+    let status = t.text(if t.has(&["roots_status"]) {
+        "roots_status"
+    } else {
+        "status"
+    })?;
+    // unstable or undesignable points have no decay margin to show (white); a point with no
+    // other root above its certified floor has a margin below it (grey)
+    let z_of = |i: usize| {
+        if rhp[i] > 0.0 || status[i].starts_with("invalid") {
+            f64::NAN
+        } else if dm[i].is_finite() {
+            dm[i]
+        } else if floor[i].is_finite() {
+            f64::NEG_INFINITY
+        } else {
+            f64::NAN
+        }
+    };
+    let nearest = |v: &[f64], target: f64| {
+        v.iter()
+            .copied()
+            .min_by(|a, b| (a - target).abs().total_cmp(&(b - target).abs()))
+            .unwrap_or(f64::NAN)
+    };
+    let mut figs = Vec::new();
+    let z0 = nearest(&z, 0.5);
+    let pick: Vec<usize> = (0..h.len())
+        .filter(|&i| z[i].to_bits() == z0.to_bits())
+        .collect();
+    let distinct = |idx: &[usize], v: &[f64]| {
+        let mut u: Vec<f64> = idx.iter().map(|&i| v[i]).collect();
+        u.sort_by(f64::total_cmp);
+        u.dedup_by(|a, b| a.to_bits() == b.to_bits());
+        u
+    };
+    if distinct(&pick, &h).len() >= 2 && distinct(&pick, &wd).len() >= 2 {
+        let cells = pick.iter().map(|&i| (h[i] * 1e3, wd[i], z_of(i))).collect();
+        let mut curve: Vec<(f64, f64)> = pick
+            .iter()
+            .filter(|&&i| w_hat[i].is_finite())
+            .map(|&i| (h[i] * 1e3, w_hat[i]))
+            .collect();
+        curve.sort_by(|a, b| a.0.total_cmp(&b.0));
+        curve.dedup_by(|a, b| a.0.to_bits() == b.0.to_bits());
+        let wd_max = distinct(&pick, &wd)
+            .last()
+            .copied()
+            .unwrap_or(f64::INFINITY);
+        curve.retain(|p| p.1 <= wd_max);
+        figs.push(Figure {
+            name: format!("admissible_{stem}_h_wd"),
+            size: style::ONE_COLUMN,
+            panels: vec![Panel::Heat(HeatPanel {
+                x_label: format!("delay h (ms), ζ̄ = {}", render::tick(&z0)),
+                y_label: "ωd (rad/s)".into(),
+                z_label: "decay margin (1/s)".into(),
+                cells,
+                censored_label: "margin below the search floor".into(),
+                curves: vec![Series::line("ω̂(h), Theorem 1", curve, 0)],
+            })],
+        });
+    }
+    let hs = distinct(&(0..h.len()).collect::<Vec<_>>(), &h);
+    let h0 = hs[hs.len() / 2];
+    let pick: Vec<usize> = (0..h.len())
+        .filter(|&i| h[i].to_bits() == h0.to_bits())
+        .collect();
+    if distinct(&pick, &z).len() >= 2 && distinct(&pick, &wd).len() >= 2 {
+        let cells = pick.iter().map(|&i| (z[i], wd[i], z_of(i))).collect();
+        let mut curve: Vec<(f64, f64)> = pick
+            .iter()
+            .filter(|&&i| w_hat[i].is_finite())
+            .map(|&i| (z[i], w_hat[i]))
+            .collect();
+        curve.sort_by(|a, b| a.0.total_cmp(&b.0));
+        curve.dedup_by(|a, b| a.0.to_bits() == b.0.to_bits());
+        let wd_max = distinct(&pick, &wd)
+            .last()
+            .copied()
+            .unwrap_or(f64::INFINITY);
+        curve.retain(|p| p.1 <= wd_max);
+        figs.push(Figure {
+            name: format!("admissible_{stem}_zeta_wd"),
+            size: style::ONE_COLUMN,
+            panels: vec![Panel::Heat(HeatPanel {
+                x_label: format!("ζ̄, h = {} ms", render::tick(&(h0 * 1e3))),
+                y_label: "ωd (rad/s)".into(),
+                z_label: "decay margin (1/s)".into(),
+                cells,
+                censored_label: "margin below the search floor".into(),
+                curves: vec![Series::line("ω̂(ζ̄), Theorem 1", curve, 0)],
+            })],
+        });
+    }
+    if figs.is_empty() {
+        bail!(
+            "{}: an admissible map needs at least two values of h or zeta_bar and of wd",
+            csv.display()
+        );
+    }
+    Ok(figs)
+}
+
+/// Fig. 3: measured against fitted frequency response (magnitude and phase).
+pub fn frf(csv: &Path) -> anyhow::Result<Figure> {
+    let t = Table::read(csv)?;
+    let w = t.col("omega")?;
+    let f: Vec<f64> = w.iter().map(|w| w / (2.0 * std::f64::consts::PI)).collect();
+    let mag = |re: &[f64], im: &[f64]| -> Vec<f64> {
+        re.iter().zip(im).map(|(a, b)| 1e3 * a.hypot(*b)).collect()
+    };
+    let phase = |re: &[f64], im: &[f64]| -> Vec<f64> {
+        re.iter()
+            .zip(im)
+            .map(|(a, b)| b.atan2(*a).to_degrees())
+            .collect()
+    };
+    let (mr, mi) = (t.col("measured_re")?, t.col("measured_im")?);
+    let (fr, fi) = (t.col("fit_re")?, t.col("fit_im")?);
+    let mut top = vec![
+        Series::line("measured", zip(&f, &mag(&mr, &mi)), 0),
+        Series::line("least-squares fit", zip(&f, &mag(&fr, &fi)), 1),
+    ];
+    let mut bottom = vec![
+        Series::line("measured", zip(&f, &phase(&mr, &mi)), 0),
+        Series::line("least-squares fit", zip(&f, &phase(&fr, &fi)), 1),
+    ];
+    if t.has(&["peak_re", "peak_im"]) {
+        let (pr, pi) = (t.col("peak_re")?, t.col("peak_im")?);
+        let mut s = Series::line("peak picking", zip(&f, &mag(&pr, &pi)), 2);
+        s.dashed = true;
+        top.push(s);
+        let mut s = Series::line("peak picking", zip(&f, &phase(&pr, &pi)), 2);
+        s.dashed = true;
+        bottom.push(s);
+    }
+    Ok(Figure {
+        name: "frf".into(),
+        size: (style::ONE_COLUMN.0, 2 * style::PANEL_HEIGHT + 40),
+        panels: vec![
+            Panel::Xy(XyPanel {
+                x_label: "f (Hz)".into(),
+                y_label: "|X/U| (mm/N)".into(),
+                series: top,
+                ..XyPanel::default()
+            }),
+            Panel::Xy(XyPanel {
+                x_label: "f (Hz)".into(),
+                y_label: "phase (°)".into(),
+                series: bottom,
+                ..XyPanel::default()
+            }),
+        ],
+    })
+}
+
+/// The paper's figures from a directory `drtk paper` wrote (gamma, experiments 1 and 2).
+pub fn paper_figures(dir: &Path) -> anyhow::Result<Vec<Figure>> {
+    let design = dir.join("design.json");
+    let design = design.exists().then_some(design);
+    let settings: Option<serde_json::Value> = design
+        .as_ref()
+        .and_then(|p| std::fs::read_to_string(p).ok())
+        .and_then(|t| serde_json::from_str(&t).ok());
+    let switch = |key: &str| {
+        settings
+            .as_ref()
+            .and_then(|v| v["experiment"][key]["switch_on"].as_f64())
+    };
+    let mut figs = Vec::new();
+    if dir.join("gamma.csv").exists() {
+        figs.push(gamma(&dir.join("gamma.csv"), design.as_deref())?);
+    }
+    let mut exp1 = Vec::new();
+    let mut exp2 = Vec::new();
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
+        .with_context(|| format!("cannot read {}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .collect();
+    entries.sort();
+    for p in &entries {
+        let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
+        if let Some(wd) = name
+            .strip_prefix("experiment1_wd")
+            .and_then(|s| s.strip_suffix(".csv"))
+        {
+            exp1.push((wd.to_string(), p.clone()));
+        }
+        if let Some(w) = name
+            .strip_prefix("experiment2_w")
+            .and_then(|s| s.strip_suffix("_dr.csv"))
+        {
+            exp2.push(w.to_string());
+        }
+    }
+    if !exp1.is_empty() {
+        figs.push(experiment1(&exp1, switch("sdof"))?);
+    }
+    for w in exp2 {
+        let f = |kind: &str| dir.join(format!("experiment2_w{w}_{kind}.csv"));
+        let alone = f("primary_alone");
+        figs.push(experiment2(
+            &w,
+            alone.exists().then_some(alone.as_path()),
+            &f("passive"),
+            &f("dr"),
+            switch("absorber"),
+        )?);
+    }
+    Ok(figs)
+}
+
+/// Every figure that the files under `from` allow, each with the directory (relative to
+/// `from`) it belongs in.
+pub fn discover(from: &Path) -> anyhow::Result<Vec<(PathBuf, Figure)>> {
+    let mut dirs = vec![from.to_path_buf()];
+    let mut out = Vec::new();
+    while let Some(dir) = dirs.pop() {
+        let rel = dir
+            .strip_prefix(from)
+            .unwrap_or(Path::new(""))
+            .to_path_buf();
+        let mut entries: Vec<PathBuf> = std::fs::read_dir(&dir)
+            .with_context(|| format!("cannot read {}", dir.display()))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .collect();
+        entries.sort();
+        for p in &entries {
+            if p.is_dir() {
+                // chunks of unmerged sweeps and the bench's scratch are not results
+                let skip = p.file_name().and_then(|n| n.to_str()).is_some_and(|n| {
+                    matches!(n, "chunks" | "shards" | "slurm" | "bench-venv" | "figures")
+                });
+                if !skip {
+                    dirs.push(p.clone());
+                }
+            }
+        }
+        for f in paper_figures(&dir)? {
+            out.push((rel.clone(), f));
+        }
+        for p in entries
+            .iter()
+            .filter(|p| p.extension().is_some_and(|x| x == "csv"))
+        {
+            let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
+            let stem = p.file_stem().and_then(|n| n.to_str()).unwrap_or("map");
+            match name {
+                "sensitivity.csv" => out.push((rel.clone(), sensitivity(p)?)),
+                "monte_carlo.csv" => out.push((rel.clone(), monte_carlo(p)?)),
+                "sampled.csv" => out.push((rel.clone(), sampled(p)?)),
+                "frf.csv" => out.push((rel.clone(), frf(p)?)),
+                _ => {
+                    // an admissible map (drtk map, or a merged admissible sweep) by its columns
+                    let header = csv::Reader::from_path(p)
+                        .ok()
+                        .and_then(|mut r| r.headers().ok().cloned());
+                    let is_map = header.is_some_and(|h| {
+                        ["h", "zeta_bar", "wd", "decay_margin", "rhp_count", "w_hat"]
+                            .iter()
+                            .all(|c| h.iter().any(|n| n == *c))
+                    });
+                    if is_map {
+                        for f in admissible(p, stem)? {
+                            out.push((rel.clone(), f));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    out.sort_by(|a, b| (&a.0, &a.1.name).cmp(&(&b.0, &b.1.name)));
+    Ok(out)
+}
