@@ -52,6 +52,11 @@ pub struct RootsCommand {
     /// Print JSON.
     #[arg(long)]
     json: bool,
+    /// Also write DIR/roots.json (the JSON output) and DIR/zero_levels.csv (segments of the
+    /// zero-level curves of Re q and Im q over the region: columns level, re0, im0, re1, im1),
+    /// which `drtk figures` draws as a root map.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
 }
 
 /// `--json` output.
@@ -165,6 +170,29 @@ pub fn run(cmd: &RootsCommand) -> anyhow::Result<bool> {
         decay_margin: margin.as_ref().and_then(|m| m.margin),
         designed_root: margin.as_ref().and_then(|m| m.designed),
     };
+    if let Some(dir) = &cmd.out {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        let path = dir.join("roots.json");
+        std::fs::write(&path, serde_json::to_string_pretty(&out)?)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        let r = report.region;
+        // 1000 cells along the longer side: smooth curves for a figure (the roots come from
+        // the certified search, not from this grid)
+        let step = (r.re_max - r.re_min).max(r.im_max - r.im_min) / 1000.0;
+        let z = analysis::roots::zero_levels(&q, &r, step)?;
+        let path = dir.join("zero_levels.csv");
+        let mut w = csv::Writer::from_path(&path)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        w.write_record(["level", "re0", "im0", "re1", "im1"])?;
+        for (level, segs) in [("re", &z.re), ("im", &z.im)] {
+            for s in segs.iter() {
+                w.write_record(
+                    std::iter::once(level.to_string()).chain(s.iter().map(|x| x.to_string())),
+                )?;
+            }
+        }
+        w.flush()?;
+    }
     if cmd.json {
         println!("{}", serde_json::to_string(&out)?);
     } else {

@@ -197,7 +197,8 @@ fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
 /// At most `max` points that keep the curve's envelope: per bucket its first, minimum and
 /// maximum points (so oscillations are not aliased away).
 pub fn decimate(points: &[(f64, f64)], max: usize) -> Vec<(f64, f64)> {
-    if points.len() <= max || max < 4 {
+    // a broken line (NaN separators) is kept whole: buckets would join its pieces
+    if points.len() <= max || max < 4 || points.iter().any(|p| !p.1.is_finite()) {
         return points.to_vec();
     }
     let buckets = max / 3;
@@ -233,6 +234,14 @@ pub fn clip(
     let mut current: Vec<(f64, f64)> = Vec::new();
     for w in points.windows(2) {
         let (a, b) = (w[0], w[1]);
+        // a non-finite point breaks the line
+        if !(a.0.is_finite() && a.1.is_finite() && b.0.is_finite() && b.1.is_finite()) {
+            if current.len() > 1 {
+                pieces.push(std::mem::take(&mut current));
+            }
+            current.clear();
+            continue;
+        }
         let (dx, dy) = (b.0 - a.0, b.1 - a.1);
         let (mut t0, mut t1) = (0.0f64, 1.0f64);
         let mut visible = true;
@@ -281,6 +290,8 @@ pub fn clip(
     if points.len() == 1 && inside(points[0]) {
         pieces.push(points.to_vec());
     }
+    // a segment that only touches a corner leaves a piece of no length
+    pieces.retain(|p| p.len() == 1 || p.iter().any(|q| q != &p[0]));
     pieces
 }
 
@@ -466,6 +477,7 @@ where
                 chart.draw_series(LineSeries::new(piece, st)).map_err(err)?
             };
             if k == 0 && !s.label.is_empty() {
+                // the legend entry goes with the first visible piece
                 anno.label(s.label.clone())
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], st));
             }
@@ -792,4 +804,44 @@ where
     }))
     .map_err(err)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn clipping_cuts_lines_at_the_frame_and_drops_what_is_outside() {
+        // in, out through the right edge, back in through the top, NaN break, in
+        let pts = [
+            (0.5, 0.5),
+            (1.5, 0.5),
+            (0.5, 1.5),
+            (0.5, 0.5),
+            (f64::NAN, f64::NAN),
+            (0.2, 0.2),
+            (0.3, 0.3),
+        ];
+        let pieces = clip(&pts, (0.0, 1.0), (0.0, 1.0));
+        assert_eq!(pieces.len(), 3, "{pieces:?}");
+        assert_eq!(pieces[0], vec![(0.5, 0.5), (1.0, 0.5)]);
+        // the second piece enters at the top edge and ends at the last point inside
+        assert!((pieces[1][0].1 - 1.0).abs() < 1e-15 && pieces[1].last() == Some(&(0.5, 0.5)));
+        assert_eq!(pieces[2], vec![(0.2, 0.2), (0.3, 0.3)]);
+        for p in pieces.iter().flatten() {
+            assert!((0.0..=1.0).contains(&p.0) && (0.0..=1.0).contains(&p.1));
+        }
+        // a segment wholly outside leaves nothing
+        assert!(clip(&[(2.0, 2.0), (3.0, 3.0)], (0.0, 1.0), (0.0, 1.0)).is_empty());
+    }
+
+    #[test]
+    fn ticks_are_short_and_round() {
+        assert_eq!(tick(&0.5), "0.5");
+        assert_eq!(tick(&160.0), "160");
+        assert_eq!(tick(&-0.02), "−0.02");
+        assert_eq!(tick(&-5.551e-17), "0");
+        assert_eq!(tick(&500000.0), "5×10⁵");
+        assert_eq!(tick(&2.5e-6), "2.5×10⁻⁶");
+    }
 }

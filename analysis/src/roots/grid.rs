@@ -239,6 +239,62 @@ impl Grid {
     }
 }
 
+impl Grid {
+    /// The zero-level curves of `Re q` and of `Im q` as line segments `[x0, y0, x1, y1]`
+    /// (marching squares, linear interpolation on the edges, saddles resolved by the mean of
+    /// the corners), in row-major cell order.
+    pub fn zero_segments(&self) -> (Vec<[f64; 4]>, Vec<[f64; 4]>) {
+        (self.segments(&self.re), self.segments(&self.im))
+    }
+
+    fn segments(&self, f: &Array2<f64>) -> Vec<[f64; 4]> {
+        let (ny, nx) = f.dim();
+        let mut out = Vec::new();
+        for r in 0..ny.saturating_sub(1) {
+            for c in 0..nx.saturating_sub(1) {
+                // corners counter-clockwise from (r, c)
+                let v = [f[[r, c]], f[[r, c + 1]], f[[r + 1, c + 1]], f[[r + 1, c]]];
+                let corner = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)];
+                let mut cuts: Vec<(usize, f64, f64)> = Vec::with_capacity(4);
+                for e in 0..4 {
+                    let g = (e + 1) % 4;
+                    if (v[e] >= 0.0) != (v[g] >= 0.0) {
+                        let t = v[e] / (v[e] - v[g]);
+                        let (a, b) = (corner[e], corner[g]);
+                        cuts.push((e, a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1)));
+                    }
+                }
+                let to = |p: (f64, f64)| {
+                    (
+                        self.x0 + (c as f64 + p.0) * self.step,
+                        self.y0 + (r as f64 + p.1) * self.step,
+                    )
+                };
+                let mut push = |a: (usize, f64, f64), b: (usize, f64, f64)| {
+                    let (p, q) = (to((a.1, a.2)), to((b.1, b.2)));
+                    out.push([p.0, p.1, q.0, q.1]);
+                };
+                match cuts.len() {
+                    2 => push(cuts[0], cuts[1]),
+                    4 => {
+                        // a saddle: corner 0's sign continues to the centre or not
+                        let centre = v.iter().sum::<f64>() / 4.0;
+                        if (centre >= 0.0) == (v[0] >= 0.0) {
+                            push(cuts[0], cuts[1]);
+                            push(cuts[2], cuts[3]);
+                        } else {
+                            push(cuts[0], cuts[3]);
+                            push(cuts[1], cuts[2]);
+                        }
+                    }
+                    _ => {}
+                }
+            }
+        }
+        out
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
