@@ -205,6 +205,27 @@ fn paper_experiments(
         );
         let run = run_scenario(Scenario::Sdof, &inp, &settings)?;
         write_run(&dir.join(format!("experiment1_wd{}.csv", d.wd)), &run)?;
+        // the same experiment as implemented: 1 kHz, difference and low-pass velocity
+        {
+            use analysis::simulate::{SampledLoop, VelocityEstimate, simulate_sampled};
+            let lp = SampledLoop::for_design(
+                d,
+                e.sampling_period,
+                VelocityEstimate::Filtered {
+                    cutoff_hz: e.velocity_cutoff_hz,
+                },
+            )?;
+            let traj =
+                simulate_sampled(d, &lp, e.sdof.step_force, e.sdof.switch_on, e.sdof.duration)?;
+            let path = dir.join(format!("experiment1_wd{}_sampled.csv", d.wd));
+            let mut w = csv::Writer::from_path(&path)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+            w.write_record(["t", "x", "v", "u"])?;
+            for (t, y) in traj.t.iter().zip(&traj.y) {
+                w.write_record([*t, y[0], y[1], y[2]].map(|x| x.to_string()))?;
+            }
+            w.flush()?;
+        }
         let o = run
             .oscillation
             .ok_or_else(|| anyhow!("experiment 1: no oscillation"))?;

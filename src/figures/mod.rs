@@ -182,7 +182,8 @@ pub fn gamma(csv: &Path, design_json: Option<&Path>) -> anyhow::Result<Figure> {
     })
 }
 
-/// Experiment 1 (Figs. 4 and 5): position and control force of the SDOF DR for each design.
+/// Experiment 1 (Figs. 4 and 5): position and control force of the SDOF DR for each design,
+/// ideal and, where `experiment1_wd<wd>_sampled.csv` lies beside it, as implemented.
 pub fn experiment1(files: &[(String, PathBuf)], switch_on: Option<f64>) -> anyhow::Result<Figure> {
     let mut x = Vec::new();
     let mut u = Vec::new();
@@ -200,6 +201,20 @@ pub fn experiment1(files: &[(String, PathBuf)], switch_on: Option<f64>) -> anyho
             zip(&time, &t.col("u")?),
             i,
         ));
+        // the sampled-data run beside it, dashed in the same colour
+        let sampled = path.with_file_name(format!("experiment1_wd{label}_sampled.csv"));
+        if sampled.exists() {
+            let t = Table::read(&sampled)?;
+            let time = t.col("t")?;
+            let pos: Vec<f64> = t.col("x")?.iter().map(|v| 1e3 * v).collect();
+            let name = format!("ωd = {label} rad/s, sampled 1 kHz");
+            let mut a = Series::line(name.clone(), zip(&time, &pos), i);
+            a.dashed = true;
+            let mut b = Series::line(name, zip(&time, &t.col("u")?), i);
+            b.dashed = true;
+            x.push(a);
+            u.push(b);
+        }
     }
     let vlines: Vec<(f64, String)> = switch_on
         .map(|s| (s, " DR on".to_string()))
@@ -668,6 +683,7 @@ pub fn paper_figures(dir: &Path) -> anyhow::Result<Vec<Figure>> {
         if let Some(wd) = name
             .strip_prefix("experiment1_wd")
             .and_then(|s| s.strip_suffix(".csv"))
+            .filter(|s| !s.ends_with("_sampled"))
         {
             exp1.push((wd.to_string(), p.clone()));
         }

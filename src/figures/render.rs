@@ -419,10 +419,13 @@ where
         range(xs).ok_or_else(|| anyhow!("no finite data to draw"))?
     };
     let (y0, mut y1) = range(ys).ok_or_else(|| anyhow!("no finite data to draw"))?;
-    // headroom above the data for the legend, so that it hides none of it
+    // headroom above the data for the legend, so that it hides none of it: the legend's
+    // height (about 19 px a row) as a fraction f of the plot's, then y1 += range f / (1 - f)
     let entries = p.series.iter().filter(|s| !s.label.is_empty()).count();
     if entries > 0 {
-        y1 += (y1 - y0) * (0.12 + 0.09 * entries as f64);
+        let plot = (area.dim_in_pixel().1 as f64 - 76.0).max(60.0);
+        let f = ((20.0 + 19.0 * entries as f64) / plot).min(0.6);
+        y1 += (y1 - y0) * f / (1.0 - f);
     }
     let mut builder = ChartBuilder::on(area);
     builder
@@ -477,9 +480,17 @@ where
                 chart.draw_series(LineSeries::new(piece, st)).map_err(err)?
             };
             if k == 0 && !s.label.is_empty() {
-                // the legend entry goes with the first visible piece
-                anno.label(s.label.clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], st));
+                // the legend entry goes with the first visible piece, dashed like its line
+                let a = anno.label(s.label.clone());
+                if s.dashed {
+                    a.legend(move |(x, y)| {
+                        EmptyElement::at((x, y))
+                            + PathElement::new(vec![(0, 0), (8, 0)], st)
+                            + PathElement::new(vec![(13, 0), (22, 0)], st)
+                    });
+                } else {
+                    a.legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], st));
+                }
             }
         }
     }
