@@ -439,76 +439,72 @@ pub fn admissible(csv: &Path, stem: &str) -> anyhow::Result<Vec<Figure>> {
             .min_by(|a, b| (a - target).abs().total_cmp(&(b - target).abs()))
             .unwrap_or(f64::NAN)
     };
-    let mut figs = Vec::new();
-    let z0 = nearest(&z, 0.5);
-    let pick: Vec<usize> = (0..h.len())
-        .filter(|&i| z[i].to_bits() == z0.to_bits())
-        .collect();
     let distinct = |idx: &[usize], v: &[f64]| {
         let mut u: Vec<f64> = idx.iter().map(|&i| v[i]).collect();
         u.sort_by(f64::total_cmp);
         u.dedup_by(|a, b| a.to_bits() == b.to_bits());
         u
     };
-    if distinct(&pick, &h).len() >= 2 && distinct(&pick, &wd).len() >= 2 {
-        let cells = pick.iter().map(|&i| (h[i] * 1e3, wd[i], z_of(i))).collect();
-        let mut curve: Vec<(f64, f64)> = pick
-            .iter()
-            .filter(|&&i| w_hat[i].is_finite())
-            .map(|&i| (h[i] * 1e3, w_hat[i]))
-            .collect();
-        curve.sort_by(|a, b| a.0.total_cmp(&b.0));
-        curve.dedup_by(|a, b| a.0.to_bits() == b.0.to_bits());
-        let wd_max = distinct(&pick, &wd)
-            .last()
-            .copied()
-            .unwrap_or(f64::INFINITY);
-        curve.retain(|p| p.1 <= wd_max);
-        figs.push(Figure {
-            name: format!("admissible_{stem}_h_wd"),
-            size: style::ONE_COLUMN,
-            panels: vec![Panel::Heat(HeatPanel {
-                x_label: format!("delay h (ms), ζ̄ = {}", render::tick(&z0)),
-                y_label: "ωd (rad/s)".into(),
-                z_label: "decay margin (1/s)".into(),
-                cells,
-                censored_label: "margin below the search floor".into(),
-                curves: vec![Series::line("ω̂(h), Theorem 1", curve, 0)],
-            })],
-        });
-    }
+    // one slice: the points `pick`, plotted over (x(i), wd) with w_hat against x drawn over it
+    let slice =
+        |pick: &[usize], x: &dyn Fn(usize) -> f64, name: String, x_label: String, curve: &str| {
+            if distinct(pick, &wd).len() < 2 || {
+                let xs: Vec<f64> = pick.iter().map(|&i| x(i)).collect();
+                distinct(&(0..xs.len()).collect::<Vec<_>>(), &xs).len() < 2
+            } {
+                return None;
+            }
+            let cells = pick.iter().map(|&i| (x(i), wd[i], z_of(i))).collect();
+            let mut line: Vec<(f64, f64)> = pick
+                .iter()
+                .filter(|&&i| w_hat[i].is_finite())
+                .map(|&i| (x(i), w_hat[i]))
+                .collect();
+            line.sort_by(|a, b| a.0.total_cmp(&b.0));
+            line.dedup_by(|a, b| a.0.to_bits() == b.0.to_bits());
+            let wd_max = distinct(pick, &wd).last().copied().unwrap_or(f64::INFINITY);
+            line.retain(|p| p.1 <= wd_max);
+            Some(Figure {
+                name,
+                size: style::ONE_COLUMN,
+                panels: vec![Panel::Heat(HeatPanel {
+                    x_label,
+                    y_label: "ωd (rad/s)".into(),
+                    z_label: "decay margin (1/s)".into(),
+                    cells,
+                    censored_label: "margin below the search floor".into(),
+                    curves: vec![Series::line(curve, line, 0)],
+                })],
+            })
+        };
+    let z0 = nearest(&z, 0.5);
+    let at_z0: Vec<usize> = (0..h.len())
+        .filter(|&i| z[i].to_bits() == z0.to_bits())
+        .collect();
     let hs = distinct(&(0..h.len()).collect::<Vec<_>>(), &h);
     let h0 = hs[hs.len() / 2];
-    let pick: Vec<usize> = (0..h.len())
+    let at_h0: Vec<usize> = (0..h.len())
         .filter(|&i| h[i].to_bits() == h0.to_bits())
         .collect();
-    if distinct(&pick, &z).len() >= 2 && distinct(&pick, &wd).len() >= 2 {
-        let cells = pick.iter().map(|&i| (z[i], wd[i], z_of(i))).collect();
-        let mut curve: Vec<(f64, f64)> = pick
-            .iter()
-            .filter(|&&i| w_hat[i].is_finite())
-            .map(|&i| (z[i], w_hat[i]))
-            .collect();
-        curve.sort_by(|a, b| a.0.total_cmp(&b.0));
-        curve.dedup_by(|a, b| a.0.to_bits() == b.0.to_bits());
-        let wd_max = distinct(&pick, &wd)
-            .last()
-            .copied()
-            .unwrap_or(f64::INFINITY);
-        curve.retain(|p| p.1 <= wd_max);
-        figs.push(Figure {
-            name: format!("admissible_{stem}_zeta_wd"),
-            size: style::ONE_COLUMN,
-            panels: vec![Panel::Heat(HeatPanel {
-                x_label: format!("ζ̄, h = {} ms", render::tick(&(h0 * 1e3))),
-                y_label: "ωd (rad/s)".into(),
-                z_label: "decay margin (1/s)".into(),
-                cells,
-                censored_label: "margin below the search floor".into(),
-                curves: vec![Series::line("ω̂(ζ̄), Theorem 1", curve, 0)],
-            })],
-        });
-    }
+    let figs: Vec<Figure> = [
+        slice(
+            &at_z0,
+            &|i| h[i] * 1e3,
+            format!("admissible_{stem}_h_wd"),
+            format!("delay h (ms), ζ̄ = {}", render::tick(&z0)),
+            "ω̂(h), Theorem 1",
+        ),
+        slice(
+            &at_h0,
+            &|i| z[i],
+            format!("admissible_{stem}_zeta_wd"),
+            format!("ζ̄, h = {} ms", render::tick(&(h0 * 1e3))),
+            "ω̂(ζ̄), Theorem 1",
+        ),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
     if figs.is_empty() {
         bail!(
             "{}: an admissible map needs at least two values of h or zeta_bar and of wd",

@@ -379,6 +379,23 @@ where
         .map_err(err)
 }
 
+/// The legend, in the upper right (panels leave headroom for it).
+fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+) -> anyhow::Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    chart
+        .configure_series_labels()
+        .label_font((FONT, LEGEND))
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(200, 200, 200))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(err)
+}
+
 fn shape(s: &Series) -> ShapeStyle {
     let c = s.color.map_or(GUIDE, style::color);
     c.stroke_width(LINE)
@@ -538,14 +555,7 @@ where
             .map_err(err)?;
     }
     if p.series.iter().any(|s| !s.label.is_empty()) {
-        chart
-            .configure_series_labels()
-            .label_font((FONT, LEGEND))
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(200, 200, 200))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(err)?;
+        legend(chart)?;
     }
     Ok(())
 }
@@ -650,14 +660,7 @@ where
                     style::color(1).stroke_width(LINE),
                 )
             });
-        chart
-            .configure_series_labels()
-            .label_font((FONT, LEGEND))
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(200, 200, 200))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(err)?;
+        legend(&mut chart)?;
     }
     Ok(())
 }
@@ -778,14 +781,7 @@ where
         }
     }
     if p.curves.iter().any(|s| !s.label.is_empty()) {
-        chart
-            .configure_series_labels()
-            .label_font((FONT, LEGEND))
-            .background_style(WHITE.mix(0.9))
-            .border_style(RGBColor(200, 200, 200))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(err)?;
+        legend(&mut chart)?;
     }
     // the colour bar
     let mut cb = ChartBuilder::on(&bar)
