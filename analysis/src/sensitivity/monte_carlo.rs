@@ -46,25 +46,20 @@ pub struct AbsorberForcing {
 }
 
 impl AbsorberForcing {
-    /// The primary's steady-state amplitude `F |A / (P A - ka^2)|` at `i omega`, with
-    /// `P = mp s^2 + cp s + kp + ka` and `A = ma s^2 + (ca + kd) s + ka + (g1 + g2 s) e^{-h s}`
-    /// (the coupled equations of SPEC.md section 5): zero when `A(i omega) = 0`, the perfect
-    /// absorber.
+    /// The primary's steady-state amplitude `F |A / (P A - ka^2)|` at `i omega`, with `A` the
+    /// DR loop's characteristic function (4) (`ma` times the monic [`Plant::closed_loop`]) and `P A - ka^2` the
+    /// coupled loop's ([`crate::simulate::coupled_quasipolynomial`], SPEC.md section 5): zero
+    /// when `A(i omega) = 0`, the perfect absorber. NaN for a loop that cannot be built (a
+    /// parameter error beyond -100 %).
     pub fn residual_amplitude(&self, absorber: &Plant, law: &DrLaw) -> f64 {
         let s = Complex64::new(0.0, self.omega);
-        let Plant {
-            m: mp,
-            c: cp,
-            k: kp,
-        } = self.primary;
-        let Plant {
-            m: ma,
-            c: ca,
-            k: ka,
-        } = *absorber;
-        let p = mp * s * s + cp * s + kp + ka;
-        let a = ma * s * s + (ca + law.kd) * s + ka + (law.g1 + law.g2 * s) * (-law.h * s).exp();
-        self.force * (a / (p * a - ka * ka)).norm()
+        let (Ok(a), Ok(coupled)) = (
+            absorber.closed_loop(law),
+            crate::simulate::coupled_quasipolynomial(&self.primary, absorber, law),
+        ) else {
+            return f64::NAN;
+        };
+        self.force * (absorber.m * a.eval(s) / coupled.eval(s)).norm()
     }
 
     /// The primary's amplitude without the absorber, `F / |kp - mp omega^2 + i cp omega|`.
@@ -255,7 +250,7 @@ pub fn monte_carlo(
             let response = response(&plant, &law, &reference, &roots).ok().flatten();
             let (residual_amplitude, coupled_stable) = match &settings.absorber {
                 Some(a) => (
-                    Some(a.residual_amplitude(&plant, &law)),
+                    Some(a.residual_amplitude(&plant, &law)).filter(|x| x.is_finite()),
                     coupled_stable(a, &plant, &law, &roots),
                 ),
                 None => (None, None),
