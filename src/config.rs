@@ -83,7 +83,7 @@ impl From<KdConfig> for VirtualDamping {
     }
 }
 
-/// The `[experiment]` section (SPEC.md section 5).
+/// The `[experiment]` section (`docs/theory.md` section 5).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Experiment {

@@ -7,6 +7,7 @@
 mod commands;
 mod config;
 mod figures;
+mod inputs;
 mod io;
 mod report;
 

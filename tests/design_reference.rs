@@ -106,7 +106,7 @@ fn dr_quasipolynomials_match_roots_json_and_vanish_at_its_roots() {
 
 #[test]
 fn paper_rounded_gains_are_not_the_design() {
-    // SPEC.md: the paper's rounded gains (58.70, -25.37) differ from the design in the 4th digit,
+    // docs/theory.md section 4: the paper's rounded gains (58.70, -25.37) differ from the design in the 4th digit,
     // which moves the designed pair off the axis. The design must not round.
     let [d1, _] = paper_designs();
     assert!((d1.g1 - 58.70).abs() > 5e-3);

@@ -87,7 +87,7 @@ fn merged_bytes_do_not_depend_on_threads_or_shards() {
     assert_eq!(one, two);
     assert_eq!(one, shards);
     // one header and 600 rows in id order, every point verified; the paper's plant is a DR
-    // below w_hat (SPEC.md: Theorem 1 holds)
+    // below w_hat (docs/theory.md section 3: Theorem 1 holds)
     let text = String::from_utf8(one).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();

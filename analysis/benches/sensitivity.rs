@@ -14,9 +14,9 @@ fn bench(c: &mut Criterion) {
     .unwrap();
     let settings = MonteCarloSettings::new(
         100_000,
-        ["m", "c", "k", "h", "g1", "g2", "kd"]
+        analysis::parameter::Parameter::LOOP
             .iter()
-            .map(|p| (p.to_string(), ErrorDistribution::Normal { percent: 1.0 }))
+            .map(|&p| (p, ErrorDistribution::Normal { percent: 1.0 }))
             .collect(),
     );
     let mut group = c.benchmark_group("monte_carlo");

@@ -13,15 +13,18 @@ fn bench(c: &mut Criterion) {
     let plant = Plant::new(1.861, 2.495, 355.6).unwrap();
     let d = design(&plant, &DesignInput::new(0.012, 13.823)).unwrap();
     let setup = AbsorberSetup {
-        primary: Plant::new(2.793, 4.325, 763.8).unwrap(),
         force: 4.0,
         omega: 13.823,
         t_on: Some(5.0),
         t_end: 20.0,
     };
     let settings = SimSettings::default();
-    let exp2 = absorber_experiment(&d, &setup);
-    let exp1 = sdof_experiment(&d, 5.0, 3.0, 20.0);
+    let exp2 = absorber_experiment(
+        &d.on_primary(Plant::new(2.793, 4.325, 763.8).unwrap())
+            .unwrap(),
+        &setup,
+    );
+    let exp1 = sdof_experiment(&d.closed_loop(), 5.0, 3.0, 20.0);
     let mut group = c.benchmark_group("simulate");
     group.sample_size(20);
     group.bench_function("experiment_2_absorber_20s", |b| {

@@ -14,14 +14,27 @@
 //! met that way ([`crate::roots::find_roots_near`]).
 
 use crate::boundary::DrFamily;
+use crate::check::{ParameterError, finite, positive};
 use crate::design::theorem1;
-use crate::error::{ParameterError, finite, positive};
 use crate::plant::Plant;
-use crate::quasipoly::Quasipolynomial;
-use crate::roots::{Root, RootSettings, Status, find_roots_near, region_above};
+use crate::roots::{Root, RootError, RootSettings, Status, spectrum_above};
 use num_complex::Complex64;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+
+/// Why a map (or one of its points) cannot be computed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AdmissibleError {
+    /// A grid value or setting broke its bound.
+    #[error(transparent)]
+    Parameter(#[from] ParameterError),
+    /// A root computation could not start.
+    #[error(transparent)]
+    Roots(#[from] RootError),
+    /// The boundary of a family could not be computed.
+    #[error(transparent)]
+    Boundary(#[from] crate::boundary::BoundaryError),
+}
 
 /// Settings of a map.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -125,69 +138,6 @@ pub struct MapPoint {
     pub contour_evaluations: usize,
 }
 
-/// A root with `|Re s| <= ON_AXIS max(1, |s|)` is taken to be on the imaginary axis, not in
-/// the right half-plane: far above the rounding of a root computed to ~1e-16 relative
-/// (condition numbers of the DR's roots are O(1)), far below any physical growth rate.
-pub const ON_AXIS: f64 = 1e-12;
-
-/// Every root with `Re s >= floor` of `q`, with the right-half-plane count.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Spectrum {
-    /// The floor.
-    pub floor: f64,
-    /// The roots with `Re s >= floor`, upper half-plane and real, rightmost first.
-    pub roots: Vec<Root>,
-    /// Roots with `Re s > ON_AXIS max(1, |s|)`, conjugates counted, with multiplicity.
-    pub rhp_count: usize,
-    /// The root finder's status (only `Verified` certifies the count).
-    pub status: Status,
-    /// Grid nodes mapped.
-    pub grid_nodes: usize,
-    /// Evaluations on argument-principle contours.
-    pub contour_evaluations: usize,
-}
-
-/// The roots of `q` with `Re s >= floor` (retarded `q`), from guesses where given.
-pub fn spectrum_above(
-    q: &Quasipolynomial,
-    floor: f64,
-    settings: &RootSettings,
-    guesses: &[Complex64],
-) -> Result<Spectrum, crate::Error> {
-    let region = region_above(q, floor)?;
-    let settings = RootSettings {
-        conjugates: false,
-        ..settings.clone()
-    };
-    let report = find_roots_near(q, &region, &settings, guesses)?;
-    let roots: Vec<Root> = report
-        .roots
-        .iter()
-        .filter(|r| r.re >= floor)
-        .copied()
-        .collect();
-    // a root within rounding of the axis (the designed pair: |Re s| ~ 1e-16 |s|) is on it
-    let rhp_count = roots
-        .iter()
-        .filter(|r| r.re > ON_AXIS * r.s().norm().max(1.0))
-        .map(|r| {
-            if r.im > 0.0 {
-                2 * r.multiplicity
-            } else {
-                r.multiplicity
-            }
-        })
-        .sum();
-    Ok(Spectrum {
-        floor,
-        roots,
-        rhp_count,
-        status: report.status,
-        grid_nodes: report.counters.grid_nodes,
-        contour_evaluations: report.counters.contour_evaluations,
-    })
-}
-
 impl DrFamily {
     /// Roots of (5) for `(b1, b2)` in the open right half-plane (certified count; see
     /// [`spectrum_above`]), and the status that certifies it. A point on the boundary has a
@@ -196,7 +146,7 @@ impl DrFamily {
         &self,
         p: crate::boundary::BoundaryPoint,
         settings: &RootSettings,
-    ) -> Result<(usize, Status), crate::Error> {
+    ) -> Result<(usize, Status), AdmissibleError> {
         let sp = spectrum_above(&self.quasipolynomial(p), 0.0, settings, &[])?;
         Ok((sp.rhp_count, sp.status))
     }
@@ -232,7 +182,7 @@ pub fn evaluate_point(
     wd: f64,
     settings: &MapSettings,
     neighbour: Option<&Neighbour>,
-) -> Result<(MapPoint, Neighbour), crate::Error> {
+) -> Result<(MapPoint, Neighbour), AdmissibleError> {
     plant.validate()?;
     positive("h", h)?;
     positive("wd", wd)?;
@@ -330,7 +280,7 @@ pub fn evaluate_point(
         .map(|r| r.re)
         .reduce(f64::max);
     point.rhp_count = sp.rhp_count;
-    point.status = crate::roots::status_name(&sp.status).into();
+    point.status = sp.status.name().into();
     point.roots_found = sp.roots.len();
     point.is_dr = sp.status == Status::Verified
         && sp.rhp_count == 0
@@ -379,7 +329,7 @@ pub fn map(
     plant: &Plant,
     grid: &MapGrid,
     settings: &MapSettings,
-) -> Result<Vec<MapPoint>, crate::Error> {
+) -> Result<Vec<MapPoint>, AdmissibleError> {
     plant.validate()?;
     for (name, axis) in [
         ("h", &grid.h),
@@ -403,7 +353,7 @@ pub fn map(
         .iter()
         .flat_map(|&h| grid.zeta_bar.iter().map(move |&z| (h, z)))
         .collect();
-    let results: Vec<Result<Vec<MapPoint>, crate::Error>> = lines
+    let results: Vec<Result<Vec<MapPoint>, AdmissibleError>> = lines
         .par_iter()
         .map(|&(h, zeta_bar)| {
             let mut neighbour: Option<Neighbour> = None;

@@ -1,4 +1,4 @@
-//! Theorem 1 admissibility (6)/(8) and the paper's tuning algorithm (SPEC.md section 4).
+//! Theorem 1 admissibility (6)/(8) and the paper's tuning algorithm (docs/theory.md section 4).
 //!
 //! ```
 //! use analysis::design::{design, DesignInput};
@@ -9,8 +9,9 @@
 //! assert!(d.theorem_applies);
 //! ```
 
-use crate::boundary::{BoundaryPoint, DrFamily};
-use crate::error::{ParameterError, nonnegative, positive};
+use crate::boundary::{BoundaryError, BoundaryPoint, DrFamily};
+use crate::check::{ParameterError, nonnegative, positive};
+use crate::model::{ClosedLoop, Implementation, ModelError, Structure};
 use crate::plant::{DrLaw, Plant};
 use crate::quasipoly::Quasipolynomial;
 use serde::{Deserialize, Serialize};
@@ -22,6 +23,12 @@ pub const SILVER_SQUARED: f64 = 3.0 + 2.0 * SQRT_2;
 /// Why a design request cannot be served.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum DesignError {
+    /// A plant or design input broke its bound.
+    #[error(transparent)]
+    Parameter(#[from] ParameterError),
+    /// The boundary's end frequency (7) could not be found.
+    #[error(transparent)]
+    Boundary(#[from] BoundaryError),
     /// `d = 2 zeta_bar < 1`: Theorem 1 needs `zeta_bar >= 0.5`.
     #[error(
         "d = 2 zeta_bar = {d} < 1: Theorem 1 needs zeta_bar >= 0.5; use kd >= {kd_min} N s/m (the minimal virtual damping), or allow designs outside the theorem"
@@ -233,6 +240,21 @@ impl Design {
         }
     }
 
+    /// The designed SDOF closed loop (experiment 1), ideal implementation: the object every
+    /// analysis of this design takes.
+    pub fn closed_loop(&self) -> ClosedLoop {
+        ClosedLoop {
+            structure: Structure::Sdof { plant: self.plant },
+            law: self.law(),
+            implementation: Implementation::Ideal,
+        }
+    }
+
+    /// The design as an absorber on `primary` (experiment 2), ideal implementation.
+    pub fn on_primary(&self, primary: Plant) -> Result<ClosedLoop, ModelError> {
+        ClosedLoop::absorber(primary, self.plant, self.law())
+    }
+
     /// The closed loop's quasipolynomial (5) with the designed `b1, b2`.
     pub fn quasipolynomial(&self) -> Quasipolynomial {
         self.family().quasipolynomial(BoundaryPoint {
@@ -248,7 +270,7 @@ impl Design {
 ///
 /// Errors, each naming the parameter and its bound: invalid plant or input; `d < 1` or `h`
 /// outside (8) (unless `allow_outside_theorem`); (7) without solution; `wd` outside `(0, w_hat)`.
-pub fn design(plant: &Plant, input: &DesignInput) -> Result<Design, crate::Error> {
+pub fn design(plant: &Plant, input: &DesignInput) -> Result<Design, DesignError> {
     plant.validate()?;
     input.validate()?;
     let wn = plant.wn();
@@ -271,8 +293,7 @@ pub fn design(plant: &Plant, input: &DesignInput) -> Result<Design, crate::Error
         return Err(DesignError::FrequencyOutOfRange {
             wd: input.wd,
             w_hat,
-        }
-        .into());
+        });
     }
     let BoundaryPoint { b1, b2 } = family.point(input.wd);
     Ok(Design {
@@ -323,7 +344,6 @@ fn theorem_or_error(adm: &Admissibility, d: f64, h: f64, kd_min: f64) -> Result<
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Error;
 
     fn table_one() -> Plant {
         Plant::new(1.861, 2.495, 355.6).unwrap()
@@ -352,39 +372,36 @@ mod tests {
         let err = |input: DesignInput| design(&p, &input).unwrap_err();
         assert!(matches!(
             err(DesignInput::new(0.02, 13.8)),
-            Error::Design(DesignError::DelayOutOfRange { which, .. }) if which.starts_with("< d")
+            DesignError::DelayOutOfRange { which, .. } if which.starts_with("< d")
         ));
         assert!(matches!(
             err(DesignInput::new(-0.01, 13.8)),
-            Error::Parameter(ParameterError::NotPositive { name: "h", .. })
+            DesignError::Parameter(ParameterError::NotPositive { name: "h", .. })
         ));
         assert!(matches!(
             err(DesignInput::new(0.012, 0.0)),
-            Error::Parameter(ParameterError::NotPositive { name: "wd", .. })
+            DesignError::Parameter(ParameterError::NotPositive { name: "wd", .. })
         ));
         assert!(matches!(
             err(DesignInput::new(0.012, f64::NAN)),
-            Error::Parameter(ParameterError::NotFinite { name: "wd", .. })
+            DesignError::Parameter(ParameterError::NotFinite { name: "wd", .. })
         ));
         assert!(matches!(
             err(DesignInput::new(0.012, 140.0)),
-            Error::Design(DesignError::FrequencyOutOfRange { .. })
+            DesignError::FrequencyOutOfRange { .. }
         ));
         let weak = DesignInput {
             virtual_damping: VirtualDamping::Given(1.0),
             ..DesignInput::new(0.012, 13.8)
         };
-        assert!(matches!(
-            err(weak),
-            Error::Design(DesignError::DampingBelowTheorem { .. })
-        ));
+        assert!(matches!(err(weak), DesignError::DampingBelowTheorem { .. }));
         let negative = DesignInput {
             virtual_damping: VirtualDamping::Given(-1.0),
             ..DesignInput::new(0.012, 13.8)
         };
         assert!(matches!(
             err(negative),
-            Error::Parameter(ParameterError::Negative { name: "kd", .. })
+            DesignError::Parameter(ParameterError::Negative { name: "kd", .. })
         ));
     }
 

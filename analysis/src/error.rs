@@ -1,6 +1,11 @@
-//! The crate's error type and the checks of scalar parameters shared by every module.
+//! The aggregate of every module's error, for callers that combine several analyses.
+//!
+//! No module of the crate imports this file: each returns its own error type, and this enum
+//! only gathers them (with `From` conversions) for a caller such as the command line.
 
+use crate::admissible::AdmissibleError;
 use crate::boundary::BoundaryError;
+use crate::check::ParameterError;
 use crate::design::DesignError;
 use crate::identify::IdentifyError;
 use crate::quasipoly::QuasipolyError;
@@ -35,64 +40,7 @@ pub enum Error {
     /// An identification step cannot proceed (bad record, no peak, failed fit).
     #[error(transparent)]
     Identify(#[from] IdentifyError),
-}
-
-/// A scalar parameter that is not finite or breaks its sign bound; names the parameter.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ParameterError {
-    /// NaN or infinite.
-    #[error("{name} = {value}: must be a finite number")]
-    NotFinite {
-        /// Parameter name as the user writes it (`m`, `h`, `wd`, ...).
-        name: &'static str,
-        /// The offending value.
-        value: f64,
-    },
-    /// Must be > 0.
-    #[error("{name} = {value}: must be > 0")]
-    NotPositive {
-        /// Parameter name.
-        name: &'static str,
-        /// The offending value.
-        value: f64,
-    },
-    /// Must be >= 0.
-    #[error("{name} = {value}: must be >= 0")]
-    Negative {
-        /// Parameter name.
-        name: &'static str,
-        /// The offending value.
-        value: f64,
-    },
-}
-
-/// `value` must be finite and > 0.
-pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64, ParameterError> {
-    if !value.is_finite() {
-        Err(ParameterError::NotFinite { name, value })
-    } else if value <= 0.0 {
-        Err(ParameterError::NotPositive { name, value })
-    } else {
-        Ok(value)
-    }
-}
-
-/// `value` must be finite and >= 0.
-pub(crate) fn nonnegative(name: &'static str, value: f64) -> Result<f64, ParameterError> {
-    if !value.is_finite() {
-        Err(ParameterError::NotFinite { name, value })
-    } else if value < 0.0 {
-        Err(ParameterError::Negative { name, value })
-    } else {
-        Ok(value)
-    }
-}
-
-/// `value` must be finite (any sign).
-pub(crate) fn finite(name: &'static str, value: f64) -> Result<f64, ParameterError> {
-    if value.is_finite() {
-        Ok(value)
-    } else {
-        Err(ParameterError::NotFinite { name, value })
-    }
+    /// An admissible map cannot start.
+    #[error(transparent)]
+    Admissible(#[from] AdmissibleError),
 }

@@ -1,9 +1,9 @@
-//! Identification of the plant `m x'' + c x' + k x = u` from experiments (SPEC.md section 5):
+//! Identification of the plant `m x'' + c x' + k x = u` from experiments (`docs/theory.md` section 11):
 //! static stiffness from step tests, the frequency response from a sine sweep, peak picking
 //! (the paper's method) and a constrained weighted least-squares fit of `1/H(i w)` (clarabel),
 //! and the validation of a model against a measurement.
 
-use crate::error::{ParameterError, positive};
+use crate::check::{ParameterError, positive};
 use crate::plant::Plant;
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
@@ -14,6 +14,9 @@ pub enum IdentifyError {
     /// A scalar setting broke its bound.
     #[error(transparent)]
     Parameter(#[from] ParameterError),
+    /// The synthetic experiment could not be simulated.
+    #[error(transparent)]
+    Simulate(#[from] crate::simulate::SimulateError),
     /// Columns of different lengths.
     #[error("columns t, u, x have different lengths ({t}, {u}, {x})")]
     Lengths {
@@ -444,7 +447,7 @@ pub fn fit(frf: &[FrfPoint], settings: &FitSettings) -> Result<Fit, IdentifyErro
         DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus,
     };
     if let Some(k) = settings.fixed_k {
-        crate::error::nonnegative("fixed k", k)?;
+        crate::check::nonnegative("fixed k", k)?;
     }
     let p = if settings.fixed_k.is_some() { 2 } else { 3 };
     if 2 * frf.len() <= p {
@@ -608,7 +611,7 @@ pub fn validate(plant: &Plant, r: &Record) -> Result<Validation, IdentifyError> 
                     [0.0, 0.0, 0.0, 1.0],
                     [0.0, 0.0, 0.0, 0.0]
                 ];
-                let e = crate::simulate::expm(&big);
+                let e = crate::linalg::expm(&big);
                 cache = Some((dt, e.clone()));
                 e
             }
@@ -637,7 +640,7 @@ pub fn synthetic(
     input: crate::simulate::Signal,
     period: f64,
     t_end: f64,
-) -> Result<Record, crate::Error> {
+) -> Result<Record, IdentifyError> {
     use crate::simulate::{Phase, SimSettings, simulate};
     plant.validate()?;
     let Plant { m, c, k } = *plant;
@@ -656,7 +659,7 @@ pub fn synthetic(
     let traj = simulate(&phases, &settings)?;
     let u = traj.t.iter().map(|&t| input.at(t)).collect();
     let x = traj.component(0);
-    Ok(Record::new(traj.t, u, x)?)
+    Record::new(traj.t, u, x)
 }
 
 /// Measurement errors of a synthetic experiment: Gaussian noise of standard deviation `sd` (m)

@@ -1,8 +1,8 @@
 //! Numerics of drtk: the delayed resonator (DR) with delayed position and velocity feedback.
 //!
-//! The mathematics is stated in the project's `SPEC.md`; equation numbers in these docs refer
-//! to it. A mass-spring-damper `m x'' + c x' + k x = u` (1) under the DR law
-//! `u(t) = -g1 x(t-h) - g2 x'(t-h) - kd x'(t)` (2),(10) has the characteristic quasipolynomial
+//! The mathematics is stated in the repository's `docs/theory.md`; equation and section
+//! numbers in these docs refer to it. A mass-spring-damper `m x'' + c x' + k x = u` (1) under the DR law
+//! `u(t) = -g1 x(t-h) - g2 x'(t-h) - kd x'(t)` (2) has the characteristic quasipolynomial
 //!
 //! ```text
 //! q(s) = s^2 + d a s + a^2 + (b1 + b2 s) e^{-h s}        (5)
@@ -31,9 +31,13 @@
 
 pub mod admissible;
 pub mod boundary;
+pub mod check;
 pub mod design;
 mod error;
 pub mod identify;
+pub mod linalg;
+pub mod model;
+pub mod parameter;
 pub mod plant;
 pub mod quasipoly;
 pub mod roots;

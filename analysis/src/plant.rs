@@ -1,7 +1,6 @@
-//! The mass-spring-damper (1) and its closed loop under the DR law (2),(10).
+//! The mass-spring-damper (1) and its closed loop under the DR law (2).
 
-use crate::error::{ParameterError, finite, nonnegative, positive};
-use crate::quasipoly::Quasipolynomial;
+use crate::check::{ParameterError, finite, nonnegative, positive};
 use serde::{Deserialize, Serialize};
 
 /// A single-degree-of-freedom plant `m x'' + c x' + k x = u` (1).
@@ -47,24 +46,9 @@ impl Plant {
     pub fn zeta(&self) -> f64 {
         self.c / (2.0 * self.m * self.wn())
     }
-
-    /// The closed loop's characteristic quasipolynomial divided by `m`, (4):
-    /// `s^2 + (c + kd)/m s + k/m + (g1 + g2 s)/m e^{-h s}`.
-    pub fn closed_loop(&self, law: &DrLaw) -> Result<Quasipolynomial, crate::Error> {
-        self.validate()?;
-        law.validate()?;
-        let m = self.m;
-        Ok(Quasipolynomial::new(
-            vec![0.0, law.h],
-            vec![
-                vec![self.k / m, (self.c + law.kd) / m, 1.0],
-                vec![law.g1 / m, law.g2 / m],
-            ],
-        )?)
-    }
 }
 
-/// The DR law `u(t) = -g1 x(t-h) - g2 x'(t-h) - kd x'(t)` (2),(10).
+/// The DR law `u(t) = -g1 x(t-h) - g2 x'(t-h) - kd x'(t)` (2).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct DrLaw {
     /// Delayed position gain in N/m.

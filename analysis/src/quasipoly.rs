@@ -1,4 +1,4 @@
-//! Quasipolynomials `q(s) = sum_j P_j(s) e^{-tau_j s}` (SPEC.md section 2, "general").
+//! Quasipolynomials `q(s) = sum_j P_j(s) e^{-tau_j s}` (`docs/theory.md` section 2).
 //!
 //! A [`Quasipolynomial`] is validated once, at construction, and is then immutable: its terms
 //! are sorted by delay, duplicate delays are merged, trailing zero coefficients are trimmed and

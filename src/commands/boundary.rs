@@ -1,9 +1,9 @@
 //! `drtk boundary`: trace dGamma for (a, d, h), or for a plant and a delay.
 
-use crate::commands::design::DesignArgs;
+use crate::inputs::DesignArgs;
 use crate::report::sig;
 use analysis::boundary::{Boundary, BoundaryPoint, DrFamily, TraceSettings};
-use analysis::roots::{RootSettings, status_name};
+use analysis::roots::RootSettings;
 use anyhow::{Context, anyhow, bail};
 use clap::Args;
 use serde::Serialize;
@@ -127,7 +127,7 @@ pub fn run(cmd: &BoundaryCommand) -> anyhow::Result<bool> {
                 inside_polygon: inside,
                 distance_to_boundary: b.distance(p),
                 rhp_count: rhp,
-                status: status_name(&status),
+                status: status.name(),
                 agree: inside == (rhp == 0),
             })
         }

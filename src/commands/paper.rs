@@ -1,4 +1,4 @@
-//! `drtk paper`: the main job. Reproduces the paper's numbers (SPEC.md section 6) and writes
+//! `drtk paper`: the main job. Reproduces the paper's numbers (`docs/theory.md` section 6) and writes
 //! them under `out/paper/`.
 
 use crate::config::{Config, Experiment};
@@ -55,7 +55,7 @@ pub struct Row {
     pub unit: String,
     /// The paper's printed value, if it prints one.
     pub paper: Option<String>,
-    /// SPEC.md's recomputed value, if listed.
+    /// The recomputed value of `docs/theory.md` section 6, if listed.
     pub recomputed: Option<String>,
     /// drtk's value, full precision.
     pub computed: f64,
@@ -160,9 +160,10 @@ fn paper_roots(designs: &[Design]) -> anyhow::Result<(Vec<DecayMargin>, f64)> {
         .map(|d| decay_margin(&d.quasipolynomial(), d.wd, -1e5, &settings))
         .collect::<Result<Vec<_>, _>>()?;
     let d = &designs[0];
+    let (g1, g2) = printed_gains(d);
     let rounded = d.family().quasipolynomial(BoundaryPoint {
-        b1: 58.70 / d.plant.m,
-        b2: -25.37 / d.plant.m,
+        b1: g1 / d.plant.m,
+        b2: g2 / d.plant.m,
     });
     let around = Region::new(-1.0, 1.0, 0.5 * d.wd, 1.5 * d.wd)?;
     let report = find_roots(&rounded, &around, &settings)?;
@@ -171,6 +172,20 @@ fn paper_roots(designs: &[Design]) -> anyhow::Result<(Vec<DecayMargin>, f64)> {
         _ => return Err(anyhow!("the root of the rounded design was not verified")),
     };
     Ok((margins, pair))
+}
+
+/// The gains as printed: the paper's (58.70, -25.37) for its own first design, which they
+/// round, and otherwise the design's gains rounded to two decimals the same way.
+fn printed_gains(d: &Design) -> (f64, f64) {
+    let paper = (58.70, -25.37);
+    if (d.g1 - paper.0).abs() < 0.01 && (d.g2 - paper.1).abs() < 0.01 {
+        paper
+    } else {
+        (
+            (d.g1 * 100.0).round() / 100.0,
+            (d.g2 * 100.0).round() / 100.0,
+        )
+    }
 }
 
 /// A computed value with the id of its row in `paper_numbers.toml`.
@@ -198,7 +213,7 @@ fn paper_experiments(
     for (i, d) in designs.iter().enumerate() {
         let inp = Inputs::for_design(
             d,
-            primary,
+            Some(primary),
             e.sdof.step_force,
             e.sdof.switch_on,
             e.sdof.duration,
@@ -259,7 +274,7 @@ fn paper_experiments(
     for (i, d) in designs.iter().enumerate() {
         let inp = Inputs::for_design(
             d,
-            primary,
+            Some(primary),
             e.absorber.force_amplitude,
             e.absorber.switch_on,
             e.absorber.duration,
@@ -361,7 +376,7 @@ fn paper_experiments(
             parts.join(", ")
         ));
     }
-    let q = analysis::simulate::absorber_quasipolynomial(d, &primary);
+    let q = d.on_primary(primary)?.characteristic()?;
     let region = Region::new(-1.0, 1.0, 0.0, 40.0)?;
     let report = find_roots(&q, &region, &RootSettings::default())?;
     let first = report
@@ -539,7 +554,9 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
             if ok { "yes" } else { "NO" }.into(),
         ]);
     }
-    println!("The paper's design numbers (SPEC.md section 6), recomputed in full precision\n");
+    println!(
+        "The paper's design numbers (`docs/theory.md` section 6), recomputed in full precision\n"
+    );
     print!("{}", t.render());
 
     println!("\nThe experiments, simulated (CSV in {})", dir.display());

@@ -1,12 +1,12 @@
 //! `drtk roots`: characteristic roots of a quasipolynomial file or of a DR design.
 
-use crate::commands::design::DesignArgs;
+use crate::inputs::DesignArgs;
 use crate::io::read_quasipolynomial;
 use crate::report::{Table, sig};
 use analysis::quasipoly::{Layout, Quasipolynomial};
 use analysis::roots::{
     DecayMargin, Region, Root, RootReport, RootSettings, Status, decay_margin, find_roots,
-    region_above, rightmost, status_name,
+    region_above, rightmost,
 };
 use anyhow::{Context, anyhow, bail};
 use clap::Args;
@@ -153,7 +153,7 @@ pub fn run(cmd: &RootsCommand) -> anyhow::Result<bool> {
         Status::Verified => (None, None, None),
     };
     let out = RootsOutput {
-        status: status_name(&report.status),
+        status: report.status.name(),
         expected,
         found,
         reason,

@@ -1,10 +1,11 @@
 //! `drtk sensitivity`: how the designed root moves with parameter errors, first order and
 //! exactly (Monte Carlo, worst case), and how the sampled implementation detunes it.
 
-use crate::commands::design::DesignArgs;
 use crate::config::Config;
+use crate::inputs::DesignArgs;
 use crate::report::{Table, sig};
 use analysis::design::Design;
+use analysis::parameter::Parameter;
 use analysis::plant::Plant;
 use analysis::sensitivity::implementation::{
     ImplementationEffect, ImplementationGrid, implementation_effects,
@@ -66,13 +67,13 @@ pub struct SensitivityCommand {
 pub fn parse_errors(
     text: &str,
     default: fn(f64) -> ErrorDistribution,
-) -> anyhow::Result<Vec<(String, ErrorDistribution)>> {
+) -> anyhow::Result<Vec<(Parameter, ErrorDistribution)>> {
     let mut out = Vec::new();
     for item in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
         let (name, value) = item
             .split_once('=')
             .ok_or_else(|| anyhow!("--errors: '{item}' is not name=percent (e.g. m=1%)"))?;
-        let name = name.trim();
+        let name: Parameter = name.trim().parse().map_err(|e| anyhow!("--errors: {e}"))?;
         check_parameter(name).map_err(|e| anyhow!("--errors: {e}"))?;
         let value = value.trim();
         let (make, inner): (fn(f64) -> ErrorDistribution, &str) =
@@ -90,7 +91,7 @@ pub fn parse_errors(
         if !(percent.is_finite() && percent >= 0.0) {
             bail!("--errors: {name} = {percent} %: must be a finite number >= 0");
         }
-        out.push((name.to_string(), make(percent)));
+        out.push((name, make(percent)));
     }
     if out.is_empty() {
         bail!("--errors: no parameter given (e.g. --errors m=1%,k=2%)");
@@ -185,7 +186,7 @@ struct Output<'a> {
 #[derive(serde::Serialize)]
 struct MonteCarloSummary<'a> {
     seed: u64,
-    errors: &'a [(String, ErrorDistribution)],
+    errors: &'a [(Parameter, ErrorDistribution)],
     samples: usize,
     failed: usize,
     growth_rate: Option<Quantiles>,
@@ -251,10 +252,7 @@ pub fn run(cmd: &SensitivityCommand) -> anyhow::Result<()> {
         None => None,
     };
     let wc = if cmd.worst_case {
-        let bounds = errors
-            .iter()
-            .map(|(n, e)| (n.clone(), e.percent()))
-            .collect();
+        let bounds = errors.iter().map(|(n, e)| (*n, e.percent())).collect();
         Some(worst_case(d, &WorstCaseSettings::new(bounds))?)
     } else {
         None
@@ -333,7 +331,7 @@ fn print_sensitivities(d: &Design, rows: &[RootSensitivity]) {
     .right(&[1, 2, 3, 4, 5]);
     for r in rows {
         t.row(vec![
-            r.parameter.clone(),
+            r.parameter.to_string(),
             sig(r.value, 8),
             sig(r.d_re, 5),
             sig(r.d_im, 5),
@@ -344,7 +342,7 @@ fn print_sensitivities(d: &Design, rows: &[RootSensitivity]) {
     print!("{}", t.render());
 }
 
-fn describe(errors: &[(String, ErrorDistribution)]) -> String {
+fn describe(errors: &[(Parameter, ErrorDistribution)]) -> String {
     errors
         .iter()
         .map(|(n, e)| match e {

@@ -1,8 +1,9 @@
 //! `drtk simulate`: the paper's experiments, ideal (continuous-time) simulation, as CSV.
 
 use crate::config::Config;
+use crate::inputs::DesignArgs;
 use crate::report::sig;
-use analysis::design::{Design, DesignInput, design};
+use analysis::design::Design;
 use analysis::plant::Plant;
 use analysis::simulate::{
     AbsorberSetup, Oscillation, SimSettings, absorber_experiment, oscillation, primary_alone,
@@ -33,16 +34,11 @@ pub struct SimulateCommand {
     /// Which experiment.
     #[arg(value_enum)]
     scenario: Scenario,
-    /// Parameter file (default: the built-in data/paper.toml).
-    #[arg(long, value_name = "FILE")]
-    config: Option<PathBuf>,
-    /// DR frequency wd (sdof) or forcing frequency w (absorber, passive, primary), rad/s
-    /// (default: the first wd of the parameter file).
-    #[arg(long)]
-    wd: Option<f64>,
-    /// Delay h, s (default: the parameter file's).
-    #[arg(long)]
-    h: Option<f64>,
+    /// The design simulated: plant, delay, frequency (the DR's wd, and the forcing frequency of
+    /// the absorber scenarios), virtual damping; flags over `--config` (default: the built-in
+    /// data/paper.toml, its first wd).
+    #[command(flatten)]
+    design: DesignArgs,
     /// Step force (sdof) or force amplitude (the others), N.
     #[arg(long)]
     force: Option<f64>,
@@ -82,6 +78,10 @@ pub struct SimulateCommand {
     /// Extra samples of computation latency.
     #[arg(long, default_value_t = 0, requires = "sampled")]
     latency: usize,
+    /// Print the summary as one JSON object (the design simulated, the settings, the
+    /// oscillation, the status) instead of text.
+    #[arg(long)]
+    json: bool,
 }
 
 /// Integration schemes.
@@ -114,16 +114,12 @@ pub struct Run {
     pub oscillation: Option<Oscillation>,
 }
 
-/// The inputs of a scenario after defaults.
+/// The inputs of a scenario after defaults: the design itself, never re-derived.
 pub struct Inputs {
-    /// The absorber / SDOF plant (Table I).
-    pub plant: Plant,
-    /// The primary (Table II).
-    pub primary: Plant,
-    /// Delay, s.
-    pub h: f64,
-    /// Frequency, rad/s.
-    pub wd: f64,
+    /// The design simulated (its plant is the SDOF plant, or the absorber).
+    pub design: Design,
+    /// The primary (Table II), for the absorber scenarios.
+    pub primary: Option<Plant>,
     /// Force (step or amplitude), N.
     pub force: f64,
     /// Switch-on time, s.
@@ -133,42 +129,45 @@ pub struct Inputs {
 }
 
 impl Inputs {
-    /// The inputs of a scenario for a design's plant, delay and frequency.
-    pub fn for_design(d: &Design, primary: Plant, force: f64, t_on: f64, t_end: f64) -> Self {
+    /// The inputs of a scenario for a design.
+    pub fn for_design(
+        d: &Design,
+        primary: Option<Plant>,
+        force: f64,
+        t_on: f64,
+        t_end: f64,
+    ) -> Self {
         Self {
-            plant: d.plant,
+            design: d.clone(),
             primary,
-            h: d.h,
-            wd: d.wd,
             force,
             t_on,
             t_end,
         }
     }
+
+    fn primary(&self) -> anyhow::Result<Plant> {
+        self.primary
+            .ok_or_else(|| anyhow!("missing [primary] (Table II) in the parameter file"))
+    }
 }
 
 impl SimulateCommand {
-    fn inputs(&self) -> anyhow::Result<Inputs> {
-        let config = match &self.config {
-            Some(p) => Config::load(p)?,
-            None => Config::paper(),
-        };
-        let plant = config.plant.ok_or_else(|| anyhow!("missing [plant]"))?;
-        let primary = config.primary.ok_or_else(|| anyhow!("missing [primary]"))?;
-        let dc = config.design.unwrap_or_default();
+    fn inputs(&self) -> anyhow::Result<(Config, Inputs)> {
+        let config = self.design.config_or(Config::paper)?;
+        let designs = self.design.designs_in(&config)?;
+        let d = designs
+            .into_iter()
+            .next()
+            .ok_or_else(|| anyhow!("no design frequency: [design] wd is empty"))?;
         let e = config
             .experiment
+            .as_ref()
             .ok_or_else(|| anyhow!("missing [experiment]"))?;
-        let first_wd = dc.wd.map(|w| w.values()[0]);
         let sdof = self.scenario == Scenario::Sdof;
-        Ok(Inputs {
-            plant,
-            primary,
-            h: self.h.or(dc.h).ok_or_else(|| anyhow!("missing --h"))?,
-            wd: self
-                .wd
-                .or(first_wd)
-                .ok_or_else(|| anyhow!("missing --wd"))?,
+        let inputs = Inputs {
+            design: d,
+            primary: config.primary,
             force: self.force.unwrap_or(if sdof {
                 e.sdof.step_force
             } else {
@@ -184,7 +183,8 @@ impl SimulateCommand {
             } else {
                 e.absorber.duration
             }),
-        })
+        };
+        Ok((config, inputs))
     }
 }
 
@@ -194,21 +194,23 @@ pub fn run_scenario(
     inp: &Inputs,
     settings: &SimSettings,
 ) -> anyhow::Result<Run> {
-    let d: Design = design(&inp.plant, &DesignInput::new(inp.h, inp.wd))
-        .with_context(|| format!("design for wd = {}", inp.wd))?;
+    let d = &inp.design;
+    let cl = match scenario {
+        Scenario::Sdof | Scenario::Primary => d.closed_loop(),
+        Scenario::Absorber | Scenario::Passive => d.on_primary(inp.primary()?)?,
+    };
     let phases = match scenario {
-        Scenario::Sdof => sdof_experiment(&d, inp.force, inp.t_on, inp.t_end),
+        Scenario::Sdof => sdof_experiment(&cl, inp.force, inp.t_on, inp.t_end),
         Scenario::Absorber | Scenario::Passive => absorber_experiment(
-            &d,
+            &cl,
             &AbsorberSetup {
-                primary: inp.primary,
                 force: inp.force,
-                omega: inp.wd,
+                omega: d.wd,
                 t_on: (scenario == Scenario::Absorber).then_some(inp.t_on),
                 t_end: inp.t_end,
             },
         ),
-        Scenario::Primary => primary_alone(&inp.primary, inp.force, inp.wd, inp.t_end),
+        Scenario::Primary => primary_alone(&inp.primary()?, inp.force, d.wd, inp.t_end),
     };
     let traj = simulate(&phases, settings)?;
     let step = settings.dt * settings.stride as f64;
@@ -229,7 +231,7 @@ pub fn run_scenario(
         } else {
             (0.0, 0.0)
         };
-        -d.g1 * xd - d.g2 * vd - d.kd * traj.y[i][vi]
+        cl.control(traj.y[i][vi], xd, vd)
     };
     let force = |t: f64| match scenario {
         Scenario::Sdof => {
@@ -239,7 +241,7 @@ pub fn run_scenario(
                 0.0
             }
         }
-        _ => inp.force * (inp.wd * t).sin(),
+        _ => inp.force * (d.wd * t).sin(),
     };
     let (columns, rows): (Vec<&'static str>, Vec<Vec<f64>>) = match scenario {
         Scenario::Sdof => (
@@ -294,17 +296,82 @@ pub fn write_run(path: &Path, run: &Run) -> anyhow::Result<()> {
         .with_context(|| format!("cannot write {}", path.display()))
 }
 
+/// How a simulation ended, for its summary.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RunStatus {
+    /// The main displacement oscillates over the last 40 % (three peaks or more).
+    Oscillating,
+    /// Fewer than three peaks over the last 40 %: no oscillation to measure.
+    NoOscillation,
+}
+
+/// The summary `drtk simulate --json` prints: what was simulated and what came out.
+#[derive(Debug, Serialize)]
+struct Summary<'a> {
+    scenario: Scenario,
+    /// The design simulated, every field (g1, g2, kd, h, wd, the plant, ...).
+    design: &'a Design,
+    /// The primary of the absorber scenarios.
+    primary: Option<Plant>,
+    force: f64,
+    t_on: f64,
+    t_end: f64,
+    /// Integration settings (ideal runs).
+    integration: Option<SimSettings>,
+    /// The sampled implementation (`--sampled` runs).
+    sampled: Option<analysis::simulate::SampledLoop>,
+    /// The sampled loop's designed pair (`--sampled` runs without quantisation).
+    sampled_pair: Option<analysis::simulate::SampledPair>,
+    samples: usize,
+    /// Peak of the main displacement over the last 40 %, m.
+    peak_amplitude: Option<f64>,
+    /// Its frequency, rad/s.
+    frequency: Option<f64>,
+    /// Its envelope growth rate, 1/s.
+    envelope_growth_rate: Option<f64>,
+    status: RunStatus,
+    written: String,
+}
+
+impl<'a> Summary<'a> {
+    fn new(cmd: &SimulateCommand, inp: &'a Inputs, run: &Run, path: &Path) -> Self {
+        let o = run.oscillation;
+        Self {
+            scenario: cmd.scenario,
+            design: &inp.design,
+            primary: if cmd.scenario == Scenario::Sdof {
+                None
+            } else {
+                inp.primary
+            },
+            force: inp.force,
+            t_on: inp.t_on,
+            t_end: inp.t_end,
+            integration: None,
+            sampled: None,
+            sampled_pair: None,
+            samples: run.rows.len(),
+            peak_amplitude: o.map(|o| o.amplitude),
+            frequency: o.map(|o| o.omega),
+            envelope_growth_rate: o.map(|o| o.growth_rate),
+            status: if o.is_some() {
+                RunStatus::Oscillating
+            } else {
+                RunStatus::NoOscillation
+            },
+            written: path.display().to_string(),
+        }
+    }
+}
+
 /// The sampled-data run of experiment 1: CSV `t, x, v, u` and the loop's eigen-analysis.
-fn run_sampled(cmd: &SimulateCommand, inp: &Inputs) -> anyhow::Result<()> {
+fn run_sampled(cmd: &SimulateCommand, config: &Config, inp: &Inputs) -> anyhow::Result<()> {
     use analysis::simulate::{SampledLoop, VelocityEstimate, sampled_pair, simulate_sampled};
     if cmd.scenario != Scenario::Sdof {
         anyhow::bail!("--sampled is implemented for the sdof scenario only");
     }
-    let d = design(&inp.plant, &DesignInput::new(inp.h, inp.wd))?;
-    let config = match &cmd.config {
-        Some(p) => Config::load(p)?,
-        None => Config::paper(),
-    };
+    let d = &inp.design;
     let period = cmd
         .period
         .or(config.experiment.as_ref().map(|e| e.sampling_period))
@@ -318,11 +385,11 @@ fn run_sampled(cmd: &SimulateCommand, inp: &Inputs) -> anyhow::Result<()> {
         Velocity::Difference => VelocityEstimate::Difference,
         Velocity::Exact => VelocityEstimate::Exact,
     };
-    let mut lp = SampledLoop::for_design(&d, period, velocity)?;
+    let mut lp = SampledLoop::for_design(d, period, velocity)?;
     lp.quantum = cmd.quantum;
     lp.latency = cmd.latency;
-    let pair = sampled_pair(&d, &lp)?;
-    let traj = simulate_sampled(&d, &lp, inp.force, inp.t_on, inp.t_end)?;
+    let pair = sampled_pair(d, &lp)?;
+    let traj = simulate_sampled(d, &lp, inp.force, inp.t_on, inp.t_end)?;
     let run = Run {
         columns: vec!["t", "x", "v", "u"],
         rows: traj
@@ -338,6 +405,15 @@ fn run_sampled(cmd: &SimulateCommand, inp: &Inputs) -> anyhow::Result<()> {
         .clone()
         .unwrap_or_else(|| PathBuf::from("out/sdof_sampled.csv"));
     write_run(&path, &run)?;
+    if cmd.json {
+        let summary = Summary {
+            sampled: Some(lp),
+            sampled_pair: Some(pair),
+            ..Summary::new(cmd, inp, &run, &path)
+        };
+        println!("{}", serde_json::to_string(&summary)?);
+        return Ok(());
+    }
     println!(
         "sampled loop (T = {} s, N = {}, {:?}{}): the designed pair grows at sigma = ln|z|/T = {} per s, turning at {} rad/s (largest growth over all eigenvalues {} per s)",
         lp.period,
@@ -366,9 +442,9 @@ fn run_sampled(cmd: &SimulateCommand, inp: &Inputs) -> anyhow::Result<()> {
 
 /// Runs `drtk simulate`.
 pub fn run(cmd: &SimulateCommand) -> anyhow::Result<()> {
-    let inp = cmd.inputs()?;
+    let (config, inp) = cmd.inputs()?;
     if cmd.sampled {
-        return run_sampled(cmd, &inp);
+        return run_sampled(cmd, &config, &inp);
     }
     let settings = SimSettings {
         dt: cmd.dt,
@@ -385,6 +461,14 @@ pub fn run(cmd: &SimulateCommand) -> anyhow::Result<()> {
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("out/{name}.csv")));
     write_run(&path, &r)?;
+    if cmd.json {
+        let summary = Summary {
+            integration: Some(settings),
+            ..Summary::new(cmd, &inp, &r, &path)
+        };
+        println!("{}", serde_json::to_string(&summary)?);
+        return Ok(());
+    }
     match r.oscillation {
         Some(o) => println!(
             "{name}: {} samples; over the last 40 %: peak {} m, frequency {} rad/s, envelope growth {} per s",

@@ -14,9 +14,10 @@
 use crate::spec::{AnalysisKind, POINT_PARAMETERS, Spec};
 use analysis::admissible::{MapSettings, Neighbour, evaluate_point};
 use analysis::design::{Design, DesignInput, VirtualDamping, design};
+use analysis::parameter::Parameter;
 use analysis::plant::Plant;
-use analysis::roots::{RootSettings, decay_margin, status_name};
-use analysis::sensitivity::{ErrorDistribution, MonteCarloSettings, PARAMETERS, monte_carlo};
+use analysis::roots::{RootSettings, decay_margin};
+use analysis::sensitivity::{ErrorDistribution, MonteCarloSettings, monte_carlo};
 use analysis::simulate::{Method, SimSettings, oscillation, sdof_experiment, simulate};
 use serde::Deserialize;
 
@@ -82,7 +83,7 @@ enum ErrorKind {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ErrorSpec {
-    parameter: String,
+    parameter: Parameter,
     kind: ErrorKind,
     percent: f64,
 }
@@ -301,7 +302,7 @@ impl Analysis {
                     return Err(AnalysisError::Settings("samples must be >= 1".into()));
                 }
                 for e in &s.errors {
-                    analysis::sensitivity::check_parameter(&e.parameter)
+                    analysis::sensitivity::check_parameter(e.parameter)
                         .map_err(|e| AnalysisError::Settings(e.to_string()))?;
                     if !(e.percent.is_finite() && e.percent >= 0.0) {
                         return Err(AnalysisError::Settings(format!(
@@ -314,7 +315,7 @@ impl Analysis {
                     s.samples,
                     s.errors
                         .into_iter()
-                        .map(|e| (e.parameter.clone(), e.distribution()))
+                        .map(|e| (e.parameter, e.distribution()))
                         .collect(),
                 );
                 mc.seed = s.seed;
@@ -384,8 +385,16 @@ impl Analysis {
                 return ["g1", "g2", "kd"]
                     .iter()
                     .map(|s| s.to_string())
-                    .chain(PARAMETERS.iter().map(|p| format!("growth_per_percent_{p}")))
-                    .chain(PARAMETERS.iter().map(|p| format!("shift_per_percent_{p}")))
+                    .chain(
+                        Parameter::LOOP
+                            .iter()
+                            .map(|p| format!("growth_per_percent_{p}")),
+                    )
+                    .chain(
+                        Parameter::LOOP
+                            .iter()
+                            .map(|p| format!("shift_per_percent_{p}")),
+                    )
                     .collect();
             }
             Analysis::MonteCarlo(_) => vec![
@@ -491,7 +500,7 @@ impl Analysis {
                     opt(other.map(|r| r.re)),
                     opt(other.map(|r| r.im)),
                     count(dm.rightmost.roots.len()),
-                    Cell::Text(status_name(&dm.rightmost.report.status).to_string()),
+                    Cell::Text(dm.rightmost.report.status.to_string()),
                 ])
             }
             Analysis::Sensitivity => {
@@ -536,8 +545,11 @@ impl Analysis {
                     stride: 1,
                     method: Method::Exponential,
                 };
-                let traj = simulate(&sdof_experiment(&d, *step_force, *t_on, *t_end), &sim)
-                    .map_err(|e| e.to_string())?;
+                let traj = simulate(
+                    &sdof_experiment(&d.closed_loop(), *step_force, *t_on, *t_end),
+                    &sim,
+                )
+                .map_err(|e| e.to_string())?;
                 let x = traj.component(0);
                 // the envelope after one second of settling of the faster roots
                 let osc = oscillation(&traj.t, &x, (t_on + 1.0).min(*t_end), *t_end)

@@ -1,4 +1,4 @@
-//! The boundary dGamma of the stability region Gamma in the `(b1, b2)` plane (SPEC.md section 3).
+//! The boundary dGamma of the stability region Gamma in the `(b1, b2)` plane (`docs/theory.md` section 3).
 //!
 //! For the normalised family `q(s) = s^2 + d a s + a^2 + (b1 + b2 s) e^{-h s}` (5), the points
 //! `(b1, b2)` at which `q(i w) = 0` form the curve (9)
@@ -15,7 +15,7 @@ mod trace;
 
 pub use trace::{Boundary, Branch, TraceSettings, Vertex, trace_many};
 
-use crate::error::{ParameterError, positive};
+use crate::check::{ParameterError, positive};
 use crate::quasipoly::Quasipolynomial;
 use crate::scalar::brent;
 use crate::tolerance::Tolerance;
@@ -25,6 +25,9 @@ use std::f64::consts::PI;
 /// Why the boundary could not be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum BoundaryError {
+    /// A parameter of the family broke its bound.
+    #[error(transparent)]
+    Parameter(#[from] ParameterError),
     /// (7) has no solution in `(0, pi/h)`: the curve never returns to `b1 = -a^2` there.
     #[error(
         "equation (7) has no solution w_hat in (0, pi/h) = (0, {w_max}) for a = {a}, d = {d}, h = {h}: the boundary curve does not return to b1 = -a^2 (a h >= pi/sqrt(2) is outside Theorem 1)"
@@ -130,7 +133,7 @@ impl DrFamily {
     /// that fail the test are bisected, left first, so the first sign change is found. Brent's
     /// method then refines it to a bracket of a few ulps (tolerance: 4 machine epsilons
     /// relative). Errors if `H` has no zero in `(0, pi]`.
-    pub fn end_frequency(&self) -> Result<EndFrequency, crate::Error> {
+    pub fn end_frequency(&self) -> Result<EndFrequency, BoundaryError> {
         self.validate()?;
         let Self { a, d, h } = *self;
         let alpha = a * h;
@@ -152,8 +155,7 @@ impl DrFamily {
                 d,
                 h,
                 w_max: PI / h,
-            }
-            .into());
+            });
         };
         let r = brent(&mut eval, x0, x1, h0, h1, Tolerance::default());
         Ok(EndFrequency {
@@ -245,7 +247,7 @@ mod tests {
         let fam = DrFamily::new(1.0, 1.0, 3.0).unwrap();
         assert!(matches!(
             fam.end_frequency(),
-            Err(crate::Error::Boundary(BoundaryError::NoEndFrequency { .. }))
+            Err(BoundaryError::NoEndFrequency { .. })
         ));
     }
 

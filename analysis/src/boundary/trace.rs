@@ -1,6 +1,6 @@
 //! Tracing dGamma and the further D-subdivision curves as polygons, and membership in Gamma.
 
-use super::{BoundaryPoint, DrFamily, sinc};
+use super::{BoundaryError, BoundaryPoint, DrFamily, sinc};
 use crate::quasipoly::modulus;
 use num_complex::Complex64;
 use rayon::prelude::*;
@@ -133,19 +133,19 @@ impl Boundary {
 pub fn trace_many(
     families: &[DrFamily],
     settings: &TraceSettings,
-) -> Vec<Result<Boundary, crate::Error>> {
+) -> Vec<Result<Boundary, BoundaryError>> {
     families.par_iter().map(|f| f.trace(settings)).collect()
 }
 
 impl DrFamily {
-    /// Traces dGamma (SPEC.md section 3) and, on request, further D-subdivision branches.
+    /// Traces dGamma (`docs/theory.md` section 3) and, on request, further D-subdivision branches.
     ///
     /// The curve is sampled adaptively: an interval of `w` is bisected while the turning angle
     /// between its two half-chords exceeds `max_turn` or its chord exceeds `max_chord` times the
     /// curve's extent. Each vertex carries the side on which the pair `+-i w` lies in the right
     /// half-plane, from the first-order motion of the root, `ds = -(db1 + s db2) e^{-h s} / q'(s)`
     /// for a step `db` along the left normal.
-    pub fn trace(&self, settings: &TraceSettings) -> Result<Boundary, crate::Error> {
+    pub fn trace(&self, settings: &TraceSettings) -> Result<Boundary, BoundaryError> {
         let w_hat = self.end_frequency()?.w_hat;
         let period = 2.0 * PI / self.h;
         let curve = self.trace_branch(0, [0.0, w_hat], settings);

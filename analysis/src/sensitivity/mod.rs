@@ -22,25 +22,39 @@ pub use monte_carlo::{
 pub use worst_case::{Extreme, WorstCase, WorstCaseSettings, worst_case};
 
 use crate::design::Design;
+use crate::model::{ClosedLoop, ModelError};
+use crate::parameter::Parameter;
 use crate::plant::{DrLaw, Plant};
-use crate::roots::{Region, RootSettings, Status, decay_margin, find_roots_near, status_name};
+use crate::roots::{Region, RootSettings, Status, decay_margin, find_roots_near, spectrum_above};
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
 /// Why a sensitivity study cannot start.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SensitivityError {
-    /// A parameter name that is not one of [`PARAMETERS`].
-    #[error("unknown parameter '{name}': expected one of m, c, k, h, g1, g2, kd")]
-    UnknownParameter {
-        /// The name given.
-        name: String,
+    /// A value or setting broke its bound.
+    #[error(transparent)]
+    Parameter(#[from] crate::check::ParameterError),
+    /// A perturbed loop has a coefficient that is not finite.
+    #[error(transparent)]
+    Quasipoly(#[from] crate::quasipoly::QuasipolyError),
+    /// A perturbed loop cannot be built.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// A root computation could not start.
+    #[error(transparent)]
+    Roots(#[from] crate::roots::RootError),
+    /// A parameter that is not one of the closed loop's ([`Parameter::LOOP`]).
+    #[error("parameter '{parameter}' is not one of the closed loop's: m, c, k, h, g1, g2, kd")]
+    NotALoopParameter {
+        /// The parameter given.
+        parameter: Parameter,
     },
     /// The same parameter listed twice.
     #[error("parameter '{name}' is listed twice")]
     DuplicateParameter {
-        /// The name given twice.
-        name: String,
+        /// The parameter given twice.
+        name: Parameter,
     },
     /// A study that needs at least one parameter in error got none.
     #[error("no parameter errors given: name at least one of m, c, k, h, g1, g2, kd")]
@@ -56,25 +70,21 @@ pub enum SensitivityError {
     },
 }
 
-/// The parameters a DR design depends on.
-pub const PARAMETERS: [&str; 7] = ["m", "c", "k", "h", "g1", "g2", "kd"];
-
-/// Checks that `name` is one of [`PARAMETERS`].
-pub fn check_parameter(name: &str) -> Result<(), SensitivityError> {
-    if PARAMETERS.contains(&name) {
-        Ok(())
-    } else {
-        Err(SensitivityError::UnknownParameter { name: name.into() })
+/// Checks that `p` is one of the closed loop's parameters ([`Parameter::LOOP`]).
+pub fn check_parameter(p: Parameter) -> Result<(), SensitivityError> {
+    match p.loop_index() {
+        Some(_) => Ok(()),
+        None => Err(SensitivityError::NotALoopParameter { parameter: p }),
     }
 }
 
-/// Checks a list of parameter names: known, none twice, at least one.
-fn check_parameters<'a>(names: impl IntoIterator<Item = &'a str>) -> Result<(), SensitivityError> {
-    let mut seen: Vec<&str> = Vec::new();
+/// Checks a list of parameters: the loop's own, none twice, at least one.
+fn check_parameters(names: impl IntoIterator<Item = Parameter>) -> Result<(), SensitivityError> {
+    let mut seen: Vec<Parameter> = Vec::new();
     for name in names {
         check_parameter(name)?;
         if seen.contains(&name) {
-            return Err(SensitivityError::DuplicateParameter { name: name.into() });
+            return Err(SensitivityError::DuplicateParameter { name });
         }
         seen.push(name);
     }
@@ -87,8 +97,8 @@ fn check_parameters<'a>(names: impl IntoIterator<Item = &'a str>) -> Result<(), 
 /// First-order motion of the designed root for one parameter.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RootSensitivity {
-    /// `m`, `c`, `k`, `h`, `g1`, `g2` or `kd`.
-    pub parameter: String,
+    /// One of [`Parameter::LOOP`].
+    pub parameter: Parameter,
     /// Its nominal value (SI units).
     pub value: f64,
     /// `d(Re s*)/dp`: growth rate per unit of the parameter, 1/s per unit.
@@ -101,61 +111,71 @@ pub struct RootSensitivity {
     pub d_im_per_percent: f64,
 }
 
-/// The field of `plant` or `law` that a parameter name (one of [`PARAMETERS`]) denotes.
-fn field<'a>(plant: &'a mut Plant, law: &'a mut DrLaw, name: &str) -> &'a mut f64 {
-    match name {
-        "m" => &mut plant.m,
-        "c" => &mut plant.c,
-        "k" => &mut plant.k,
-        "h" => &mut law.h,
-        "g1" => &mut law.g1,
-        "g2" => &mut law.g2,
-        "kd" => &mut law.kd,
-        _ => unreachable!("one of PARAMETERS"),
-    }
+/// The field of `plant` or `law` that a loop parameter denotes (`None` for the design inputs
+/// `wd` and `zeta_bar`, which are not fields of the loop).
+fn field<'a>(plant: &'a mut Plant, law: &'a mut DrLaw, p: Parameter) -> Option<&'a mut f64> {
+    Some(match p {
+        Parameter::M => &mut plant.m,
+        Parameter::C => &mut plant.c,
+        Parameter::K => &mut plant.k,
+        Parameter::H => &mut law.h,
+        Parameter::G1 => &mut law.g1,
+        Parameter::G2 => &mut law.g2,
+        Parameter::Kd => &mut law.kd,
+        Parameter::Wd | Parameter::ZetaBar => return None,
+    })
 }
 
 /// The plant and law of a design with one parameter replaced.
-fn with_parameter(design: &Design, name: &str, value: f64) -> (Plant, DrLaw) {
+fn with_parameter(design: &Design, name: Parameter, value: f64) -> (Plant, DrLaw) {
     let (mut plant, mut law) = (design.plant, design.law());
-    *field(&mut plant, &mut law, name) = value;
+    if let Some(f) = field(&mut plant, &mut law, name) {
+        *f = value;
+    }
     (plant, law)
 }
 
 /// The plant and law of a design with relative errors (in %) on the named parameters.
-pub fn with_errors<'a>(
+pub fn with_errors(
     design: &Design,
-    errors: impl IntoIterator<Item = (&'a str, f64)>,
+    errors: impl IntoIterator<Item = (Parameter, f64)>,
 ) -> (Plant, DrLaw) {
     let (mut plant, mut law) = (design.plant, design.law());
     for (name, percent) in errors {
-        *field(&mut plant, &mut law, name) *= 1.0 + percent / 100.0;
+        if let Some(f) = field(&mut plant, &mut law, name) {
+            *f *= 1.0 + percent / 100.0;
+        }
     }
     (plant, law)
 }
 
 /// The nominal value of a parameter of `design`.
-pub fn nominal(design: &Design, name: &str) -> f64 {
+pub fn nominal(design: &Design, name: Parameter) -> f64 {
     let (mut plant, mut law) = (design.plant, design.law());
-    *field(&mut plant, &mut law, name)
+    match name {
+        Parameter::Wd => design.wd,
+        Parameter::ZetaBar => design.zeta_bar,
+        _ => field(&mut plant, &mut law, name).map_or(f64::NAN, |f| *f),
+    }
 }
 
-/// `ds/dp` at a simple root `s` of the loop `(plant, law)`, for each of [`PARAMETERS`] in
+/// `ds/dp` at a simple root `s` of the loop `(plant, law)`, for each of [`Parameter::LOOP`] in
 /// order: `-(dQ/dp) / (dQ/ds)` with `Q` of (4).
 pub fn root_gradient(plant: &Plant, law: &DrLaw, s: Complex64) -> [Complex64; 7] {
     let Plant { m, c, k: _ } = *plant;
     let DrLaw { g1, g2, kd, h } = *law;
     let e = (-h * s).exp();
     let dq_ds = 2.0 * m * s + c + kd + (g2 - h * (g1 + g2 * s)) * e;
-    PARAMETERS.map(|name| {
+    Parameter::LOOP.map(|name| {
         let dq_dp = match name {
-            "m" => s * s,
-            "c" | "kd" => s,
-            "k" => Complex64::new(1.0, 0.0),
-            "h" => -s * (g1 + g2 * s) * e,
-            "g1" => e,
-            "g2" => s * e,
-            _ => unreachable!(),
+            Parameter::M => s * s,
+            Parameter::C | Parameter::Kd => s,
+            Parameter::K => Complex64::new(1.0, 0.0),
+            Parameter::H => -s * (g1 + g2 * s) * e,
+            Parameter::G1 => e,
+            Parameter::G2 => s * e,
+            // not parameters of the loop: the loop does not depend on them
+            Parameter::Wd | Parameter::ZetaBar => Complex64::new(0.0, 0.0),
         };
         -dq_dp / dq_ds
     })
@@ -173,13 +193,13 @@ pub fn root_gradient(plant: &Plant, law: &DrLaw, s: Complex64) -> [Complex64; 7]
 pub fn root_sensitivities(design: &Design) -> Vec<RootSensitivity> {
     let s = Complex64::new(0.0, design.wd);
     let grad = root_gradient(&design.plant, &design.law(), s);
-    PARAMETERS
+    Parameter::LOOP
         .iter()
         .zip(grad)
         .map(|(&name, ds)| {
             let value = nominal(design, name);
             RootSensitivity {
-                parameter: name.to_string(),
+                parameter: name,
                 value,
                 d_re: ds.re,
                 d_im: ds.im,
@@ -195,10 +215,10 @@ pub fn root_sensitivities(design: &Design) -> Vec<RootSensitivity> {
 /// is verified there.
 pub fn perturbed_root(
     design: &Design,
-    parameter: &str,
+    parameter: Parameter,
     value: f64,
     settings: &RootSettings,
-) -> Result<Option<Complex64>, crate::Error> {
+) -> Result<Option<Complex64>, SensitivityError> {
     check_parameter(parameter)?;
     let (plant, law) = with_parameter(design, parameter, value);
     root_near(&plant, &law, design.wd, settings)
@@ -212,8 +232,8 @@ pub(crate) fn root_near(
     law: &DrLaw,
     wd: f64,
     settings: &RootSettings,
-) -> Result<Option<Complex64>, crate::Error> {
-    let q = plant.closed_loop(law)?;
+) -> Result<Option<Complex64>, SensitivityError> {
+    let q = ClosedLoop::sdof(*plant, *law)?.characteristic()?;
     let region = Region::new(-0.05 * wd, 0.05 * wd, 0.9 * wd, 1.1 * wd)?;
     let settings = RootSettings {
         conjugates: false,
@@ -240,9 +260,9 @@ pub struct Reference {
     pub roots: Vec<Complex64>,
     /// The nominal decay margin (largest real part of the other roots), 1/s.
     pub decay_margin: Option<f64>,
-    /// The nominal parameters, in [`PARAMETERS`] order.
+    /// The nominal parameters, in [`Parameter::LOOP`] order.
     pub nominal: [f64; 7],
-    /// `ds*/dp` at the nominal design, in [`PARAMETERS`] order.
+    /// `ds*/dp` at the nominal design, in [`Parameter::LOOP`] order.
     pub gradient: [Complex64; 7],
 }
 
@@ -252,8 +272,10 @@ impl Reference {
     pub fn predicted(&self, plant: &Plant, law: &DrLaw) -> Complex64 {
         let (mut plant, mut law) = (*plant, *law);
         let mut s = Complex64::new(0.0, self.wd);
-        for (i, name) in PARAMETERS.iter().enumerate() {
-            s += self.gradient[i] * (*field(&mut plant, &mut law, name) - self.nominal[i]);
+        for (i, &name) in Parameter::LOOP.iter().enumerate() {
+            if let Some(f) = field(&mut plant, &mut law, name) {
+                s += self.gradient[i] * (*f - self.nominal[i]);
+            }
         }
         s
     }
@@ -261,15 +283,14 @@ impl Reference {
 
 impl Reference {
     /// The nominal spectrum of `design` down to `-5/h` (certified).
-    pub fn of(design: &Design, settings: &RootSettings) -> Result<Self, crate::Error> {
-        let q = design.plant.closed_loop(&design.law())?;
+    pub fn of(design: &Design, settings: &RootSettings) -> Result<Self, SensitivityError> {
+        let q = design.closed_loop().characteristic()?;
         let lowest = -5.0 / design.h;
         let dm = decay_margin(&q, design.wd, lowest, settings)?;
         if dm.rightmost.report.status != Status::Verified {
             return Err(SensitivityError::NominalUnverified {
-                status: status_name(&dm.rightmost.report.status).into(),
-            }
-            .into());
+                status: dm.rightmost.report.status.name().into(),
+            });
         }
         let floor = dm
             .margin
@@ -279,7 +300,7 @@ impl Reference {
             floor,
             roots: dm.rightmost.roots.iter().map(|r| r.s()).collect(),
             decay_margin: dm.margin,
-            nominal: PARAMETERS.map(|p| nominal(design, p)),
+            nominal: Parameter::LOOP.map(|p| nominal(design, p)),
             gradient: root_gradient(&design.plant, &design.law(), Complex64::new(0.0, design.wd)),
         })
     }
@@ -314,12 +335,12 @@ pub fn response(
     law: &DrLaw,
     reference: &Reference,
     settings: &RootSettings,
-) -> Result<Option<Response>, crate::Error> {
-    let q = plant.closed_loop(law)?;
+) -> Result<Option<Response>, SensitivityError> {
+    let q = ClosedLoop::sdof(*plant, *law)?.characteristic()?;
     let target = reference.predicted(plant, law);
     let mut guesses = reference.roots.clone();
     guesses.push(target);
-    let sp = crate::admissible::spectrum_above(&q, reference.floor, settings, &guesses)?;
+    let sp = spectrum_above(&q, reference.floor, settings, &guesses)?;
     let Some((ip, pair)) = sp
         .roots
         .iter()
@@ -348,6 +369,6 @@ pub fn response(
         floor: reference.floor,
         rhp_count: sp.rhp_count,
         stable: verified && pair.re < 0.0 && decay_margin.is_none_or(|m| m < 0.0),
-        status: status_name(&sp.status).into(),
+        status: sp.status.name().into(),
     }))
 }

@@ -1,8 +1,10 @@
 //! Monte Carlo of the true loop under random parameter errors.
 
 use super::{Reference, Response, check_parameters, response, with_errors};
+use crate::check::{nonnegative, positive};
 use crate::design::Design;
-use crate::error::{nonnegative, positive};
+use crate::model::ClosedLoop;
+use crate::parameter::Parameter;
 use crate::plant::{DrLaw, Plant};
 use crate::roots::{RootSettings, Status};
 use num_complex::Complex64;
@@ -47,15 +49,18 @@ pub struct AbsorberForcing {
 
 impl AbsorberForcing {
     /// The primary's steady-state amplitude `F |A / (P A - ka^2)|` at `i omega`, with `A` the
-    /// DR loop's characteristic function (4) (`ma` times the monic [`Plant::closed_loop`]) and `P A - ka^2` the
-    /// coupled loop's ([`crate::simulate::coupled_quasipolynomial`], SPEC.md section 5): zero
+    /// DR loop's characteristic function (4) (`ma` times the monic [`ClosedLoop::characteristic`] of the absorber alone) and `P A - ka^2` the
+    /// coupled loop's ([`crate::model::coupled_quasipolynomial`], `docs/theory.md` (12)): zero
     /// when `A(i omega) = 0`, the perfect absorber. NaN for a loop that cannot be built (a
     /// parameter error beyond -100 %).
     pub fn residual_amplitude(&self, absorber: &Plant, law: &DrLaw) -> f64 {
         let s = Complex64::new(0.0, self.omega);
+        let Ok(cl) = ClosedLoop::absorber(self.primary, *absorber, *law) else {
+            return f64::NAN;
+        };
         let (Ok(a), Ok(coupled)) = (
-            absorber.closed_loop(law),
-            crate::simulate::coupled_quasipolynomial(&self.primary, absorber, law),
+            ClosedLoop::sdof(*absorber, *law).and_then(|dr| Ok(dr.characteristic()?)),
+            cl.characteristic(),
         ) else {
             return f64::NAN;
         };
@@ -77,8 +82,8 @@ pub struct MonteCarloSettings {
     /// Seed: sample `i` draws from the ChaCha8 stream `i` of this seed, so results do not depend
     /// on the thread count.
     pub seed: u64,
-    /// The parameters in error (names of [`super::PARAMETERS`]) and their distributions.
-    pub errors: Vec<(String, ErrorDistribution)>,
+    /// The parameters in error (of [`Parameter::LOOP`]) and their distributions.
+    pub errors: Vec<(Parameter, ErrorDistribution)>,
     /// Root-finder settings for the re-solved roots.
     pub roots: RootSettings,
     /// The absorber set-up, for the residual-amplitude distribution (`None`: the DR alone).
@@ -87,7 +92,7 @@ pub struct MonteCarloSettings {
 
 impl MonteCarloSettings {
     /// `samples` draws of the given errors, seed 1, default root settings, no absorber.
-    pub fn new(samples: usize, errors: Vec<(String, ErrorDistribution)>) -> Self {
+    pub fn new(samples: usize, errors: Vec<(Parameter, ErrorDistribution)>) -> Self {
         Self {
             samples,
             seed: 1,
@@ -161,7 +166,7 @@ impl Sample {
     pub fn verified(&self) -> bool {
         self.response
             .as_ref()
-            .is_some_and(|r| r.status == "verified")
+            .is_some_and(|r| r.status == crate::roots::Status::Verified.name())
     }
 }
 
@@ -202,11 +207,11 @@ pub struct MonteCarlo {
 pub fn monte_carlo(
     design: &Design,
     settings: &MonteCarloSettings,
-) -> Result<MonteCarlo, crate::Error> {
+) -> Result<MonteCarlo, super::SensitivityError> {
     use rand::{Rng, SeedableRng};
     use rand_distr::{Distribution, StandardNormal};
     use rayon::prelude::*;
-    check_parameters(settings.errors.iter().map(|(n, _)| n.as_str()))?;
+    check_parameters(settings.errors.iter().map(|(n, _)| *n))?;
     for (_, dist) in &settings.errors {
         nonnegative("percent", dist.percent())?;
     }
@@ -244,7 +249,7 @@ pub fn monte_carlo(
                     .errors
                     .iter()
                     .zip(&errors)
-                    .map(|((n, _), &e)| (n.as_str(), e)),
+                    .map(|((n, _), &e)| (*n, e)),
             );
             // invalid perturbed plants (an error beyond -100 %) count as failed samples
             let response = response(&plant, &law, &reference, &roots).ok().flatten();
@@ -302,7 +307,7 @@ pub fn monte_carlo(
     })
 }
 
-/// Whether the coupled loop of SPEC.md section 5 has no root in the closed right half-plane
+/// Whether the coupled loop (12) of `docs/theory.md` has no root in the closed right half-plane
 /// (certified count); `None` when it cannot be certified.
 fn coupled_stable(
     a: &AbsorberForcing,
@@ -310,7 +315,10 @@ fn coupled_stable(
     law: &DrLaw,
     roots: &RootSettings,
 ) -> Option<bool> {
-    let q = crate::simulate::coupled_quasipolynomial(&a.primary, absorber, law).ok()?;
-    let sp = crate::admissible::spectrum_above(&q, 0.0, roots, &[]).ok()?;
+    let q = ClosedLoop::absorber(a.primary, *absorber, *law)
+        .ok()?
+        .characteristic()
+        .ok()?;
+    let sp = crate::roots::spectrum_above(&q, 0.0, roots, &[]).ok()?;
     (sp.status == Status::Verified).then_some(sp.roots.is_empty())
 }

@@ -1,11 +1,11 @@
 //! The worst case over a box of parameter errors.
 
 use super::{
-    PARAMETERS, Reference, Response, check_parameters, nominal, response, root_gradient, root_near,
-    with_errors,
+    Reference, Response, check_parameters, nominal, response, root_gradient, root_near, with_errors,
 };
+use crate::check::nonnegative;
 use crate::design::Design;
-use crate::error::nonnegative;
+use crate::parameter::Parameter;
 use crate::roots::RootSettings;
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct WorstCaseSettings {
     /// The box: each named parameter's error lies in `[-percent, +percent]` %.
-    pub bounds: Vec<(String, f64)>,
+    pub bounds: Vec<(Parameter, f64)>,
     /// How many of the worst vertices start a local optimisation (default 3).
     pub starts: usize,
     /// Iterations of each local optimisation (default 100).
@@ -25,7 +25,7 @@ pub struct WorstCaseSettings {
 
 impl WorstCaseSettings {
     /// The box `bounds` with 3 starts of at most 100 iterations, default root settings.
-    pub fn new(bounds: Vec<(String, f64)>) -> Self {
+    pub fn new(bounds: Vec<(Parameter, f64)>) -> Self {
         Self {
             bounds,
             starts: 3,
@@ -39,7 +39,7 @@ impl WorstCaseSettings {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Extreme {
     /// The errors, %, in the order of the box.
-    pub errors: Vec<(String, f64)>,
+    pub errors: Vec<(Parameter, f64)>,
     /// The objective's value there: growth rate (1/s) or `|frequency - wd|` (rad/s).
     pub value: f64,
     /// Growth rate of the designed pair's root there, 1/s.
@@ -101,13 +101,13 @@ impl Objective {
 pub fn worst_case(
     design: &Design,
     settings: &WorstCaseSettings,
-) -> Result<WorstCase, crate::Error> {
-    check_parameters(settings.bounds.iter().map(|(n, _)| n.as_str()))?;
+) -> Result<WorstCase, super::SensitivityError> {
+    check_parameters(settings.bounds.iter().map(|(n, _)| *n))?;
     for (_, w) in &settings.bounds {
         nonnegative("percent", *w)?;
     }
     let n = settings.bounds.len();
-    let names: Vec<&str> = settings.bounds.iter().map(|(n, _)| n.as_str()).collect();
+    let names: Vec<Parameter> = settings.bounds.iter().map(|(n, _)| *n).collect();
     let widths: Vec<f64> = settings.bounds.iter().map(|(_, w)| *w).collect();
     let wd = design.wd;
     // the loop and its root at u in [-1, 1]^n (errors u_i w_i %)
@@ -141,11 +141,8 @@ pub fn worst_case(
     let failed_vertices = vertices.iter().filter(|v| v.1.is_none()).count();
     let reference = Reference::of(design, &settings.roots)?;
     let nominal_grad = root_gradient(&design.plant, &design.law(), Complex64::new(0.0, wd));
-    let index: Vec<usize> = names
-        .iter()
-        .map(|n| PARAMETERS.iter().position(|p| p == n).expect("checked"))
-        .collect();
-    let extreme = |obj: Objective| -> Result<Extreme, crate::Error> {
+    let index: Vec<usize> = names.iter().filter_map(|n| n.loop_index()).collect();
+    let extreme = |obj: Objective| -> Result<Extreme, super::SensitivityError> {
         let mut ranked: Vec<(f64, &Vec<f64>, Complex64)> = vertices
             .iter()
             .filter_map(|(u, s)| s.map(|s| (obj.value(s, wd), u, s)))
@@ -211,8 +208,7 @@ pub fn worst_case(
         let Some((value, u, s, iterations)) = best else {
             return Err(super::SensitivityError::NominalUnverified {
                 status: "no vertex of the box has a verified root near i wd".into(),
-            }
-            .into());
+            });
         };
         let (plant, law) = perturbed(&u);
         Ok(Extreme {
@@ -220,7 +216,7 @@ pub fn worst_case(
                 .iter()
                 .zip(&u)
                 .zip(&widths)
-                .map(|((n, u), w)| (n.to_string(), u * w))
+                .map(|((n, u), w)| (*n, u * w))
                 .collect(),
             value,
             growth_rate: s.re,

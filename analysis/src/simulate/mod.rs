@@ -1,4 +1,4 @@
-//! Time-domain simulation of linear delay differential systems (SPEC.md section 5):
+//! Time-domain simulation of linear delay differential systems (`docs/theory.md` section 8):
 //!
 //! ```text
 //! y'(t) = A0 y(t) + sum_j A_j y(t - tau_j) + b f(t)
@@ -17,17 +17,14 @@ mod models;
 mod sampled;
 
 pub use envelope::{Oscillation, amplitude, oscillation};
-pub use models::{
-    AbsorberSetup, absorber_experiment, absorber_quasipolynomial, coupled_quasipolynomial,
-    primary_alone, sdof_experiment,
-};
+pub use models::{AbsorberSetup, absorber_experiment, primary_alone, sdof_experiment};
 pub use sampled::{
     Compensated, EquivalentDelay, EquivalentLoop, SampledLoop, SampledPair, VelocityEstimate,
-    compensate, discretize, equivalent_loop, expm, sampled_pair, simulate_sampled,
-    transition_matrix,
+    compensate, equivalent_loop, sampled_pair, simulate_sampled, transition_matrix,
 };
 
-use crate::error::{ParameterError, positive};
+use crate::check::{ParameterError, positive};
+use crate::linalg::expm;
 use ndarray::{Array1, Array2};
 use serde::{Deserialize, Serialize};
 

@@ -162,7 +162,7 @@ fn six_fold_root_is_one_root_of_multiplicity_six() {
     );
 }
 
-/// The paper's printed gains (58.70, -25.37) move the designed pair off the axis. SPEC.md and
+/// The paper's printed gains (58.70, -25.37) move the designed pair off the axis. docs/theory.md section 4 and
 /// DEVELOPERS.md quote Re s = +3.4e-6 for them; an independent 30-digit computation
 /// (scripts/reference_design.py, mpmath) puts it at Re s = -4.551e-4 (damped), and so does drtk.
 /// The test asserts the independently computed root, sign included, and that the exact gains

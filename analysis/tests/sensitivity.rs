@@ -25,8 +25,8 @@ proptest! {
         for s in root_sensitivities(&d) {
             prop_assume!(s.value.abs() > 0.0); // kd = 0 for a well-damped plant
             let step = 1e-5 * s.value.abs();
-            let up = perturbed_root(&d, &s.parameter, s.value + step, &settings).unwrap().unwrap();
-            let down = perturbed_root(&d, &s.parameter, s.value - step, &settings).unwrap().unwrap();
+            let up = perturbed_root(&d, s.parameter, s.value + step, &settings).unwrap().unwrap();
+            let down = perturbed_root(&d, s.parameter, s.value - step, &settings).unwrap().unwrap();
             let fd = (up - down) / (2.0 * step);
             let size = s.d_re.hypot(s.d_im);
             prop_assert!((fd.re - s.d_re).abs() <= 1e-5 * size, "{}: d Re {} vs fd {}", s.parameter, s.d_re, fd.re);
@@ -34,7 +34,7 @@ proptest! {
             // a 1e-4 relative error along the sign of d Re moves the root to the right
             let dir = s.d_re.signum();
             prop_assume!(s.d_re.abs() * 1e-4 * s.value.abs() > 1e-12 * d.wd);
-            let moved = perturbed_root(&d, &s.parameter, s.value * (1.0 + dir * 1e-4 * s.value.signum()), &settings)
+            let moved = perturbed_root(&d, s.parameter, s.value * (1.0 + dir * 1e-4 * s.value.signum()), &settings)
                 .unwrap()
                 .unwrap();
             prop_assert!(moved.re > 0.0, "{}: Re s* = {:e} after a step along the derivative", s.parameter, moved.re);
@@ -57,9 +57,18 @@ fn monte_carlo_is_the_same_for_any_thread_count_and_follows_the_derivatives() {
     let mut settings = MonteCarloSettings::new(
         2000,
         vec![
-            ("m".into(), ErrorDistribution::Normal { percent: 1.0 }),
-            ("k".into(), ErrorDistribution::Uniform { percent: 2.0 }),
-            ("g2".into(), ErrorDistribution::Normal { percent: 0.5 }),
+            (
+                "m".parse().unwrap(),
+                ErrorDistribution::Normal { percent: 1.0 },
+            ),
+            (
+                "k".parse().unwrap(),
+                ErrorDistribution::Uniform { percent: 2.0 },
+            ),
+            (
+                "g2".parse().unwrap(),
+                ErrorDistribution::Normal { percent: 0.5 },
+            ),
         ],
     );
     settings.seed = 7;
@@ -76,7 +85,7 @@ fn monte_carlo_is_the_same_for_any_thread_count_and_follows_the_derivatives() {
     let s = root_sensitivities(&d);
     let per = |name: &str| {
         s.iter()
-            .find(|r| r.parameter == name)
+            .find(|r| r.parameter.name() == name)
             .unwrap()
             .d_re_per_percent
     };
@@ -96,18 +105,32 @@ fn monte_carlo_is_the_same_for_any_thread_count_and_follows_the_derivatives() {
 
 #[test]
 fn unknown_parameters_are_errors() {
+    use analysis::parameter::Parameter;
     use analysis::sensitivity::{ErrorDistribution, MonteCarloSettings, monte_carlo};
+    let err = "mass".parse::<Parameter>().unwrap_err();
+    assert!(err.to_string().contains("unknown parameter 'mass'"));
+    // a design input is a parameter, but not one of the loop's: it cannot be in error
     let settings = MonteCarloSettings::new(
         1,
-        vec![("mass".into(), ErrorDistribution::Uniform { percent: 1.0 })],
+        vec![(Parameter::Wd, ErrorDistribution::Uniform { percent: 1.0 })],
     );
     let err = monte_carlo(&paper_design(), &settings).unwrap_err();
-    assert!(err.to_string().contains("unknown parameter 'mass'"));
+    assert!(
+        err.to_string()
+            .contains("'wd' is not one of the closed loop's"),
+        "{err}"
+    );
     let twice = MonteCarloSettings::new(
         1,
         vec![
-            ("m".into(), ErrorDistribution::Uniform { percent: 1.0 }),
-            ("m".into(), ErrorDistribution::Normal { percent: 1.0 }),
+            (
+                "m".parse().unwrap(),
+                ErrorDistribution::Uniform { percent: 1.0 },
+            ),
+            (
+                "m".parse().unwrap(),
+                ErrorDistribution::Normal { percent: 1.0 },
+            ),
         ],
     );
     let err = monte_carlo(&paper_design(), &twice).unwrap_err();
@@ -126,7 +149,10 @@ fn without_errors_every_sample_is_the_nominal_design() {
     let d = paper_design();
     let mut settings = MonteCarloSettings::new(
         50,
-        vec![("k".into(), ErrorDistribution::Normal { percent: 0.0 })],
+        vec![(
+            "k".parse().unwrap(),
+            ErrorDistribution::Normal { percent: 0.0 },
+        )],
     );
     settings.absorber = Some(AbsorberForcing {
         primary: paper_primary(),
@@ -137,7 +163,7 @@ fn without_errors_every_sample_is_the_nominal_design() {
     assert_eq!(mc.failed, 0);
     let g = mc.growth_rate.unwrap();
     assert!(g.min.abs() < 1e-12 && g.max.abs() < 1e-12, "{g:?}");
-    // the paper's decay margin, -288 1/s (SPEC.md section 6), is the nominal design's
+    // the paper's decay margin, -288 1/s (`docs/theory.md` section 6), is the nominal design's
     let dm = mc.nominal_decay_margin.unwrap();
     assert!((dm + 288.0).abs() < 1.0, "{dm}");
     assert!((mc.decay_margin.unwrap().p50 - dm).abs() < 1e-9);
@@ -152,12 +178,13 @@ fn without_errors_every_sample_is_the_nominal_design() {
 #[test]
 fn residual_amplitude_is_the_simulated_steady_state() {
     use analysis::design::Design;
+    use analysis::parameter::Parameter;
     use analysis::sensitivity::{AbsorberForcing, with_errors};
     use analysis::simulate::{
         AbsorberSetup, Method, SimSettings, absorber_experiment, amplitude, simulate,
     };
     let d = paper_design();
-    let (plant, law) = with_errors(&d, [("m", 1.0), ("kd", -2.0)]);
+    let (plant, law) = with_errors(&d, [(Parameter::M, 1.0), (Parameter::Kd, -2.0)]);
     let forcing = AbsorberForcing {
         primary: paper_primary(),
         force: 4.0,
@@ -172,7 +199,6 @@ fn residual_amplitude_is_the_simulated_steady_state() {
         ..d.clone()
     };
     let setup = AbsorberSetup {
-        primary: paper_primary(),
         force: 4.0,
         omega: d.wd,
         t_on: Some(0.0),
@@ -183,7 +209,11 @@ fn residual_amplitude_is_the_simulated_steady_state() {
         stride: 1,
         method: Method::Exponential,
     };
-    let traj = simulate(&absorber_experiment(&true_loop, &setup), &settings).unwrap();
+    let traj = simulate(
+        &absorber_experiment(&true_loop.on_primary(paper_primary()).unwrap(), &setup),
+        &settings,
+    )
+    .unwrap();
     // this mistuned loop's slowest free motion decays at about -0.05 1/s (measured from the
     // simulated transient): e^-24 of it is left after 480 s
     let simulated = amplitude(&traj.t, &traj.component(0), 480.0, 500.0);
@@ -203,7 +233,7 @@ fn worst_case_bounds_every_sample_of_the_box_and_matches_first_order() {
     let box_ = [("m", 0.3), ("k", 0.3), ("h", 0.2), ("g2", 0.2)];
     let wc = worst_case(
         &d,
-        &WorstCaseSettings::new(box_.iter().map(|(n, w)| (n.to_string(), *w)).collect()),
+        &WorstCaseSettings::new(box_.iter().map(|(n, w)| (n.parse().unwrap(), *w)).collect()),
     )
     .unwrap();
     assert_eq!((wc.vertices, wc.failed_vertices), (16, 0));
@@ -218,7 +248,7 @@ fn worst_case_bounds_every_sample_of_the_box_and_matches_first_order() {
     // the worst vertex errs in the direction of each derivative
     let s = root_sensitivities(&d);
     for (name, e) in &g.errors {
-        let r = s.iter().find(|r| &r.parameter == name).unwrap();
+        let r = s.iter().find(|r| r.parameter == *name).unwrap();
         assert!(e * r.d_re_per_percent > 0.0, "{name}");
     }
     assert!(!g.response.as_ref().unwrap().stable);
@@ -226,7 +256,12 @@ fn worst_case_bounds_every_sample_of_the_box_and_matches_first_order() {
     let mut mc = MonteCarloSettings::new(
         3000,
         box_.iter()
-            .map(|(n, w)| (n.to_string(), ErrorDistribution::Uniform { percent: *w }))
+            .map(|(n, w)| {
+                (
+                    n.parse().unwrap(),
+                    ErrorDistribution::Uniform { percent: *w },
+                )
+            })
             .collect(),
     );
     mc.seed = 3;

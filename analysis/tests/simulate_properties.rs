@@ -26,14 +26,14 @@ proptest! {
         let mut d = design(&plant, &DesignInput::new(h, wf * w_hat)).unwrap();
         d.g1 *= 1.0 + detune;
         d.g2 *= 1.0 + detune;
-        let q = plant.closed_loop(&d.law()).unwrap();
+        let q = d.closed_loop().characteristic().unwrap();
         let region = Region::new(-5.0, 5.0, 0.5 * d.wd, 1.5 * d.wd).unwrap();
         let roots = find_roots(&q, &region, &RootSettings::default()).unwrap();
         prop_assert_eq!(&roots.status, &Status::Verified);
         prop_assert_eq!(roots.roots.len(), 1);
         let r = roots.roots[0];
         let t_end = 20.0;
-        let traj = simulate(&sdof_experiment(&d, 1.0, 1.0, t_end), &SimSettings::default()).unwrap();
+        let traj = simulate(&sdof_experiment(&d.closed_loop(), 1.0, 1.0, t_end), &SimSettings::default()).unwrap();
         let osc = oscillation(&traj.t, &traj.component(0), 8.0, t_end).unwrap();
         // a fitted rate over a 12 s window; the other roots are at least ~1/h to the left
         prop_assert!((osc.growth_rate - r.re).abs() <= 1e-6 + 1e-4 * r.re.abs(),
@@ -73,7 +73,7 @@ proptest! {
         let d = design(&plant, &DesignInput::new(h, wf * w_hat)).unwrap();
         let (t0, t_end) = (1.0, 16.0);
         let settings = SimSettings { dt: 1e-4, stride: 1, ..SimSettings::default() };
-        let traj = simulate(&sdof_experiment(&d, 1.0, t0, t_end), &settings).unwrap();
+        let traj = simulate(&sdof_experiment(&d.closed_loop(), 1.0, t0, t_end), &settings).unwrap();
         let osc = oscillation(&traj.t, &traj.component(0), 6.0, t_end).unwrap();
         prop_assert!(osc.growth_rate.abs() < 1e-6, "growth {:e}", osc.growth_rate);
         prop_assert!((osc.omega - d.wd).abs() < 1e-6 * d.wd, "omega {} vs {}", osc.omega, d.wd);

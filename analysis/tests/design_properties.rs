@@ -43,7 +43,7 @@ proptest! {
         let rel = q.eval(s).norm() / q.term_scale(s);
         prop_assert!(rel <= 1e-12, "|q(i wd)| / term size = {rel:e}");
         // the plant's own closed loop (4) with the gains agrees
-        let f = p.closed_loop(&d.law()).unwrap();
+        let f = d.closed_loop().characteristic().unwrap();
         prop_assert!(f.eval(s).norm() <= 1e-12 * f.term_scale(s));
     }
 

@@ -7,8 +7,8 @@ mod common;
 use analysis::design::{DesignInput, design};
 use analysis::plant::Plant;
 use analysis::simulate::{
-    AbsorberSetup, SimSettings, absorber_experiment, absorber_quasipolynomial, amplitude,
-    oscillation, primary_alone, sdof_experiment, simulate,
+    AbsorberSetup, SimSettings, absorber_experiment, amplitude, oscillation, primary_alone,
+    sdof_experiment, simulate,
 };
 use common::*;
 
@@ -26,7 +26,7 @@ fn experiment_1_sustains_the_oscillation_at_wd() {
     let r = &sim["experiment_1_sdof"];
     let d = design(&table_one(), &DesignInput::new(0.012, 13.823)).unwrap();
     let traj = simulate(
-        &sdof_experiment(&d, 5.0, 3.0, 20.0),
+        &sdof_experiment(&d.closed_loop(), 5.0, 3.0, 20.0),
         &SimSettings::default(),
     )
     .unwrap();
@@ -65,13 +65,20 @@ fn experiment_2_the_dr_absorber_cancels_the_primary_vibration() {
     let d = design(&table_one(), &DesignInput::new(0.012, w)).unwrap();
     let primary = Plant::new(2.793, 4.325, 763.8).unwrap();
     let setup = AbsorberSetup {
-        primary,
         force: 4.0,
         omega: w,
         t_on: Some(5.0),
         t_end: 20.0,
     };
-    let traj = simulate(&absorber_experiment(&d, &setup), &SimSettings::default()).unwrap();
+    let traj = simulate(
+        &absorber_experiment(
+            &d.on_primary(Plant::new(2.793, 4.325, 763.8).unwrap())
+                .unwrap(),
+            &setup,
+        ),
+        &SimSettings::default(),
+    )
+    .unwrap();
     let (t, xp, xa) = (traj.t.clone(), traj.component(0), traj.component(2));
     close(
         "primary, passive, window 4 to 5 s",
@@ -113,7 +120,7 @@ fn coupled_loop_roots_match_the_reference_and_the_simulated_decay() {
     let r = &sim["experiment_2_absorber"]["w_13.823"];
     let d = design(&table_one(), &DesignInput::new(0.012, 13.823)).unwrap();
     let primary = Plant::new(2.793, 4.325, 763.8).unwrap();
-    let q = absorber_quasipolynomial(&d, &primary);
+    let q = d.on_primary(primary).unwrap().characteristic().unwrap();
     let region = analysis::roots::Region::new(-1.0, 1.0, 0.0, 40.0).unwrap();
     let report = analysis::roots::find_roots(&q, &region, &Default::default()).unwrap();
     assert_eq!(report.status, analysis::roots::Status::Verified);
@@ -128,13 +135,20 @@ fn coupled_loop_roots_match_the_reference_and_the_simulated_decay() {
     }
     // the primary's residual oscillation after the switch decays at the rightmost root's rate
     let setup = AbsorberSetup {
-        primary,
         force: 4.0,
         omega: 13.823,
         t_on: Some(5.0),
         t_end: 20.0,
     };
-    let traj = simulate(&absorber_experiment(&d, &setup), &SimSettings::default()).unwrap();
+    let traj = simulate(
+        &absorber_experiment(
+            &d.on_primary(Plant::new(2.793, 4.325, 763.8).unwrap())
+                .unwrap(),
+            &setup,
+        ),
+        &SimSettings::default(),
+    )
+    .unwrap();
     let osc = oscillation(&traj.t, &traj.component(0), 12.0, 20.0).unwrap();
     // the second root (-0.64) has decayed by e^-4 relative at 12 s: a 1e-2 agreement
     close("decay rate", osc.growth_rate, found[0].re, 1e-2);
@@ -148,7 +162,6 @@ fn exponential_scheme_at_larger_steps_keeps_the_reference_accuracy() {
     let r = &sim["experiment_2_absorber"]["w_13.823"];
     let d = design(&table_one(), &DesignInput::new(0.012, 13.823)).unwrap();
     let setup = AbsorberSetup {
-        primary: Plant::new(2.793, 4.325, 763.8).unwrap(),
         force: 4.0,
         omega: 13.823,
         t_on: Some(5.0),
@@ -160,7 +173,15 @@ fn exponential_scheme_at_larger_steps_keeps_the_reference_accuracy() {
             stride: (1e-3 / dt).round() as usize,
             method: Method::Exponential,
         };
-        let traj = simulate(&absorber_experiment(&d, &setup), &settings).unwrap();
+        let traj = simulate(
+            &absorber_experiment(
+                &d.on_primary(Plant::new(2.793, 4.325, 763.8).unwrap())
+                    .unwrap(),
+                &setup,
+            ),
+            &settings,
+        )
+        .unwrap();
         let (t, xp) = (traj.t.clone(), traj.component(0));
         let passive = amplitude(&t, &xp, 4.0, 5.0);
         let dr = amplitude(&t, &xp, 19.0, 20.0);

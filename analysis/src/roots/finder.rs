@@ -1,0 +1,572 @@
+//! The finder: count, map, refine, and re-map only the cells whose count is not matched.
+
+use super::argument::{Rect, TooClose, count_roots};
+use super::bound;
+use super::grid::Grid;
+use super::newton;
+use super::newton::{NewtonEnd, cluster, newton, newton_real};
+use super::{
+    Counters, Region, Root, RootError, RootReport, RootSettings, Status, grid_step_heuristic,
+};
+use crate::quasipoly::{Quasipolynomial, modulus};
+use num_complex::Complex64;
+use rayon::prelude::*;
+
+/// A root found so far: the upper-half representative when mirrored.
+#[derive(Debug, Clone, Copy)]
+struct Found {
+    s: Complex64,
+    multiplicity: usize,
+    /// Half-side of the square counted around a cluster (0 for a simple root).
+    radius: f64,
+}
+
+impl Found {
+    /// Whether `z` (or, mirrored, its conjugate) lies in this cluster's square.
+    fn covers(&self, z: Complex64, mirrored: bool) -> bool {
+        let inside = |z: Complex64| {
+            (z.re - self.s.re).abs() <= self.radius && (z.im - self.s.im).abs() <= self.radius
+        };
+        self.radius > 0.0 && (inside(z) || (mirrored && inside(z.conj())))
+    }
+}
+
+/// The state of one computation.
+struct Finder<'a> {
+    q: &'a Quasipolynomial,
+    settings: &'a RootSettings,
+    mirrored: bool,
+    found: Vec<Found>,
+    counters: Counters,
+}
+
+/// Subdivision cell: a rectangle, its certified count, the grid step to map it with, its depth.
+struct Cell {
+    rect: Rect,
+    mirrored: bool,
+    count: usize,
+    step: f64,
+    depth: usize,
+}
+
+impl Finder<'_> {
+    /// Roots found inside `rect` (half-open on the upper and right edges, so that cells of a
+    /// subdivision share none), with mirror images when `mirrored`.
+    fn found_in(&self, rect: &Rect, mirrored: bool) -> usize {
+        self.found
+            .iter()
+            .filter(|f| {
+                f.s.re >= rect.re_min
+                    && f.s.re < rect.re_max
+                    && f.s.im < rect.im_max
+                    && (f.s.im >= rect.im_min || (mirrored && f.s.im >= 0.0))
+            })
+            .map(|f| {
+                if mirrored && f.s.im > 0.0 {
+                    2 * f.multiplicity
+                } else {
+                    f.multiplicity
+                }
+            })
+            .sum()
+    }
+
+    /// Certified count of a cell, counting its evaluations.
+    fn count(&mut self, rect: &Rect, mirrored: bool) -> Result<usize, TooClose> {
+        let c = count_roots(self.q, rect, mirrored, self.settings.parallel)?;
+        self.counters.contour_evaluations += c.evaluations;
+        Ok(c.roots)
+    }
+
+    /// Whether `z` lies in a cluster already counted.
+    fn in_cluster(&self, z: Complex64) -> bool {
+        self.found.iter().any(|f| f.covers(z, self.mirrored))
+    }
+
+    /// Adds a root unless it is already known; a cluster replaces the roots inside it.
+    fn add(&mut self, mut s: Complex64, multiplicity: usize, radius: f64) {
+        if self.mirrored && s.im < 0.0 {
+            s = s.conj();
+        }
+        if self.in_cluster(s) {
+            return;
+        }
+        let tol = 1e-9 * modulus(s).max(1.0);
+        if let Some(f) = self.found.iter_mut().find(|f| modulus(f.s - s) <= tol) {
+            f.multiplicity = f.multiplicity.max(multiplicity);
+            return;
+        }
+        let new = Found {
+            s,
+            multiplicity,
+            radius,
+        };
+        let mirrored = self.mirrored;
+        self.found.retain(|f| !new.covers(f.s, mirrored));
+        self.found.push(new);
+    }
+
+    /// Maps a cell, refines its estimates, and records the roots.
+    fn map_cell(&mut self, rect: &Rect, step: f64) {
+        let grid = Grid::map(self.q, rect, step, self.settings.parallel);
+        self.counters.grid_nodes += grid.nodes();
+        let estimates = grid.estimates(self.settings.parallel);
+        self.counters.estimates += estimates.len();
+        // Newton from every estimate in parallel (pure), then the results are taken in the
+        // estimates' order, so the outcome does not depend on the thread count.
+        let (q, tol, iterations) = (
+            self.q,
+            self.settings.newton,
+            self.settings.max_newton_iterations,
+        );
+        let runs: Vec<_> = if self.settings.parallel && estimates.len() >= 16 {
+            estimates
+                .par_iter()
+                .map(|&e| newton(q, e, tol, iterations, 2.0 * step))
+                .collect()
+        } else {
+            estimates
+                .iter()
+                .map(|&e| newton(q, e, tol, iterations, 2.0 * step))
+                .collect()
+        };
+        for (e, run) in estimates.into_iter().zip(runs) {
+            self.refine_from(e, run, step, 0);
+        }
+    }
+
+    /// Newton from an estimate; local re-mapping when it moves away or does not converge.
+    fn refine_estimate(&mut self, e: Complex64, step: f64, level: usize) {
+        if self.in_cluster(e) {
+            return;
+        }
+        let run = newton(
+            self.q,
+            e,
+            self.settings.newton,
+            self.settings.max_newton_iterations,
+            2.0 * step,
+        );
+        self.refine_from(e, run, step, level);
+    }
+
+    /// Takes the Newton run from estimate `e` (of a grid with this step) further.
+    fn refine_from(&mut self, e: Complex64, run: newton::NewtonRun, step: f64, level: usize) {
+        if self.in_cluster(e) {
+            return;
+        }
+        let tol = self.settings.newton;
+        self.counters.newton_iterations += run.iterations;
+        match run.end {
+            NewtonEnd::Converged => self.accept(run.s, step),
+            NewtonEnd::MovedAway | NewtonEnd::NotConverged if level < 2 => {
+                self.counters.local_refinements += 1;
+                let local = Rect {
+                    re_min: e.re - 2.0 * step,
+                    re_max: e.re + 2.0 * step,
+                    im_min: e.im - 2.0 * step,
+                    im_max: e.im + 2.0 * step,
+                };
+                let fine = step / 4.0;
+                let grid = Grid::map(self.q, &local, fine, self.settings.parallel);
+                self.counters.grid_nodes += grid.nodes();
+                let estimates = grid.estimates(self.settings.parallel);
+                self.counters.estimates += estimates.len();
+                let before = self.found.len();
+                for e2 in estimates {
+                    self.refine_estimate(e2, fine, level + 1);
+                }
+                if self.found.len() == before && run.end == NewtonEnd::NotConverged {
+                    self.try_cluster(run.s, step);
+                }
+            }
+            NewtonEnd::NotConverged => self.try_cluster(run.s, step),
+            NewtonEnd::MovedAway => {
+                // an unrestricted run may still land on a root: accepting a verified root is
+                // never wrong, and completeness is the count's business
+                let free = newton(
+                    self.q,
+                    e,
+                    tol,
+                    self.settings.max_newton_iterations,
+                    f64::INFINITY,
+                );
+                self.counters.newton_iterations += free.iterations;
+                if free.end == NewtonEnd::Converged {
+                    self.accept(free.s, step);
+                }
+            }
+        }
+    }
+
+    /// Counts the roots around a point where Newton stalled (a multiple root in rounding
+    /// noise) and records them as one root with multiplicity.
+    fn try_cluster(&mut self, s: Complex64, step: f64) {
+        if self.in_cluster(s) {
+            return;
+        }
+        let scale = modulus(s).max(1.0);
+        // real coefficients: a cluster near the axis is centred on it
+        // the square may grow well beyond the grid step: it stops growing when another root
+        // would enter it
+        let rho_max = 16.0 * step + 0.1 * scale;
+        if let Some(c) = cluster(self.q, s, 1e-6 * scale, rho_max, true) {
+            self.counters.contour_evaluations += c.evaluations;
+            self.counters.clusters += 1;
+            if c.multiplicity > 1 {
+                self.add(c.centre, c.multiplicity, c.radius);
+            } else {
+                self.add(c.centre, 1, 0.0);
+            }
+        }
+    }
+
+    /// Records a converged Newton result after checking it: residual at rounding level,
+    /// real-axis polishing, and a multiplicity check for ill-conditioned roots.
+    fn accept(&mut self, s: Complex64, step: f64) {
+        if self.in_cluster(s) {
+            return;
+        }
+        let (v, dv) = self.q.eval_with_derivative(s);
+        let scale = self.q.term_scale(s);
+        if modulus(v) > 1e-8 * scale {
+            return; // Newton's step was small but this is no root
+        }
+        let size = modulus(s).max(1.0);
+        let mut s = s;
+        if self.mirrored && s.im.abs() <= 1e-8 * size {
+            if let Some((x, k)) = newton_real(self.q, s.re, self.settings.newton, 1e-6 * size) {
+                self.counters.newton_iterations += k;
+                s = Complex64::new(x, 0.0);
+            }
+        }
+        // an ill-conditioned root may be multiple: count around it
+        let condition = scale / (modulus(dv) * size);
+        // (NaN, from a vanishing derivative, counts as ill-conditioned)
+        if condition.partial_cmp(&1e7) != Some(std::cmp::Ordering::Less) {
+            self.try_cluster(s, step);
+            return;
+        }
+        self.add(s, 1, 0.0);
+    }
+
+    /// Splits a cell into sub-cells of at most about 64 x 64 nodes of its step (at least two),
+    /// each with its certified count; retries with shifted cut lines when a cut passes through
+    /// a root. `None` if no cut could be certified.
+    fn split(&mut self, cell: &Cell) -> Option<Vec<Cell>> {
+        let r = cell.rect;
+        let mut kx = (r.width() / (64.0 * cell.step)).ceil().max(1.0) as usize;
+        let mut ky = (r.height() / (64.0 * cell.step)).ceil().max(1.0) as usize;
+        if kx * ky == 1 {
+            if r.width() >= r.height() {
+                kx = 2;
+            } else {
+                ky = 2;
+            }
+        }
+        'attempt: for attempt in 0..6 {
+            // cut positions, shifted off the middle on retries (irrational-looking fractions)
+            let shift = [0.0, 0.137, -0.211, 0.293, -0.317, 0.389][attempt];
+            let cuts = |k: usize, lo: f64, hi: f64| -> Vec<f64> {
+                let w = (hi - lo) / k as f64;
+                let mut v: Vec<f64> = (0..=k)
+                    .map(|i| {
+                        if i == 0 || i == k {
+                            lo + w * i as f64
+                        } else {
+                            lo + w * (i as f64 + shift)
+                        }
+                    })
+                    .collect();
+                v[k] = hi;
+                v
+            };
+            let xs = cuts(kx, r.re_min, r.re_max);
+            let ys = cuts(ky, r.im_min, r.im_max);
+            let mut cells = Vec::with_capacity(kx * ky);
+            let mut total = 0;
+            for j in 0..ky {
+                for i in 0..kx {
+                    let rect = Rect {
+                        re_min: xs[i],
+                        re_max: xs[i + 1],
+                        im_min: ys[j],
+                        im_max: ys[j + 1],
+                    };
+                    let mirrored = cell.mirrored && j == 0;
+                    let Ok(count) = self.count(&rect, mirrored) else {
+                        continue 'attempt;
+                    };
+                    total += if cell.mirrored && j > 0 {
+                        2 * count
+                    } else {
+                        count
+                    };
+                    cells.push(Cell {
+                        rect,
+                        mirrored,
+                        count,
+                        step: cell.step / 2.0,
+                        depth: cell.depth + 1,
+                    });
+                }
+            }
+            if total == cell.count {
+                return Some(cells);
+            }
+        }
+        None
+    }
+}
+
+/// The roots of `q` in `region`, verified by the argument principle; see the module docs.
+///
+/// Errors only for input that makes the work meaningless (invalid region or settings, a grid
+/// beyond `max_grid_nodes`); a computation that ran returns a report whose `status` says
+/// whether it is complete.
+pub fn find_roots(
+    q: &Quasipolynomial,
+    region: &Region,
+    settings: &RootSettings,
+) -> Result<RootReport, RootError> {
+    find_roots_near(q, region, settings, &[])
+}
+
+/// [`find_roots`] with guesses, e.g. the roots of a neighbouring point of a parameter map:
+/// Newton's method is run from each guess first, and if the roots found add up to the
+/// argument-principle count the grid is never mapped. The count certifies the result exactly
+/// as in [`find_roots`]; guesses only save work.
+pub fn find_roots_near(
+    q: &Quasipolynomial,
+    region: &Region,
+    settings: &RootSettings,
+    guesses: &[Complex64],
+) -> Result<RootReport, RootError> {
+    region.validate()?;
+    settings.validate()?;
+    // Coefficients are real: mirror when the region is the upper half of a symmetric one.
+    let symmetric = region.im_min < 0.0 && (region.im_min + region.im_max).abs() <= 0.0;
+    let mirrored = region.im_min == 0.0 || symmetric;
+    let upper = Region {
+        im_min: if mirrored { 0.0 } else { region.im_min },
+        ..*region
+    };
+    let mut finder = Finder {
+        q,
+        settings,
+        mirrored,
+        found: Vec::new(),
+        counters: Counters::default(),
+    };
+
+    // The grid cannot be coarser than the heuristic without its count term: refuse a region
+    // that could not be mapped before spending anything on its contour.
+    {
+        let (w, h) = (upper.re_max - upper.re_min, upper.im_max - upper.im_min);
+        let coarsest = settings
+            .grid_step
+            .unwrap_or_else(|| grid_step_heuristic(q, w, if mirrored { 2.0 * h } else { h }, 0));
+        let nodes = ((w / coarsest).ceil() + 3.0) * ((h / coarsest).ceil() + 3.0);
+        if nodes > settings.max_grid_nodes as f64 {
+            return Err(RootError::GridTooLarge {
+                nodes: nodes.min(usize::MAX as f64) as usize,
+                step: coarsest,
+                limit: settings.max_grid_nodes,
+            });
+        }
+    }
+
+    // The verification region: enlarged by a hair so roots on the edges are interior, more if
+    // the contour passes too close to a root.
+    let size = upper.re_max - upper.re_min + upper.im_max - upper.im_min;
+    let mut margin = 1e-6 * size;
+    let mut verified = None;
+    let mut failure = None;
+    for _ in 0..6 {
+        let rect = Rect {
+            re_min: upper.re_min - margin,
+            re_max: upper.re_max + margin,
+            im_min: if mirrored { 0.0 } else { upper.im_min - margin },
+            im_max: upper.im_max + margin,
+        };
+        match finder.count(&rect, mirrored) {
+            Ok(n) => {
+                verified = Some((rect, n));
+                break;
+            }
+            Err(e) => {
+                failure = Some(e);
+                if e.budget {
+                    break; // a larger margin will not make the contour cheaper
+                }
+                margin *= 10.0;
+            }
+        }
+    }
+    let neutral_strip = bound::neutral_strip(q);
+    let Some((vrect, winding)) = verified else {
+        let reason = match failure {
+            Some(TooClose { at, budget: true }) => format!(
+                "argument principle: the step budget ran out near {at} (a very long contour or a multiple root's rounding noise on it)"
+            ),
+            Some(TooClose { at, .. }) => {
+                format!("argument principle: the contour cannot be kept off a root near {at}")
+            }
+            None => "argument principle: no contour was tried".to_string(),
+        };
+        return Ok(RootReport {
+            status: Status::NotConverged { reason },
+            roots: Vec::new(),
+            count: 0,
+            region: *region,
+            verification_region: *region,
+            mirrored,
+            grid_step: f64::NAN,
+            kind: q.kind(),
+            neutral_strip,
+            counters: finder.counters,
+        });
+    };
+    finder.counters.winding = winding;
+    let (w, h) = (vrect.width(), vrect.height());
+    let area_height = if mirrored { 2.0 * h } else { h };
+    let step = settings
+        .grid_step
+        .unwrap_or_else(|| grid_step_heuristic(q, w, area_height, winding));
+    let nodes = ((w / step).ceil() + 3.0) * ((h / step).ceil() + 3.0);
+    if nodes > settings.max_grid_nodes as f64 {
+        return Err(RootError::GridTooLarge {
+            nodes: nodes.min(usize::MAX as f64) as usize,
+            step,
+            limit: settings.max_grid_nodes,
+        });
+    }
+
+    // Continuation: Newton from the guesses; their roots may complete the count already.
+    if winding > 0 && !guesses.is_empty() {
+        let scale = w.max(h);
+        for &g in guesses {
+            let run = newton(q, g, settings.newton, settings.max_newton_iterations, scale);
+            finder.counters.newton_iterations += run.iterations;
+            if run.end == NewtonEnd::Converged {
+                finder.accept(run.s, step);
+            }
+        }
+    }
+
+    // Map, count, and refine the cells whose count is not matched.
+    let mut unresolved = Vec::new();
+    if winding > 0 && finder.found_in(&vrect, mirrored) != winding {
+        let mut queue = vec![Cell {
+            rect: vrect,
+            mirrored,
+            count: winding,
+            step,
+            depth: 0,
+        }];
+        let mut first = true;
+        while let Some(cell) = queue.pop() {
+            if !first {
+                finder.counters.refinements += 1;
+            }
+            first = false;
+            finder.map_cell(&cell.rect, cell.step);
+            if finder.found_in(&cell.rect, cell.mirrored) == cell.count {
+                continue;
+            }
+            if cell.depth >= settings.max_refinements {
+                unresolved.push(cell);
+                continue;
+            }
+            match finder.split(&cell) {
+                Some(children) => {
+                    // deepest-first in a fixed order: deterministic
+                    for child in children.into_iter().rev() {
+                        if finder.found_in(&child.rect, child.mirrored) != child.count {
+                            queue.push(child);
+                        }
+                    }
+                }
+                None => unresolved.push(cell),
+            }
+        }
+    }
+    // A cell can be left unmatched only if its roots were found from a neighbour's estimate
+    // after it was mapped: recount those against the final list.
+    unresolved.retain(|c| finder.found_in(&c.rect, c.mirrored) != c.count);
+
+    let found_total = finder.found_in(&vrect, mirrored);
+    let status = if unresolved.is_empty() && found_total == winding {
+        Status::Verified
+    } else {
+        Status::CountMismatch {
+            expected: winding,
+            found: found_total,
+        }
+    };
+    let mut roots: Vec<Root> = finder
+        .found
+        .iter()
+        .filter(|f| upper.contains(f.s))
+        .map(|f| make_root(q, f.s, f.multiplicity, false))
+        .collect();
+    sort_roots(&mut roots);
+    let count = roots.iter().map(|r| r.multiplicity).sum::<usize>()
+        + if symmetric {
+            roots
+                .iter()
+                .filter(|r| r.im > 0.0)
+                .map(|r| r.multiplicity)
+                .sum::<usize>()
+        } else {
+            0
+        };
+    if mirrored && (symmetric || settings.conjugates) {
+        let images: Vec<Root> = roots
+            .iter()
+            .filter(|r| r.im > 0.0)
+            .map(|r| make_root(q, r.s().conj(), r.multiplicity, !symmetric))
+            .collect();
+        roots.extend(images);
+    }
+    Ok(RootReport {
+        status,
+        roots,
+        count,
+        region: *region,
+        verification_region: Region {
+            re_min: vrect.re_min,
+            re_max: vrect.re_max,
+            im_min: if mirrored {
+                -vrect.im_max
+            } else {
+                vrect.im_min
+            },
+            im_max: vrect.im_max,
+        },
+        mirrored,
+        grid_step: step,
+        kind: q.kind(),
+        neutral_strip,
+        counters: finder.counters,
+    })
+}
+
+fn make_root(q: &Quasipolynomial, s: Complex64, multiplicity: usize, conjugate: bool) -> Root {
+    let (v, dv) = q.eval_with_derivative(s);
+    let scale = q.term_scale(s);
+    Root {
+        re: s.re,
+        im: s.im,
+        multiplicity,
+        residual: modulus(v),
+        relative_residual: modulus(v) / scale,
+        condition: (multiplicity == 1).then(|| scale / (modulus(dv) * modulus(s).max(1.0))),
+        conjugate,
+    }
+}
+
+/// Rightmost first, then by imaginary part, descending.
+fn sort_roots(roots: &mut [Root]) {
+    roots.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
+}

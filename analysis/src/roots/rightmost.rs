@@ -1,0 +1,138 @@
+//! Rightmost roots: every root above a floor, with the region that provably holds them.
+
+use super::bound;
+use super::{Region, Root, RootError, RootReport, RootSettings, Status, find_roots};
+use crate::check::finite;
+use crate::quasipoly::{Kind, Quasipolynomial};
+use num_complex::Complex64;
+use serde::{Deserialize, Serialize};
+
+/// A region that provably holds every root of a retarded `q` (or a neutral one right of its
+/// strip) with `Re s >= sigma`: `[sigma, R] x [0, R]` with `R = R(sigma)` the modulus bound of
+/// the module `bound` (each root has `|s| <= R`, hence `Re s <= R`).
+pub fn region_above(q: &Quasipolynomial, sigma: f64) -> Result<Region, RootError> {
+    finite("sigma", sigma)?;
+    let why = || match q.kind() {
+        Kind::Advanced => "the quasipolynomial is of advanced type".to_string(),
+        _ => format!(
+            "a neutral quasipolynomial has infinitely many roots right of any sigma left of its strip {:?}",
+            bound::neutral_strip(q).unwrap_or([f64::NAN; 2])
+        ),
+    };
+    let r =
+        bound::modulus_bound(q, sigma).ok_or_else(|| RootError::Unbounded { sigma, why: why() })?;
+    // a region with positive area even when no root can lie right of sigma
+    let r = r.max(sigma.abs()).max(1.0);
+    Region::new(sigma, r.max(sigma + 1.0), 0.0, r)
+}
+
+/// The rightmost roots with a certificate of completeness.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Rightmost {
+    /// Largest real part of a root (spectral abscissa), when some root was found.
+    pub abscissa: Option<f64>,
+    /// Every root with `Re s >= sigma` (upper half and real), rightmost first.
+    pub roots: Vec<Root>,
+    /// The floor: all roots with `Re s >= sigma` are in `roots` when `status` is `Verified`.
+    pub sigma: f64,
+    /// The last computation (its status certifies the result).
+    pub report: RootReport,
+}
+
+/// The roots of `q` with `Re s >= sigma`, for a `sigma` lowered from `sigma_start` until `accept`
+/// is satisfied by the roots found or `sigma` reaches `sigma_min`. `|sigma|` doubles while
+/// below `2 / tau_max`, then grows by `2 / tau_max` per stage.
+/// Each stage maps the region of [`region_above`], which holds every root with `Re s >= sigma`,
+/// so the result is complete when its report is `Verified`.
+pub fn roots_above(
+    q: &Quasipolynomial,
+    sigma_start: f64,
+    sigma_min: f64,
+    settings: &RootSettings,
+    accept: impl Fn(&[Root]) -> bool,
+) -> Result<Rightmost, RootError> {
+    finite("sigma_start", sigma_start)?;
+    finite("sigma_min", sigma_min)?;
+    let settings = RootSettings {
+        conjugates: false,
+        ..settings.clone()
+    };
+    let mut sigma = sigma_start;
+    loop {
+        let region = region_above(q, sigma)?;
+        let report = find_roots(q, &region, &settings)?;
+        let roots: Vec<Root> = report
+            .roots
+            .iter()
+            .filter(|r| r.re >= sigma)
+            .copied()
+            .collect();
+        let done = accept(&roots) || report.status != Status::Verified;
+        if done || sigma <= sigma_min {
+            return Ok(Rightmost {
+                abscissa: roots.first().map(|r| r.re),
+                roots,
+                sigma,
+                report,
+            });
+        }
+        // R(sigma) grows like e^{tau_max |sigma|}: double |sigma| while that is cheap, then
+        // step by 2 / tau_max, so the region grows by at most e^2 in size per stage
+        let max_step = 2.0 / q.max_delay().max(f64::MIN_POSITIVE);
+        sigma = (sigma - (sigma.abs() + 1.0).min(max_step)).max(sigma_min);
+    }
+}
+
+/// The spectral abscissa (largest real part of a root) of a retarded `q`, with the rightmost
+/// roots: `sigma` is lowered from `-1` until some root is found, down to `sigma_min`.
+pub fn rightmost(
+    q: &Quasipolynomial,
+    sigma_min: f64,
+    settings: &RootSettings,
+) -> Result<Rightmost, RootError> {
+    roots_above(q, -1.0, sigma_min, settings, |roots| !roots.is_empty())
+}
+
+/// The decay margin of a design with the pair `+-i wd` on the axis: the largest real part of
+/// the other roots.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DecayMargin {
+    /// The largest real part of the roots other than the designed pair (`None` if none was
+    /// found above `sigma_min`).
+    pub margin: Option<f64>,
+    /// The root found at `i wd` (its real part shows how exactly the pair sits on the axis).
+    pub designed: Option<Root>,
+    /// The other roots with `Re s >= sigma`, rightmost first.
+    pub others: Vec<Root>,
+    /// The computation behind it (its status certifies completeness).
+    pub rightmost: Rightmost,
+}
+
+/// The decay margin of `q` around the designed pair `+-i wd`: roots with `Re s >= sigma` for a
+/// lowered `sigma` until a root other than `i wd` (farther than `1e-6 max(1, wd)`) is found.
+pub fn decay_margin(
+    q: &Quasipolynomial,
+    wd: f64,
+    sigma_min: f64,
+    settings: &RootSettings,
+) -> Result<DecayMargin, RootError> {
+    finite("wd", wd)?;
+    let target = Complex64::new(0.0, wd);
+    let near = move |r: &Root| (r.s() - target).norm() <= 1e-6 * wd.abs().max(1.0);
+    let rightmost = roots_above(q, -1.0, sigma_min, settings, |roots| {
+        roots.iter().any(|r| !near(r))
+    })?;
+    let designed = rightmost.roots.iter().find(|r| near(r)).copied();
+    let others: Vec<Root> = rightmost
+        .roots
+        .iter()
+        .filter(|r| !near(r))
+        .copied()
+        .collect();
+    Ok(DecayMargin {
+        margin: others.first().map(|r| r.re),
+        designed,
+        others,
+        rightmost,
+    })
+}

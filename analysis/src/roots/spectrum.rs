@@ -1,0 +1,70 @@
+//! The certified spectrum above a floor: every root with `Re s >= floor`, and how many lie in
+//! the open right half-plane. Maps, sensitivity and Monte Carlo all count roots this way.
+
+use super::{Root, RootError, RootSettings, Status, find_roots_near, region_above};
+use crate::quasipoly::Quasipolynomial;
+use num_complex::Complex64;
+use serde::{Deserialize, Serialize};
+
+/// A root with `|Re s| <= ON_AXIS max(1, |s|)` is taken to be on the imaginary axis, not in
+/// the right half-plane: far above the rounding of a root computed to ~1e-16 relative
+/// (condition numbers of the DR's roots are O(1)), far below any physical growth rate.
+pub const ON_AXIS: f64 = 1e-12;
+
+/// Every root with `Re s >= floor` of `q`, with the right-half-plane count.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Spectrum {
+    /// The floor.
+    pub floor: f64,
+    /// The roots with `Re s >= floor`, upper half-plane and real, rightmost first.
+    pub roots: Vec<Root>,
+    /// Roots with `Re s > ON_AXIS max(1, |s|)`, conjugates counted, with multiplicity.
+    pub rhp_count: usize,
+    /// The root finder's status (only `Verified` certifies the count).
+    pub status: Status,
+    /// Grid nodes mapped.
+    pub grid_nodes: usize,
+    /// Evaluations on argument-principle contours.
+    pub contour_evaluations: usize,
+}
+
+/// The roots of `q` with `Re s >= floor` (retarded `q`), from guesses where given.
+pub fn spectrum_above(
+    q: &Quasipolynomial,
+    floor: f64,
+    settings: &RootSettings,
+    guesses: &[Complex64],
+) -> Result<Spectrum, RootError> {
+    let region = region_above(q, floor)?;
+    let settings = RootSettings {
+        conjugates: false,
+        ..settings.clone()
+    };
+    let report = find_roots_near(q, &region, &settings, guesses)?;
+    let roots: Vec<Root> = report
+        .roots
+        .iter()
+        .filter(|r| r.re >= floor)
+        .copied()
+        .collect();
+    // a root within rounding of the axis (the designed pair: |Re s| ~ 1e-16 |s|) is on it
+    let rhp_count = roots
+        .iter()
+        .filter(|r| r.re > ON_AXIS * r.s().norm().max(1.0))
+        .map(|r| {
+            if r.im > 0.0 {
+                2 * r.multiplicity
+            } else {
+                r.multiplicity
+            }
+        })
+        .sum();
+    Ok(Spectrum {
+        floor,
+        roots,
+        rhp_count,
+        status: report.status,
+        grid_nodes: report.counters.grid_nodes,
+        contour_evaluations: report.counters.contour_evaluations,
+    })
+}

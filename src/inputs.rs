@@ -1,0 +1,114 @@
+//! Inputs: command-line flags over a parameter file, parsed and validated once into a plant
+//! and design inputs. Every command that designs a DR goes through [`DesignArgs`], so the
+//! design a command reports is the design it analyses or simulates.
+
+use crate::config::Config;
+use analysis::design::{Design, DesignInput, VirtualDamping, design};
+use analysis::plant::Plant;
+use anyhow::{Context, anyhow};
+use clap::Args;
+use std::path::PathBuf;
+
+/// Flags shared by every command that designs a DR (`design`, and later `roots --design`,
+/// `sensitivity`).
+#[derive(Debug, Clone, Args)]
+pub struct DesignArgs {
+    /// Mass m in kg (Table I: 1.861).
+    #[arg(long, allow_negative_numbers = true)]
+    pub m: Option<f64>,
+    /// Damping c in N s/m (Table I: 2.495).
+    #[arg(long, allow_negative_numbers = true)]
+    pub c: Option<f64>,
+    /// Stiffness k in N/m (Table I: 355.6).
+    #[arg(long, allow_negative_numbers = true)]
+    pub k: Option<f64>,
+    /// Delay h in s; Theorem 1 needs bound (8) (paper: 0.012).
+    #[arg(long, allow_negative_numbers = true)]
+    pub h: Option<f64>,
+    /// Desired frequency wd in rad/s, in (0, w_hat) (paper: 13.823 and 16.537).
+    #[arg(long, allow_negative_numbers = true)]
+    pub wd: Option<f64>,
+    /// Virtual damping kd in N s/m (default: the minimal (1 - 2 zeta) m wn).
+    #[arg(long, allow_negative_numbers = true)]
+    pub kd: Option<f64>,
+    /// Design even where Theorem 1 does not apply (d < 1 or h outside (8)).
+    #[arg(long)]
+    pub outside_theorem: bool,
+    /// Parameter file (TOML, e.g. data/paper.toml); flags override its values.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+}
+
+impl DesignArgs {
+    /// The parameter file the flags name, or `fallback` without `--config`.
+    pub fn config_or(&self, fallback: impl FnOnce() -> Config) -> anyhow::Result<Config> {
+        match &self.config {
+            Some(path) => Config::load(path),
+            None => Ok(fallback()),
+        }
+    }
+
+    /// The plant and the design inputs (one per frequency), flags over `config`.
+    pub fn resolve_in(&self, config: &Config) -> anyhow::Result<(Plant, Vec<DesignInput>)> {
+        let config = config.clone();
+        let plant_cfg = config.plant;
+        let design_cfg = config.design.unwrap_or_default();
+        let pick = |flag: Option<f64>, file: Option<f64>, what: &str| {
+            flag.or(file).ok_or_else(|| anyhow!("missing {what}"))
+        };
+        let plant = Plant {
+            m: pick(
+                self.m,
+                plant_cfg.map(|p| p.m),
+                "--m (or [plant] m in --config)",
+            )?,
+            c: pick(
+                self.c,
+                plant_cfg.map(|p| p.c),
+                "--c (or [plant] c in --config)",
+            )?,
+            k: pick(
+                self.k,
+                plant_cfg.map(|p| p.k),
+                "--k (or [plant] k in --config)",
+            )?,
+        };
+        let h = pick(self.h, design_cfg.h, "--h (or [design] h in --config)")?;
+        let wds = match (self.wd, &design_cfg.wd) {
+            (Some(wd), _) => vec![wd],
+            (None, Some(list)) => list.values(),
+            (None, None) => return Err(anyhow!("missing --wd (or [design] wd in --config)")),
+        };
+        let virtual_damping = match (self.kd, design_cfg.virtual_damping) {
+            (Some(kd), _) => VirtualDamping::Given(kd),
+            (None, Some(k)) => k.into(),
+            (None, None) => VirtualDamping::Minimal,
+        };
+        let inputs = wds
+            .into_iter()
+            .map(|wd| DesignInput {
+                h,
+                wd,
+                virtual_damping,
+                allow_outside_theorem: self.outside_theorem,
+            })
+            .collect();
+        Ok((plant, inputs))
+    }
+
+    /// Every design the flags ask for (parameter file: `--config`, or none).
+    pub fn designs(&self) -> anyhow::Result<Vec<Design>> {
+        self.designs_in(&self.config_or(Config::default)?)
+    }
+
+    /// Every design the flags ask for, flags over `config`.
+    pub fn designs_in(&self, config: &Config) -> anyhow::Result<Vec<Design>> {
+        let (plant, inputs) = self.resolve_in(config)?;
+        inputs
+            .iter()
+            .map(|input| {
+                design(&plant, input).with_context(|| format!("design for wd = {}", input.wd))
+            })
+            .collect()
+    }
+}
