@@ -48,11 +48,11 @@ impl DesignArgs {
         }
     }
 
-    /// The plant and the design inputs (one per frequency), flags over `config`.
-    pub fn resolve_in(&self, config: &Config) -> anyhow::Result<(Plant, Vec<DesignInput>)> {
-        let config = config.clone();
+    /// The plant, delay and virtual damping, flags over `config`: everything of a design but
+    /// its frequency (what the boundary of Gamma depends on).
+    pub fn loop_in(&self, config: &Config) -> anyhow::Result<(Plant, f64, VirtualDamping)> {
         let plant_cfg = config.plant;
-        let design_cfg = config.design.unwrap_or_default();
+        let design_cfg = config.design.clone().unwrap_or_default();
         let pick = |flag: Option<f64>, file: Option<f64>, what: &str| {
             flag.or(file).ok_or_else(|| anyhow!("missing {what}"))
         };
@@ -74,16 +74,27 @@ impl DesignArgs {
             )?,
         };
         let h = pick(self.h, design_cfg.h, "--h (or [design] h in --config)")?;
-        let wds = match (self.wd, &design_cfg.wd) {
-            (Some(wd), _) => vec![wd],
-            (None, Some(list)) => list.values(),
-            (None, None) => return Err(anyhow!("missing --wd (or [design] wd in --config)")),
-        };
         let virtual_damping = match (self.kd, design_cfg.virtual_damping) {
             (Some(kd), _) => VirtualDamping::Given(kd),
             (None, Some(k)) => k.into(),
             (None, None) => VirtualDamping::Minimal,
         };
+        Ok((plant, h, virtual_damping))
+    }
+
+    /// The plant and the design inputs (one per frequency), flags over `config`.
+    pub fn resolve_in(&self, config: &Config) -> anyhow::Result<(Plant, Vec<DesignInput>)> {
+        let (plant, h, virtual_damping) = self.loop_in(config)?;
+        let wds = match (self.wd, config.design.as_ref().and_then(|d| d.wd.as_ref())) {
+            (Some(wd), _) => vec![wd],
+            (None, Some(list)) => list.values(),
+            (None, None) => return Err(anyhow!("missing --wd (or [design] wd in --config)")),
+        };
+        if wds.is_empty() {
+            return Err(anyhow!(
+                "[design] wd is an empty list: give at least one frequency"
+            ));
+        }
         let inputs = wds
             .into_iter()
             .map(|wd| DesignInput {

@@ -3,16 +3,9 @@
 
 mod common;
 
-use serde_json::Value;
-use std::process::{Command, Output};
+use common::drtk;
 
-fn drtk(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_drtk"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
-}
+use serde_json::Value;
 
 const PAPER: [&str; 11] = [
     "design", "--m", "1.861", "--c", "2.495", "--k", "355.6", "--h", "0.012", "--wd", "13.823",
@@ -700,4 +693,119 @@ fn identify_reads_csv_writes_a_plant_and_names_bad_lines() {
         &["bad.csv, line 1", "no column 't'", "--columns"],
     );
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The control force of a simulation CSV against the law with the design's numbers:
+/// `u = -g1 x(t-h) - g2 v(t-h) - kd v(t)` from the CSV's own columns, lag `h / step` rows.
+fn max_law_error(csv: &std::path::Path, x: &str, v: &str, d: &Value, g: (f64, f64)) -> f64 {
+    let mut r = csv::Reader::from_path(csv).unwrap();
+    let head = r.headers().unwrap().clone();
+    let col = |n: &str| head.iter().position(|h| h == n).unwrap();
+    let (ix, iv, iu, it) = (col(x), col(v), col("u"), col("t"));
+    let rows: Vec<Vec<f64>> = r
+        .records()
+        .map(|rec| rec.unwrap().iter().map(|c| c.parse().unwrap()).collect())
+        .collect();
+    let step = rows[1][it] - rows[0][it];
+    let lag = (d["h"].as_f64().unwrap() / step).round() as usize;
+    let kd = d["kd"].as_f64().unwrap();
+    let mut worst = 0.0f64;
+    for (i, row) in rows.iter().enumerate().skip(lag) {
+        let u = row[iu];
+        if u.abs() > 0.0 {
+            let law = -g.0 * rows[i - lag][ix] - g.1 * rows[i - lag][iv] - kd * row[iv];
+            worst = worst.max((u - law).abs() / law.abs().max(1e-3));
+        }
+    }
+    worst
+}
+
+#[test]
+fn a_config_with_its_own_kd_is_the_design_simulated() {
+    use common::{ok, ok_json, tmp};
+    let dir = tmp("kd40");
+    let text = std::fs::read_to_string("data/paper.toml")
+        .unwrap()
+        .replace("virtual_damping = \"minimal\"", "virtual_damping = 40.0");
+    assert!(text.contains("virtual_damping = 40.0"));
+    let config = dir.join("kd40.toml");
+    std::fs::write(&config, text).unwrap();
+    let config = config.to_str().unwrap();
+    let designed: Value = serde_json::from_str(
+        ok(&drtk(&[
+            "design", "--config", config, "--wd", "13.823", "--json",
+        ]))
+        .trim(),
+    )
+    .unwrap();
+    assert!((designed["kd"].as_f64().unwrap() - 40.0).abs() <= 0.0);
+    let (g1, g2) = (
+        designed["g1"].as_f64().unwrap(),
+        designed["g2"].as_f64().unwrap(),
+    );
+    assert!((g1 - 96.98).abs() < 0.01, "{g1}");
+    // ideal, sdof: the summary reports the design, the CSV's u is its law
+    let out = dir.join("sdof.csv");
+    let s = ok_json(&drtk(&[
+        "simulate",
+        "sdof",
+        "--config",
+        config,
+        "--wd",
+        "13.823",
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]));
+    for f in ["g1", "g2", "kd", "h"] {
+        assert_eq!(s["design"][f], designed[f], "{f}");
+    }
+    assert_eq!(s["status"], "oscillating");
+    assert!(max_law_error(&out, "x", "v", &designed, (g1, g2)) < 1e-12);
+    // absorber: the law acts on the absorber's own coordinates
+    let out = dir.join("absorber.csv");
+    let s = ok_json(&drtk(&[
+        "simulate",
+        "absorber",
+        "--config",
+        config,
+        "--wd",
+        "13.823",
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]));
+    assert_eq!(s["design"]["kd"], designed["kd"]);
+    assert!(max_law_error(&out, "xa", "va", &designed, (g1, g2)) < 1e-12);
+    // sampled: the same gains and kd go to the controller
+    let out = dir.join("sampled.csv");
+    let s = ok_json(&drtk(&[
+        "simulate",
+        "sdof",
+        "--config",
+        config,
+        "--wd",
+        "13.823",
+        "--sampled",
+        "--velocity",
+        "exact",
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]));
+    assert_eq!(s["design"]["g1"], designed["g1"]);
+    assert_eq!(s["sampled"]["delay_samples"], 12);
+    // drtk paper runs to the end for this design (exit 1: it is not the paper's), files written
+    let paper = drtk(&["paper", "--config", config, "--out", dir.to_str().unwrap()]);
+    assert_eq!(
+        paper.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&paper.stderr)
+    );
+    let json: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("paper/design.json")).unwrap())
+            .unwrap();
+    assert_eq!(json["designs"][0]["kd"], designed["kd"]);
+    assert_eq!(json["designs"][0]["g1"], designed["g1"]);
 }

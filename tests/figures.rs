@@ -2,37 +2,10 @@
 //! saved results, with its labels and series; PNGs have their size and are not blank; bad
 //! inputs name the file; no system font is needed.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn drtk_env(args: &[&str], env: &[(&str, &str)]) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_drtk"));
-    c.args(args).current_dir(env!("CARGO_MANIFEST_DIR"));
-    for (k, v) in env {
-        c.env(k, v);
-    }
-    c.output().unwrap()
-}
-
-fn drtk(args: &[&str]) -> Output {
-    drtk_env(args, &[])
-}
-
-fn ok(out: &Output) -> String {
-    assert!(
-        out.status.success(),
-        "stderr {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("drtk-figures-{name}-{}", std::process::id()));
-    std::fs::remove_dir_all(&d).ok();
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use common::{drtk, drtk_env, ok, tmp};
+use std::path::Path;
 
 /// Size and pixel statistics of a PNG: (width, height, fraction of non-white pixels, distinct
 /// colours).

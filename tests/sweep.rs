@@ -2,34 +2,12 @@
 //! interruptions; resume after SIGKILL; merge refusing foreign or incomplete results; Slurm
 //! scripts.
 
+mod common;
+
+use common::{drtk, ok, tmp};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 use std::time::{Duration, Instant};
-
-fn drtk(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_drtk"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
-}
-
-fn ok(out: &Output) -> String {
-    assert!(
-        out.status.success(),
-        "stdout {}\nstderr {}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("drtk-sweep-{name}-{}", std::process::id()));
-    std::fs::remove_dir_all(&d).ok();
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 /// An admissible map of the paper's plant: 3 x 2 x 100 points in chunks of 40.
 const ADMISSIBLE: &str = r#"

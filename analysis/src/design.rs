@@ -275,13 +275,8 @@ pub fn design(plant: &Plant, input: &DesignInput) -> Result<Design, DesignError>
     input.validate()?;
     let wn = plant.wn();
     let zeta = plant.zeta();
-    let kd_min = ((1.0 - 2.0 * zeta) * plant.m * wn).max(0.0);
-    let (kd, d) = match input.virtual_damping {
-        // The paper's choice: kd makes zeta_bar = 1/2 exactly, so d = 1 without rounding.
-        VirtualDamping::Minimal if kd_min > 0.0 => (kd_min, 1.0),
-        VirtualDamping::Minimal => (0.0, 2.0 * zeta),
-        VirtualDamping::Given(kd) => (kd, (plant.c + kd) / (plant.m * wn)),
-    };
+    let kd_min = minimal_kd(plant);
+    let (kd, d) = damping(plant, input.virtual_damping);
     let (a, h) = (wn, input.h);
     let admissibility = theorem1(a, d, h);
     if !input.allow_outside_theorem {
@@ -317,6 +312,41 @@ pub fn design(plant: &Plant, input: &DesignInput) -> Result<Design, DesignError>
         theorem_applies: admissibility.applies,
         admissibility,
     })
+}
+
+/// The minimal virtual damping `max(0, (1 - 2 zeta) m wn)` (`docs/theory.md` (10)).
+fn minimal_kd(plant: &Plant) -> f64 {
+    ((1.0 - 2.0 * plant.zeta()) * plant.m * plant.wn()).max(0.0)
+}
+
+/// `(kd, d)` for a virtual-damping choice: the minimal one makes `zeta_bar = 1/2` exactly, so
+/// `d = 1` without rounding (`docs/theory.md` section 4).
+fn damping(plant: &Plant, vd: VirtualDamping) -> (f64, f64) {
+    let kd_min = minimal_kd(plant);
+    match vd {
+        VirtualDamping::Minimal if kd_min > 0.0 => (kd_min, 1.0),
+        VirtualDamping::Minimal => (0.0, 2.0 * plant.zeta()),
+        VirtualDamping::Given(kd) => (kd, (plant.c + kd) / (plant.m * plant.wn())),
+    }
+}
+
+/// The family (5) of a plant under delay `h` and virtual damping `vd`: `a = wn` and
+/// `d = 2 zeta_bar` exactly as [`design`] computes them, without choosing a frequency (the
+/// boundary of Gamma depends on nothing else). Theorem 1 is not checked.
+///
+/// ```
+/// use analysis::design::{VirtualDamping, family};
+/// use analysis::plant::Plant;
+/// let f = family(&Plant::new(1.861, 2.495, 355.6).unwrap(), 0.012, VirtualDamping::Minimal).unwrap();
+/// assert!((f.d - 1.0).abs() < 1e-15);
+/// ```
+pub fn family(plant: &Plant, h: f64, vd: VirtualDamping) -> Result<DrFamily, DesignError> {
+    plant.validate()?;
+    if let VirtualDamping::Given(kd) = vd {
+        nonnegative("kd", kd)?;
+    }
+    let (_, d) = damping(plant, vd);
+    Ok(DrFamily::new(plant.wn(), d, h)?)
 }
 
 /// The first broken condition of Theorem 1 as an error, with `h` bounds in the form of (8).

@@ -1,5 +1,6 @@
 //! `drtk boundary`: trace dGamma for (a, d, h), or for a plant and a delay.
 
+use crate::config::Config;
 use crate::inputs::DesignArgs;
 use crate::report::sig;
 use analysis::boundary::{Boundary, BoundaryPoint, DrFamily, TraceSettings};
@@ -66,18 +67,24 @@ pub fn write_csv(path: &Path, b: &Boundary) -> anyhow::Result<()> {
 
 fn family(cmd: &BoundaryCommand) -> anyhow::Result<DrFamily> {
     if let (Some(a), Some(d)) = (cmd.a, cmd.d) {
+        let plant_flags = [
+            ("--m", cmd.design.m),
+            ("--c", cmd.design.c),
+            ("--k", cmd.design.k),
+        ];
+        if let Some((flag, _)) = plant_flags.iter().find(|(_, v)| v.is_some()) {
+            bail!("{flag} cannot be combined with --a and --d: give (a, d) or the plant, not both");
+        }
         let h = cmd.design.h.ok_or_else(|| anyhow!("missing --h"))?;
         return Ok(DrFamily::new(a, d, h)?);
     }
     if cmd.a.is_some() || cmd.d.is_some() {
         bail!("give both --a and --d, or the plant (--m --c --k [--kd]) and --h");
     }
-    // a plant and a delay: the family of its design (wd does not matter here)
-    let mut args = cmd.design.clone();
-    args.wd = Some(args.wd.unwrap_or(1e-9));
-    args.outside_theorem = true;
-    let d = args.designs()?;
-    Ok(d[0].family())
+    // a plant, a delay and the virtual damping: the family (5), without designing at any wd
+    let config = cmd.design.config_or(Config::default)?;
+    let (plant, h, virtual_damping) = cmd.design.loop_in(&config)?;
+    Ok(analysis::design::family(&plant, h, virtual_damping)?)
 }
 
 /// `--json` output.

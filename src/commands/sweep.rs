@@ -81,6 +81,10 @@ struct SlurmArgs {
     /// Also submit: run the generated submit.sh (needs sbatch).
     #[arg(long)]
     submit: bool,
+    /// Output directory instead of the spec's output.dir (the tasks write and the merge
+    /// reads there; the scripts go to DIR/slurm/).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
 }
 
 fn load(path: &Path) -> anyhow::Result<(Spec, String)> {
@@ -223,14 +227,11 @@ fn run_shard(a: &RunArgs) -> anyhow::Result<bool> {
 
 fn slurm(a: &SlurmArgs) -> anyhow::Result<bool> {
     let (spec, _) = load(&a.spec)?;
-    if a.tasks == 0 {
-        bail!("--tasks must be >= 1");
-    }
     let cwd = std::env::current_dir().context("no working directory")?;
     let exe = std::env::current_exe().context("cannot locate the drtk binary")?;
     let spec_path = std::fs::canonicalize(&a.spec)
         .with_context(|| format!("cannot resolve {}", a.spec.display()))?;
-    let out_dir = cwd.join(&spec.output.dir);
+    let out_dir = cwd.join(a.out.as_deref().unwrap_or(Path::new(&spec.output.dir)));
     let options = SlurmOptions {
         tasks: a.tasks,
         cpus_per_task: a.cpus_per_task,
@@ -238,6 +239,7 @@ fn slurm(a: &SlurmArgs) -> anyhow::Result<bool> {
         partition: a.partition.clone(),
         job_name: a.job_name.clone(),
     };
+    options.validate()?;
     let scripts = sweeps::slurm::write_scripts(&exe, &spec_path, &cwd, &out_dir, &options)
         .with_context(|| format!("cannot write the scripts under {}", out_dir.display()))?;
     println!(

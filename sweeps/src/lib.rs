@@ -12,6 +12,7 @@
 
 pub mod analyses;
 pub mod axis;
+mod checked;
 pub mod merge;
 pub mod plan;
 pub mod run;

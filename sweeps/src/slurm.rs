@@ -22,6 +22,50 @@ pub struct SlurmOptions {
     pub job_name: String,
 }
 
+/// A Slurm option that would break the scripts.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum SlurmError {
+    /// A count below 1.
+    #[error("--{name} = {value}: must be >= 1")]
+    TooSmall {
+        /// The option.
+        name: &'static str,
+        /// Its value.
+        value: usize,
+    },
+    /// A control character (a newline would inject a line into the script), or empty.
+    #[error("--{name}: must be non-empty printable text without control characters")]
+    BadText {
+        /// The option.
+        name: &'static str,
+    },
+}
+
+impl SlurmOptions {
+    /// Checks `tasks >= 1`, `cpus_per_task >= 1`, and that the job name, time and partition are
+    /// non-empty and free of control characters (each becomes one `#SBATCH` line).
+    pub fn validate(&self) -> Result<(), SlurmError> {
+        for (name, value) in [("tasks", self.tasks), ("cpus-per-task", self.cpus_per_task)] {
+            if value < 1 {
+                return Err(SlurmError::TooSmall { name, value });
+            }
+        }
+        let texts = [
+            ("job-name", Some(&self.job_name)),
+            ("time", self.time.as_ref()),
+            ("partition", self.partition.as_ref()),
+        ];
+        for (name, text) in texts {
+            if let Some(t) = text
+                && (t.is_empty() || t.chars().any(char::is_control))
+            {
+                return Err(SlurmError::BadText { name });
+            }
+        }
+        Ok(())
+    }
+}
+
 /// The scripts written.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct SlurmScripts {
@@ -64,9 +108,10 @@ pub fn array_script(
     s +=
         "# shard k/n and threads come from SLURM_ARRAY_TASK_ID/COUNT/MIN and SLURM_CPUS_PER_TASK\n";
     s += &format!(
-        "exec {} sweep run {}\n",
+        "exec {} sweep run {} --out {}\n",
         quote(&exe.display().to_string()),
-        quote(&spec.display().to_string())
+        quote(&spec.display().to_string()),
+        quote(&out_dir.display().to_string())
     );
     s
 }

@@ -164,7 +164,7 @@ pub struct Spec {
     pub fixed: BTreeMap<String, f64>,
     /// The axes, outermost first.
     pub axes: Vec<AxisSpec>,
-    /// The analysis's settings (validated by [`crate::analyses::Analysis::new`]).
+    /// The analysis's settings (validated by the analysis when the spec is parsed).
     pub settings: toml::Table,
     /// Output.
     pub output: Output,
@@ -175,18 +175,36 @@ fn line_of(text: &str, at: usize) -> usize {
     text[..at.min(text.len())].matches('\n').count() + 1
 }
 
+/// A spec error at byte range `span` of `text` (its line is reported).
+pub(crate) fn invalid_at(
+    text: &str,
+    origin: &str,
+    span: std::ops::Range<usize>,
+    field: &str,
+    why: String,
+) -> SpecError {
+    SpecError::Invalid {
+        origin: origin.into(),
+        line: line_of(text, span.start),
+        field: field.into(),
+        why,
+    }
+}
+
 impl Spec {
-    /// Parses and validates a spec; `origin` names the file in errors.
-    pub fn parse(text: &str, origin: &str) -> Result<Self, SpecError> {
+    /// Parses a spec and validates its structure (axes, parameters, output); `origin` names
+    /// the file in errors. Returns the byte range of `[settings]` too, for the analysis's own
+    /// check ([`Spec::parse`], in `checked.rs`, which runs both).
+    pub(crate) fn parse_structure(
+        text: &str,
+        origin: &str,
+    ) -> Result<(Self, std::ops::Range<usize>), SpecError> {
         let raw: RawSpec = toml::from_str(text).map_err(|e| SpecError::Syntax {
             origin: origin.into(),
             message: e.to_string().trim_end().replace('\n', " | "),
         })?;
-        let invalid = |span: std::ops::Range<usize>, field: &str, why: String| SpecError::Invalid {
-            origin: origin.into(),
-            line: line_of(text, span.start),
-            field: field.into(),
-            why,
+        let invalid = |span: std::ops::Range<usize>, field: &str, why: String| {
+            invalid_at(text, origin, span, field, why)
         };
         let known = |name: &Spanned<String>, field: &str| {
             if POINT_PARAMETERS.contains(&name.get_ref().as_str()) {
@@ -315,24 +333,8 @@ impl Spec {
                 chunk_size,
             },
         };
-        // the analysis checks its parameters and settings
-        if let Err(why) = crate::analyses::Analysis::new(&spec) {
-            let span = match (&why, &raw.settings) {
-                (crate::analyses::AnalysisError::Settings(_), Some(s)) => s.span(),
-                _ => 0..0,
-            };
-            return Err(invalid(span, why.field(), why.to_string()));
-        }
-        Ok(spec)
-    }
-
-    /// Reads and parses a spec file.
-    pub fn load(path: &std::path::Path) -> Result<Self, SpecError> {
-        let text = std::fs::read_to_string(path).map_err(|e| SpecError::Syntax {
-            origin: path.display().to_string(),
-            message: format!("cannot read the spec: {e}"),
-        })?;
-        Self::parse(&text, &path.display().to_string())
+        let settings_span = raw.settings.as_ref().map_or(0..0, |s| s.span());
+        Ok((spec, settings_span))
     }
 
     /// The number of points.

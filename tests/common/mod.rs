@@ -1,9 +1,53 @@
-//! Shared helpers of the integration tests: reading the reference data under data/reference.
+//! Shared helpers of the end-to-end tests: running the binary and reading its output (one
+//! helper for the run-and-parse pattern), scratch directories, and the reference data under
+//! data/reference.
 
 #![allow(dead_code)]
 
 use serde_json::Value;
 use std::path::PathBuf;
+use std::process::{Command, Output};
+
+/// Runs `drtk ARGS` from the repository root with extra environment variables.
+pub fn drtk_env(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_drtk"));
+    c.args(args).current_dir(env!("CARGO_MANIFEST_DIR"));
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().unwrap()
+}
+
+/// Runs `drtk ARGS` from the repository root.
+pub fn drtk(args: &[&str]) -> Output {
+    drtk_env(args, &[])
+}
+
+/// The standard output of a run that must succeed (else the test fails showing both streams).
+pub fn ok(out: &Output) -> String {
+    assert!(
+        out.status.success(),
+        "exit {:?}\nstdout {}\nstderr {}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// The one JSON object a successful run prints.
+pub fn ok_json(out: &Output) -> Value {
+    let text = ok(out);
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("not one JSON object ({e}): {text}"))
+}
+
+/// A fresh scratch directory named after the test and the process.
+pub fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("drtk-test-{name}-{}", std::process::id()));
+    std::fs::remove_dir_all(&d).ok();
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
 
 /// Path of a file in the repository.
 pub fn repo_path(rel: &str) -> PathBuf {
