@@ -76,8 +76,8 @@ fn merged_bytes_do_not_depend_on_threads_or_shards() {
     let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
     for (i, r) in rows.iter().enumerate() {
         assert_eq!(r[0], i.to_string());
-        assert_eq!(r[col("status")], "ok");
-        assert_eq!(r[col("roots_status")], "verified");
+        // one schema: the root finder's status in the record's own `status` column
+        assert_eq!(r[col("status")], "verified");
         assert_eq!(r[col("contradicts_theorem")], "false");
     }
     let sidecar: serde_json::Value =

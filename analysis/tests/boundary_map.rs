@@ -190,3 +190,20 @@ fn map_is_the_same_for_any_thread_count_and_continuation_matches_fresh_points() 
         a.len()
     );
 }
+
+#[test]
+fn the_vertex_cap_is_reported_not_hidden() {
+    use analysis::boundary::TraceStatus;
+    let fam = DrFamily::new(13.823_171_288_870_784, 1.0, 0.012).unwrap();
+    let full = fam.trace(&TraceSettings::default()).unwrap();
+    assert_eq!(full.status(), TraceStatus::Resolved);
+    assert!(full.curve.vertices.len() > 50);
+    let capped = fam
+        .trace(&TraceSettings {
+            max_vertices: 20,
+            ..TraceSettings::default()
+        })
+        .unwrap();
+    assert_eq!(capped.status(), TraceStatus::VertexCap);
+    assert_eq!(capped.curve.status.to_string(), "vertex_cap");
+}

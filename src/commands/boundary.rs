@@ -3,7 +3,7 @@
 use crate::config::Config;
 use crate::inputs::DesignArgs;
 use crate::report::sig;
-use analysis::boundary::{Boundary, BoundaryPoint, DrFamily, TraceSettings};
+use analysis::boundary::{Boundary, BoundaryPoint, DrFamily, TraceSettings, TraceStatus};
 use analysis::roots::RootSettings;
 use anyhow::{Context, anyhow, bail};
 use clap::Args;
@@ -91,6 +91,8 @@ fn family(cmd: &BoundaryCommand) -> anyhow::Result<DrFamily> {
 #[derive(Debug, Serialize)]
 struct Output<'a> {
     boundary: &'a Boundary,
+    /// `resolved`, or `vertex_cap` when the vertex cap coarsened a branch.
+    status: TraceStatus,
     #[serde(skip_serializing_if = "Option::is_none")]
     membership: Option<&'a Membership>,
 }
@@ -107,7 +109,8 @@ struct Membership {
     agree: bool,
 }
 
-/// Runs `drtk boundary`; returns false if the two membership answers disagree.
+/// Runs `drtk boundary`; returns false if the two membership answers disagree or the vertex
+/// cap stopped the refinement.
 pub fn run(cmd: &BoundaryCommand) -> anyhow::Result<bool> {
     let fam = family(cmd)?;
     let settings = TraceSettings {
@@ -146,6 +149,7 @@ pub fn run(cmd: &BoundaryCommand) -> anyhow::Result<bool> {
     if cmd.json {
         let out = Output {
             boundary: &b,
+            status: b.status(),
             membership: membership.as_ref(),
         };
         println!("{}", serde_json::to_string(&out)?);
@@ -193,9 +197,15 @@ pub fn run(cmd: &BoundaryCommand) -> anyhow::Result<bool> {
                 if m.agree { "agree" } else { "DISAGREE" }
             );
         }
+        if b.status() == TraceStatus::VertexCap {
+            println!(
+                "  VERTEX CAP: the cap of {} vertices stopped the refinement; parts of the curve are coarser than asked",
+                settings.max_vertices
+            );
+        }
         if let Some(path) = &cmd.csv {
             println!("  written: {}", path.display());
         }
     }
-    Ok(membership.is_none_or(|m| m.agree))
+    Ok(membership.is_none_or(|m| m.agree) && b.status() == TraceStatus::Resolved)
 }

@@ -527,7 +527,7 @@ fn write_files(
                 .map(|m| format!("{m:e}"))));
             rec.push(opt(r.map(|r| r.rhp_count.to_string())));
             rec.push(opt(r.map(|r| r.stable.to_string())));
-            rec.push(r.map_or("no root near i wd".into(), |r| r.status.clone()));
+            rec.push(s.status.to_string());
             rec.push(opt(s.residual_amplitude.map(|a| format!("{a:e}"))));
             rec.push(opt(s.coupled_stable.map(|b| b.to_string())));
             w.write_record(&rec)?;

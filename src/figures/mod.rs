@@ -414,12 +414,8 @@ pub fn admissible(csv: &Path, stem: &str) -> anyhow::Result<Vec<Figure>> {
     let rhp = t.col("rhp_count")?;
     let w_hat = t.col("w_hat")?;
     let floor = t.col("floor")?;
-    // the root finder's status: `status` in drtk map's CSV, `roots_status` in a sweep's
-    let status = t.text(if t.has(&["roots_status"]) {
-        "roots_status"
-    } else {
-        "status"
-    })?;
+    // the root finder's status, `status` in drtk map's CSV and in a sweep's records alike
+    let status = t.text("status")?;
     // unstable or undesignable points have no decay margin to show (white); a point with no
     // other root above its certified floor has a margin below it (grey)
     let z_of = |i: usize| {

@@ -170,6 +170,16 @@ pub struct State {
     neighbour: Option<((f64, f64), Neighbour)>,
 }
 
+/// What one point gives: its result cells and its `status` (the root finder's status for the
+/// analyses that certify roots, `ok` otherwise; a failed point records `failed` instead).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// One cell per result column.
+    pub values: Vec<Cell>,
+    /// The record's `status`.
+    pub status: String,
+}
+
 /// A point's parameters: `POINT_PARAMETERS` order, `None` where unset.
 pub type Params = [Option<f64>; 7];
 
@@ -362,7 +372,6 @@ impl Analysis {
                 "pair_re",
                 "decay_margin",
                 "floor",
-                "roots_status",
                 "is_dr",
                 "contradicts_theorem",
                 "roots_found",
@@ -379,7 +388,6 @@ impl Analysis {
                 "other_re",
                 "other_im",
                 "roots_found",
-                "roots_status",
             ],
             Analysis::Sensitivity => {
                 return ["g1", "g2", "kd"]
@@ -426,7 +434,11 @@ impl Analysis {
     }
 
     /// Evaluates one point; an `Err` is the point's recorded failure.
-    pub fn evaluate(&self, p: &Params, state: &mut State) -> Result<Vec<Cell>, String> {
+    pub fn evaluate(&self, p: &Params, state: &mut State) -> Result<Outcome, String> {
+        let ok = |values: Vec<Cell>| Outcome {
+            values,
+            status: "ok".into(),
+        };
         let need = |name: &str| get(p, name).ok_or_else(|| format!("{name} is not set"));
         let plant = || -> Result<Plant, String> {
             Plant::new(need("m")?, need("c")?, need("k")?).map_err(|e| e.to_string())
@@ -454,7 +466,8 @@ impl Analysis {
                 let (m, next) = evaluate_point(&plant, h, zb, wd, settings, previous)
                     .map_err(|e| e.to_string())?;
                 state.neighbour = Some(((h, zb), next));
-                Ok(vec![
+                let status = m.status.clone();
+                let values = vec![
                     cell(m.kd),
                     cell(m.d),
                     cell(m.margin_d),
@@ -474,13 +487,13 @@ impl Analysis {
                     opt(m.pair_re),
                     opt(m.decay_margin),
                     cell(m.floor),
-                    Cell::Text(m.status),
                     flag(m.is_dr),
                     flag(m.contradicts_theorem),
                     count(m.roots_found),
                     count(m.grid_nodes),
                     count(m.contour_evaluations),
-                ])
+                ];
+                Ok(Outcome { values, status })
             }
             Analysis::Roots {
                 floor_factor,
@@ -490,7 +503,7 @@ impl Analysis {
                 let dm = decay_margin(&d.quasipolynomial(), d.wd, -floor_factor / d.h, roots)
                     .map_err(|e| e.to_string())?;
                 let other = dm.others.first();
-                Ok(vec![
+                let values = vec![
                     cell(d.kd),
                     cell(d.g1),
                     cell(d.g2),
@@ -500,24 +513,27 @@ impl Analysis {
                     opt(other.map(|r| r.re)),
                     opt(other.map(|r| r.im)),
                     count(dm.rightmost.roots.len()),
-                    Cell::Text(dm.rightmost.report.status.to_string()),
-                ])
+                ];
+                Ok(Outcome {
+                    values,
+                    status: dm.rightmost.report.status.to_string(),
+                })
             }
             Analysis::Sensitivity => {
                 let d = designed()?;
                 let s = analysis::sensitivity::root_sensitivities(&d);
-                Ok([d.g1, d.g2, d.kd]
+                Ok(ok([d.g1, d.g2, d.kd]
                     .into_iter()
                     .chain(s.iter().map(|r| r.d_re_per_percent))
                     .chain(s.iter().map(|r| r.d_im_per_percent))
                     .map(cell)
-                    .collect())
+                    .collect()))
             }
             Analysis::MonteCarlo(settings) => {
                 let d = designed()?;
                 let r = monte_carlo(&d, settings).map_err(|e| e.to_string())?;
                 let g = r.growth_rate;
-                Ok(vec![
+                Ok(ok(vec![
                     cell(d.g1),
                     cell(d.g2),
                     cell(d.kd),
@@ -531,7 +547,7 @@ impl Analysis {
                     opt(r.frequency.map(|q| q.p50)),
                     cell(r.probability_of_growth),
                     opt(r.decay_margin.map(|q| q.p50)),
-                ])
+                ]))
             }
             Analysis::Simulation {
                 step_force,
@@ -554,7 +570,7 @@ impl Analysis {
                 // the envelope after one second of settling of the faster roots
                 let osc = oscillation(&traj.t, &x, (t_on + 1.0).min(*t_end), *t_end)
                     .ok_or("fewer than three peaks after the switch-on")?;
-                Ok(vec![
+                Ok(ok(vec![
                     cell(d.g1),
                     cell(d.g2),
                     cell(d.kd),
@@ -562,7 +578,7 @@ impl Analysis {
                     cell(osc.omega),
                     cell(osc.amplitude),
                     count(osc.peaks),
-                ])
+                ]))
             }
         }
     }

@@ -278,12 +278,13 @@ fn compute_chunk(
         };
         put(&mut w).expect("in memory");
         match analysis.evaluate(&plan.params(id), &mut state) {
-            Ok(values) => {
-                debug_assert_eq!(values.len(), results);
-                for v in &values {
+            Ok(outcome) => {
+                debug_assert_eq!(outcome.values.len(), results);
+                for v in &outcome.values {
                     v.write(&mut w).expect("in memory");
                 }
-                w.write_record(["ok", ""]).expect("in memory");
+                w.write_record([outcome.status.as_str(), ""])
+                    .expect("in memory");
             }
             Err(e) => {
                 failed += 1;

@@ -13,7 +13,7 @@
 
 mod trace;
 
-pub use trace::{Boundary, Branch, TraceSettings, Vertex, trace_many};
+pub use trace::{Boundary, Branch, TraceSettings, TraceStatus, Vertex, trace_many};
 
 use crate::check::{ParameterError, positive};
 use crate::quasipoly::Quasipolynomial;

@@ -50,6 +50,26 @@ pub struct Vertex {
     pub rhp_side: i8,
 }
 
+/// How the adaptive sampling of a branch ended.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TraceStatus {
+    /// Every interval met the turning-angle and chord criteria (or reached the width floor).
+    #[default]
+    Resolved,
+    /// `max_vertices` stopped the refinement: some intervals are coarser than asked.
+    VertexCap,
+}
+
+impl std::fmt::Display for TraceStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            TraceStatus::Resolved => "resolved",
+            TraceStatus::VertexCap => "vertex_cap",
+        })
+    }
+}
+
 /// A D-subdivision curve: crossing it moves `crossing_roots` roots across the imaginary axis.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Branch {
@@ -62,6 +82,9 @@ pub struct Branch {
     pub crossing_roots: usize,
     /// The vertices, by increasing `w`.
     pub vertices: Vec<Vertex>,
+    /// Whether the sampling met its criteria or hit the vertex cap.
+    #[serde(default)]
+    pub status: TraceStatus,
 }
 
 /// dGamma as an ordered polygon, with the further D-subdivision curves.
@@ -137,6 +160,17 @@ pub fn trace_many(
     families.par_iter().map(|f| f.trace(settings)).collect()
 }
 
+impl Boundary {
+    /// `VertexCap` if any branch hit the vertex cap, else `Resolved`.
+    pub fn status(&self) -> TraceStatus {
+        std::iter::once(&self.curve)
+            .chain(&self.branches)
+            .map(|b| b.status)
+            .find(|&s| s == TraceStatus::VertexCap)
+            .unwrap_or_default()
+    }
+}
+
 impl DrFamily {
     /// Traces dGamma (`docs/theory.md` section 3) and, on request, further D-subdivision branches.
     ///
@@ -192,6 +226,7 @@ impl DrFamily {
         let max_chord = settings.max_chord * extent;
         let min_width = 1e-12 * (w1 - w0).abs().max(1.0);
         let mut out = vec![(ws[0], pts[0])];
+        let mut capped = false;
         for i in 0..n0 {
             // depth-first bisection of [ws[i], ws[i+1]], emitting vertices in order
             let mut stack = vec![(ws[i], pts[i], ws[i + 1], pts[i + 1])];
@@ -206,10 +241,10 @@ impl DrFamily {
                     .atan2(u1.0 * u2.0 + u1.1 * u2.1)
                     .abs();
                 let chord = (pb.b1 - pa.b1).hypot(pb.b2 - pa.b2);
-                let refine = (turn > settings.max_turn || chord > max_chord)
-                    && wb - wa > min_width
-                    && out.len() + stack.len() < settings.max_vertices;
-                if refine {
+                let coarse = (turn > settings.max_turn || chord > max_chord) && wb - wa > min_width;
+                let room = out.len() + stack.len() < settings.max_vertices;
+                capped |= coarse && !room;
+                if coarse && room {
                     stack.push((wm, pm, wb, pb));
                     stack.push((wa, pa, wm, pm));
                 } else {
@@ -231,6 +266,11 @@ impl DrFamily {
             w_range,
             crossing_roots: 2,
             vertices,
+            status: if capped {
+                TraceStatus::VertexCap
+            } else {
+                TraceStatus::Resolved
+            },
         }
     }
 

@@ -17,7 +17,7 @@ pub mod implementation;
 
 pub use monte_carlo::{
     AbsorberForcing, ErrorDistribution, MonteCarlo, MonteCarloSettings, Quantiles, Sample,
-    monte_carlo,
+    SampleStatus, monte_carlo,
 };
 pub use worst_case::{Extreme, WorstCase, WorstCaseSettings, worst_case};
 

@@ -145,6 +145,31 @@ impl Quantiles {
     }
 }
 
+/// How one Monte Carlo sample ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SampleStatus {
+    /// The perturbed spectrum above the floor is certified: the sample counts in the statistics.
+    Verified,
+    /// A root continues the designed pair, but the spectrum could not be certified.
+    Unverified,
+    /// No root lies within `0.1 wd` of the first-order prediction.
+    NoRootNearPrediction,
+    /// The perturbed loop cannot be built (an error beyond -100 % makes a parameter invalid).
+    InvalidLoop,
+}
+
+impl std::fmt::Display for SampleStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            SampleStatus::Verified => "verified",
+            SampleStatus::Unverified => "unverified",
+            SampleStatus::NoRootNearPrediction => "no_root_near_prediction",
+            SampleStatus::InvalidLoop => "invalid_loop",
+        })
+    }
+}
+
 /// One perturbed design of a Monte Carlo run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Sample {
@@ -159,14 +184,14 @@ pub struct Sample {
     /// Whether the coupled primary-absorber loop is stable (certified right-half-plane count
     /// zero; absorber set-up only). The residual amplitude is a steady state only when it is.
     pub coupled_stable: Option<bool>,
+    /// How the sample ended; only `verified` samples count in the statistics.
+    pub status: SampleStatus,
 }
 
 impl Sample {
     /// A sample counts in the statistics when its spectrum is verified.
     pub fn verified(&self) -> bool {
-        self.response
-            .as_ref()
-            .is_some_and(|r| r.status == crate::roots::Status::Verified.name())
+        self.status == SampleStatus::Verified
     }
 }
 
@@ -252,7 +277,14 @@ pub fn monte_carlo(
                     .map(|((n, _), &e)| (*n, e)),
             );
             // invalid perturbed plants (an error beyond -100 %) count as failed samples
-            let response = response(&plant, &law, &reference, &roots).ok().flatten();
+            let (response, status) = match response(&plant, &law, &reference, &roots) {
+                Err(_) => (None, SampleStatus::InvalidLoop),
+                Ok(None) => (None, SampleStatus::NoRootNearPrediction),
+                Ok(Some(r)) if r.status == crate::roots::Status::Verified.name() => {
+                    (Some(r), SampleStatus::Verified)
+                }
+                Ok(Some(r)) => (Some(r), SampleStatus::Unverified),
+            };
             let (residual_amplitude, coupled_stable) = match &settings.absorber {
                 Some(a) => (
                     Some(a.residual_amplitude(&plant, &law)).filter(|x| x.is_finite()),
@@ -266,6 +298,7 @@ pub fn monte_carlo(
                 response,
                 residual_amplitude,
                 coupled_stable,
+                status,
             }
         })
         .collect();

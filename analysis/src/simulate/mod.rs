@@ -19,8 +19,9 @@ mod sampled;
 pub use envelope::{Oscillation, amplitude, oscillation};
 pub use models::{AbsorberSetup, absorber_experiment, primary_alone, sdof_experiment};
 pub use sampled::{
-    Compensated, EquivalentDelay, EquivalentLoop, SampledLoop, SampledPair, VelocityEstimate,
-    compensate, equivalent_loop, sampled_pair, simulate_sampled, transition_matrix,
+    Compensated, CompensationStatus, EquivalentDelay, EquivalentLoop, SampledLoop, SampledPair,
+    VelocityEstimate, compensate, equivalent_loop, sampled_pair, simulate_sampled,
+    transition_matrix,
 };
 
 use crate::check::{ParameterError, positive};

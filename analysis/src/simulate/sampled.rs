@@ -269,6 +269,25 @@ pub fn simulate_sampled(
     Ok(out)
 }
 
+/// How a compensation ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CompensationStatus {
+    /// Growth rate within 1e-8 per s of 0 and frequency within 1e-8 rad/s of `wd`.
+    Converged,
+    /// Newton's method stopped short of that tolerance.
+    NotConverged,
+}
+
+impl std::fmt::Display for CompensationStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            CompensationStatus::Converged => "converged",
+            CompensationStatus::NotConverged => "not_converged",
+        })
+    }
+}
+
 /// Gains chosen for the sampled loop itself, so that the implemented oscillation is exactly
 /// sustained at `wd`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -286,6 +305,8 @@ pub struct Compensated {
     /// Whether the growth rate is within 1e-8 per s of 0 and the frequency within 1e-8 rad/s of
     /// `wd`.
     pub converged: bool,
+    /// The same as a status.
+    pub status: CompensationStatus,
 }
 
 /// Compensates `design` for its implementation `lp`: Newton's method on `(g1, g2)` (Jacobian by
@@ -348,13 +369,20 @@ pub fn compensate(design: &Design, lp: &SampledLoop) -> Result<Compensated, Simu
         },
         lp,
     )?;
+    let converged =
+        after.growth_rate.abs() <= 1e-8 && (after.z.arg() / t - design.wd).abs() <= 1e-8;
     Ok(Compensated {
         g1,
         g2,
         before,
         after,
         iterations,
-        converged: after.growth_rate.abs() <= 1e-8 && (after.z.arg() / t - design.wd).abs() <= 1e-8,
+        converged,
+        status: if converged {
+            CompensationStatus::Converged
+        } else {
+            CompensationStatus::NotConverged
+        },
     })
 }
 
