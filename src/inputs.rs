@@ -11,7 +11,7 @@ use std::path::PathBuf;
 
 /// Flags shared by every command that designs a DR (`design`, and later `roots --design`,
 /// `sensitivity`).
-#[derive(Debug, Clone, Args)]
+#[derive(Debug, Clone, Default, Args)]
 pub struct DesignArgs {
     /// Mass m in kg (Table I: 1.861).
     #[arg(long, allow_negative_numbers = true)]

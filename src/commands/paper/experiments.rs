@@ -1,0 +1,215 @@
+//! The paper's experiments, simulated (ideal and as implemented at 1 kHz), for `drtk paper`.
+
+use crate::config::Config;
+use crate::report::sig;
+use analysis::design::Design;
+use analysis::roots::{Region, RootSettings, Status, find_roots};
+use anyhow::{Context, anyhow};
+
+/// A computed value with the id of its row in `paper_numbers.toml`.
+pub(super) type Value = (&'static str, f64);
+
+/// The paper's experiments, simulated (ideal, continuous time): CSV files in `dir`, the
+/// numbers compared in the table, and one summary line per run.
+pub(super) fn paper_experiments(
+    config: &Config,
+    designs: &[Design],
+    dir: &std::path::Path,
+) -> anyhow::Result<(Vec<Value>, Vec<String>)> {
+    use crate::commands::simulate::{Inputs, Scenario, run_scenario, write_run};
+    use analysis::simulate::{SimSettings, amplitude};
+    let e = config
+        .experiment
+        .as_ref()
+        .ok_or_else(|| anyhow!("missing [experiment]"))?;
+    let primary = config
+        .primary
+        .ok_or_else(|| anyhow!("missing [primary] (Table II)"))?;
+    let settings = SimSettings::default();
+    let mut values = Vec::new();
+    let mut lines = Vec::new();
+    for (i, d) in designs.iter().enumerate() {
+        let inp = Inputs::for_design(
+            d,
+            Some(primary),
+            e.sdof.step_force,
+            e.sdof.switch_on,
+            e.sdof.duration,
+        );
+        let run = run_scenario(Scenario::Sdof, &inp, &settings)?;
+        write_run(&dir.join(format!("experiment1_wd{}.csv", d.wd)), &run)?;
+        // the same experiment as implemented: 1 kHz, difference and low-pass velocity
+        {
+            use analysis::simulate::{SampledLoop, VelocityEstimate, simulate_sampled};
+            let lp = SampledLoop::for_design(
+                d,
+                e.sampling_period,
+                VelocityEstimate::Filtered {
+                    cutoff_hz: e.velocity_cutoff_hz,
+                },
+            )?;
+            let traj =
+                simulate_sampled(d, &lp, e.sdof.step_force, e.sdof.switch_on, e.sdof.duration)?;
+            let path = dir.join(format!("experiment1_wd{}_sampled.csv", d.wd));
+            let mut w = csv::Writer::from_path(&path)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+            w.write_record(["t", "x", "v", "u"])?;
+            for (t, y) in traj.t.iter().zip(&traj.y) {
+                w.write_record([*t, y[0], y[1], y[2]].map(|x| x.to_string()))?;
+            }
+            w.flush()?;
+        }
+        let o = run
+            .oscillation
+            .ok_or_else(|| anyhow!("experiment 1: no oscillation"))?;
+        lines.push(format!(
+            "experiment 1, wd = {}: sustained peak {} m at {} rad/s, envelope growth {} per s",
+            d.wd,
+            sig(o.amplitude, 10),
+            sig(o.omega, 10),
+            sig(o.growth_rate, 2)
+        ));
+        if i == 0 {
+            let at = |t0: f64, c: usize| {
+                run.rows
+                    .iter()
+                    .find(|r| (r[0] - t0).abs() < 1e-9)
+                    .map_or(f64::NAN, |r| r[c])
+            };
+            values.push(("exp1_x_switch_on", at(e.sdof.switch_on, 1)));
+            values.push(("exp1_v_switch_on", at(e.sdof.switch_on, 2)));
+            values.push(("exp1_amplitude", o.amplitude));
+        }
+    }
+    let column = |run: &crate::commands::simulate::Run, c: usize| -> (Vec<f64>, Vec<f64>) {
+        (
+            run.rows.iter().map(|r| r[0]).collect(),
+            run.rows.iter().map(|r| r[c]).collect(),
+        )
+    };
+    // experiment 2 at both forcing frequencies, the DR absorber tuned to each; the references
+    // are for the first
+    for (i, d) in designs.iter().enumerate() {
+        let inp = Inputs::for_design(
+            d,
+            Some(primary),
+            e.absorber.force_amplitude,
+            e.absorber.switch_on,
+            e.absorber.duration,
+        );
+        let mut passive_window = f64::NAN;
+        for (scenario, name) in [
+            (Scenario::Primary, "primary_alone"),
+            (Scenario::Passive, "passive"),
+            (Scenario::Absorber, "dr"),
+        ] {
+            let run = run_scenario(scenario, &inp, &settings)?;
+            write_run(&dir.join(format!("experiment2_w{}_{name}.csv", d.wd)), &run)?;
+            let (t, x) = column(&run, 1);
+            match scenario {
+                Scenario::Primary => {
+                    let o = run
+                        .oscillation
+                        .ok_or_else(|| anyhow!("primary alone: no oscillation"))?;
+                    if i == 0 {
+                        values.push(("exp2_primary_alone", o.amplitude));
+                    }
+                }
+                Scenario::Passive => {
+                    passive_window = amplitude(&t, &x, 4.0, 5.0);
+                    if i == 0 {
+                        values.push(("exp2_passive_window", passive_window));
+                    }
+                }
+                _ => {
+                    let late = amplitude(&t, &x, 19.0, 20.0);
+                    if i == 0 {
+                        values.push(("exp2_dr_window", late));
+                    }
+                    lines.push(format!(
+                        "experiment 2, w = {}: primary amplitude {} m (passive, 4 to 5 s) -> {} m (DR, 19 to 20 s)",
+                        d.wd,
+                        sig(passive_window, 6),
+                        sig(late, 6)
+                    ));
+                }
+            }
+        }
+    }
+    let d = &designs[0];
+    // the experiment as implemented: 1 kHz, ZOH, delay as samples, three velocity estimates
+    {
+        use analysis::simulate::{SampledLoop, VelocityEstimate, sampled_pair};
+        for d in designs {
+            let mut parts = Vec::new();
+            let filtered = format!("difference + {} Hz low-pass", e.velocity_cutoff_hz);
+            for (name, v) in [
+                ("exact velocity", VelocityEstimate::Exact),
+                ("backward difference", VelocityEstimate::Difference),
+                (
+                    filtered.as_str(),
+                    VelocityEstimate::Filtered {
+                        cutoff_hz: e.velocity_cutoff_hz,
+                    },
+                ),
+            ] {
+                let lp = SampledLoop::for_design(d, e.sampling_period, v)?;
+                let p = sampled_pair(d, &lp)?;
+                parts.push(format!("{name} {} per s", sig(p.growth_rate, 3)));
+            }
+            lines.push(format!(
+                "as implemented at {} Hz, wd = {}: the pair grows at {}",
+                1.0 / e.sampling_period,
+                d.wd,
+                parts.join(", ")
+            ));
+            let lp = SampledLoop::for_design(
+                d,
+                e.sampling_period,
+                VelocityEstimate::Filtered {
+                    cutoff_hz: e.velocity_cutoff_hz,
+                },
+            )?;
+            let c = analysis::simulate::compensate(d, &lp)?;
+            lines.push(format!(
+                "  compensated for it: g1 = {} N/m, g2 = {} N s/m (design {}, {}): growth {} -> {} per s{}",
+                sig(c.g1, 8),
+                sig(c.g2, 8),
+                sig(d.g1, 8),
+                sig(d.g2, 8),
+                sig(c.before.growth_rate, 3),
+                sig(c.after.growth_rate, 2),
+                if c.converged { "" } else { " (NOT CONVERGED)" }
+            ));
+        }
+    }
+    for d in designs {
+        let parts: Vec<String> = analysis::sensitivity::root_sensitivities(d)
+            .iter()
+            .map(|r| format!("{} {}", r.parameter, sig(r.d_re_per_percent, 2)))
+            .collect();
+        lines.push(format!(
+            "sensitivity, wd = {}: growth per +1 % error (1/s): {}",
+            d.wd,
+            parts.join(", ")
+        ));
+    }
+    let q = d.on_primary(primary)?.characteristic()?;
+    let region = Region::new(-1.0, 1.0, 0.0, 40.0)?;
+    let report = find_roots(&q, &region, &RootSettings::default())?;
+    let first = report
+        .roots
+        .iter()
+        .find(|r| !r.conjugate)
+        .filter(|_| report.status == Status::Verified)
+        .ok_or_else(|| anyhow!("the coupled loop's rightmost root was not verified"))?;
+    values.push(("exp2_coupled_root_re", first.re));
+    values.push(("exp2_coupled_root_im", first.im));
+    lines.push(format!(
+        "experiment 2, w = {}: the coupled loop's rightmost root {} + {} i (certified in [-1, 1] x [0, 40])",
+        d.wd,
+        sig(first.re, 10),
+        sig(first.im, 10)
+    ));
+    Ok((values, lines))
+}

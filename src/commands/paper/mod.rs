@@ -1,0 +1,324 @@
+//! `drtk paper`: the main job. Reproduces the paper's numbers (`docs/theory.md` section 6) and writes
+//! them under `out/paper/`.
+
+mod experiments;
+mod table;
+
+use experiments::paper_experiments;
+use table::{Row, computed_values, rows};
+
+use crate::config::{Config, Experiment};
+use crate::inputs::DesignArgs;
+use crate::report::{Table, sig};
+use analysis::boundary::BoundaryPoint;
+use analysis::design::Design;
+use analysis::roots::{DecayMargin, Region, RootSettings, Status, decay_margin, find_roots};
+use anyhow::{Context, anyhow};
+use clap::Args;
+use serde::Serialize;
+use std::path::PathBuf;
+
+/// `drtk paper` flags.
+#[derive(Debug, Clone, Args)]
+pub struct PaperCommand {
+    /// Output directory; results go to DIR/paper/.
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    out: PathBuf,
+    /// Parameter file to use instead of the built-in data/paper.toml.
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+}
+
+/// Everything `drtk paper` writes to `design.json`.
+#[derive(Debug, Serialize)]
+struct PaperOutput {
+    tool_version: &'static str,
+    experiment: Option<Experiment>,
+    designs: Vec<Design>,
+    /// Per design: the designed root, the decay margin and the roots above it.
+    roots: Vec<DecayMargin>,
+    /// The paper's Gamma (Fig. 1) and where the designs sit on it.
+    gamma: Gamma,
+    table: Vec<Row>,
+}
+
+/// The paper's stability region, as written to `gamma.csv`, and the designs on its boundary.
+#[derive(Debug, Serialize)]
+struct Gamma {
+    a: f64,
+    d: f64,
+    h: f64,
+    w_hat: f64,
+    vertices: usize,
+    csv: String,
+    designs: Vec<GammaDesign>,
+}
+
+/// A design's point `(b1, b2)`: on dGamma by construction.
+#[derive(Debug, Serialize)]
+struct GammaDesign {
+    wd: f64,
+    b1: f64,
+    b2: f64,
+    distance_to_polygon: f64,
+}
+
+/// Traces the paper's Gamma, writes it as CSV into `dir`, and locates the designs on it.
+fn paper_gamma(designs: &[Design], dir: &std::path::Path) -> anyhow::Result<Gamma> {
+    let fam = designs[0].family();
+    let boundary = fam.trace(&analysis::boundary::TraceSettings {
+        branches: 2,
+        ..Default::default()
+    })?;
+    let path = dir.join("gamma.csv");
+    crate::commands::boundary::write_csv(&path, &boundary)?;
+    let designs = designs
+        .iter()
+        .map(|d| GammaDesign {
+            wd: d.wd,
+            b1: d.b1,
+            b2: d.b2,
+            distance_to_polygon: boundary.distance(BoundaryPoint { b1: d.b1, b2: d.b2 }),
+        })
+        .collect();
+    Ok(Gamma {
+        a: fam.a,
+        d: fam.d,
+        h: fam.h,
+        w_hat: boundary.w_hat,
+        vertices: boundary.curve.vertices.len(),
+        csv: path.display().to_string(),
+        designs,
+    })
+}
+
+/// The roots of each design down to its decay margin (certified), and the pair's real part
+/// under the paper's printed gains.
+fn paper_roots(designs: &[Design]) -> anyhow::Result<(Vec<DecayMargin>, f64)> {
+    let settings = RootSettings::default();
+    let margins = designs
+        .iter()
+        .map(|d| decay_margin(&d.quasipolynomial(), d.wd, -1e5, &settings))
+        .collect::<Result<Vec<_>, _>>()?;
+    let d = &designs[0];
+    let (g1, g2) = printed_gains(d);
+    let rounded = d.family().quasipolynomial(BoundaryPoint {
+        b1: g1 / d.plant.m,
+        b2: g2 / d.plant.m,
+    });
+    let around = Region::new(-1.0, 1.0, 0.5 * d.wd, 1.5 * d.wd)?;
+    let report = find_roots(&rounded, &around, &settings)?;
+    let pair = match (&report.status, report.roots.as_slice()) {
+        (Status::Verified, [r]) => r.re,
+        _ => return Err(anyhow!("the root of the rounded design was not verified")),
+    };
+    Ok((margins, pair))
+}
+
+/// The gains as printed: the paper's (58.70, -25.37) for its own first design, which they
+/// round, and otherwise the design's gains rounded to two decimals the same way.
+fn printed_gains(d: &Design) -> (f64, f64) {
+    let paper = (58.70, -25.37);
+    if (d.g1 - paper.0).abs() < 0.01 && (d.g2 - paper.1).abs() < 0.01 {
+        paper
+    } else {
+        (
+            (d.g1 * 100.0).round() / 100.0,
+            (d.g2 * 100.0).round() / 100.0,
+        )
+    }
+}
+
+/// The paper's designs from a parameter file: the same resolver as every other command, with
+/// no flags.
+fn paper_designs(config: &Config) -> anyhow::Result<Vec<Design>> {
+    DesignArgs::default().designs_in(config)
+}
+
+/// Runs `drtk paper`; returns whether every number agrees with the paper.
+pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
+    let config = match &cmd.config {
+        Some(path) => Config::load(path)?,
+        None => Config::paper(),
+    };
+    let designs = paper_designs(&config)?;
+    let (margins, rounded_pair_re) = paper_roots(&designs)?;
+    let mut values = computed_values(&config, &designs, &margins, rounded_pair_re)?;
+    let dir = cmd.out.join("paper");
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let (experiment_values, experiment_lines) = paper_experiments(&config, &designs, &dir)?;
+    values.extend(
+        experiment_values
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v)),
+    );
+    let table = rows(&values)?;
+
+    let mut t = Table::new(&[
+        "quantity",
+        "unit",
+        "paper",
+        "recomputed",
+        "computed",
+        "rel. diff",
+        "agrees",
+    ])
+    .right(&[2, 3, 4, 5]);
+    for r in &table {
+        let ok = [r.agrees_with_paper, r.agrees_with_recomputed]
+            .into_iter()
+            .flatten()
+            .all(|b| b);
+        t.row(vec![
+            r.quantity.clone(),
+            r.unit.clone(),
+            r.paper.clone().unwrap_or_else(|| "-".into()),
+            r.recomputed
+                .as_deref()
+                .map_or_else(|| "-".into(), |p| p.chars().take(12).collect()),
+            sig(r.computed, 9),
+            // against the paper where it prints the number, else against the recomputed value
+            r.rel_diff_paper
+                .or(r.rel_diff_recomputed)
+                .map_or_else(|| "-".into(), |x| format!("{x:+.1e}")),
+            if ok { "yes" } else { "NO" }.into(),
+        ]);
+    }
+    println!(
+        "The paper's design numbers (`docs/theory.md` section 6), recomputed in full precision\n"
+    );
+    print!("{}", t.render());
+
+    println!("\nThe experiments, simulated (CSV in {})", dir.display());
+    for line in &experiment_lines {
+        println!("  {line}");
+    }
+    let path = dir.join("design.json");
+    let all_agree = table
+        .iter()
+        .all(|r| r.agrees_with_paper.unwrap_or(true) && r.agrees_with_recomputed.unwrap_or(true));
+    let roots_ok = print_roots(&margins);
+    let platform_ok = match &config.experiment {
+        Some(e) => check_platform(e, &designs),
+        None => true,
+    };
+    let gamma = paper_gamma(&designs, &dir)?;
+    println!(
+        "\nGamma (Fig. 1) for a = {}, d = {}, h = {}: {} vertices up to w_hat = {} rad/s, written to {}",
+        sig(gamma.a, 8),
+        gamma.d,
+        gamma.h,
+        gamma.vertices,
+        sig(gamma.w_hat, 9),
+        gamma.csv
+    );
+    for g in &gamma.designs {
+        println!(
+            "  design wd = {}: (b1, b2) = ({}, {}) lies on dGamma (distance {} to the traced polygon)",
+            g.wd,
+            sig(g.b1, 8),
+            sig(g.b2, 8),
+            sig(g.distance_to_polygon, 2)
+        );
+    }
+    let output = PaperOutput {
+        tool_version: env!("CARGO_PKG_VERSION"),
+        experiment: config.experiment.clone(),
+        designs,
+        roots: margins,
+        gamma,
+        table,
+    };
+    std::fs::write(&path, serde_json::to_string_pretty(&output)? + "\n")
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    let figures = crate::figures::paper_figures(&dir)?;
+    let mut drawn = Vec::new();
+    for f in &figures {
+        use crate::figures::render::{Format, render};
+        drawn.extend(render(f, &dir, &[Format::Svg, Format::Png])?);
+    }
+    println!(
+        "\nFigures (Fig. 1, Figs. 4 to 7) in {}: {}",
+        dir.display(),
+        drawn
+            .iter()
+            .filter_map(|p| p.file_name().and_then(|n| n.to_str()))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let n = output.table.len();
+    if all_agree {
+        println!(
+            "\nAll {n} numbers agree with the paper within its printed rounding. Written: {}",
+            path.display()
+        );
+    } else {
+        println!(
+            "\nSOME NUMBERS DISAGREE with the paper (rows marked NO). Written: {}",
+            path.display()
+        );
+    }
+    Ok(all_agree && platform_ok && roots_ok)
+}
+
+/// The roots of each design, as found and certified; returns whether every count verified.
+fn print_roots(margins: &[DecayMargin]) -> bool {
+    println!(
+        "\nCharacteristic roots of the designs (every root with Re s above the floor is listed)\n"
+    );
+    let mut t = Table::new(&["design", "re", "im", "note"]).right(&[1, 2]);
+    let mut ok = true;
+    for (tag, m) in ["wd1", "wd2"].iter().zip(margins) {
+        let report = &m.rightmost.report;
+        ok &= report.status == Status::Verified;
+        for r in m.designed.iter().chain(m.others.iter().take(3)) {
+            let note = if Some(*r) == m.designed {
+                "designed pair"
+            } else if Some(r.re) == m.margin {
+                "decay margin"
+            } else {
+                ""
+            };
+            t.row(vec![
+                tag.to_string(),
+                sig(r.re, 12),
+                sig(r.im, 12),
+                note.into(),
+            ]);
+        }
+        t.row(vec![
+            tag.to_string(),
+            format!(">= {}", sig(m.rightmost.sigma, 6)),
+            "".into(),
+            format!("floor; status {:?}", report.status),
+        ]);
+    }
+    print!("{}", t.render());
+    ok
+}
+
+/// The designs as the platform runs them (section 5): `h` is a whole number of samples and
+/// `wd` lies in the platform's bandwidth. Prints one line per check; returns whether all hold.
+fn check_platform(e: &Experiment, designs: &[Design]) -> bool {
+    let mut ok = true;
+    for d in designs {
+        let samples = d.h / e.sampling_period;
+        let whole = (samples - f64::from(e.delay_samples)).abs() <= 1e-9 * samples;
+        let [lo, hi] = e.bandwidth;
+        let in_band = lo <= d.wd && d.wd <= hi;
+        println!(
+            "platform, wd = {}: h = {} samples of {} s ({}); wd in the bandwidth [{lo}, {hi}] rad/s ({})",
+            d.wd,
+            sig(samples, 6),
+            e.sampling_period,
+            if whole {
+                "as the experiment"
+            } else {
+                "NOT the experiment's delay"
+            },
+            if in_band { "yes" } else { "NO" },
+        );
+        ok &= whole && in_band;
+    }
+    ok
+}
