@@ -1,6 +1,7 @@
 //! `drtk figures`: draws every figure that saved results allow (it never recomputes).
 
-use crate::figures::render::{Format, render};
+use crate::figures::figure::Format;
+use crate::figures::render::render;
 use anyhow::{Context, bail};
 use clap::Args;
 use std::path::PathBuf;

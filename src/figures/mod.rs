@@ -13,99 +13,18 @@
 //! | `frf`                      | `frf.csv` (`drtk identify --out`)                        |
 //! | `root_map`                 | `zero_levels.csv` and `roots.json` (`drtk roots --out`)   |
 
+pub mod figure;
 pub mod render;
+pub mod scale;
 pub mod style;
+mod table;
+
+pub use table::Table;
 
 use anyhow::{Context, anyhow, bail};
-use render::{BarPanel, Figure, HeatPanel, HistPanel, Marker, Panel, Series, XyPanel};
+use figure::{BarPanel, Figure, HeatPanel, HistPanel, Marker, Panel, Series, XyPanel};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-
-/// A CSV file as named columns of numbers (non-numeric cells are NaN) and of text.
-pub struct Table {
-    /// The file.
-    pub path: PathBuf,
-    /// Column names in order.
-    pub names: Vec<String>,
-    /// Rows of raw cells.
-    pub rows: Vec<Vec<String>>,
-}
-
-impl Table {
-    /// Reads a CSV file with a header; errors name the file (and the line).
-    pub fn read(path: &Path) -> anyhow::Result<Self> {
-        let mut r = csv::Reader::from_path(path)
-            .with_context(|| format!("cannot read {}", path.display()))?;
-        let names: Vec<String> = r
-            .headers()
-            .with_context(|| format!("{}: no header line", path.display()))?
-            .iter()
-            .map(String::from)
-            .collect();
-        let mut rows = Vec::new();
-        for (i, rec) in r.records().enumerate() {
-            let rec =
-                rec.with_context(|| format!("{}, line {}: malformed", path.display(), i + 2))?;
-            rows.push(rec.iter().map(String::from).collect());
-        }
-        if rows.is_empty() {
-            bail!("{}: no data rows", path.display());
-        }
-        Ok(Self {
-            path: path.to_path_buf(),
-            names,
-            rows,
-        })
-    }
-
-    fn index(&self, name: &str) -> anyhow::Result<usize> {
-        self.names.iter().position(|n| n == name).ok_or_else(|| {
-            anyhow!(
-                "{}: no column '{name}' (columns: {})",
-                self.path.display(),
-                self.names.join(", ")
-            )
-        })
-    }
-
-    /// Whether the table has every one of `names`.
-    pub fn has(&self, names: &[&str]) -> bool {
-        names.iter().all(|n| self.names.iter().any(|m| m == n))
-    }
-
-    /// A numeric column (empty cells NaN); a cell that is not a number is an error naming the
-    /// line.
-    pub fn col(&self, name: &str) -> anyhow::Result<Vec<f64>> {
-        let j = self.index(name)?;
-        self.rows
-            .iter()
-            .enumerate()
-            .map(|(i, r)| {
-                let s = r.get(j).map_or("", |s| s.trim());
-                if s.is_empty() {
-                    return Ok(f64::NAN);
-                }
-                s.parse::<f64>().map_err(|_| {
-                    anyhow!(
-                        "{}, line {}: {name} = '{s}' is not a number",
-                        self.path.display(),
-                        i + 2
-                    )
-                })
-            })
-            .collect()
-    }
-
-    /// A text column.
-    pub fn text(&self, name: &str) -> anyhow::Result<Vec<String>> {
-        let j = self.index(name)?;
-        Ok(self
-            .rows
-            .iter()
-            .map(|r| r.get(j).cloned().unwrap_or_default())
-            .collect())
-    }
-}
 
 fn zip(a: &[f64], b: &[f64]) -> Vec<(f64, f64)> {
     a.iter()
@@ -487,14 +406,14 @@ pub fn admissible(csv: &Path, stem: &str) -> anyhow::Result<Vec<Figure>> {
             &at_z0,
             &|i| h[i] * 1e3,
             format!("admissible_{stem}_h_wd"),
-            format!("delay h (ms), ζ̄ = {}", render::tick(&z0)),
+            format!("delay h (ms), ζ̄ = {}", scale::tick(&z0)),
             "ω̂(h), Theorem 1",
         ),
         slice(
             &at_h0,
             &|i| z[i],
             format!("admissible_{stem}_zeta_wd"),
-            format!("ζ̄, h = {} ms", render::tick(&(h0 * 1e3))),
+            format!("ζ̄, h = {} ms", scale::tick(&(h0 * 1e3))),
             "ω̂(ζ̄), Theorem 1",
         ),
     ]
@@ -608,7 +527,7 @@ pub fn root_map(levels: &Path, roots: &Path) -> anyhow::Result<Figure> {
         let is_designed = designed.is_some_and(|w| (w - im).abs() <= 1e-9 * w.abs().max(1.0));
         markers.push(Marker {
             label: if is_designed {
-                format!("designed root i{}", render::tick(&im))
+                format!("designed root i{}", scale::tick(&im))
             } else {
                 String::new()
             },
@@ -617,7 +536,7 @@ pub fn root_map(levels: &Path, roots: &Path) -> anyhow::Result<Figure> {
     }
     let vlines = v["decay_margin"]
         .as_f64()
-        .map(|m| (m, format!(" decay margin {}", render::tick(&m))))
+        .map(|m| (m, format!(" decay margin {}", scale::tick(&m))))
         .into_iter()
         .collect();
     let mut panel = XyPanel {

@@ -234,7 +234,8 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
     let figures = crate::figures::paper_figures(&dir)?;
     let mut drawn = Vec::new();
     for f in &figures {
-        use crate::figures::render::{Format, render};
+        use crate::figures::figure::Format;
+        use crate::figures::render::render;
         drawn.extend(render(f, &dir, &[Format::Svg, Format::Png])?);
     }
     println!(
