@@ -44,7 +44,7 @@ pub fn write_quasipolynomial(path: &Path, q: &Quasipolynomial) -> anyhow::Result
         Format::Json => serde_json::to_string_pretty(&spec)? + "\n",
         Format::Toml => toml::to_string(&spec)?,
     };
-    std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))
+    crate::output::write_file(path, text.as_bytes())
 }
 
 #[cfg(test)]

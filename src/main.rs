@@ -4,11 +4,31 @@
 //! results. Exit codes: 0 success, 1 a run that finished with failures (e.g. a number of the
 //! paper not reproduced), 2 bad usage or input (with a one-line message on stderr).
 
+/// `println!` for the whole binary (it shadows the standard one in every module below): a failed
+/// write of standard output, e.g. to a full device, ends the run with exit 2 and a message
+/// naming "standard output" instead of a panic.
+macro_rules! println {
+    () => {
+        $crate::output::print_or_exit(format_args!("\n"))
+    };
+    ($($arg:tt)*) => {
+        $crate::output::print_or_exit(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
+
+/// `print!` for the whole binary, like [`println!`] here.
+macro_rules! print {
+    ($($arg:tt)*) => {
+        $crate::output::print_or_exit(format_args!($($arg)*))
+    };
+}
+
 mod commands;
 mod config;
 mod figures;
 mod inputs;
 mod io;
+mod output;
 mod report;
 
 use clap::{Parser, Subcommand};

@@ -5,7 +5,7 @@ use crate::inputs::DesignArgs;
 use crate::report::sig;
 use analysis::boundary::{Boundary, BoundaryPoint, DrFamily, TraceSettings, TraceStatus};
 use analysis::roots::RootSettings;
-use anyhow::{Context, anyhow, bail};
+use anyhow::{anyhow, bail};
 use clap::Args;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -48,8 +48,7 @@ struct CsvRow {
 /// Writes the curve of Gamma (branch 0, closed by the segment on b1 = -a^2 from its last
 /// vertex back to its first) and the further branches.
 pub fn write_csv(path: &Path, b: &Boundary) -> anyhow::Result<()> {
-    let mut w =
-        csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
+    let mut w = crate::output::csv_writer();
     for br in std::iter::once(&b.curve).chain(&b.branches) {
         for v in &br.vertices {
             w.serialize(CsvRow {
@@ -61,8 +60,7 @@ pub fn write_csv(path: &Path, b: &Boundary) -> anyhow::Result<()> {
             })?;
         }
     }
-    w.flush()
-        .with_context(|| format!("cannot write {}", path.display()))
+    crate::output::finish_csv(path, w)
 }
 
 fn family(cmd: &BoundaryCommand) -> anyhow::Result<DrFamily> {

@@ -131,14 +131,12 @@ fn read_record(path: &Path, cols: &Columns) -> anyhow::Result<Record> {
 }
 
 fn write_record(path: &Path, r: &Record) -> anyhow::Result<()> {
-    let mut w =
-        csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
+    let mut w = crate::output::csv_writer();
     w.write_record(["t", "u", "x"])?;
     for i in 0..r.t.len() {
         w.write_record([r.t[i].to_string(), r.u[i].to_string(), r.x[i].to_string()])?;
     }
-    w.flush()?;
-    Ok(())
+    crate::output::finish_csv(path, w)
 }
 
 fn write_synthetic(dir: &Path, cmd: &IdentifyCommand) -> anyhow::Result<()> {
@@ -297,7 +295,7 @@ pub fn run(cmd: &IdentifyCommand) -> anyhow::Result<()> {
             p.c,
             p.k
         );
-        std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))?;
+        crate::output::write_file(path, text.as_bytes())?;
         if !cmd.json {
             println!("\nplant written to {}", path.display());
         }
@@ -314,10 +312,8 @@ fn write_frf(
     fit: &Plant,
     peak: &Plant,
 ) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let path = dir.join("frf.csv");
-    let mut w = csv::Writer::from_path(&path)
-        .with_context(|| format!("cannot write {}", path.display()))?;
+    let mut w = crate::output::csv_writer();
     w.write_record([
         "omega",
         "measured_re",
@@ -337,8 +333,7 @@ fn write_frf(
         let (a, b) = (model(fit, pt.omega), model(peak, pt.omega));
         w.write_record([pt.omega, pt.h.re, pt.h.im, a.0, a.1, b.0, b.1].map(|x| x.to_string()))?;
     }
-    w.flush()?;
-    Ok(())
+    crate::output::finish_csv(&path, w)
 }
 
 fn print_stiffness(s: &analysis::identify::Stiffness) {

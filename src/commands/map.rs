@@ -167,11 +167,10 @@ pub fn run(cmd: &MapCommand) -> anyhow::Result<bool> {
         columns: "see analysis::admissible::MapPoint",
         summary: s,
     };
-    std::fs::write(
+    crate::output::write_file(
         &sidecar_path,
-        serde_json::to_string_pretty(&sidecar)? + "\n",
-    )
-    .with_context(|| format!("cannot write {}", sidecar_path.display()))?;
+        (serde_json::to_string_pretty(&sidecar)? + "\n").as_bytes(),
+    )?;
     println!(
         "written: {} and {}",
         cmd.out.display(),
@@ -182,11 +181,9 @@ pub fn run(cmd: &MapCommand) -> anyhow::Result<bool> {
 
 /// Writes map points as CSV, one row per point, in grid order.
 pub fn write_points(path: &std::path::Path, points: &[MapPoint]) -> anyhow::Result<()> {
-    let mut w =
-        csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
+    let mut w = crate::output::csv_writer();
     for p in points {
         w.serialize(p)?;
     }
-    w.flush()
-        .with_context(|| format!("cannot write {}", path.display()))
+    crate::output::finish_csv(path, w)
 }

@@ -171,18 +171,15 @@ pub fn run(cmd: &RootsCommand) -> anyhow::Result<bool> {
         designed_root: margin.as_ref().and_then(|m| m.designed),
     };
     if let Some(dir) = &cmd.out {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
         let path = dir.join("roots.json");
-        std::fs::write(&path, serde_json::to_string_pretty(&out)?)
-            .with_context(|| format!("cannot write {}", path.display()))?;
+        crate::output::write_file(&path, serde_json::to_string_pretty(&out)?.as_bytes())?;
         let r = report.region;
         // 1000 cells along the longer side: smooth curves for a figure (the roots come from
         // the certified search, not from this grid)
         let step = (r.re_max - r.re_min).max(r.im_max - r.im_min) / 1000.0;
         let z = analysis::roots::zero_levels(&q, &r, step)?;
         let path = dir.join("zero_levels.csv");
-        let mut w = csv::Writer::from_path(&path)
-            .with_context(|| format!("cannot write {}", path.display()))?;
+        let mut w = crate::output::csv_writer();
         w.write_record(["level", "re0", "im0", "re1", "im1"])?;
         for (level, segs) in [("re", &z.re), ("im", &z.im)] {
             for s in segs.iter() {
@@ -191,7 +188,7 @@ pub fn run(cmd: &RootsCommand) -> anyhow::Result<bool> {
                 )?;
             }
         }
-        w.flush()?;
+        crate::output::finish_csv(&path, w)?;
     }
     if cmd.json {
         println!("{}", serde_json::to_string(&out)?);

@@ -15,7 +15,7 @@ use analysis::sensitivity::{
     WorstCase, WorstCaseSettings, check_parameter, monte_carlo, root_sensitivities, worst_case,
 };
 use analysis::simulate::VelocityEstimate;
-use anyhow::{Context, anyhow, bail};
+use anyhow::{anyhow, bail};
 use clap::Args;
 use std::path::{Path, PathBuf};
 
@@ -474,11 +474,6 @@ fn print_sampled(d: &Design, rows: &[ImplementationEffect]) {
     print!("{}", t.render());
 }
 
-fn create(dir: &Path, name: &str) -> anyhow::Result<std::fs::File> {
-    let path = dir.join(name);
-    std::fs::File::create(&path).with_context(|| format!("cannot write {}", path.display()))
-}
-
 fn write_files(
     dir: &Path,
     rows: &[RootSensitivity],
@@ -486,14 +481,14 @@ fn write_files(
     wc: Option<&WorstCase>,
     sampled: &[ImplementationEffect],
 ) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let mut w = csv::Writer::from_writer(create(dir, "sensitivity.csv")?);
+    use crate::output::{csv_writer, finish_csv, write_file};
+    let mut w = csv_writer();
     for r in rows {
         w.serialize(r)?;
     }
-    w.flush()?;
+    finish_csv(&dir.join("sensitivity.csv"), w)?;
     if let Some((settings, result)) = mc {
-        let mut w = csv::Writer::from_writer(create(dir, "monte_carlo.csv")?);
+        let mut w = csv_writer();
         let mut header: Vec<String> = vec!["index".into()];
         header.extend(
             settings
@@ -532,21 +527,22 @@ fn write_files(
             rec.push(opt(s.coupled_stable.map(|b| b.to_string())));
             w.write_record(&rec)?;
         }
-        w.flush()?;
-        serde_json::to_writer_pretty(
-            create(dir, "monte_carlo.json")?,
-            &MonteCarloSummary::of(result, settings),
-        )?;
+        finish_csv(&dir.join("monte_carlo.csv"), w)?;
+        let summary = serde_json::to_vec_pretty(&MonteCarloSummary::of(result, settings))?;
+        write_file(&dir.join("monte_carlo.json"), &summary)?;
     }
     if let Some(wc) = wc {
-        serde_json::to_writer_pretty(create(dir, "worst_case.json")?, wc)?;
+        write_file(
+            &dir.join("worst_case.json"),
+            &serde_json::to_vec_pretty(wc)?,
+        )?;
     }
     if !sampled.is_empty() {
-        let mut w = csv::Writer::from_writer(create(dir, "sampled.csv")?);
+        let mut w = csv_writer();
         for r in sampled {
             w.serialize(r)?;
         }
-        w.flush()?;
+        finish_csv(&dir.join("sampled.csv"), w)?;
     }
     Ok(())
 }

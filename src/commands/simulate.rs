@@ -9,7 +9,7 @@ use analysis::simulate::{
     AbsorberSetup, Oscillation, SimSettings, absorber_experiment, oscillation, primary_alone,
     sdof_experiment, simulate,
 };
-use anyhow::{Context, anyhow};
+use anyhow::anyhow;
 use clap::{Args, ValueEnum};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -282,18 +282,24 @@ pub fn run_scenario(
 }
 
 /// Writes a run as CSV.
+/// Writes a run as CSV (atomically); a non-finite value is an error, never a row.
 pub fn write_run(path: &Path, run: &Run) -> anyhow::Result<()> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    for r in &run.rows {
+        if let Some(j) = r.iter().position(|v| !v.is_finite()) {
+            anyhow::bail!(
+                "the simulation left the floating-point range: {} = {} at t = {} s (reduce --force, --t-end or --dt)",
+                run.columns[j],
+                r[j],
+                r[0]
+            );
+        }
     }
-    let mut w =
-        csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
+    let mut w = crate::output::csv_writer();
     w.write_record(&run.columns)?;
     for r in &run.rows {
         w.write_record(r.iter().map(|v| v.to_string()))?;
     }
-    w.flush()
-        .with_context(|| format!("cannot write {}", path.display()))
+    crate::output::finish_csv(path, w)
 }
 
 /// How a simulation ended, for its summary.

@@ -19,17 +19,32 @@ pub fn render(fig: &Figure, dir: &Path, formats: &[Format]) -> anyhow::Result<Ve
     let mut written = Vec::new();
     for &f in formats {
         let path = dir.join(format!("{}.{}", fig.name, f.ext()));
-        match f {
+        // drawn into a temporary file and renamed when complete: a figure that cannot be drawn
+        // leaves no file behind
+        let tmp = crate::output::temporary(&path, &format!(".{}", f.ext()));
+        let drawn = match f {
             Format::Svg => {
-                let root = SVGBackend::new(&path, fig.size).into_drawing_area();
-                draw(&root, fig)?;
-                root.present().map_err(err)?;
+                let mut svg = String::new();
+                {
+                    let root = SVGBackend::with_string(&mut svg, fig.size).into_drawing_area();
+                    draw(&root, fig).and_then(|()| root.present().map_err(err))?;
+                }
+                crate::output::write_file(&path, svg.as_bytes())
             }
             Format::Png => {
-                let root = BitMapBackend::new(&path, fig.size).into_drawing_area();
-                draw(&root, fig)?;
-                root.present().map_err(err)?;
+                let result = {
+                    let root = BitMapBackend::new(&tmp, fig.size).into_drawing_area();
+                    draw(&root, fig).and_then(|()| root.present().map_err(err))
+                };
+                result.and_then(|()| {
+                    std::fs::rename(&tmp, &path)
+                        .with_context(|| format!("cannot write {}", path.display()))
+                })
             }
+        };
+        if let Err(e) = drawn {
+            std::fs::remove_file(&tmp).ok();
+            return Err(e);
         }
         written.push(path);
     }

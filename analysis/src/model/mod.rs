@@ -176,8 +176,9 @@ impl ClosedLoop {
         let mut t = self.passive_tds();
         let n = t.dimension();
         let i = self.dr_coordinate();
-        let m = self.dr_plant().m;
-        t.a0[[i + 1, i + 1]] -= self.law.kd / m;
+        let Plant { m, c, .. } = self.dr_plant();
+        // -(c + kd)/m in one rounding, as the characteristic function has it
+        t.a0[[i + 1, i + 1]] = -(c + self.law.kd) / m;
         let mut lag = Array2::zeros((n, n));
         lag[[i + 1, i]] = -self.law.g1 / m;
         lag[[i + 1, i + 1]] = -self.law.g2 / m;

@@ -4,7 +4,7 @@ use crate::config::Config;
 use crate::report::sig;
 use analysis::design::Design;
 use analysis::roots::{Region, RootSettings, Status, find_roots};
-use anyhow::{Context, anyhow};
+use anyhow::anyhow;
 
 /// A computed value with the id of its row in `paper_numbers.toml`.
 pub(super) type Value = (&'static str, f64);
@@ -51,13 +51,12 @@ pub(super) fn paper_experiments(
             let traj =
                 simulate_sampled(d, &lp, e.sdof.step_force, e.sdof.switch_on, e.sdof.duration)?;
             let path = dir.join(format!("experiment1_wd{}_sampled.csv", d.wd));
-            let mut w = csv::Writer::from_path(&path)
-                .with_context(|| format!("cannot write {}", path.display()))?;
+            let mut w = crate::output::csv_writer();
             w.write_record(["t", "x", "v", "u"])?;
             for (t, y) in traj.t.iter().zip(&traj.y) {
                 w.write_record([*t, y[0], y[1], y[2]].map(|x| x.to_string()))?;
             }
-            w.flush()?;
+            crate::output::finish_csv(&path, w)?;
         }
         let o = run
             .oscillation

@@ -229,8 +229,10 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
         gamma,
         table,
     };
-    std::fs::write(&path, serde_json::to_string_pretty(&output)? + "\n")
-        .with_context(|| format!("cannot write {}", path.display()))?;
+    crate::output::write_file(
+        &path,
+        (serde_json::to_string_pretty(&output)? + "\n").as_bytes(),
+    )?;
     let figures = crate::figures::paper_figures(&dir)?;
     let mut drawn = Vec::new();
     for f in &figures {
