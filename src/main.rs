@@ -86,7 +86,7 @@ fn main() -> ExitCode {
         Command::Boundary(cmd) => commands::boundary::run(cmd),
         Command::Map(cmd) => commands::map::run(cmd),
         Command::Simulate(cmd) => commands::simulate::run(cmd).map(|()| true),
-        Command::Sensitivity(cmd) => commands::sensitivity::run(cmd).map(|()| true),
+        Command::Sensitivity(cmd) => commands::sensitivity::run(cmd),
         Command::Sweep(cmd) => commands::sweep::run(cmd),
         Command::Figures(cmd) => commands::figures::run(cmd),
         Command::Identify(cmd) => commands::identify::run(cmd).map(|()| true),

@@ -14,7 +14,7 @@
 //! met that way ([`crate::roots::find_roots_near`]).
 
 use crate::boundary::DrFamily;
-use crate::check::{ParameterError, finite, positive};
+use crate::check::{DELAY, FREQUENCY, GAIN, ParameterError, RATIO, Range, positive, within};
 use crate::design::theorem1;
 use crate::plant::Plant;
 use crate::roots::{Root, RootError, RootSettings, Status, spectrum_above};
@@ -68,6 +68,31 @@ impl Default for MapSettings {
                 ..RootSettings::default()
             },
         }
+    }
+}
+
+impl MapSettings {
+    /// Checks `floor_factor` in `(0, 1e3]`, a band with `0 <= lo < hi <= 1e6` rad/s, and gain
+    /// limits finite and `>= 0`.
+    pub fn validate(&self) -> Result<(), AdmissibleError> {
+        positive("floor_factor", self.floor_factor)?;
+        within(
+            "floor_factor",
+            self.floor_factor,
+            Range { lo: 0.0, hi: 1e3 },
+        )?;
+        if let Some([lo, hi]) = self.band {
+            within("band lo", lo, Range { lo: 0.0, hi: 1e6 })?;
+            within("band hi", hi, Range { lo, hi: 1e6 })?;
+        }
+        if let Some(g) = self.max_g1 {
+            within("max_g1", g, GAIN)?;
+        }
+        if let Some(g) = self.max_g2 {
+            within("max_g2", g, GAIN)?;
+        }
+        self.roots.validate()?;
+        Ok(())
     }
 }
 
@@ -184,10 +209,10 @@ pub fn evaluate_point(
     neighbour: Option<&Neighbour>,
 ) -> Result<(MapPoint, Neighbour), AdmissibleError> {
     plant.validate()?;
-    positive("h", h)?;
-    positive("wd", wd)?;
-    finite("zeta_bar", zeta_bar)?;
-    positive("floor_factor", settings.floor_factor)?;
+    within("h", h, DELAY)?;
+    within("wd", wd, FREQUENCY)?;
+    within("zeta_bar", zeta_bar, RATIO)?;
+    settings.validate()?;
     let (a, zeta) = (plant.wn(), plant.zeta());
     let d = 2.0 * zeta_bar;
     let kd = (zeta_bar - zeta) * 2.0 * plant.m * a;

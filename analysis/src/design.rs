@@ -10,7 +10,7 @@
 //! ```
 
 use crate::boundary::{BoundaryError, BoundaryPoint, DrFamily};
-use crate::check::{ParameterError, nonnegative, positive};
+use crate::check::{DAMPING, DELAY, FREQUENCY, ParameterError, within};
 use crate::model::{ClosedLoop, Implementation, ModelError, Structure};
 use crate::plant::{DrLaw, Plant};
 use crate::quasipoly::Quasipolynomial;
@@ -166,12 +166,12 @@ impl DesignInput {
         }
     }
 
-    /// Checks finite, positive `h` and `wd`, and `kd >= 0` if given.
+    /// Checks `h` in `[1e-6, 1e3]` s, `wd` in `[1e-9, 1e6]` rad/s, and `kd` in `[0, 1e9]` if given.
     pub fn validate(&self) -> Result<(), ParameterError> {
-        positive("h", self.h)?;
-        positive("wd", self.wd)?;
+        within("h", self.h, DELAY)?;
+        within("wd", self.wd, FREQUENCY)?;
         if let VirtualDamping::Given(kd) = self.virtual_damping {
-            nonnegative("kd", kd)?;
+            within("kd", kd, DAMPING)?;
         }
         Ok(())
     }
@@ -343,8 +343,9 @@ fn damping(plant: &Plant, vd: VirtualDamping) -> (f64, f64) {
 pub fn family(plant: &Plant, h: f64, vd: VirtualDamping) -> Result<DrFamily, DesignError> {
     plant.validate()?;
     if let VirtualDamping::Given(kd) = vd {
-        nonnegative("kd", kd)?;
+        within("kd", kd, DAMPING)?;
     }
+    within("h", h, DELAY)?;
     let (_, d) = damping(plant, vd);
     Ok(DrFamily::new(plant.wn(), d, h)?)
 }

@@ -1,6 +1,8 @@
 //! The mass-spring-damper (1) and its closed loop under the DR law (2).
 
-use crate::check::{ParameterError, finite, nonnegative, positive};
+use crate::check::{
+    DAMPING, DELAY, GAIN, MASS, ParameterError, STIFFNESS, magnitude_within, within,
+};
 use serde::{Deserialize, Serialize};
 
 /// A single-degree-of-freedom plant `m x'' + c x' + k x = u` (1).
@@ -29,11 +31,12 @@ impl Plant {
         Ok(p)
     }
 
-    /// Checks `m > 0`, `c >= 0`, `k > 0`, all finite.
+    /// Checks `m`, `c`, `k` against their ranges ([`crate::check::MASS`], `DAMPING`,
+    /// `STIFFNESS`): finite, `m, k >= 1e-9`, `c >= 0`, all `<= 1e9`.
     pub fn validate(&self) -> Result<(), ParameterError> {
-        positive("m", self.m)?;
-        nonnegative("c", self.c)?;
-        positive("k", self.k)?;
+        within("m", self.m, MASS)?;
+        within("c", self.c, DAMPING)?;
+        within("k", self.k, STIFFNESS)?;
         Ok(())
     }
 
@@ -62,12 +65,12 @@ pub struct DrLaw {
 }
 
 impl DrLaw {
-    /// Checks finite gains, `kd >= 0`, `h > 0`.
+    /// Checks `|g1|, |g2| <= 1e12`, `0 <= kd <= 1e9`, `h` in `[1e-6, 1e3]` s.
     pub fn validate(&self) -> Result<(), ParameterError> {
-        finite("g1", self.g1)?;
-        finite("g2", self.g2)?;
-        nonnegative("kd", self.kd)?;
-        positive("h", self.h)?;
+        magnitude_within("g1", self.g1, GAIN)?;
+        magnitude_within("g2", self.g2, GAIN)?;
+        within("kd", self.kd, DAMPING)?;
+        within("h", self.h, DELAY)?;
         Ok(())
     }
 }

@@ -48,7 +48,10 @@ pub fn run(cmd: &FiguresCommand) -> anyhow::Result<bool> {
         return Ok(true);
     }
     for (rel, fig) in &figures {
-        for path in render(fig, &cmd.out.join(rel), &formats)? {
+        let drawn = render(fig, &cmd.out.join(rel), &formats).with_context(|| {
+            format!("figure {} from {}", fig.name, cmd.from.join(rel).display())
+        })?;
+        for path in drawn {
             println!("{}", path.display());
         }
     }

@@ -139,7 +139,13 @@ fn write_record(path: &Path, r: &Record) -> anyhow::Result<()> {
     crate::output::finish_csv(path, w)
 }
 
+/// The most frequencies of an estimated response (each costs a pass over the record).
+const MAX_POINTS: usize = 100_000;
+
 fn write_synthetic(dir: &Path, cmd: &IdentifyCommand) -> anyhow::Result<()> {
+    use analysis::check::{Range, within};
+    within("noise", cmd.noise, Range { lo: 0.0, hi: 1.0 })?;
+    within("quantum", cmd.quantum, Range { lo: 0.0, hi: 1.0 })?;
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let plant = Plant::new(1.861, 2.495, 355.6)?;
     for (i, f) in [1.0, 2.0, 3.0].into_iter().enumerate() {
@@ -207,6 +213,9 @@ pub fn run(cmd: &IdentifyCommand) -> anyhow::Result<()> {
     }
     let mut plant = None;
     if let Some(path) = &cmd.sweep {
+        if !(2..=MAX_POINTS).contains(&cmd.points) {
+            bail!("--points = {}: must be in [2, {MAX_POINTS}]", cmd.points);
+        }
         let record = read_record(path, &cols)?;
         let frf = frequency_response(
             &record,

@@ -80,27 +80,49 @@ struct Summary {
     seconds: f64,
 }
 
-fn axis(name: &str, text: &str) -> anyhow::Result<Vec<f64>> {
-    Ok(Axis::parse(text)
-        .with_context(|| format!("--{name}"))?
-        .values())
+fn axis(name: &str, text: &str) -> anyhow::Result<Axis> {
+    Axis::parse(text).with_context(|| format!("--{name}"))
 }
+
+/// The hard limit on `--max-points`: a map holds every point in memory (a few hundred bytes
+/// each), so larger studies belong to `drtk sweep`, which streams them to disk in chunks.
+const MAX_POINTS_LIMIT: usize = 100_000_000;
 
 /// Runs `drtk map`; returns false if some point could not be verified.
 pub fn run(cmd: &MapCommand) -> anyhow::Result<bool> {
     let plant = Plant::new(cmd.m, cmd.c, cmd.k)?;
-    let grid = MapGrid {
-        h: axis("h", &cmd.h)?,
-        zeta_bar: axis("zeta-bar", &cmd.zeta_bar)?,
-        wd: axis("wd", &cmd.wd)?,
-    };
-    if grid.len() > cmd.max_points {
+    if cmd.max_points > MAX_POINTS_LIMIT {
         bail!(
-            "the grid has {} points, more than --max-points {}",
-            grid.len(),
+            "--max-points = {}: must be <= {MAX_POINTS_LIMIT}",
             cmd.max_points
         );
     }
+    let (h, zeta_bar, wd) = (
+        axis("h", &cmd.h)?,
+        axis("zeta-bar", &cmd.zeta_bar)?,
+        axis("wd", &cmd.wd)?,
+    );
+    // sizes before work: the product is checked before any axis is expanded
+    let points = h
+        .len()
+        .checked_mul(zeta_bar.len())
+        .and_then(|n| n.checked_mul(wd.len()))
+        .filter(|&n| n <= cmd.max_points)
+        .ok_or_else(|| {
+            anyhow!(
+                "the grid has {} x {} x {} points, more than --max-points {}",
+                h.len(),
+                zeta_bar.len(),
+                wd.len(),
+                cmd.max_points
+            )
+        })?;
+    let grid = MapGrid {
+        h: h.values(),
+        zeta_bar: zeta_bar.values(),
+        wd: wd.values(),
+    };
+    debug_assert_eq!(grid.len(), points);
     let band = match &cmd.band {
         Some(text) => {
             let bad = || anyhow!("--band '{text}': expected LO,HI with LO < HI");

@@ -214,10 +214,19 @@ fn render(out: &RootsOutput) -> String {
     }
     s.push('\n');
     if let Some(sigma) = out.complete_above {
-        s.push_str(&format!(
-            "every root with Re s >= {} is listed\n",
-            sig(sigma, 6)
-        ));
+        // only a verified count certifies completeness
+        if out.status == analysis::roots::Status::Verified.name() {
+            s.push_str(&format!(
+                "every root with Re s >= {} is listed\n",
+                sig(sigma, 6)
+            ));
+        } else {
+            s.push_str(&format!(
+                "NOT every root with Re s >= {} is certain to be listed ({})\n",
+                sig(sigma, 6),
+                out.status
+            ));
+        }
     }
     if let Some(strip) = out.neutral_strip {
         s.push_str(&format!(

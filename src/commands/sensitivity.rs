@@ -62,6 +62,10 @@ pub struct SensitivityCommand {
     out: Option<PathBuf>,
 }
 
+/// The most Monte Carlo samples of one run (each sample is kept for monte_carlo.csv: about
+/// 200 bytes; 10^6 samples take some 10 s on 2 cores). Larger studies belong to `drtk sweep`.
+const MAX_SAMPLES: usize = 1_000_000;
+
 /// Parses `--errors`: `name=P%` with `default` distribution, or `name=uniform:P%` /
 /// `name=normal:P%`.
 pub fn parse_errors(
@@ -221,7 +225,9 @@ impl<'a> MonteCarloSummary<'a> {
 }
 
 /// Runs `drtk sensitivity`.
-pub fn run(cmd: &SensitivityCommand) -> anyhow::Result<()> {
+/// Runs `drtk sensitivity`; returns false when every Monte Carlo sample failed (nothing to
+/// report but the reason).
+pub fn run(cmd: &SensitivityCommand) -> anyhow::Result<bool> {
     let designs = cmd.design.designs()?;
     let [d] = designs.as_slice() else {
         bail!("drtk sensitivity takes a single design: give one --wd");
@@ -240,6 +246,9 @@ pub fn run(cmd: &SensitivityCommand) -> anyhow::Result<()> {
         (None, false) => Vec::new(),
     };
     let mc = match cmd.monte_carlo {
+        Some(n) if !(1..=MAX_SAMPLES).contains(&n) => {
+            bail!("--monte-carlo = {n}: must be in [1, {MAX_SAMPLES}]")
+        }
         Some(n) => {
             let mut settings = MonteCarloSettings::new(n, errors.clone());
             settings.seed = cmd.seed;
@@ -251,6 +260,19 @@ pub fn run(cmd: &SensitivityCommand) -> anyhow::Result<()> {
         }
         None => None,
     };
+    // every sample failed: the statistics are empty; the run says why and exits 1
+    let all_failed = mc.as_ref().and_then(|(_, r)| {
+        (r.failed == r.samples).then(|| {
+            let first = r
+                .sample
+                .first()
+                .map_or("no samples".to_string(), |s| s.status.to_string());
+            format!(
+                "{} of {} samples are not verified (first: {first})",
+                r.failed, r.samples
+            )
+        })
+    });
     let wc = if cmd.worst_case {
         let bounds = errors.iter().map(|(n, e)| (*n, e.percent())).collect();
         Some(worst_case(d, &WorstCaseSettings::new(bounds))?)
@@ -273,7 +295,7 @@ pub fn run(cmd: &SensitivityCommand) -> anyhow::Result<()> {
             sampled: (!cmd.sampled.is_empty()).then_some(sampled.as_slice()),
         };
         println!("{}", serde_json::to_string_pretty(&out)?);
-        return Ok(());
+        return Ok(all_failed.is_none());
     }
     print_sensitivities(d, &rows);
     if let Some((settings, result)) = &mc {
@@ -288,7 +310,10 @@ pub fn run(cmd: &SensitivityCommand) -> anyhow::Result<()> {
     if let Some(dir) = &cmd.out {
         println!("\nfiles written to {}", dir.display());
     }
-    Ok(())
+    if let Some(why) = &all_failed {
+        eprintln!("drtk: every Monte Carlo sample failed: {why}");
+    }
+    Ok(all_failed.is_none())
 }
 
 fn absorber_forcing(cmd: &SensitivityCommand, d: &Design) -> anyhow::Result<AbsorberForcing> {

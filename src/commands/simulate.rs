@@ -165,6 +165,19 @@ impl SimulateCommand {
             .as_ref()
             .ok_or_else(|| anyhow!("missing [experiment]"))?;
         let sdof = self.scenario == Scenario::Sdof;
+        use analysis::check::{FORCE, Range, magnitude_within, within};
+        if let Some(f) = self.force {
+            magnitude_within("force", f, FORCE)?;
+        }
+        if let Some(t) = self.t_on {
+            within("t-on", t, Range { lo: 0.0, hi: 1e9 })?;
+        }
+        if let Some(t) = self.t_end {
+            within("t-end", t, Range { lo: 0.0, hi: 1e9 })?;
+        }
+        if let Some(q) = self.quantum {
+            within("quantum", q, Range { lo: 1e-12, hi: 1.0 })?;
+        }
         let inputs = Inputs {
             design: d,
             primary: config.primary,

@@ -94,6 +94,9 @@ fn load(path: &Path) -> anyhow::Result<(Spec, String)> {
     Ok((spec, text))
 }
 
+/// The most threads a shard runs (far above any node's cores; a larger number is a typo).
+const MAX_THREADS: usize = 1024;
+
 fn env(name: &str) -> Option<String> {
     std::env::var(name).ok().filter(|v| !v.is_empty())
 }
@@ -174,7 +177,9 @@ fn run_shard(a: &RunArgs) -> anyhow::Result<bool> {
         None => Shard::from_slurm(env)?.unwrap_or(Shard::ALL),
     };
     let threads = match (a.threads, env("SLURM_CPUS_PER_TASK")) {
-        (Some(0), _) => bail!("--threads must be >= 1"),
+        (Some(t), _) if !(1..=MAX_THREADS).contains(&t) => {
+            bail!("--threads = {t}: must be in [1, {MAX_THREADS}]")
+        }
         (Some(t), _) => Some(t),
         (None, Some(c)) => Some(
             c.parse()
@@ -188,8 +193,11 @@ fn run_shard(a: &RunArgs) -> anyhow::Result<bool> {
         (false, None) => Progress::Auto,
     };
     let log_interval = match a.log_every {
-        Some(s) if s.is_finite() && s > 0.0 => Duration::from_secs_f64(s),
-        Some(s) => bail!("--log-every {s}: must be > 0"),
+        Some(s) if (0.1..=86_400.0).contains(&s) => Duration::from_secs_f64(s),
+        Some(s) => bail!(
+            "--log-every = {}: must be in [0.1, 86400] s",
+            analysis::check::Short(s)
+        ),
         None => Duration::from_secs(30),
     };
     let options = RunOptions {

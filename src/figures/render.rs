@@ -147,9 +147,10 @@ where
         }
         (lo / 1.1, hi * 1.1)
     } else {
-        range(xs).ok_or_else(|| anyhow!("no finite data to draw"))?
+        range(xs).ok_or_else(|| anyhow!("no finite data to draw, or values beyond +-1e150"))?
     };
-    let (y0, mut y1) = range(ys).ok_or_else(|| anyhow!("no finite data to draw"))?;
+    let (y0, mut y1) =
+        range(ys).ok_or_else(|| anyhow!("no finite data to draw, or values beyond +-1e150"))?;
     // headroom above the data for the legend, so that it hides none of it: the legend's
     // height (about 19 px a row) as a fraction f of the plot's, then y1 += range f / (1 - f)
     let entries = p.series.iter().filter(|s| !s.label.is_empty()).count();
@@ -280,7 +281,7 @@ where
 {
     let n = p.bars.len();
     let (y0, y1) = range(p.bars.iter().map(|b| b.1).chain([0.0]))
-        .ok_or_else(|| anyhow!("no finite bar values"))?;
+        .ok_or_else(|| anyhow!("no finite bar values, or values beyond +-1e150"))?;
     let labels: Vec<String> = p.bars.iter().map(|b| b.0.clone()).collect();
     let mut chart = ChartBuilder::on(area)
         .margin(12)
@@ -330,7 +331,8 @@ where
     DB::ErrorType: 'static,
 {
     let v: Vec<f64> = p.values.iter().copied().filter(|x| x.is_finite()).collect();
-    let (lo, hi) = range(v.iter().copied()).ok_or_else(|| anyhow!("no finite values"))?;
+    let (lo, hi) = range(v.iter().copied())
+        .ok_or_else(|| anyhow!("no finite values, or values beyond +-1e150"))?;
     let bins = p.bins.max(1);
     let width = (hi - lo) / bins as f64;
     let mut counts = vec![0usize; bins];

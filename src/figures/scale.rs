@@ -141,10 +141,19 @@ pub fn clip(
     pieces
 }
 
-/// A range covering `values` with 4 % padding (a unit range around a single value).
+/// The largest magnitude drawn: beyond it a range's span or its ticks leave the
+/// floating-point range (and plotters' tick search does not end).
+pub const DRAWABLE: f64 = 1e150;
+
+/// A range covering `values` with 4 % padding (a unit range around a single value); `None` when
+/// no value is finite or one is beyond [`DRAWABLE`] in magnitude (the figure is then refused).
 pub(super) fn range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+    let values: Vec<f64> = values.filter(|v| v.is_finite()).collect();
+    if values.iter().any(|v| v.abs() > DRAWABLE) {
+        return None;
+    }
     let (lo, hi) = values
-        .filter(|v| v.is_finite())
+        .into_iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
             (a.min(v), b.max(v))
         });

@@ -15,7 +15,7 @@ mod trace;
 
 pub use trace::{Boundary, Branch, TraceSettings, TraceStatus, Vertex, trace_many};
 
-use crate::check::{ParameterError, positive};
+use crate::check::{DELAY, FREQUENCY, ParameterError, RATIO, Range, positive, within};
 use crate::quasipoly::Quasipolynomial;
 use crate::scalar::brent;
 use crate::tolerance::Tolerance;
@@ -94,8 +94,12 @@ impl DrFamily {
     /// Checks `a, d, h` finite and > 0.
     pub fn validate(&self) -> Result<(), ParameterError> {
         positive("a", self.a)?;
+        within("a", self.a, FREQUENCY)?;
         positive("d", self.d)?;
-        positive("h", self.h)?;
+        within("d", self.d, RATIO)?;
+        within("h", self.h, DELAY)?;
+        // a h beyond 1e6 rad puts w_hat's bracket below the resolution of the sine
+        within("a h", self.a * self.h, Range { lo: 0.0, hi: 1e6 })?;
         Ok(())
     }
 

@@ -14,7 +14,12 @@ pub fn region_above(q: &Quasipolynomial, sigma: f64) -> Result<Region, RootError
     finite("sigma", sigma)?;
     let why = || match q.kind() {
         Kind::Advanced => "the quasipolynomial is of advanced type".to_string(),
-        _ => format!(
+        Kind::Retarded => format!(
+            "the bound on |s| overflows: e^(-tau sigma) leaves the floating-point range for the longest delay {}; choose sigma >= {}",
+            crate::check::Short(q.max_delay()),
+            crate::check::Short(-700.0 / q.max_delay().max(1e-300))
+        ),
+        Kind::Neutral => format!(
             "a neutral quasipolynomial has infinitely many roots right of any sigma left of its strip {:?}",
             bound::neutral_strip(q).unwrap_or([f64::NAN; 2])
         ),

@@ -237,6 +237,13 @@ pub fn monte_carlo(
     use rand_distr::{Distribution, StandardNormal};
     use rayon::prelude::*;
     check_parameters(settings.errors.iter().map(|(n, _)| *n))?;
+    if settings.samples == 0 {
+        return Err(crate::check::ParameterError::NotPositive {
+            name: "samples",
+            value: 0.0,
+        }
+        .into());
+    }
     for (_, dist) in &settings.errors {
         nonnegative("percent", dist.percent())?;
     }

@@ -55,6 +55,30 @@ pub enum SimulateError {
         /// The step.
         dt: f64,
     },
+    /// A size the inputs imply is above its documented limit (checked before allocating).
+    #[error("{what} = {value} is above the limit {limit}: {hint}")]
+    TooLarge {
+        /// What is counted.
+        what: &'static str,
+        /// The count the inputs imply.
+        value: usize,
+        /// The limit.
+        limit: usize,
+        /// What to change.
+        hint: &'static str,
+    },
+    /// A phase or switch time is not after the previous one.
+    #[error("{what} = {t} s comes before {before} s: {hint}", t = crate::check::Short(*t), before = crate::check::Short(*before))]
+    OutOfOrder {
+        /// Which time.
+        what: &'static str,
+        /// Its value.
+        t: f64,
+        /// The time it must not precede.
+        before: f64,
+        /// What to change.
+        hint: &'static str,
+    },
     /// The eigenvalue solver failed.
     #[error("the eigenvalues of the sampled loop could not be computed")]
     Eigenvalues,
@@ -67,6 +91,13 @@ pub enum SimulateError {
         n: usize,
     },
 }
+
+/// The most steps one simulation may take (`t_end / dt`): 1e8, about a minute of RK4 on the
+/// 4-state absorber.
+pub const MAX_STEPS: usize = 100_000_000;
+
+/// The most rows a trajectory may hold (`steps / stride`): 1e7 (a few hundred MB as CSV).
+pub const MAX_OUTPUT_ROWS: usize = 10_000_000;
 
 /// The integration scheme.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -206,11 +237,32 @@ pub fn simulate_from(
     settings: &SimSettings,
 ) -> Result<Trajectory, SimulateError> {
     let dt = positive("dt", settings.dt)?;
+    crate::check::within("dt", dt, crate::check::Range { lo: 1e-9, hi: 1.0 })?;
     positive("stride", settings.stride as f64)?;
     let n = phases.first().map_or(0, |p| p.b.len());
     let mut ends = Vec::with_capacity(phases.len());
     let mut prev = 0usize;
+    let mut prev_t = 0.0;
     for p in phases {
+        crate::check::finite("phase end", p.until)?;
+        if p.until < prev_t {
+            return Err(SimulateError::OutOfOrder {
+                what: "phase end",
+                t: p.until,
+                before: prev_t,
+                hint: "the end time must be after the switch-on",
+            });
+        }
+        prev_t = p.until;
+        let steps = p.until / dt;
+        if steps > MAX_STEPS as f64 {
+            return Err(SimulateError::TooLarge {
+                what: "steps (t_end / dt)",
+                value: steps.min(usize::MAX as f64) as usize,
+                limit: MAX_STEPS,
+                hint: "shorten t_end or enlarge dt",
+            });
+        }
         if p.a0.dim() != (n, n)
             || p.b.len() != n
             || p.delayed.iter().any(|(_, a)| a.dim() != (n, n))
@@ -228,6 +280,14 @@ pub fn simulate_from(
         prev = end;
     }
     let total = prev;
+    if total / settings.stride > MAX_OUTPUT_ROWS {
+        return Err(SimulateError::TooLarge {
+            what: "output rows (steps / stride)",
+            value: total / settings.stride,
+            limit: MAX_OUTPUT_ROWS,
+            hint: "enlarge the stride, or shorten t_end",
+        });
+    }
     if settings.method == Method::Exponential {
         let stride = settings.stride;
         return match n {

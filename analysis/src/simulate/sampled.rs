@@ -15,13 +15,17 @@
 //! detuning of the DR by the implementation shows at once.
 
 use super::{SimulateError, Trajectory};
-use crate::check::positive;
+use crate::check::{Range, within};
 use crate::design::Design;
 use crate::linalg::discretize;
 use crate::plant::Plant;
 use ndarray::{Array1, Array2, array};
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
+
+/// The largest sampled loop whose eigenvalues are computed: dimension `2 + 2 N + latency`
+/// at most 2000 (dense eigenvalues take about a second there).
+pub const MAX_LOOP_DIMENSION: usize = 2000;
 
 /// How the controller estimates velocity.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -62,7 +66,7 @@ impl SampledLoop {
         period: f64,
         velocity: VelocityEstimate,
     ) -> Result<Self, SimulateError> {
-        positive("T", period)?;
+        within("T", period, Range { lo: 1e-7, hi: 1.0 })?;
         let n = (design.h / period).round();
         if (design.h / period - n).abs() > 1e-9 * n.max(1.0) || n < 1.0 {
             return Err(SimulateError::StepDoesNotDivideDelay {
@@ -77,6 +81,35 @@ impl SampledLoop {
             quantum: None,
             latency: 0,
         })
+    }
+
+    /// Checks the implementation against its documented limits: `T` in `[1e-7, 1]` s, the
+    /// loop's dimension `2 + 2 N + latency` at most [`MAX_LOOP_DIMENSION`] (its eigenvalues are
+    /// computed densely), a filter cut-off in `[1e-3, 1e9]` Hz, an encoder resolution in
+    /// `[1e-12, 1]` m.
+    pub fn validate(&self) -> Result<(), SimulateError> {
+        within("T", self.period, Range { lo: 1e-7, hi: 1.0 })?;
+        let dim = self
+            .delay_samples
+            .checked_mul(2)
+            .and_then(|d| d.checked_add(2))
+            .and_then(|d| d.checked_add(self.latency))
+            .unwrap_or(usize::MAX);
+        if dim > MAX_LOOP_DIMENSION {
+            return Err(SimulateError::TooLarge {
+                what: "the sampled loop's dimension 2 + 2 h/T + latency",
+                value: dim,
+                limit: MAX_LOOP_DIMENSION,
+                hint: "lower the sampling rate or the latency",
+            });
+        }
+        if let VelocityEstimate::Filtered { cutoff_hz } = self.velocity {
+            within("cutoff_hz", cutoff_hz, Range { lo: 1e-3, hi: 1e9 })?;
+        }
+        if let Some(q) = self.quantum {
+            within("quantum", q, Range { lo: 1e-12, hi: 1.0 })?;
+        }
+        Ok(())
     }
 
     fn alpha(&self) -> f64 {
@@ -180,6 +213,7 @@ pub struct SampledPair {
 
 /// The eigenvalues of the linear sampled loop (faer), and the designed pair among them.
 pub fn sampled_pair(design: &Design, lp: &SampledLoop) -> Result<SampledPair, SimulateError> {
+    lp.validate()?;
     let m = transition_matrix(design, lp);
     let dim = m.nrows();
     let fm = faer::Mat::<f64>::from_fn(dim, dim, |i, j| m[[i, j]]);
@@ -212,7 +246,27 @@ pub fn simulate_sampled(
     t_on: f64,
     t_end: f64,
 ) -> Result<Trajectory, SimulateError> {
-    let t = positive("T", lp.period)?;
+    lp.validate()?;
+    let t = lp.period;
+    crate::check::magnitude_within("force", step_force, crate::check::FORCE)?;
+    crate::check::within("t_on", t_on, Range { lo: 0.0, hi: 1e9 })?;
+    crate::check::finite("t_end", t_end)?;
+    if t_end < t_on {
+        return Err(SimulateError::OutOfOrder {
+            what: "t_end",
+            t: t_end,
+            before: t_on,
+            hint: "the end time must be after the switch-on",
+        });
+    }
+    if t_end / t > super::MAX_STEPS as f64 {
+        return Err(SimulateError::TooLarge {
+            what: "samples (t_end / T)",
+            value: (t_end / t).min(usize::MAX as f64) as usize,
+            limit: super::MAX_STEPS,
+            hint: "shorten t_end",
+        });
+    }
     let (a, b) = plant_matrices(&design.plant, 0.0);
     let (phi, gamma) = discretize(&a, &b, t);
     let steps = (t_end / t).round() as usize;
@@ -318,6 +372,7 @@ pub struct Compensated {
 /// magnitude (the eigenvalues' rounding allows about 1e-9 per s for the 1 kHz, `N = 12` loop
 /// and grows with `N`).
 pub fn compensate(design: &Design, lp: &SampledLoop) -> Result<Compensated, SimulateError> {
+    lp.validate()?;
     let t = lp.period;
     let before = sampled_pair(design, lp)?;
     let residual = |g1: f64, g2: f64| -> Result<(f64, f64), SimulateError> {
