@@ -268,3 +268,99 @@ fn slurm_scripts_run_the_spec_as_an_array_with_a_dependent_merge() {
     assert!(merge.contains(" sweep merge "));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A way of damaging a chunk's text.
+type Damage = fn(&str) -> String;
+
+#[test]
+fn damaged_chunks_are_refused_listed_and_repaired_to_the_same_bytes() {
+    let dir = tmp("damage");
+    let spec = write_spec(&dir, ADMISSIBLE);
+    let clean = run_and_merge(&spec, &dir.join("clean"), &[&[]]);
+    let out = dir.join("o");
+    let o = out.to_str().unwrap();
+    let s = spec.to_str().unwrap();
+    ok(&drtk(&["sweep", "run", s, "--out", o, "--quiet"]));
+    let chunk = |c: usize| {
+        std::fs::read_dir(out.join("chunks"))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .find(|p| {
+                p.extension().is_some_and(|x| x == "csv")
+                    && p.to_string_lossy().contains(&format!("chunk-{c:06}"))
+            })
+            .unwrap()
+    };
+    // each damage: merge refuses naming the chunk, status lists it, run repairs it
+    let damages: [(&str, Damage); 5] = [
+        ("a flipped digit", |t| t.replacen(",2.495,", ",2.496,", 1)),
+        ("a cell of garbage", |t| {
+            t.replacen(",verified,", ",GARBAGE,", 1)
+        }),
+        ("NaN in a cell", |t| {
+            let mut lines: Vec<String> = t.lines().map(String::from).collect();
+            let cells: Vec<&str> = lines[1].split(',').collect();
+            let mut cells: Vec<String> = cells.iter().map(|c| c.to_string()).collect();
+            cells[9] = "NaN".into();
+            lines[1] = cells.join(",");
+            lines.join("\n") + "\n"
+        }),
+        ("ok changed to failed", |t| {
+            t.replacen(",verified,", ",failed,", 1)
+        }),
+        ("an emptied file", |_| String::new()),
+    ];
+    for (c, (what, damage)) in damages.iter().enumerate() {
+        let path = chunk(c + 2);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let bad = damage(&text);
+        assert_ne!(bad, text, "{what}: the damage must change the chunk");
+        std::fs::write(&path, bad).unwrap();
+        let m = drtk(&["sweep", "merge", o]);
+        assert_eq!(m.status.code(), Some(2), "{what}: merged a damaged chunk");
+        let err = String::from_utf8_lossy(&m.stderr).to_string();
+        assert!(
+            err.contains(&format!("chunk {}", c + 2)) && err.contains("damaged"),
+            "{what}: {err}"
+        );
+        let st = drtk(&["sweep", "status", o]);
+        assert_eq!(st.status.code(), Some(1));
+        assert!(
+            String::from_utf8_lossy(&st.stdout).contains(&format!("damaged chunk {}:", c + 2)),
+            "{what}"
+        );
+        let r = ok(&drtk(&["sweep", "run", s, "--out", o, "--quiet"]));
+        let _ = r;
+        ok(&drtk(&["sweep", "merge", o]));
+        assert_eq!(
+            std::fs::read(out.join("results.csv")).unwrap(),
+            clean,
+            "{what}"
+        );
+    }
+    // sweep.json edited to claim half the chunks: refused by field
+    let sweep_json = out.join("sweep.json");
+    let mut v: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&sweep_json).unwrap()).unwrap();
+    let chunks = v["chunks"].as_u64().unwrap();
+    v["chunks"] = (chunks / 2).into();
+    std::fs::write(&sweep_json, v.to_string()).unwrap();
+    let m = drtk(&["sweep", "merge", o]);
+    assert_eq!(m.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&m.stderr).contains("field chunks"));
+    // a stale temporary file of a dead process is removed by the next run
+    v["chunks"] = chunks.into();
+    std::fs::write(&sweep_json, v.to_string()).unwrap();
+    let stale = out.join("chunks/chunk-000000-x.tmp.999999");
+    std::fs::write(&stale, "partial").unwrap();
+    let old = std::time::SystemTime::now() - Duration::from_secs(3600);
+    std::fs::File::options()
+        .write(true)
+        .open(&stale)
+        .unwrap()
+        .set_modified(old)
+        .unwrap();
+    ok(&drtk(&["sweep", "run", s, "--out", o, "--quiet"]));
+    assert!(!stale.exists());
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -25,7 +25,8 @@ enum Action {
         /// The sweep's output directory.
         dir: PathBuf,
     },
-    /// Which chunks (id ranges) of DIR are complete or missing, and the shards' statistics.
+    /// Which chunks (id ranges) of DIR are complete, missing or damaged, and the shards'
+    /// statistics.
     Status {
         /// The sweep's output directory.
         dir: PathBuf,
@@ -122,14 +123,18 @@ pub fn run(cmd: &SweepCommand) -> anyhow::Result<bool> {
                 println!("{}", serde_json::to_string_pretty(&s)?);
             } else {
                 println!(
-                    "spec {}: {} points in {} chunks, {} complete, {} missing{}",
+                    "spec {}: {} points in {} chunks, {} complete, {} missing, {} damaged{}",
                     &s.spec_hash[..12],
                     s.points,
                     s.chunks,
                     s.complete,
                     s.missing.len(),
+                    s.damaged.len(),
                     if s.merged { "; merged" } else { "" }
                 );
+                for (c, [a, b], why) in s.damaged.iter().take(50) {
+                    println!("  damaged chunk {c}: ids {a}..{}: {why}", b - 1);
+                }
                 for (c, [a, b]) in s.missing.iter().take(50) {
                     let owners: Vec<String> = s
                         .shards
@@ -164,7 +169,7 @@ pub fn run(cmd: &SweepCommand) -> anyhow::Result<bool> {
                     println!("  shard file of another spec: {}", f.display());
                 }
             }
-            Ok(s.missing.is_empty() && s.foreign.is_empty())
+            Ok(s.missing.is_empty() && s.damaged.is_empty() && s.foreign.is_empty())
         }
         Action::Slurm(a) => slurm(a),
     }

@@ -212,6 +212,14 @@ pub enum Cell {
 }
 
 impl Cell {
+    /// Whether a number cell is finite (text and empty cells are).
+    pub fn is_finite(&self) -> bool {
+        match self {
+            Cell::Number(x) | Cell::Maybe(Some(x)) => x.is_finite(),
+            _ => true,
+        }
+    }
+
     /// Writes the cell as one CSV field.
     pub fn write<W: std::io::Write>(&self, w: &mut csv::Writer<W>) -> csv::Result<()> {
         match self {

@@ -1,5 +1,6 @@
 //! Merging the shards' chunks into one table, and the status of a sweep directory.
 
+use crate::integrity::{ChunkState, chunk_state, verify_sweep_file};
 use crate::run::{Layout, RunError, ShardStats, SweepFile, read_sweep_file, write_atomic};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -28,8 +29,10 @@ pub struct Status {
     pub chunks: usize,
     /// Complete chunks.
     pub complete: usize,
-    /// Missing chunks with their id ranges `[start, end)`.
+    /// Missing chunks (no file, or no receipt) with their id ranges `[start, end)`.
     pub missing: Vec<(usize, [usize; 2])>,
+    /// Damaged chunks (bytes and receipt disagree) with their id ranges and what is wrong.
+    pub damaged: Vec<(usize, [usize; 2], String)>,
     /// Shard statistics found.
     pub shards: Vec<ShardStats>,
     /// Shard files of another spec (refused by merge).
@@ -60,11 +63,17 @@ fn shard_files(layout: &Layout) -> Result<Vec<PathBuf>, RunError> {
 /// The status of the sweep in `dir`.
 pub fn status(dir: &Path) -> Result<Status, RunError> {
     let file = read_sweep_file(dir)?;
+    verify_sweep_file(dir, &file)?;
     let layout = Layout::new(dir, &file.spec_hash);
-    let missing: Vec<(usize, [usize; 2])> = (0..file.chunks)
-        .filter(|&c| !layout.chunk(c).exists())
-        .map(|c| (c, chunk_ids(&file, c)))
-        .collect();
+    let mut missing = Vec::new();
+    let mut damaged = Vec::new();
+    for c in 0..file.chunks {
+        match chunk_state(&layout, &file, c) {
+            ChunkState::Complete => {}
+            ChunkState::Incomplete => missing.push((c, chunk_ids(&file, c))),
+            ChunkState::Damaged(why) => damaged.push((c, chunk_ids(&file, c), why)),
+        }
+    }
     let mut shards = Vec::new();
     let mut foreign = Vec::new();
     for path in shard_files(&layout)? {
@@ -87,8 +96,9 @@ pub fn status(dir: &Path) -> Result<Status, RunError> {
         spec_hash: file.spec_hash.clone(),
         points: file.points,
         chunks: file.chunks,
-        complete: file.chunks - missing.len(),
+        complete: file.chunks - missing.len() - damaged.len(),
         missing,
+        damaged,
         shards,
         foreign,
         merged: dir.join("results.csv").exists(),
@@ -106,6 +116,13 @@ pub fn merge(dir: &Path) -> Result<Sidecar, RunError> {
             "refusing to merge: shard files of another spec (hash differs from {}): {}",
             &st.spec_hash[..12],
             names.join(", ")
+        )));
+    }
+    if let Some((c, [a, b], why)) = st.damaged.first() {
+        return Err(RunError::Incomplete(format!(
+            "refusing to merge: chunk {c} (ids {a}..{}) is damaged: {why} ({} damaged in all; `drtk sweep run` recomputes them)",
+            b - 1,
+            st.damaged.len()
         )));
     }
     if !st.missing.is_empty() {

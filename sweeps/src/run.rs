@@ -200,10 +200,15 @@ impl Layout {
 /// a power loss, check with `drtk sweep merge`, which verifies every chunk's rows.)
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RunError> {
     let tmp = path.with_extension(format!("tmp.{}", std::process::id()));
-    let mut f = std::fs::File::create(&tmp).map_err(io(&tmp))?;
-    f.write_all(bytes).map_err(io(&tmp))?;
-    drop(f);
-    std::fs::rename(&tmp, path).map_err(io(path))
+    let written = std::fs::File::create(&tmp)
+        .and_then(|mut f| f.write_all(bytes))
+        .map_err(io(&tmp))
+        .and_then(|()| std::fs::rename(&tmp, path).map_err(io(path)));
+    if written.is_err() {
+        // a full disk must not leave the temporary behind
+        std::fs::remove_file(&tmp).ok();
+    }
+    written
 }
 
 /// Reads `sweep.json` of a directory.
@@ -240,6 +245,7 @@ pub fn prepare(spec: &Spec, text: &str, dir: &Path) -> Result<(Layout, SweepFile
     }
     if layout.sweep_file().exists() {
         let theirs = read_sweep_file(dir)?;
+        crate::integrity::verify_sweep_file(dir, &theirs)?;
         if theirs.spec_hash != hash {
             return Err(RunError::DifferentSpec {
                 dir: dir.to_path_buf(),
@@ -255,15 +261,17 @@ pub fn prepare(spec: &Spec, text: &str, dir: &Path) -> Result<(Layout, SweepFile
     Ok((layout, file))
 }
 
-/// The CSV bytes of chunk `c` (header and rows) and its number of failed points.
+/// The CSV bytes of chunk `c` (header and rows), its number of failed points and of rows. A
+/// point whose results are not all finite is recorded as failed: a record never holds NaN or inf.
 fn compute_chunk(
     plan: &Plan,
     analysis: &Analysis,
     columns: &[String],
     c: usize,
     done: &AtomicUsize,
-) -> (Vec<u8>, usize) {
+) -> (Vec<u8>, usize, usize) {
     let mut w = csv::Writer::from_writer(Vec::new());
+    let mut rows = 0;
     w.write_record(columns).expect("in memory");
     let mut state = State::default();
     let mut failed = 0;
@@ -277,7 +285,17 @@ fn compute_chunk(
             Ok(())
         };
         put(&mut w).expect("in memory");
-        match analysis.evaluate(&plan.params(id), &mut state) {
+        rows += 1;
+        let evaluated = analysis
+            .evaluate(&plan.params(id), &mut state)
+            .and_then(|o| {
+                if o.values.iter().all(crate::analyses::Cell::is_finite) {
+                    Ok(o)
+                } else {
+                    Err("a result is not finite (NaN or infinite)".into())
+                }
+            });
+        match evaluated {
             Ok(outcome) => {
                 debug_assert_eq!(outcome.values.len(), results);
                 for v in &outcome.values {
@@ -296,7 +314,7 @@ fn compute_chunk(
         }
         done.fetch_add(1, Ordering::Relaxed);
     }
-    (w.into_inner().expect("in memory"), failed)
+    (w.into_inner().expect("in memory"), failed, rows)
 }
 
 /// Failed points recorded in a complete chunk file.
@@ -329,11 +347,15 @@ pub fn run(spec: &Spec, text: &str, options: &RunOptions) -> Result<ShardStats, 
         .clone()
         .unwrap_or_else(|| PathBuf::from(&spec.output.dir));
     let (layout, file) = prepare(spec, text, &dir)?;
+    crate::integrity::remove_stale_temporaries(&layout);
     let analysis = Analysis::new(spec)?;
     let plan = Plan::new(spec);
     let mine = plan.shard_chunks(options.shard);
-    let (done_chunks, todo): (Vec<usize>, Vec<usize>) =
-        mine.iter().partition(|&&c| layout.chunk(c).exists());
+    // only chunks whose receipt matches their bytes are skipped: damaged or incomplete ones
+    // are computed again
+    let (done_chunks, todo): (Vec<usize>, Vec<usize>) = mine.iter().partition(|&&c| {
+        crate::integrity::chunk_state(&layout, &file, c) == crate::integrity::ChunkState::Complete
+    });
     let points: usize = mine.iter().map(|&c| plan.chunk_ids(c).len()).sum();
     let todo_points: usize = todo.iter().map(|&c| plan.chunk_ids(c).len()).sum();
     let pool = {
@@ -354,8 +376,9 @@ pub fn run(spec: &Spec, text: &str, options: &RunOptions) -> Result<ShardStats, 
             use rayon::prelude::*;
             todo.par_iter()
                 .map(|&c| {
-                    let (bytes, failed) = compute_chunk(&plan, &analysis, &file.columns, c, &done);
-                    write_atomic(&layout.chunk(c), &bytes)?;
+                    let (bytes, failed, rows) =
+                        compute_chunk(&plan, &analysis, &file.columns, c, &done);
+                    crate::integrity::write_chunk(&layout, &file, c, rows, &bytes)?;
                     Ok(failed)
                 })
                 .collect()
