@@ -148,7 +148,17 @@ pub struct Identification {
 impl Config {
     /// Parses TOML text; `origin` names the source in errors.
     pub fn parse(text: &str, origin: &str) -> anyhow::Result<Self> {
-        toml::from_str(text).with_context(|| format!("{origin}: invalid parameter file"))
+        toml::from_str(text).map_err(|e| {
+            // one line, the cause first: "FILE line N: reason"
+            let line = e
+                .span()
+                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+            let reason = e.message().trim().replace('\n', " ");
+            match line {
+                Some(l) => anyhow::anyhow!("{origin} line {l}: {reason}"),
+                None => anyhow::anyhow!("{origin}: {reason}"),
+            }
+        })
     }
 
     /// Reads a TOML parameter file.

@@ -77,7 +77,28 @@ fn main() -> ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(
+                e.kind(),
+                ErrorKind::DisplayHelp
+                    | ErrorKind::DisplayVersion
+                    | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            ) {
+                e.exit();
+            }
+            // bad usage: one line, the cause first, like every other input error
+            let text = e.to_string();
+            let first = text.lines().find(|l| !l.trim().is_empty()).unwrap_or("");
+            eprintln!(
+                "drtk: error: {}",
+                first.trim_start_matches("error: ").trim_end()
+            );
+            return ExitCode::from(2);
+        }
+    };
     let result = match &cli.command {
         Command::Design(cmd) => commands::design::run(cmd).map(|()| true),
         Command::Paper(cmd) => commands::paper::run(cmd),
@@ -96,7 +117,13 @@ fn main() -> ExitCode {
         Ok(false) => ExitCode::from(1),
         Err(err) => {
             // Errors are bad input: the whole cause chain on one line.
-            eprintln!("drtk: error: {err:#}");
+            let text = format!("{err:#}");
+            let one_line: Vec<&str> = text
+                .lines()
+                .map(str::trim)
+                .filter(|l| !l.is_empty())
+                .collect();
+            eprintln!("drtk: error: {}", one_line.join(" "));
             ExitCode::from(2)
         }
     }

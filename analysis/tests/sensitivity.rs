@@ -321,7 +321,7 @@ fn implementation_growth_is_explained_by_equivalent_delays() {
         }
         // the lags: T/2 on every channel (plus latency), T/2 more on velocity
         let t = 1.0 / r.fs_hz;
-        assert!((r.delay_position - (0.5 + r.latency as f64) * t).abs() < 1e-15);
+        assert!((r.delay_position.unwrap() - (0.5 + r.latency as f64) * t).abs() < 1e-15);
     }
     // a rate that does not divide h = 0.012 s is a row with its reason, not a failure
     let odd = implementation_effects(

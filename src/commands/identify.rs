@@ -146,6 +146,10 @@ fn write_synthetic(dir: &Path, cmd: &IdentifyCommand) -> anyhow::Result<()> {
     use analysis::check::{Range, within};
     within("noise", cmd.noise, Range { lo: 0.0, hi: 1.0 })?;
     within("quantum", cmd.quantum, Range { lo: 0.0, hi: 1.0 })?;
+    if cmd.quantum > 0.0 {
+        // a resolution below 1e-12 m overflows x / q
+        within("quantum", cmd.quantum, Range { lo: 1e-12, hi: 1.0 })?;
+    }
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let plant = Plant::new(1.861, 2.495, 355.6)?;
     for (i, f) in [1.0, 2.0, 3.0].into_iter().enumerate() {

@@ -127,7 +127,19 @@ pub fn parse_sampled(text: &str) -> anyhow::Result<ImplementationGrid> {
         };
         match key.trim() {
             "fs" => {
-                grid.sample_rates_hz = values.iter().map(|v| number(v)).collect::<Result<_, _>>()?
+                grid.sample_rates_hz = values
+                    .iter()
+                    .map(|v| {
+                        let fs = number(v)?;
+                        // T = 1/fs in the sampled model's range [1e-7, 1] s
+                        analysis::check::within(
+                            "--sampled fs",
+                            fs,
+                            analysis::check::Range { lo: 1.0, hi: 1e7 },
+                        )?;
+                        Ok(fs)
+                    })
+                    .collect::<anyhow::Result<_>>()?
             }
             "fc" => {
                 grid.velocity = values
@@ -488,8 +500,8 @@ fn print_sampled(d: &Design, rows: &[ImplementationEffect]) {
             r.latency.to_string(),
             o(r.growth_rate, 3),
             o(r.predicted_growth_rate, 3),
-            sig(1e3 * r.delay_position, 3),
-            sig(1e3 * r.delay_velocity, 3),
+            o(r.delay_position.map(|d| 1e3 * d), 3),
+            o(r.delay_velocity.map(|d| 1e3 * d), 3),
             o(r.compensated_g1, 8),
             o(r.compensated_g2, 8),
             o(r.compensated_growth_rate, 2),

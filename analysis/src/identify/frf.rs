@@ -77,6 +77,14 @@ pub fn frequency_response(
     let [lo, hi] = settings.band_hz;
     positive("band_hz[0]", lo)?;
     positive("band_hz[1] - band_hz[0]", hi - lo)?;
+    // above the Nyquist frequency of the record the transform aliases: no response there
+    let n = r.t.len();
+    let nyquist = 0.5 * (n - 1) as f64 / (r.t[n - 1] - r.t[0]);
+    crate::check::within(
+        "band_hz[1] (the record's Nyquist frequency bounds it)",
+        hi,
+        crate::check::Range { lo, hi: nyquist },
+    )?;
     if settings.points < 3 {
         return Err(IdentifyError::TooFew {
             what: "frequencies",

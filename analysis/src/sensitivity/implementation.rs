@@ -37,9 +37,9 @@ pub struct ImplementationEffect {
     /// The largest growth rate over all eigenvalues of the sampled loop, 1/s.
     pub max_growth_rate: Option<f64>,
     /// Lag on every channel at `wd` (ZOH `T/2` + latency), s.
-    pub delay_position: f64,
+    pub delay_position: Option<f64>,
     /// Lag on the velocity channels at `wd`, s.
-    pub delay_velocity: f64,
+    pub delay_velocity: Option<f64>,
     /// Growth rate that the lagged continuous loop predicts, 1/s.
     pub predicted_growth_rate: Option<f64>,
     /// Its frequency, rad/s.
@@ -87,8 +87,8 @@ pub fn implementation_effects(
                 growth_rate: None,
                 frequency: None,
                 max_growth_rate: None,
-                delay_position: f64::NAN,
-                delay_velocity: f64::NAN,
+                delay_position: None,
+                delay_velocity: None,
                 predicted_growth_rate: None,
                 predicted_frequency: None,
                 compensated_g1: None,
@@ -104,8 +104,8 @@ pub fn implementation_effects(
                 }
             };
             let eq = equivalent_loop(design, &lp);
-            row.delay_position = eq.delays.position;
-            row.delay_velocity = eq.delays.velocity;
+            row.delay_position = Some(eq.delays.position);
+            row.delay_velocity = Some(eq.delays.velocity);
             if eq.converged {
                 row.predicted_growth_rate = Some(eq.root.re);
                 row.predicted_frequency = Some(eq.root.im);
