@@ -123,7 +123,12 @@ fn main() -> ExitCode {
                 .map(str::trim)
                 .filter(|l| !l.is_empty())
                 .collect();
-            eprintln!("drtk: error: {}", one_line.join(" "));
+            let mut line = one_line.join(" ");
+            // a binary file quoted back at the user is no message: keep the cause readable
+            if line.chars().count() > 400 {
+                line = line.chars().take(400).collect::<String>() + " ...";
+            }
+            eprintln!("drtk: error: {line}");
             ExitCode::from(2)
         }
     }

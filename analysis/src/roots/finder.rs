@@ -369,7 +369,7 @@ pub fn find_roots_near(
         let nodes = ((w / coarsest).ceil() + 3.0) * ((h / coarsest).ceil() + 3.0);
         if nodes > settings.max_grid_nodes as f64 {
             return Err(RootError::GridTooLarge {
-                nodes: nodes.min(usize::MAX as f64) as usize,
+                nodes,
                 step: coarsest,
                 limit: settings.max_grid_nodes,
             });
@@ -436,7 +436,7 @@ pub fn find_roots_near(
     let nodes = ((w / step).ceil() + 3.0) * ((h / step).ceil() + 3.0);
     if nodes > settings.max_grid_nodes as f64 {
         return Err(RootError::GridTooLarge {
-            nodes: nodes.min(usize::MAX as f64) as usize,
+            nodes,
             step,
             limit: settings.max_grid_nodes,
         });

@@ -67,18 +67,20 @@ pub enum RootError {
     },
     /// The grid would have more nodes than allowed.
     #[error(
-        "the grid would have {nodes} nodes (step {step}), more than the limit {limit}: use a larger grid step or a smaller region"
+        "the grid would have {nodes} nodes (step {step}), more than the limit {limit}: use a larger grid step or a smaller region",
+        nodes = crate::check::Short(*nodes),
+        step = crate::check::Short(*step)
     )]
     GridTooLarge {
-        /// Nodes the grid would need.
-        nodes: usize,
+        /// Nodes the grid would need (a float: it may exceed any integer).
+        nodes: f64,
         /// The step that was asked for or proposed.
         step: f64,
         /// `RootSettings::max_grid_nodes`.
         limit: usize,
     },
     /// No region can hold every root with `Re s >= sigma`.
-    #[error("no finite region holds every root with Re s >= {sigma}: {why}")]
+    #[error("no finite region holds every root with Re s >= {sigma}: {why}", sigma = crate::check::Short(*sigma))]
     Unbounded {
         /// The floor asked for.
         sigma: f64,

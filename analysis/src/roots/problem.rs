@@ -1,7 +1,7 @@
 //! The problem and its settings: the region searched and how.
 
 use super::RootError;
-use crate::check::{finite, positive};
+use crate::check::positive;
 use crate::quasipoly::{Quasipolynomial, modulus};
 use crate::tolerance::Tolerance;
 use num_complex::Complex64;
@@ -40,12 +40,14 @@ impl Region {
         Ok(r)
     }
 
-    /// Checks finite bounds and a positive area.
+    /// Checks finite bounds within `+-1e9` (beyond it `e^{-tau s}` leaves the floating-point
+    /// range for any delay that matters) and a positive area.
     pub fn validate(&self) -> Result<(), RootError> {
-        finite("re_min", self.re_min)?;
-        finite("re_max", self.re_max)?;
-        finite("im_min", self.im_min)?;
-        finite("im_max", self.im_max)?;
+        let bound = crate::check::Range { lo: -1e9, hi: 1e9 };
+        crate::check::within("re_min", self.re_min, bound)?;
+        crate::check::within("re_max", self.re_max, bound)?;
+        crate::check::within("im_min", self.im_min, bound)?;
+        crate::check::within("im_max", self.im_max, bound)?;
         if self.re_min >= self.re_max {
             return Err(RootError::EmptyRegion {
                 axis: "re",
