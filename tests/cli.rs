@@ -744,55 +744,30 @@ fn a_config_with_its_own_kd_is_the_design_simulated() {
         designed["g2"].as_f64().unwrap(),
     );
     assert!((g1 - 96.98).abs() < 0.01, "{g1}");
+    // one simulation with the config: its JSON summary and the CSV it wrote
+    let simulate = |scenario: &str, file: &str, extra: &[&str]| {
+        let out = dir.join(file);
+        let mut args = vec![
+            "simulate", scenario, "--config", config, "--wd", "13.823", "--json", "--out",
+        ];
+        let o = out.to_str().unwrap().to_string();
+        args.push(&o);
+        args.extend_from_slice(extra);
+        (ok_json(&drtk(&args)), out)
+    };
     // ideal, sdof: the summary reports the design, the CSV's u is its law
-    let out = dir.join("sdof.csv");
-    let s = ok_json(&drtk(&[
-        "simulate",
-        "sdof",
-        "--config",
-        config,
-        "--wd",
-        "13.823",
-        "--json",
-        "--out",
-        out.to_str().unwrap(),
-    ]));
+    let (s, out) = simulate("sdof", "sdof.csv", &[]);
     for f in ["g1", "g2", "kd", "h"] {
         assert_eq!(s["design"][f], designed[f], "{f}");
     }
     assert_eq!(s["status"], "oscillating");
     assert!(max_law_error(&out, "x", "v", &designed, (g1, g2)) < 1e-12);
     // absorber: the law acts on the absorber's own coordinates
-    let out = dir.join("absorber.csv");
-    let s = ok_json(&drtk(&[
-        "simulate",
-        "absorber",
-        "--config",
-        config,
-        "--wd",
-        "13.823",
-        "--json",
-        "--out",
-        out.to_str().unwrap(),
-    ]));
+    let (s, out) = simulate("absorber", "absorber.csv", &[]);
     assert_eq!(s["design"]["kd"], designed["kd"]);
     assert!(max_law_error(&out, "xa", "va", &designed, (g1, g2)) < 1e-12);
     // sampled: the same gains and kd go to the controller
-    let out = dir.join("sampled.csv");
-    let s = ok_json(&drtk(&[
-        "simulate",
-        "sdof",
-        "--config",
-        config,
-        "--wd",
-        "13.823",
-        "--sampled",
-        "--velocity",
-        "exact",
-        "--json",
-        "--out",
-        out.to_str().unwrap(),
-    ]));
+    let (s, _) = simulate("sdof", "sampled.csv", &["--sampled", "--velocity", "exact"]);
     assert_eq!(s["design"]["g1"], designed["g1"]);
     assert_eq!(s["sampled"]["delay_samples"], 12);
     // drtk paper runs to the end for this design (exit 1: it is not the paper's), files written

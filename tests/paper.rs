@@ -1,0 +1,66 @@
+//! `drtk paper` end to end: every number the paper prints, reproduced within its rounding.
+
+mod common;
+
+use common::repo_path;
+use serde_json::Value;
+
+/// Half a unit of the last printed digit.
+fn half_unit(printed: &str) -> f64 {
+    let decimals = printed.split_once('.').map_or(0, |(_, f)| f.len());
+    0.5 * 10f64.powi(-(decimals as i32))
+}
+
+#[test]
+fn drtk_paper_reproduces_every_printed_number() {
+    let out = std::env::temp_dir().join(format!("drtk-paper-test-{}", std::process::id()));
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_drtk"))
+        .args(["paper", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let text = std::fs::read_to_string(out.join("paper/design.json")).unwrap();
+    let json: Value = serde_json::from_str(&text).unwrap();
+    let refs: toml::Value = toml::from_str(
+        &std::fs::read_to_string(repo_path("data/reference/paper_numbers.toml")).unwrap(),
+    )
+    .unwrap();
+    let rows = json["table"].as_array().unwrap();
+    assert_eq!(rows.len(), refs["row"].as_array().unwrap().len());
+    let mut compared = 0;
+    for (row, r) in rows.iter().zip(refs["row"].as_array().unwrap()) {
+        assert_eq!(row["id"].as_str(), r["id"].as_str());
+        let computed = row["computed"].as_f64().unwrap();
+        for column in ["paper", "recomputed"] {
+            let Some(printed) = r.get(column).and_then(|v| v.as_str()) else {
+                continue;
+            };
+            let value: f64 = printed.parse().unwrap();
+            let rel_tol = r
+                .get(format!("{column}_rel_tol"))
+                .and_then(|t| t.as_float());
+            let tol = rel_tol.map_or_else(|| half_unit(printed), |t| t * value.abs());
+            assert!(
+                (computed - value).abs() <= tol * (1.0 + 1e-9),
+                "{}: computed {computed} vs {column} {printed} (tolerance {tol})",
+                row["id"]
+            );
+            compared += 1;
+        }
+    }
+    assert!(compared >= 40, "only {compared} comparisons");
+    assert_eq!(json["designs"].as_array().unwrap().len(), 2);
+    // Fig. 1: Gamma written as CSV, both designs on its boundary
+    let gamma = &json["gamma"];
+    assert!(out.join("paper/gamma.csv").exists());
+    assert!((gamma["w_hat"].as_f64().unwrap() - 139.997_930_936_292_08).abs() < 1e-9);
+    for d in gamma["designs"].as_array().unwrap() {
+        assert!(d["distance_to_polygon"].as_f64().unwrap() < 1e-3, "{d}");
+    }
+    std::fs::remove_dir_all(&out).unwrap();
+}
