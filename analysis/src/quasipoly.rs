@@ -21,7 +21,7 @@ pub enum QuasipolyError {
         rows: usize,
     },
     /// A delay is negative, NaN or infinite.
-    #[error("delay {index} is {value}: delays must be finite and >= 0")]
+    #[error("delay {index} is {value}: delays must be finite, >= 0 and <= 1e6", value = crate::check::Short(*value))]
     InvalidDelay {
         /// Position of the delay in the input.
         index: usize,
@@ -29,7 +29,7 @@ pub enum QuasipolyError {
         value: f64,
     },
     /// A coefficient is NaN or infinite.
-    #[error("coefficient of s^{power} in row {row} is {value}: coefficients must be finite")]
+    #[error("coefficient of s^{power} in row {row} is {value}: coefficients must be finite with |c| <= 1e100", value = crate::check::Short(*value))]
     NonFiniteCoefficient {
         /// Row (delay index) of the coefficient in the input.
         row: usize,
@@ -37,6 +37,16 @@ pub enum QuasipolyError {
         power: usize,
         /// The offending value.
         value: f64,
+    },
+    /// More terms or a higher degree than the root finder takes.
+    #[error("{what} = {value}: at most {limit}")]
+    TooLarge {
+        /// `terms` or `degree`.
+        what: &'static str,
+        /// The size given.
+        value: usize,
+        /// The limit.
+        limit: usize,
     },
     /// Every coefficient is zero (after merging duplicate delays): `q` has no isolated roots.
     #[error("the quasipolynomial is identically zero")]
@@ -168,13 +178,34 @@ impl Quasipolynomial {
                 rows: coefs.len(),
             });
         }
+        // sizes the evaluation and the certified steps stay cheap and finite for
+        const MAX_TERMS: usize = 1000;
+        const MAX_DEGREE: usize = 1000;
+        if delays.len() > MAX_TERMS {
+            return Err(QuasipolyError::TooLarge {
+                what: "terms",
+                value: delays.len(),
+                limit: MAX_TERMS,
+            });
+        }
+        if let Some(c) = coefs.iter().find(|c| c.len() > MAX_DEGREE + 1) {
+            return Err(QuasipolyError::TooLarge {
+                what: "degree",
+                value: c.len() - 1,
+                limit: MAX_DEGREE,
+            });
+        }
         for (index, &value) in delays.iter().enumerate() {
-            if !value.is_finite() || value < 0.0 {
+            if !value.is_finite() || !(0.0..=1e6).contains(&value) {
                 return Err(QuasipolyError::InvalidDelay { index, value });
             }
         }
         for (row, c) in coefs.iter().enumerate() {
-            if let Some((power, &value)) = c.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            if let Some((power, &value)) = c
+                .iter()
+                .enumerate()
+                .find(|(_, v)| !(v.is_finite() && v.abs() <= 1e100))
+            {
                 return Err(QuasipolyError::NonFiniteCoefficient { row, power, value });
             }
         }

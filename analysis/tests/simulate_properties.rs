@@ -94,7 +94,10 @@ proptest! {
         let num = m * (s * x0 + v0) + (c + d.kd) * x0 + d.g2 * e * x0 - d.g1 * jx - d.g2 * kv;
         let dq = 2.0 * m * s + (c + d.kd) + (d.g2 - h * (d.g1 + d.g2 * s)) * e;
         let predicted = 2.0 * (num / dq).norm();
-        prop_assert!((osc.amplitude - predicted).abs() <= 1e-6 * predicted,
-            "amplitude {} vs residue {}", osc.amplitude, predicted);
+        // RK4's amplitude error and the parabola through three samples at a peak both scale as
+        // (wd dt)^4: 1e-6 for slow designs, more for the fast ones (wd dt = 0.05 at wd = 500)
+        let tol = 1e-6 + 2.0 * (d.wd * 1e-4).powi(4);
+        prop_assert!((osc.amplitude - predicted).abs() <= tol * predicted,
+            "amplitude {} vs residue {} (tolerance {:e})", osc.amplitude, predicted, tol);
     }
 }
