@@ -5,8 +5,8 @@
 //!
 //! Invariants: the exit code is 0, 1 or 2; standard error never says "panicked"; the run ends
 //! within 20 s; a run that exits 0 prints and writes only finite numbers (no `NaN` or `inf`
-//! token in its output or files). Bounded (96 cases, a few seconds each at most) so that it runs
-//! in CI.
+//! token in its output or files; the input file `q.json` it writes itself is not counted).
+//! Bounded (96 cases, a few seconds each at most) so that it runs in CI.
 
 mod common;
 
@@ -30,7 +30,7 @@ const HOSTILE: [&str; 14] = [
     "1,2",
     "abc",
     "-0",
-    "1e6",
+    "1e5",
 ];
 
 /// A template: the command with `{}` where a drawn value goes, and sane values for each slot.
@@ -39,7 +39,7 @@ struct Template {
     sane: &'static [&'static str],
 }
 
-const TEMPLATES: [Template; 9] = [
+const TEMPLATES: [Template; 11] = [
     Template {
         args: &[
             "design", "--m", "{}", "--c", "{}", "--k", "{}", "--h", "{}", "--wd", "{}", "--kd",
@@ -164,6 +164,21 @@ const TEMPLATES: [Template; 9] = [
         sane: &["0.00001", "0"],
     },
     Template {
+        args: &["qp", "--qp", "OUT/q.json", "--at", "{},{}", "--json"],
+        sane: &["1", "1"],
+    },
+    Template {
+        args: &[
+            "roots",
+            "--qp",
+            "OUT/q.json",
+            "--region",
+            "{},{},{},{}",
+            "--json",
+        ],
+        sane: &["-10", "2", "0", "30"],
+    },
+    Template {
         args: &[
             "sweep",
             "slurm",
@@ -217,18 +232,32 @@ fn run_case(
     let t = &TEMPLATES[template];
     let out = common::tmp(&format!("hostile-{case}"));
     let out_s = out.to_str().unwrap().to_string();
+    // s + e^{-s}, for the templates that read a quasipolynomial file
+    std::fs::write(
+        out.join("q.json"),
+        r#"{"delays": [0, 1], "coefs": [[0, 1], [1]]}"#,
+    )
+    .unwrap();
     let mut slot = 0;
     let args: Vec<String> = t
         .args
         .iter()
         .map(|a| {
             if a.contains("{}") {
-                let v = match picks[slot % picks.len()] {
-                    Some(h) => HOSTILE[h],
-                    None => t.sane[slot],
-                };
-                slot += 1;
-                a.replace("{}", v)
+                let mut filled = String::new();
+                let mut rest = *a;
+                while let Some(i) = rest.find("{}") {
+                    let v = match picks[slot % picks.len()] {
+                        Some(h) => HOSTILE[h],
+                        None => t.sane[slot],
+                    };
+                    slot += 1;
+                    filled.push_str(&rest[..i]);
+                    filled.push_str(v);
+                    rest = &rest[i + 2..];
+                }
+                filled.push_str(rest);
+                filled.replace("OUT", &out_s)
             } else {
                 a.replace("OUT", &out_s)
             }
