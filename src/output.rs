@@ -1,6 +1,6 @@
 //! Every file drtk writes, and its standard output: written whole or not at all.
 //!
-//! A file is written to a temporary file in its own directory (`.NAME.tmp.PID`) and renamed over
+//! A file is written to a temporary file in its own directory (`NAME.tmp.PID`) and renamed over
 //! the target when complete, so a reader never sees half a file and a failed write (a full disk,
 //! a missing directory) leaves nothing behind but an error naming the file. Standard output goes
 //! through [`print_out`]: a failed write (a full device, a closed pipe) is an error naming
@@ -8,34 +8,17 @@
 
 use anyhow::Context;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-/// The temporary sibling of `path` that [`write_file`] writes first.
-pub fn temporary(path: &Path, suffix: &str) -> PathBuf {
-    let name = path
-        .file_name()
-        .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
-    path.with_file_name(format!(".{name}.tmp.{}{suffix}", std::process::id()))
-}
-
-/// Writes `bytes` to `path` atomically (temporary file, then rename), creating the directory.
+/// Writes `bytes` to `path` atomically, creating the directory: the sweeps' own
+/// [`sweeps::run::write_atomic`] (temporary sibling, rename, the temporary removed on failure).
 pub fn write_file(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create directory {}", dir.display()))?;
     }
-    let tmp = temporary(path, "");
-    let result = std::fs::File::create(&tmp)
-        .and_then(|mut f| {
-            f.write_all(bytes)?;
-            f.sync_all()
-        })
-        .and_then(|()| std::fs::rename(&tmp, path));
-    if let Err(e) = result {
-        std::fs::remove_file(&tmp).ok();
-        return Err(e).with_context(|| format!("cannot write {}", path.display()));
-    }
-    Ok(())
+    sweeps::run::write_atomic(path, bytes)
+        .with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// A CSV writer into memory, for [`finish_csv`].

@@ -63,7 +63,7 @@ fn experiment_2_the_dr_absorber_cancels_the_primary_vibration() {
     let r = &sim["experiment_2_absorber"]["w_13.823"];
     let w = 13.823;
     let d = design(&table_one(), &DesignInput::new(0.012, w)).unwrap();
-    let primary = Plant::new(2.793, 4.325, 763.8).unwrap();
+    let primary = table_two();
     let setup = AbsorberSetup {
         force: 4.0,
         omega: w,
@@ -71,11 +71,7 @@ fn experiment_2_the_dr_absorber_cancels_the_primary_vibration() {
         t_end: 20.0,
     };
     let traj = simulate(
-        &absorber_experiment(
-            &d.on_primary(Plant::new(2.793, 4.325, 763.8).unwrap())
-                .unwrap(),
-            &setup,
-        ),
+        &absorber_experiment(&d.on_primary(table_two()).unwrap(), &setup),
         &SimSettings::default(),
     )
     .unwrap();
@@ -119,7 +115,7 @@ fn coupled_loop_roots_match_the_reference_and_the_simulated_decay() {
     let sim = reference_json("simulation.json");
     let r = &sim["experiment_2_absorber"]["w_13.823"];
     let d = design(&table_one(), &DesignInput::new(0.012, 13.823)).unwrap();
-    let primary = Plant::new(2.793, 4.325, 763.8).unwrap();
+    let primary = table_two();
     let q = d.on_primary(primary).unwrap().characteristic().unwrap();
     let region = analysis::roots::Region::new(-1.0, 1.0, 0.0, 40.0).unwrap();
     let report = analysis::roots::find_roots(&q, &region, &Default::default()).unwrap();
@@ -141,11 +137,7 @@ fn coupled_loop_roots_match_the_reference_and_the_simulated_decay() {
         t_end: 20.0,
     };
     let traj = simulate(
-        &absorber_experiment(
-            &d.on_primary(Plant::new(2.793, 4.325, 763.8).unwrap())
-                .unwrap(),
-            &setup,
-        ),
+        &absorber_experiment(&d.on_primary(table_two()).unwrap(), &setup),
         &SimSettings::default(),
     )
     .unwrap();
@@ -174,11 +166,7 @@ fn exponential_scheme_at_larger_steps_keeps_the_reference_accuracy() {
             method: Method::Exponential,
         };
         let traj = simulate(
-            &absorber_experiment(
-                &d.on_primary(Plant::new(2.793, 4.325, 763.8).unwrap())
-                    .unwrap(),
-                &setup,
-            ),
+            &absorber_experiment(&d.on_primary(table_two()).unwrap(), &setup),
             &settings,
         )
         .unwrap();
@@ -200,4 +188,9 @@ fn exponential_scheme_at_larger_steps_keeps_the_reference_accuracy() {
             4e-10,
         );
     }
+}
+
+/// The Table II primary of experiment 2.
+fn table_two() -> Plant {
+    Plant::new(2.793, 4.325, 763.8).unwrap()
 }

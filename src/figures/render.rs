@@ -21,7 +21,7 @@ pub fn render(fig: &Figure, dir: &Path, formats: &[Format]) -> anyhow::Result<Ve
         let path = dir.join(format!("{}.{}", fig.name, f.ext()));
         // drawn into a temporary file and renamed when complete: a figure that cannot be drawn
         // leaves no file behind
-        let tmp = crate::output::temporary(&path, &format!(".{}", f.ext()));
+        let tmp = path.with_extension(format!("tmp.{}.{}", std::process::id(), f.ext()));
         let drawn = match f {
             Format::Svg => {
                 let mut svg = String::new();

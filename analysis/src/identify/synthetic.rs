@@ -13,12 +13,12 @@ pub fn synthetic(
 ) -> Result<Record, IdentifyError> {
     use crate::simulate::{Phase, SimSettings, simulate};
     plant.validate()?;
-    let Plant { m, c, k } = *plant;
+    let tds = crate::model::Tds::plant(plant);
     let phases = [Phase {
         until: t_end,
-        a0: ndarray::array![[0.0, 1.0], [-k / m, -c / m]],
-        delayed: Vec::new(),
-        b: ndarray::array![0.0, 1.0 / m],
+        a0: tds.a0,
+        delayed: tds.delayed,
+        b: tds.b,
         input,
     }];
     let settings = SimSettings {

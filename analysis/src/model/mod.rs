@@ -189,14 +189,7 @@ impl ClosedLoop {
     /// The time-domain model with the law off (`u = 0`): the passive structure.
     pub fn passive_tds(&self) -> Tds {
         match self.structure {
-            Structure::Sdof { plant } => {
-                let Plant { m, c, k } = plant;
-                Tds {
-                    a0: array![[0.0, 1.0], [-k / m, -c / m]],
-                    delayed: Vec::new(),
-                    b: array![0.0, 1.0 / m],
-                }
-            }
+            Structure::Sdof { plant } => Tds::plant(&plant),
             Structure::Absorber { primary, absorber } => {
                 let Plant {
                     m: mp,

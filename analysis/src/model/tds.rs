@@ -1,7 +1,8 @@
 //! Linear time-delay systems in state space, `x' = A0 x + sum_j A_j x(t - tau_j) + b f(t)`
 //! (`docs/theory.md` (18)): the time-domain form of every closed loop.
 
-use ndarray::{Array1, Array2};
+use crate::plant::Plant;
+use ndarray::{Array1, Array2, array};
 
 /// `x'(t) = A0 x(t) + sum_j A_j x(t - tau_j) + b f(t)`.
 #[derive(Debug, Clone, PartialEq)]
@@ -15,6 +16,17 @@ pub struct Tds {
 }
 
 impl Tds {
+    /// The mass-spring-damper (1) alone, state `(x, v)`, force input:
+    /// `A0 = [[0, 1], [-k/m, -c/m]]`, `b = (0, 1/m)`, no delay.
+    pub fn plant(p: &Plant) -> Self {
+        let Plant { m, c, k } = *p;
+        Self {
+            a0: array![[0.0, 1.0], [-k / m, -c / m]],
+            delayed: Vec::new(),
+            b: array![0.0, 1.0 / m],
+        }
+    }
+
     /// The state dimension.
     pub fn dimension(&self) -> usize {
         self.a0.nrows()

@@ -117,11 +117,6 @@ impl Status {
             Status::NotConverged { .. } => "not_converged",
         }
     }
-
-    /// Whether every root of the region was found (the count is certified and matched).
-    pub fn is_verified(&self) -> bool {
-        matches!(self, Status::Verified)
-    }
 }
 
 impl std::fmt::Display for Status {

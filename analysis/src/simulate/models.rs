@@ -5,7 +5,6 @@
 use super::{Phase, Signal};
 use crate::model::{ClosedLoop, Tds};
 use crate::plant::Plant;
-use ndarray::array;
 
 fn phase(tds: Tds, until: f64, input: Signal) -> Phase {
     Phase {
@@ -64,15 +63,12 @@ pub fn absorber_experiment(cl: &ClosedLoop, setup: &AbsorberSetup) -> Vec<Phase>
 
 /// The primary alone (no absorber attached) under `F(t) = force sin(omega t)`: state `(x, v)`.
 pub fn primary_alone(primary: &Plant, force: f64, omega: f64, t_end: f64) -> Vec<Phase> {
-    let Plant { m, c, k } = *primary;
-    vec![Phase {
-        until: t_end,
-        a0: array![[0.0, 1.0], [-k / m, -c / m]],
-        delayed: Vec::new(),
-        b: array![0.0, 1.0 / m],
-        input: Signal::Sine {
+    vec![phase(
+        Tds::plant(primary),
+        t_end,
+        Signal::Sine {
             amplitude: force,
             omega,
         },
-    }]
+    )]
 }

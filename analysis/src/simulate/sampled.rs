@@ -18,8 +18,9 @@ use super::{SimulateError, Trajectory};
 use crate::check::{Range, within};
 use crate::design::Design;
 use crate::linalg::discretize;
+use crate::model::Tds;
 use crate::plant::Plant;
-use ndarray::{Array1, Array2, array};
+use ndarray::{Array1, Array2};
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
@@ -123,14 +124,6 @@ impl SampledLoop {
     }
 }
 
-fn plant_matrices(p: &Plant, kd_in_plant: f64) -> (Array2<f64>, Array1<f64>) {
-    let Plant { m, c, k } = *p;
-    (
-        array![[0.0, 1.0], [-k / m, -(c + kd_in_plant) / m]],
-        array![0.0, 1.0 / m],
-    )
-}
-
 /// The linear closed loop's transition matrix, on the state
 /// `[x_k, v_k, x_{k-1}..x_{k-N}, vf_{k-1}..vf_{k-N}, u_{k-1}..u_{k-latency}]`
 /// (with exact velocity the `vf` part holds `v_{k-1}..v_{k-N}` and `x_{k-1}` is kept for
@@ -139,7 +132,7 @@ pub fn transition_matrix(design: &Design, lp: &SampledLoop) -> Array2<f64> {
     let n = lp.delay_samples;
     let lat = lp.latency;
     let dim = 2 + n + n + lat;
-    let (a, b) = plant_matrices(&design.plant, 0.0);
+    let Tds { a0: a, b, .. } = Tds::plant(&design.plant);
     let (phi, gamma) = discretize(&a, &b, lp.period);
     let t = lp.period;
     let alpha = lp.alpha();
@@ -267,7 +260,7 @@ pub fn simulate_sampled(
             hint: "shorten t_end",
         });
     }
-    let (a, b) = plant_matrices(&design.plant, 0.0);
+    let Tds { a0: a, b, .. } = Tds::plant(&design.plant);
     let (phi, gamma) = discretize(&a, &b, t);
     let steps = (t_end / t).round() as usize;
     let on = (t_on / t).round() as usize;
