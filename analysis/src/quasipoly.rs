@@ -368,6 +368,97 @@ impl Quasipolynomial {
         (scale, m2)
     }
 
+    /// The Taylor coefficients `q^(k)(s) / k!`, `k < order`, from
+    /// `(P e^{-tau z})^(k) / k! = e^{-tau s} sum_i (P^(i)(s) / i!) (-tau)^(k-i) / (k-i)!`.
+    pub fn taylor(&self, s: Complex64, order: usize) -> Vec<Complex64> {
+        let mut out = vec![Complex64::new(0.0, 0.0); order];
+        for t in &self.terms {
+            // P^(i)(s) / i! for i < order: repeated synthetic division by (z - s)
+            let mut c: Vec<Complex64> = t.coefs.iter().map(|&x| Complex64::new(x, 0.0)).collect();
+            let mut p = Vec::with_capacity(order);
+            for _ in 0..order {
+                if c.is_empty() {
+                    p.push(Complex64::new(0.0, 0.0));
+                    continue;
+                }
+                let mut acc = Complex64::new(0.0, 0.0);
+                let mut quotient = vec![Complex64::new(0.0, 0.0); c.len().saturating_sub(1)];
+                for k in (0..c.len()).rev() {
+                    acc = acc * s + c[k];
+                    if k > 0 {
+                        quotient[k - 1] = acc;
+                    }
+                }
+                p.push(acc);
+                c = quotient;
+            }
+            let e = delay_factor(t.delay, s);
+            for (k, o) in out.iter_mut().enumerate() {
+                let mut sum = Complex64::new(0.0, 0.0);
+                let mut w = 1.0; // (-tau)^(k-i) / (k-i)!
+                for i in (0..=k).rev() {
+                    sum += p[i] * w;
+                    w *= -t.delay / (k - i + 1) as f64;
+                }
+                *o += e * sum;
+            }
+        }
+        out
+    }
+
+    /// A majorant of `|q^(order)(z)| / order!` on the disk `|z - s| <= radius`:
+    /// `sum_j e^{-tau_j (Re s - radius)} sum_i |P_j^(i)|(r) / i! tau_j^(order-i) / (order-i)!`,
+    /// `r = |s| + radius`, with `|P^(i)|(r) / i! = sum_k |p_k| C(k, i) r^(k-i)`.
+    pub fn derivative_majorant(&self, s: Complex64, radius: f64, order: usize) -> f64 {
+        let r = modulus(s) + radius;
+        let mut total = 0.0;
+        for t in &self.terms {
+            let mut sum = 0.0;
+            let mut w = 1.0; // tau^(order-i) / (order-i)!, from i = order down
+            for i in (0..=order).rev() {
+                // |P^(i)|(r) / i!
+                let mut pi = 0.0;
+                let mut binom = 1.0; // C(k, i) for k = i, i+1, ...
+                let mut power = 1.0;
+                for (k, &c) in t.coefs.iter().enumerate().skip(i) {
+                    if k > i {
+                        binom *= k as f64 / (k - i) as f64;
+                        power *= r;
+                    }
+                    pi += c.abs() * binom * power;
+                }
+                sum += pi * w;
+                w *= t.delay / (order - i + 1) as f64;
+            }
+            let e = if t.delay == 0.0 {
+                1.0
+            } else {
+                (-t.delay * (s.re - radius)).exp()
+            };
+            total += e * sum;
+        }
+        total
+    }
+
+    /// The size of the terms of `q'` at `s`:
+    /// `sum_j (|P_j'|(|s|) + tau_j |P_j|(|s|)) |e^{-tau_j s}|`, with `|P|(r) = sum_k |p_k| r^k`:
+    /// the scale of the rounding error of the derivative from
+    /// [`eval_with_derivative`](Self::eval_with_derivative).
+    pub fn derivative_scale(&self, s: Complex64) -> f64 {
+        let r = s.norm();
+        self.terms
+            .iter()
+            .map(|t| {
+                let (mut p, mut dp) = (0.0f64, 0.0f64);
+                for &c in t.coefs.iter().rev() {
+                    dp = dp * r + p;
+                    p = p * r + c.abs();
+                }
+                (dp + t.delay * p) * (-t.delay * s.re).exp()
+            })
+            .sum()
+    }
+
     /// The size of the terms at `s`: `sum_j sum_k |p_jk| |s|^k |e^{-tau_j s}|`.
     ///
     /// Rounding errors of [`eval`](Self::eval) are a small multiple of machine epsilon times
@@ -427,6 +518,32 @@ fn horner_with_derivative(coefs: &[f64], s: Complex64) -> (Complex64, Complex64)
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn taylor_coefficients_and_majorants_agree_with_the_values() {
+        let q = Quasipolynomial::new(
+            vec![0.0, 0.7, 1.3],
+            vec![vec![1.0, -2.0, 0.5, 1.0], vec![0.3, 2.0], vec![-1.5]],
+        )
+        .unwrap();
+        let s = Complex64::new(-0.4, 2.3);
+        let (v, dv) = q.eval_with_derivative(s);
+        let a = q.taylor(s, 6);
+        assert!((a[0] - v).norm() <= 1e-14 * q.term_scale(s));
+        assert!((a[1] - dv).norm() <= 1e-14 * q.derivative_scale(s));
+        // the Taylor polynomial reproduces q near s to the order's accuracy
+        let w = Complex64::new(1e-2, -2e-2);
+        let t: Complex64 = a
+            .iter()
+            .rev()
+            .fold(Complex64::new(0.0, 0.0), |acc, c| acc * w + c);
+        assert!(
+            (t - q.eval(s + w)).norm() <= q.derivative_majorant(s, w.norm(), 6) * w.norm().powi(6)
+        );
+        assert!(
+            (q.derivative_majorant(s, 0.0, 0) - q.term_scale(s)).abs() <= 1e-14 * q.term_scale(s)
+        );
+    }
 
     fn c(re: f64, im: f64) -> Complex64 {
         Complex64::new(re, im)

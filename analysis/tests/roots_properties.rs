@@ -152,6 +152,16 @@ fn six_fold_root_is_one_root_of_multiplicity_six() {
     assert_eq!(r.multiplicity, 6);
     // the mean of the scattered cluster is accurate although each root is not (eps^(1/6))
     assert!((r.s() - Complex64::new(-3.0, 0.0)).norm() < 1e-9, "{r:?}");
+    // the enclosure holds the scatter of the six float64 roots and is within a factor 4 of
+    // it: the scatter of an m-fold root is about (eps scale m! / |q^(m)|)^(1/m), 1e-3 to 1e-1
+    // here, and halving squares stop within a factor 2 of it
+    assert!(r.radius > 1e-4 && r.radius < 0.5, "{r:?}");
+    let scatter = fine_scatter(&q, r.s(), r.radius);
+    assert!(
+        scatter <= r.radius && r.radius <= 4.0 * scatter.max(1e-3),
+        "scatter {scatter}, radius {}",
+        r.radius
+    );
     // no simple root was reported inside the cluster
     assert!(
         report
@@ -160,6 +170,45 @@ fn six_fold_root_is_one_root_of_multiplicity_six() {
             .filter(|x| x.multiplicity == 1)
             .all(|x| (x.s() - r.s()).norm() > 0.1)
     );
+}
+
+/// The largest distance from `c` at which `|q|` is still within its rounding error, sampled on
+/// rays in the disk of radius `r`: the size of the floating-point scatter of a multiple root.
+fn fine_scatter(q: &analysis::quasipoly::Quasipolynomial, c: Complex64, r: f64) -> f64 {
+    let mut worst = 0.0f64;
+    for k in 0..64 {
+        let dir = Complex64::from_polar(1.0, 2.0 * std::f64::consts::PI * k as f64 / 64.0);
+        for i in 1..=400 {
+            let z = c + dir * (r * i as f64 / 400.0);
+            if q.eval(z).norm() <= 64.0 * f64::EPSILON * q.term_scale(z) {
+                worst = worst.max(r * i as f64 / 400.0);
+            }
+        }
+    }
+    worst
+}
+
+/// A double root at -1 of `(s + 1)^2 (s + 2) + (s + 1)^2 e^{-s} / 4` (exact coefficients):
+/// float64 splits it into two roots in a disk of about sqrt(eps); it comes out as one entry of
+/// multiplicity 2 whose enclosure holds -1, with a verified count.
+#[test]
+fn a_double_root_split_by_rounding_is_one_cluster() {
+    let q = analysis::quasipoly::Quasipolynomial::new(
+        vec![0.0, 1.0],
+        vec![vec![2.0, 5.0, 4.0, 1.0], vec![0.25, 0.5, 0.25]],
+    )
+    .unwrap();
+    let report = find_roots(&q, &Region::new(-4.0, 2.0, 0.0, 40.0).unwrap(), &settings()).unwrap();
+    assert_eq!(report.status, Status::Verified, "{report:?}");
+    let near: Vec<_> = report
+        .roots
+        .iter()
+        .filter(|r| (r.s() - Complex64::new(-1.0, 0.0)).norm() < 1e-3)
+        .collect();
+    assert_eq!(near.len(), 1, "{near:?}");
+    assert_eq!(near[0].multiplicity, 2);
+    assert!((near[0].s() - Complex64::new(-1.0, 0.0)).norm() <= near[0].radius);
+    assert!(near[0].radius < 1e-5, "{:?}", near[0]);
 }
 
 /// The paper's printed gains (58.70, -25.37) move the designed pair off the axis. docs/theory.md section 4 and

@@ -13,9 +13,11 @@
 //! state-space form, so they need no second hierarchy.
 
 mod coupled;
+mod system;
 mod tds;
 
 pub use coupled::coupled_quasipolynomial;
+pub use system::{Feedback, MAX_STATES, MAX_TERMS, Rows, SystemError, SystemSpec};
 pub use tds::Tds;
 
 use crate::check::ParameterError;
@@ -209,6 +211,7 @@ impl ClosedLoop {
                         [ka / ma, 0.0, -ka / ma, -ca / ma]
                     ],
                     delayed: Vec::new(),
+                    neutral: Vec::new(),
                     b: Array1::from(vec![0.0, 1.0 / mp, 0.0, 0.0]),
                 }
             }

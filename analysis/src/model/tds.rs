@@ -1,16 +1,20 @@
-//! Linear time-delay systems in state space, `x' = A0 x + sum_j A_j x(t - tau_j) + b f(t)`
-//! (`docs/theory.md` (18)): the time-domain form of every closed loop.
+//! Linear time-delay systems in state space,
+//! `x' + sum_k H_k x'(t - g_k) = A0 x + sum_j A_j x(t - tau_j) + b f(t)` (`docs/theory.md` (18)):
+//! the time-domain form of every closed loop and of the matrix systems users give.
 
 use crate::plant::Plant;
 use ndarray::{Array1, Array2, array};
 
-/// `x'(t) = A0 x(t) + sum_j A_j x(t - tau_j) + b f(t)`.
+/// `x'(t) + sum_k H_k x'(t - g_k) = A0 x(t) + sum_j A_j x(t - tau_j) + b f(t)` (retarded when
+/// `neutral` is empty; TDS-CONTROL's sign for the neutral terms).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Tds {
     /// `A0`, the undelayed part.
     pub a0: Array2<f64>,
-    /// `(tau_j, A_j)`, delays in s.
+    /// `(tau_j, A_j)`, delays in s (positive).
     pub delayed: Vec<(f64, Array2<f64>)>,
+    /// `(g_k, H_k)`: the delayed derivative terms of a neutral system, delays positive.
+    pub neutral: Vec<(f64, Array2<f64>)>,
     /// The input vector of the external force `f`.
     pub b: Array1<f64>,
 }
@@ -23,6 +27,7 @@ impl Tds {
         Self {
             a0: array![[0.0, 1.0], [-k / m, -c / m]],
             delayed: Vec::new(),
+            neutral: Vec::new(),
             b: array![0.0, 1.0 / m],
         }
     }

@@ -1,24 +1,18 @@
 //! The argument principle on rectangles, with steps that provably do not skip a turn.
 //!
-//! Along a straight contour piece, from a point `s` with values `q(s)`, `q'(s)` and a majorant
-//! `M2` of `|q''|` on the disk of radius `delta` around `s` (see
-//! [`Quasipolynomial::disk_bounds`]), Taylor's theorem gives
-//! `|q(s + w) - q(s)| <= |w| |q'(s)| + |w|^2 M2 / 2` for `|w| <= delta`. The step `delta` is
-//! chosen so that this is at most `THETA (|q(s)| - e)`, with `e` a bound on the rounding error of
-//! `q(s)`: then `q` has no zero on the step and its argument changes by less than
-//! `asin(THETA) < pi/2`. So between two samples `q` crosses at most one axis of the complex
-//! plane, and the winding number is the net number of quadrant changes divided by 4 (by 2 for
+//! Along a straight contour piece, each step from a point `s` is certified by the function
+//! ([`Characteristic::certified_step`]): `q` has no zero on the step and its argument changes
+//! by less than `asin(THETA) < pi/2` (for a quasipolynomial from Taylor's theorem with a
+//! majorant of `|q''|`, for a determinant from a perturbation bound on the characteristic
+//! matrix; `docs/theory.md` (15)). So between two samples `q` crosses at most one axis of the
+//! complex plane, and the winding number is the net number of quadrant changes divided by 4 (by 2 for
 //! the mirrored half contour, whose ends are real): an integer count with no angle summed and
 //! nothing rounded.
 
-use crate::quasipoly::{Quasipolynomial, modulus};
+use super::function::Characteristic;
+use crate::quasipoly::modulus;
 use num_complex::Complex64;
 use rayon::prelude::*;
-
-/// Relative size of the certified disk: `|q(s + w) - q(s)| <= THETA |q(s)|`. Any value below
-/// 1 keeps 0 out of the disk and the change of argument below `asin(THETA)` (1.12 rad here,
-/// below the quarter turn that quadrant counting needs).
-const THETA: f64 = 0.9;
 
 /// Evaluations allowed on one contour piece, plus `BUDGET_PER_RADIAN` per radian of the
 /// longest delay's phase along it: far above what a certifiable piece needs (a few dozen); a
@@ -72,11 +66,31 @@ pub(crate) struct Count {
 /// the rectangle united with its mirror image `[re_min, re_max] x [-im_max, im_max]`, from the
 /// upper half of the contour only (`q(conj s) = conj q(s)` makes the lower half contribute the
 /// same change of argument).
-pub(crate) fn count_roots(
-    q: &Quasipolynomial,
+pub(crate) fn count_roots<F: Characteristic + ?Sized>(
+    q: &F,
     rect: &Rect,
     mirrored: bool,
     parallel: bool,
+) -> Result<Count, TooClose> {
+    count_with(q, rect, mirrored, parallel, false)
+}
+
+/// [`count_roots`] on a small rectangle around a cluster, with the function's fine steps
+/// ([`Characteristic::fine_step`]), which stay long where a multiple root makes `q` and its
+/// low derivatives small.
+pub(crate) fn count_roots_fine<F: Characteristic + ?Sized>(
+    q: &F,
+    rect: &Rect,
+) -> Result<Count, TooClose> {
+    count_with(q, rect, false, false, true)
+}
+
+fn count_with<F: Characteristic + ?Sized>(
+    q: &F,
+    rect: &Rect,
+    mirrored: bool,
+    parallel: bool,
+    fine: bool,
 ) -> Result<Count, TooClose> {
     let c = |re, im| Complex64::new(re, im);
     let Rect {
@@ -107,7 +121,7 @@ pub(crate) fn count_roots(
             4,
         )
     };
-    let (quadrant_changes, evaluations) = quadrant_changes(q, &path, parallel)?;
+    let (quadrant_changes, evaluations) = quadrant_changes(q, &path, parallel, fine)?;
     // a closed contour winds 4 quadrants per root; the mirrored half, between real values, 2
     if quadrant_changes < 0 || quadrant_changes % quarter_turns != 0 {
         return Err(TooClose {
@@ -149,10 +163,11 @@ fn step_quadrants(from: Complex64, to: Complex64) -> i64 {
 /// (`tau_max |dz| / 4`, at most 16 per segment), which are stepped independently and in
 /// parallel (for `parallel` and at least 16 pieces); the cut depends only on the path, so the
 /// sum is the same for any thread count.
-fn quadrant_changes(
-    q: &Quasipolynomial,
+fn quadrant_changes<F: Characteristic + ?Sized>(
+    q: &F,
     path: &[Complex64],
     parallel: bool,
+    fine: bool,
 ) -> Result<(i64, usize), TooClose> {
     let length: f64 = path.windows(2).map(|w| modulus(w[1] - w[0])).sum();
     let max_delay = q.max_delay();
@@ -173,12 +188,12 @@ fn quadrant_changes(
     let results: Vec<Result<(i64, usize), TooClose>> = if parallel && pieces.len() >= 16 {
         pieces
             .par_iter()
-            .map(|&(a, b)| piece_arg_change(q, a, b, length))
+            .map(|&(a, b)| piece_arg_change(q, a, b, length, fine))
             .collect()
     } else {
         pieces
             .iter()
-            .map(|&(a, b)| piece_arg_change(q, a, b, length))
+            .map(|&(a, b)| piece_arg_change(q, a, b, length, fine))
             .collect()
     };
     let mut total = 0;
@@ -191,70 +206,57 @@ fn quadrant_changes(
     Ok((total, evaluations))
 }
 
-/// The net quadrant changes of `q` along the segment from `z0` to `z1`, with certified steps;
-/// `length` is the whole contour's (the scale of the smallest step allowed).
-fn piece_arg_change(
-    q: &Quasipolynomial,
+/// The net quadrant changes of `q` along the segment from `z0` to `z1`, with certified steps
+/// ([`Characteristic::certified_step`]); `length` is the whole contour's (the scale of the
+/// smallest step allowed).
+fn piece_arg_change<F: Characteristic + ?Sized>(
+    q: &F,
     z0: Complex64,
     z1: Complex64,
     length: f64,
+    fine: bool,
 ) -> Result<(i64, usize), TooClose> {
+    let step = |s: Complex64, max: f64| {
+        if fine {
+            q.fine_step(s, max)
+        } else {
+            q.certified_step(s, max)
+        }
+    };
     let max_delay = q.max_delay().max(f64::MIN_POSITIVE);
-    let (mut v, mut dv) = q.eval_with_derivative(z0);
-    let mut evaluations = 1;
-    let mut total = 0;
     let len = modulus(z1 - z0);
     let dir = (z1 - z0) / len;
+    let (mut v, mut delta) = step(z0, len);
+    let mut evaluations = 1;
+    let mut total = 0;
     let budget = BUDGET + (BUDGET_PER_RADIAN * max_delay * len).min(1e9) as usize;
     let mut t = 0.0;
     while t < len {
         let s = z0 + dir * t;
         let remaining = len - t;
-        let dvn = modulus(dv);
-        let linear = if dvn > 0.0 {
-            THETA * modulus(v) / dvn
-        } else {
-            remaining
+        let Some(h) = delta else {
+            return Err(TooClose {
+                at: s,
+                budget: false,
+            });
         };
-        // The majorant M2 grows like e^{tau_max radius}: solve for the step on a disk whose
-        // radius is consistent with it (at most two shrinkings).
-        let mut radius = linear.min(remaining).min(2.0 / max_delay);
-        let mut delta = 0.0;
-        for _ in 0..3 {
-            let (scale, m2) = q.disk_bounds(s, radius);
-            // the margin of |q| over its rounding error
-            let m = modulus(v) - 64.0 * f64::EPSILON * scale;
-            if m <= 0.0 {
-                return Err(TooClose {
-                    at: s,
-                    budget: false,
-                });
-            }
-            // largest delta with delta |q'| + delta^2 M2 / 2 <= THETA m
-            delta =
-                (2.0 * THETA * m / (dvn + (dvn * dvn + 2.0 * m2 * THETA * m).sqrt())).min(radius);
-            if delta >= 0.5 * radius {
-                break;
-            }
-            radius = 2.0 * delta;
-        }
-        let delta = delta.min(remaining);
-        if delta <= 1e-13 * length || evaluations >= budget {
+        let h = h.min(remaining);
+        if h <= 1e-13 * length || evaluations >= budget {
             return Err(TooClose {
                 at: s,
                 budget: evaluations >= budget,
             });
         }
-        let (next, t_next) = if delta >= remaining {
+        let (next, t_next) = if h >= remaining {
             (z1, len)
         } else {
-            (s + dir * delta, t + delta)
+            (s + dir * h, t + h)
         };
-        let (v2, dv2) = q.eval_with_derivative(next);
+        let (v2, delta2) = step(next, len - t_next);
         evaluations += 1;
         total += step_quadrants(v, v2);
         v = v2;
-        dv = dv2;
+        delta = delta2;
         t = t_next;
     }
     Ok((total, evaluations))
@@ -263,6 +265,7 @@ fn piece_arg_change(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::quasipoly::Quasipolynomial;
 
     fn rect(re_min: f64, re_max: f64, im_min: f64, im_max: f64) -> Rect {
         Rect {

@@ -1,16 +1,17 @@
 //! The finder: count, map, refine, and re-map only the cells whose count is not matched.
 
 use super::argument::{Rect, TooClose, count_roots};
-use super::bound;
+use super::function::Characteristic;
 use super::grid::Grid;
 use super::newton;
 use super::newton::{NewtonEnd, cluster, newton, newton_real};
 use super::{
     Counters, Region, Root, RootError, RootReport, RootSettings, Status, grid_step_heuristic,
 };
-use crate::quasipoly::{Quasipolynomial, modulus};
+use crate::quasipoly::modulus;
 use num_complex::Complex64;
 use rayon::prelude::*;
+use std::collections::BTreeMap;
 
 /// A root found so far: the upper-half representative when mirrored.
 #[derive(Debug, Clone, Copy)]
@@ -19,6 +20,9 @@ struct Found {
     multiplicity: usize,
     /// Half-side of the square counted around a cluster (0 for a simple root).
     radius: f64,
+    /// For a cluster, the largest distance from `s` to a point of its square: every root
+    /// counted lies within it (0 for a simple root, whose enclosure is computed at the end).
+    enclosure: f64,
 }
 
 impl Found {
@@ -31,11 +35,34 @@ impl Found {
     }
 }
 
+/// An imaginary part as an ordered key (total order; roots are finite).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ImKey(f64);
+
+impl Eq for ImKey {}
+
+impl PartialOrd for ImKey {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for ImKey {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&other.0)
+    }
+}
+
 /// The state of one computation.
-struct Finder<'a> {
-    q: &'a Quasipolynomial,
+struct Finder<'a, F: ?Sized> {
+    q: &'a F,
+    /// Indices of `found` by imaginary part, for the duplicate check.
+    by_im: BTreeMap<ImKey, Vec<usize>>,
+    /// Indices of the clusters in `found`.
+    clusters: Vec<usize>,
     settings: &'a RootSettings,
     mirrored: bool,
+    /// Every root recorded; an entry inside a later cluster has multiplicity 0.
     found: Vec<Found>,
     counters: Counters,
 }
@@ -49,7 +76,7 @@ struct Cell {
     depth: usize,
 }
 
-impl Finder<'_> {
+impl<F: Characteristic + ?Sized> Finder<'_, F> {
     /// Roots found inside `rect` (half-open on the upper and right edges, so that cells of a
     /// subdivision share none), with mirror images when `mirrored`.
     fn found_in(&self, rect: &Rect, mirrored: bool) -> usize {
@@ -80,19 +107,28 @@ impl Finder<'_> {
 
     /// Whether `z` lies in a cluster already counted.
     fn in_cluster(&self, z: Complex64) -> bool {
-        self.found.iter().any(|f| f.covers(z, self.mirrored))
+        self.clusters
+            .iter()
+            .any(|&i| self.found[i].covers(z, self.mirrored))
     }
 
     /// Adds a root unless it is already known; a cluster replaces the roots inside it.
-    fn add(&mut self, mut s: Complex64, multiplicity: usize, radius: f64) {
+    fn add(&mut self, mut s: Complex64, multiplicity: usize, radius: f64, enclosure: f64) {
         if self.mirrored && s.im < 0.0 {
             s = s.conj();
         }
         if self.in_cluster(s) {
             return;
         }
+        // a root already known: the candidates are the entries within tol in Im s
         let tol = 1e-9 * modulus(s).max(1.0);
-        if let Some(f) = self.found.iter_mut().find(|f| modulus(f.s - s) <= tol) {
+        let near = self
+            .by_im
+            .range(ImKey(s.im - tol)..=ImKey(s.im + tol))
+            .flat_map(|(_, v)| v.iter().copied())
+            .find(|&i| self.found[i].multiplicity > 0 && modulus(self.found[i].s - s) <= tol);
+        if let Some(i) = near {
+            let f = &mut self.found[i];
             f.multiplicity = f.multiplicity.max(multiplicity);
             return;
         }
@@ -100,10 +136,19 @@ impl Finder<'_> {
             s,
             multiplicity,
             radius,
+            enclosure,
         };
-        let mirrored = self.mirrored;
-        self.found.retain(|f| !new.covers(f.s, mirrored));
+        let index = self.found.len();
+        if radius > 0.0 {
+            // the roots inside the cluster's square are its own: they no longer count
+            let mirrored = self.mirrored;
+            for f in self.found.iter_mut().filter(|f| new.covers(f.s, mirrored)) {
+                f.multiplicity = 0;
+            }
+            self.clusters.push(index);
+        }
         self.found.push(new);
+        self.by_im.entry(ImKey(s.im)).or_default().push(index);
     }
 
     /// Maps a cell, refines its estimates, and records the roots.
@@ -214,9 +259,9 @@ impl Finder<'_> {
             self.counters.contour_evaluations += c.evaluations;
             self.counters.clusters += 1;
             if c.multiplicity > 1 {
-                self.add(c.centre, c.multiplicity, c.radius);
+                self.add(c.centre, c.multiplicity, c.radius, c.enclosure);
             } else {
-                self.add(c.centre, 1, 0.0);
+                self.add(c.centre, 1, 0.0, 0.0);
             }
         }
     }
@@ -247,7 +292,7 @@ impl Finder<'_> {
             self.try_cluster(s, step);
             return;
         }
-        self.add(s, 1, 0.0);
+        self.add(s, 1, 0.0, 0.0);
     }
 
     /// Splits a cell into sub-cells of at most about 64 x 64 nodes of its step (at least two),
@@ -324,8 +369,8 @@ impl Finder<'_> {
 /// Errors only for input that makes the work meaningless (invalid region or settings, a grid
 /// beyond `max_grid_nodes`); a computation that ran returns a report whose `status` says
 /// whether it is complete.
-pub fn find_roots(
-    q: &Quasipolynomial,
+pub fn find_roots<F: Characteristic + ?Sized>(
+    q: &F,
     region: &Region,
     settings: &RootSettings,
 ) -> Result<RootReport, RootError> {
@@ -336,8 +381,8 @@ pub fn find_roots(
 /// Newton's method is run from each guess first, and if the roots found add up to the
 /// argument-principle count the grid is never mapped. The count certifies the result exactly
 /// as in [`find_roots`]; guesses only save work.
-pub fn find_roots_near(
-    q: &Quasipolynomial,
+pub fn find_roots_near<F: Characteristic + ?Sized>(
+    q: &F,
     region: &Region,
     settings: &RootSettings,
     guesses: &[Complex64],
@@ -356,6 +401,8 @@ pub fn find_roots_near(
         settings,
         mirrored,
         found: Vec::new(),
+        by_im: BTreeMap::new(),
+        clusters: Vec::new(),
         counters: Counters::default(),
     };
 
@@ -403,7 +450,7 @@ pub fn find_roots_near(
             }
         }
     }
-    let neutral_strip = bound::neutral_strip(q);
+    let neutral_strip = q.neutral_strip();
     let Some((vrect, winding)) = verified else {
         let reason = match failure {
             Some(TooClose { at, budget: true }) => format!(
@@ -496,19 +543,40 @@ pub fn find_roots_near(
     unresolved.retain(|c| finder.found_in(&c.rect, c.mirrored) != c.count);
 
     let found_total = finder.found_in(&vrect, mirrored);
-    let status = if unresolved.is_empty() && found_total == winding {
-        Status::Verified
+    let kept: Vec<Found> = finder
+        .found
+        .iter()
+        .filter(|f| f.multiplicity > 0 && upper.contains(f.s))
+        .copied()
+        .collect();
+    // enclosures of the simple roots (the clusters carry theirs), in parallel when many
+    let enclose = |f: &Found| {
+        if f.multiplicity > 1 {
+            Some(f.enclosure)
+        } else {
+            q.enclosure(f.s)
+        }
+    };
+    let radii: Vec<Option<f64>> = if settings.parallel && kept.len() >= 16 {
+        kept.par_iter().map(enclose).collect()
     } else {
+        kept.iter().map(enclose).collect()
+    };
+    let unenclosed = radii.iter().filter(|r| r.is_none()).count();
+    let status = if !(unresolved.is_empty() && found_total == winding) {
         Status::CountMismatch {
             expected: winding,
             found: found_total,
         }
+    } else if unenclosed > 0 {
+        Status::Unenclosed { roots: unenclosed }
+    } else {
+        Status::Verified
     };
-    let mut roots: Vec<Root> = finder
-        .found
+    let mut roots: Vec<Root> = kept
         .iter()
-        .filter(|f| upper.contains(f.s))
-        .map(|f| make_root(q, f.s, f.multiplicity, false))
+        .zip(&radii)
+        .map(|(f, radius)| make_root(q, f.s, f.multiplicity, radius.unwrap_or(0.0), false))
         .collect();
     sort_roots(&mut roots);
     let count = roots.iter().map(|r| r.multiplicity).sum::<usize>()
@@ -525,7 +593,7 @@ pub fn find_roots_near(
         let images: Vec<Root> = roots
             .iter()
             .filter(|r| r.im > 0.0)
-            .map(|r| make_root(q, r.s().conj(), r.multiplicity, !symmetric))
+            .map(|r| make_root(q, r.s().conj(), r.multiplicity, r.radius, !symmetric))
             .collect();
         roots.extend(images);
     }
@@ -552,7 +620,13 @@ pub fn find_roots_near(
     })
 }
 
-fn make_root(q: &Quasipolynomial, s: Complex64, multiplicity: usize, conjugate: bool) -> Root {
+fn make_root<F: Characteristic + ?Sized>(
+    q: &F,
+    s: Complex64,
+    multiplicity: usize,
+    radius: f64,
+    conjugate: bool,
+) -> Root {
     let (v, dv) = q.eval_with_derivative(s);
     let scale = q.term_scale(s);
     Root {
@@ -562,6 +636,7 @@ fn make_root(q: &Quasipolynomial, s: Complex64, multiplicity: usize, conjugate: 
         residual: modulus(v),
         relative_residual: modulus(v) / scale,
         condition: (multiplicity == 1).then(|| scale / (modulus(dv) * modulus(s).max(1.0))),
+        radius,
         conjugate,
     }
 }

@@ -18,6 +18,7 @@
 //! direct evaluation; the map only locates estimates, which Newton then refines on `q` itself.
 
 use super::argument::Rect;
+use super::function::Characteristic;
 use crate::quasipoly::Quasipolynomial;
 use ndarray::linalg::general_mat_mul;
 use ndarray::{Array2, Axis, s};
@@ -41,86 +42,102 @@ pub(crate) struct Grid {
     pub im: Array2<f64>,
 }
 
+/// A quasipolynomial on the nodes `x0 + c step + i (y0 + r step)` as two real matrix products
+/// (see the module docs): `(Re q, Im q)`, `ny x nx`.
+pub(crate) fn map_terms(
+    q: &Quasipolynomial,
+    x0: f64,
+    y0: f64,
+    step: f64,
+    nx: usize,
+    ny: usize,
+    parallel: bool,
+) -> (Array2<f64>, Array2<f64>) {
+    let terms = q.terms();
+    let k_total: usize = terms.iter().map(|t| t.coefs.len()).sum();
+    // F[k, c] = x_c^m e^{-tau_j x_c}
+    let mut f = Array2::<f64>::zeros((k_total, nx));
+    for c in 0..nx {
+        let x = x0 + c as f64 * step;
+        let mut k = 0;
+        for t in terms {
+            let mut p = if t.delay == 0.0 {
+                1.0
+            } else {
+                (-t.delay * x).exp()
+            };
+            for _ in 0..t.coefs.len() {
+                f[[k, c]] = p;
+                p *= x;
+                k += 1;
+            }
+        }
+    }
+    // D[r, k] = e^{-i tau_j y_r} d_jm(y_r), d_jm the Taylor shift of P_j by i y_r
+    let mut dre = Array2::<f64>::zeros((ny, k_total));
+    let mut dim = Array2::<f64>::zeros((ny, k_total));
+    let mut shifted: Vec<Complex64> = Vec::new();
+    for r in 0..ny {
+        let y = y0 + r as f64 * step;
+        let iy = Complex64::new(0.0, y);
+        let mut k = 0;
+        for t in terms {
+            let n = t.coefs.len() - 1;
+            shifted.clear();
+            shifted.extend(t.coefs.iter().map(|&c| Complex64::new(c, 0.0)));
+            for i in 0..n {
+                for j in (i..n).rev() {
+                    let next = shifted[j + 1];
+                    shifted[j] += iy * next;
+                }
+            }
+            let rot = if t.delay == 0.0 {
+                Complex64::new(1.0, 0.0)
+            } else {
+                Complex64::from_polar(1.0, -t.delay * y)
+            };
+            for d in &shifted {
+                let v = rot * d;
+                dre[[r, k]] = v.re;
+                dim[[r, k]] = v.im;
+                k += 1;
+            }
+        }
+    }
+    let mut re = Array2::<f64>::zeros((ny, nx));
+    let mut im = Array2::<f64>::zeros((ny, nx));
+    let product = |(b, (mut out_re, mut out_im)): (
+        usize,
+        (ndarray::ArrayViewMut2<f64>, ndarray::ArrayViewMut2<f64>),
+    )| {
+        let rows = b * BLOCK_ROWS..(b * BLOCK_ROWS + out_re.nrows());
+        general_mat_mul(1.0, &dre.slice(s![rows.clone(), ..]), &f, 0.0, &mut out_re);
+        general_mat_mul(1.0, &dim.slice(s![rows, ..]), &f, 0.0, &mut out_im);
+    };
+    let blocks = re
+        .axis_chunks_iter_mut(Axis(0), BLOCK_ROWS)
+        .zip(im.axis_chunks_iter_mut(Axis(0), BLOCK_ROWS));
+    if parallel && nx * ny >= PARALLEL_NODES {
+        blocks
+            .collect::<Vec<_>>()
+            .into_par_iter()
+            .enumerate()
+            .for_each(product);
+    } else {
+        blocks.enumerate().for_each(product);
+    }
+    (re, im)
+}
+
 impl Grid {
-    /// Maps `q` over `rect` enlarged by one step on each side.
-    pub fn map(q: &Quasipolynomial, rect: &Rect, step: f64, parallel: bool) -> Self {
+    /// Maps `q` over `rect` enlarged by one step on each side
+    /// ([`Characteristic::map_grid`]).
+    pub fn map<F: Characteristic + ?Sized>(q: &F, rect: &Rect, step: f64, parallel: bool) -> Self {
         let x0 = rect.re_min - step;
         let y0 = rect.im_min - step;
         let nx = ((rect.width() / step).ceil() as usize) + 3;
         let ny = ((rect.height() / step).ceil() as usize) + 3;
-        let terms = q.terms();
-        let k_total: usize = terms.iter().map(|t| t.coefs.len()).sum();
-        // F[k, c] = x_c^m e^{-tau_j x_c}
-        let mut f = Array2::<f64>::zeros((k_total, nx));
-        for c in 0..nx {
-            let x = x0 + c as f64 * step;
-            let mut k = 0;
-            for t in terms {
-                let mut p = if t.delay == 0.0 {
-                    1.0
-                } else {
-                    (-t.delay * x).exp()
-                };
-                for _ in 0..t.coefs.len() {
-                    f[[k, c]] = p;
-                    p *= x;
-                    k += 1;
-                }
-            }
-        }
-        // D[r, k] = e^{-i tau_j y_r} d_jm(y_r), d_jm the Taylor shift of P_j by i y_r
-        let mut dre = Array2::<f64>::zeros((ny, k_total));
-        let mut dim = Array2::<f64>::zeros((ny, k_total));
-        let mut shifted: Vec<Complex64> = Vec::new();
-        for r in 0..ny {
-            let y = y0 + r as f64 * step;
-            let iy = Complex64::new(0.0, y);
-            let mut k = 0;
-            for t in terms {
-                let n = t.coefs.len() - 1;
-                shifted.clear();
-                shifted.extend(t.coefs.iter().map(|&c| Complex64::new(c, 0.0)));
-                for i in 0..n {
-                    for j in (i..n).rev() {
-                        let next = shifted[j + 1];
-                        shifted[j] += iy * next;
-                    }
-                }
-                let rot = if t.delay == 0.0 {
-                    Complex64::new(1.0, 0.0)
-                } else {
-                    Complex64::from_polar(1.0, -t.delay * y)
-                };
-                for d in &shifted {
-                    let v = rot * d;
-                    dre[[r, k]] = v.re;
-                    dim[[r, k]] = v.im;
-                    k += 1;
-                }
-            }
-        }
-        let mut re = Array2::<f64>::zeros((ny, nx));
-        let mut im = Array2::<f64>::zeros((ny, nx));
-        let product = |(b, (mut out_re, mut out_im)): (
-            usize,
-            (ndarray::ArrayViewMut2<f64>, ndarray::ArrayViewMut2<f64>),
-        )| {
-            let rows = b * BLOCK_ROWS..(b * BLOCK_ROWS + out_re.nrows());
-            general_mat_mul(1.0, &dre.slice(s![rows.clone(), ..]), &f, 0.0, &mut out_re);
-            general_mat_mul(1.0, &dim.slice(s![rows, ..]), &f, 0.0, &mut out_im);
-        };
-        let blocks = re
-            .axis_chunks_iter_mut(Axis(0), BLOCK_ROWS)
-            .zip(im.axis_chunks_iter_mut(Axis(0), BLOCK_ROWS));
-        if parallel && nx * ny >= PARALLEL_NODES {
-            blocks
-                .collect::<Vec<_>>()
-                .into_par_iter()
-                .enumerate()
-                .for_each(product);
-        } else {
-            blocks.enumerate().for_each(product);
-        }
+        let (re, im) = q.map_grid(x0, y0, step, nx, ny, parallel);
         Self {
             x0,
             y0,

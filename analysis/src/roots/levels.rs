@@ -1,9 +1,9 @@
 //! The zero-level curves of `Re q` and `Im q`, as QPmR draws them.
 
 use super::argument::Rect;
+use super::function::Characteristic;
 use super::grid;
 use super::{Region, RootError};
-use crate::quasipoly::Quasipolynomial;
 use serde::{Deserialize, Serialize};
 
 /// The zero-level curves of `Re q` and `Im q` over a region, as QPmR draws them: their
@@ -20,8 +20,8 @@ pub struct ZeroLevels {
 
 /// The zero-level curves of `q` over `region` on a grid of step `step` (for figures: the roots
 /// themselves come from [`find_roots`], which refines and certifies them).
-pub fn zero_levels(
-    q: &Quasipolynomial,
+pub fn zero_levels<F: Characteristic + ?Sized>(
+    q: &F,
     region: &Region,
     step: f64,
 ) -> Result<ZeroLevels, RootError> {

@@ -31,7 +31,9 @@
 
 mod argument;
 mod bound;
+mod determinant;
 mod finder;
+mod function;
 mod grid;
 mod levels;
 mod newton;
@@ -40,7 +42,9 @@ mod report;
 mod rightmost;
 mod spectrum;
 
+pub use determinant::Determinant;
 pub use finder::{find_roots, find_roots_near};
+pub use function::Characteristic;
 pub use levels::{ZeroLevels, zero_levels};
 pub use problem::{Region, RootSettings, grid_step_heuristic};
 pub use report::{Counters, Root, RootReport, Status};

@@ -1,7 +1,8 @@
 //! Newton refinement of root estimates, real-axis polishing, and clusters (multiple roots).
 
-use super::argument::{Rect, count_roots};
-use crate::quasipoly::{Quasipolynomial, modulus};
+use super::argument::{Rect, count_roots, count_roots_fine};
+use super::function::Characteristic;
+use crate::quasipoly::modulus;
 use crate::tolerance::Tolerance;
 use num_complex::Complex64;
 
@@ -26,8 +27,8 @@ pub(crate) struct NewtonRun {
 }
 
 /// Newton's method `s <- s - q(s)/q'(s)` from `s0`, stopping when `|ds| <= tol.abs + tol.rel |s|`.
-pub(crate) fn newton(
-    q: &Quasipolynomial,
+pub(crate) fn newton<F: Characteristic + ?Sized>(
+    q: &F,
     s0: Complex64,
     tol: Tolerance,
     max_iterations: usize,
@@ -72,8 +73,8 @@ pub(crate) fn newton(
 
 /// Newton on the real axis (where `q` is real), from `x0`; `None` unless it converges within
 /// `max_move` of `x0`.
-pub(crate) fn newton_real(
-    q: &Quasipolynomial,
+pub(crate) fn newton_real<F: Characteristic + ?Sized>(
+    q: &F,
     x0: f64,
     tol: Tolerance,
     max_move: f64,
@@ -104,7 +105,11 @@ pub(crate) fn newton_real(
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Cluster {
     pub centre: Complex64,
+    /// Half-side of the square the cluster was counted in (its membership test).
     pub radius: f64,
+    /// A certified enclosure: every root of the cluster lies within it of `centre` (the
+    /// half-diagonal of the smallest square around `centre` found to count `multiplicity`).
+    pub enclosure: f64,
     pub multiplicity: usize,
     pub evaluations: usize,
 }
@@ -121,8 +126,8 @@ pub(crate) struct Cluster {
 /// coefficients and a square that would cross the real axis) the square is centred on the axis,
 /// where the mean of a conjugate-symmetric cluster is real. `None` if no square up to `rho_max`
 /// can be certified.
-pub(crate) fn cluster(
-    q: &Quasipolynomial,
+pub(crate) fn cluster<F: Characteristic + ?Sized>(
+    q: &F,
     s: Complex64,
     rho0: f64,
     rho_max: f64,
@@ -165,6 +170,7 @@ pub(crate) fn cluster(
         if m == 0 {
             return None;
         }
+        let (c_tight, rho_tight) = (c, rho);
         // The mean is limited by the rounding of q on the circle relative to |q| there, which
         // grows like rho^m: take the largest square (up to rho_max) that holds no other root.
         let (mut c, mut rho) = (c, rho);
@@ -205,9 +211,28 @@ pub(crate) fn cluster(
         if c.im == 0.0 {
             centre.im = 0.0; // conjugate-symmetric cluster on the axis
         }
+        // the enclosure: the farthest corner of the first square that counted m roots, then
+        // squares around the mean halved while they still count m (down to the scatter)
+        let far = Complex64::new(
+            (centre.re - c_tight.re).abs() + rho_tight,
+            (centre.im - c_tight.im).abs() + rho_tight,
+        );
+        let mut enclosure = far.norm();
+        let mut half = enclosure;
+        for _ in 0..16 {
+            half /= 2.0;
+            match count_roots_fine(q, &square(centre, half)) {
+                Ok(n) if n.roots == m => {
+                    evaluations += n.evaluations;
+                    enclosure = half * std::f64::consts::SQRT_2;
+                }
+                _ => break,
+            }
+        }
         return Some(Cluster {
             centre,
             radius: rho,
+            enclosure,
             multiplicity: m,
             evaluations,
         });

@@ -1,8 +1,9 @@
 //! The problem and its settings: the region searched and how.
 
+use super::Characteristic;
 use super::RootError;
 use crate::check::positive;
-use crate::quasipoly::{Quasipolynomial, modulus};
+use crate::quasipoly::modulus;
 use crate::tolerance::Tolerance;
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
@@ -136,7 +137,12 @@ impl RootSettings {
 /// distance between the roots the region holds, known from the argument principle before any
 /// mapping; the third keeps a few cells across the region. `area` is of the mirrored region
 /// when the count includes mirror images.
-pub fn grid_step_heuristic(q: &Quasipolynomial, width: f64, height: f64, count: usize) -> f64 {
+pub fn grid_step_heuristic<F: Characteristic + ?Sized>(
+    q: &F,
+    width: f64,
+    height: f64,
+    count: usize,
+) -> f64 {
     let delay_term = if q.max_delay() > 0.0 {
         PI / (2.0 * q.max_delay())
     } else {

@@ -22,6 +22,11 @@ pub struct Root {
     /// Relative condition number of a simple root, `term_scale / (|q'(s)| max(1, |s|))`: its
     /// relative error is about this times machine epsilon. `None` for a multiple root.
     pub condition: Option<f64>,
+    /// A certified enclosure: every root counted in this entry (`multiplicity` of them) lies
+    /// within `radius` of the reported centre (`re`, `im`). For a simple root from Rouche's
+    /// theorem or an argument-principle count on a small square, for a cluster from the square
+    /// its multiplicity was counted in. 0 only when the status is `unenclosed`.
+    pub radius: f64,
     /// Whether this is the mirror image of a root of the region, added for real coefficients
     /// (it lies outside a region with `im_min = 0`).
     pub conjugate: bool,
@@ -48,6 +53,13 @@ pub enum Status {
         expected: usize,
         /// Roots found, with multiplicity.
         found: usize,
+    },
+    /// Every root was found, but the enclosure of some could not be certified (a simple root
+    /// too ill-conditioned for Rouche's theorem and for a count on a small square): their
+    /// `radius` is 0.
+    Unenclosed {
+        /// Roots without a certified enclosure.
+        roots: usize,
     },
     /// The count itself could not be certified (the contour could not be kept off the roots).
     NotConverged {
@@ -109,11 +121,13 @@ pub struct RootReport {
 }
 
 impl Status {
-    /// The status as a record field: `verified`, `count_mismatch` or `not_converged`.
+    /// The status as a record field: `verified`, `count_mismatch`, `unenclosed` or
+    /// `not_converged`.
     pub fn name(&self) -> &'static str {
         match self {
             Status::Verified => "verified",
             Status::CountMismatch { .. } => "count_mismatch",
+            Status::Unenclosed { .. } => "unenclosed",
             Status::NotConverged { .. } => "not_converged",
         }
     }

@@ -1,16 +1,16 @@
 //! Rightmost roots: every root above a floor, with the region that provably holds them.
 
-use super::bound;
+use super::function::Characteristic;
 use super::{Region, Root, RootError, RootReport, RootSettings, Status, find_roots};
 use crate::check::finite;
-use crate::quasipoly::{Kind, Quasipolynomial};
+use crate::quasipoly::Kind;
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
 /// A region that provably holds every root of a retarded `q` (or a neutral one right of its
 /// strip) with `Re s >= sigma`: `[sigma, R] x [0, R]` with `R = R(sigma)` the modulus bound of
 /// the module `bound` (each root has `|s| <= R`, hence `Re s <= R`).
-pub fn region_above(q: &Quasipolynomial, sigma: f64) -> Result<Region, RootError> {
+pub fn region_above<F: Characteristic + ?Sized>(q: &F, sigma: f64) -> Result<Region, RootError> {
     finite("sigma", sigma)?;
     let why = || match q.kind() {
         Kind::Advanced => "the quasipolynomial is of advanced type".to_string(),
@@ -21,11 +21,12 @@ pub fn region_above(q: &Quasipolynomial, sigma: f64) -> Result<Region, RootError
         ),
         Kind::Neutral => format!(
             "a neutral quasipolynomial has infinitely many roots right of any sigma left of its strip {:?}",
-            bound::neutral_strip(q).unwrap_or([f64::NAN; 2])
+            q.neutral_strip().unwrap_or([f64::NAN; 2])
         ),
     };
-    let r =
-        bound::modulus_bound(q, sigma).ok_or_else(|| RootError::Unbounded { sigma, why: why() })?;
+    let r = q
+        .modulus_bound(sigma)
+        .ok_or_else(|| RootError::Unbounded { sigma, why: why() })?;
     // a region with positive area even when no root can lie right of sigma
     let r = r.max(sigma.abs()).max(1.0);
     Region::new(sigma, r.max(sigma + 1.0), 0.0, r)
@@ -49,8 +50,8 @@ pub struct Rightmost {
 /// below `2 / tau_max`, then grows by `2 / tau_max` per stage.
 /// Each stage maps the region of [`region_above`], which holds every root with `Re s >= sigma`,
 /// so the result is complete when its report is `Verified`.
-pub fn roots_above(
-    q: &Quasipolynomial,
+pub fn roots_above<F: Characteristic + ?Sized>(
+    q: &F,
     sigma_start: f64,
     sigma_min: f64,
     settings: &RootSettings,
@@ -90,8 +91,8 @@ pub fn roots_above(
 
 /// The spectral abscissa (largest real part of a root) of a retarded `q`, with the rightmost
 /// roots: `sigma` is lowered from `-1` until some root is found, down to `sigma_min`.
-pub fn rightmost(
-    q: &Quasipolynomial,
+pub fn rightmost<F: Characteristic + ?Sized>(
+    q: &F,
     sigma_min: f64,
     settings: &RootSettings,
 ) -> Result<Rightmost, RootError> {
@@ -115,8 +116,8 @@ pub struct DecayMargin {
 
 /// The decay margin of `q` around the designed pair `+-i wd`: roots with `Re s >= sigma` for a
 /// lowered `sigma` until a root other than `i wd` (farther than `1e-6 max(1, wd)`) is found.
-pub fn decay_margin(
-    q: &Quasipolynomial,
+pub fn decay_margin<F: Characteristic + ?Sized>(
+    q: &F,
     wd: f64,
     sigma_min: f64,
     settings: &RootSettings,

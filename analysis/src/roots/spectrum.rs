@@ -1,8 +1,8 @@
 //! The certified spectrum above a floor: every root with `Re s >= floor`, and how many lie in
 //! the open right half-plane. Maps, sensitivity and Monte Carlo all count roots this way.
 
+use super::function::Characteristic;
 use super::{Root, RootError, RootSettings, Status, find_roots_near, region_above};
-use crate::quasipoly::Quasipolynomial;
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
@@ -29,8 +29,8 @@ pub struct Spectrum {
 }
 
 /// The roots of `q` with `Re s >= floor` (retarded `q`), from guesses where given.
-pub fn spectrum_above(
-    q: &Quasipolynomial,
+pub fn spectrum_above<F: Characteristic + ?Sized>(
+    q: &F,
     floor: f64,
     settings: &RootSettings,
     guesses: &[Complex64],

@@ -1,0 +1,432 @@
+//! Matrix time-delay systems as users write them (`docs/theory.md` section 12): TDS-CONTROL's
+//! and tdcpy's layout `{A: [A0, A1, ...], hA: [0, h1, ...], H: [H1, ...], hH: [g1, ...]}` for
+//! `x'(t) + sum_k H_k x'(t - hH_k) = sum_i A_i x(t - hA_i)`, or the mechanical form
+//! `M q'' + C q' + K q = -sum_j (P_j q(t - tau_j) + V_j q'(t - tau_j))`, converted once into
+//! [`Tds`] with the state `x = (q, q')`.
+
+use super::Tds;
+use ndarray::{Array1, Array2};
+use serde::{Deserialize, Serialize};
+
+/// The largest state dimension accepted: the determinant costs `n^3` per evaluation, and a
+/// system beyond this is a job for a sparse eigenvalue method.
+pub const MAX_STATES: usize = 200;
+
+/// The most delayed terms accepted.
+pub const MAX_TERMS: usize = 100;
+
+/// A matrix given as a list of rows.
+pub type Rows = Vec<Vec<f64>>;
+
+/// One delayed feedback term of the mechanical form: the force
+/// `-(position q(t - delay) + velocity q'(t - delay))`, each matrix `n x n` and optional.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Feedback {
+    /// The delay in s (0 for an undelayed term).
+    pub delay: f64,
+    /// The position gain matrix `P_j` (N/m).
+    #[serde(default)]
+    pub position: Option<Rows>,
+    /// The velocity gain matrix `V_j` (N s/m).
+    #[serde(default)]
+    pub velocity: Option<Rows>,
+}
+
+/// A system file: either the first-order layout (`A`, `hA`, optionally `H`, `hH`) or the
+/// mechanical one (`M`, `C`, `K`, `feedback`).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SystemSpec {
+    /// `A_i`, each `n x n`.
+    #[serde(rename = "A", default, skip_serializing_if = "Option::is_none")]
+    pub a: Option<Vec<Rows>>,
+    /// The delays of the `A_i` (s, `>= 0`; a 0 delay is an undelayed term).
+    #[serde(rename = "hA", default, skip_serializing_if = "Option::is_none")]
+    pub ha: Option<Vec<f64>>,
+    /// `H_k` of a neutral system.
+    #[serde(rename = "H", default, skip_serializing_if = "Option::is_none")]
+    pub h: Option<Vec<Rows>>,
+    /// The delays of the `H_k` (s, `> 0`).
+    #[serde(rename = "hH", default, skip_serializing_if = "Option::is_none")]
+    pub hh: Option<Vec<f64>>,
+    /// Mass matrix of the mechanical form (kg), symmetric positive definite.
+    #[serde(rename = "M", default, skip_serializing_if = "Option::is_none")]
+    pub m: Option<Rows>,
+    /// Damping matrix (N s/m).
+    #[serde(rename = "C", default, skip_serializing_if = "Option::is_none")]
+    pub c: Option<Rows>,
+    /// Stiffness matrix (N/m).
+    #[serde(rename = "K", default, skip_serializing_if = "Option::is_none")]
+    pub k: Option<Rows>,
+    /// Delayed feedback terms of the mechanical form.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub feedback: Vec<Feedback>,
+}
+
+/// What is wrong with a system file, naming the field.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SystemError {
+    /// Neither layout, or parts of both.
+    #[error(
+        "a system needs either A and hA (with optional H and hH) or M, C and K (with optional feedback), not {0}"
+    )]
+    Layout(&'static str),
+    /// A matrix is not square or not of the system's size.
+    #[error("{field}: expected a {n} x {n} matrix, got {got}")]
+    Shape {
+        /// The field, e.g. `A[2]`.
+        field: String,
+        /// The system's dimension.
+        n: usize,
+        /// What was given.
+        got: String,
+    },
+    /// A list of matrices and its list of delays differ in length.
+    #[error("{matrices} has {m} matrices but {delays} has {d} delays")]
+    Lengths {
+        /// `A` or `H`.
+        matrices: &'static str,
+        /// Its length.
+        m: usize,
+        /// `hA` or `hH`.
+        delays: &'static str,
+        /// Its length.
+        d: usize,
+    },
+    /// A number is NaN, infinite or out of its bound.
+    #[error("{field} = {value}: {bound}")]
+    Value {
+        /// The field.
+        field: String,
+        /// The value given.
+        value: f64,
+        /// The bound it breaks.
+        bound: &'static str,
+    },
+    /// Too large to compute with.
+    #[error("{what} = {got} is above the limit {limit}")]
+    TooLarge {
+        /// States or terms.
+        what: &'static str,
+        /// Given.
+        got: usize,
+        /// The limit.
+        limit: usize,
+    },
+    /// The mass matrix cannot be inverted (not positive definite).
+    #[error("M is not symmetric positive definite")]
+    Mass,
+}
+
+fn matrix(field: &str, rows: &Rows, n: usize) -> Result<Array2<f64>, SystemError> {
+    let shape = || {
+        let widths: Vec<String> = rows.iter().map(|r| r.len().to_string()).collect();
+        format!("{} rows of lengths [{}]", rows.len(), widths.join(", "))
+    };
+    if rows.len() != n || rows.iter().any(|r| r.len() != n) {
+        return Err(SystemError::Shape {
+            field: field.to_string(),
+            n,
+            got: shape(),
+        });
+    }
+    for (i, r) in rows.iter().enumerate() {
+        for (j, &x) in r.iter().enumerate() {
+            if !x.is_finite() || x.abs() > 1e100 {
+                return Err(SystemError::Value {
+                    field: format!("{field}[{i}][{j}]"),
+                    value: x,
+                    bound: "must be finite, |x| <= 1e100",
+                });
+            }
+        }
+    }
+    Ok(Array2::from_shape_fn((n, n), |(i, j)| rows[i][j]))
+}
+
+fn delay(field: String, x: f64, positive: bool) -> Result<f64, SystemError> {
+    let ok = x.is_finite() && x <= 1e6 && if positive { x > 0.0 } else { x >= 0.0 };
+    if ok {
+        Ok(x)
+    } else {
+        Err(SystemError::Value {
+            field,
+            value: x,
+            bound: if positive {
+                "a delay must be finite, 0 < h <= 1e6"
+            } else {
+                "a delay must be finite, 0 <= h <= 1e6"
+            },
+        })
+    }
+}
+
+/// Adds `(delay, matrix)` to a list of delayed terms, merging equal delays.
+fn push_term(terms: &mut Vec<(f64, Array2<f64>)>, h: f64, a: Array2<f64>) {
+    // the same delay written twice is the same number: exact comparison is the intent
+    #[allow(clippy::float_cmp)]
+    match terms.iter_mut().find(|(d, _)| *d == h) {
+        Some((_, m)) => *m += &a,
+        None => terms.push((h, a)),
+    }
+}
+
+impl SystemSpec {
+    /// The validated system: square matrices of one size, finite entries, delays `>= 0`
+    /// (`> 0` for the neutral terms), at most [`MAX_STATES`] states and [`MAX_TERMS`] terms.
+    /// Undelayed `A_i` are summed into `A0`; equal delays are merged; terms keep the file's
+    /// order otherwise. The result has no input (`b = 0`).
+    pub fn to_tds(&self) -> Result<Tds, SystemError> {
+        let first_order = self.a.is_some() || self.ha.is_some();
+        let mechanical = self.m.is_some() || self.c.is_some() || self.k.is_some();
+        match (first_order, mechanical) {
+            (true, false) => self.first_order(),
+            (false, true) => self.mechanical(),
+            (true, true) => Err(SystemError::Layout("both")),
+            (false, false) => Err(SystemError::Layout("neither")),
+        }
+    }
+
+    fn first_order(&self) -> Result<Tds, SystemError> {
+        if !self.feedback.is_empty() {
+            return Err(SystemError::Layout(
+                "feedback with A (feedback belongs to the M, C, K form)",
+            ));
+        }
+        let (Some(a), Some(ha)) = (&self.a, &self.ha) else {
+            return Err(SystemError::Layout("A without hA or hA without A"));
+        };
+        let (h, hh) = (
+            self.h.clone().unwrap_or_default(),
+            self.hh.clone().unwrap_or_default(),
+        );
+        if a.len() != ha.len() {
+            return Err(SystemError::Lengths {
+                matrices: "A",
+                m: a.len(),
+                delays: "hA",
+                d: ha.len(),
+            });
+        }
+        if h.len() != hh.len() {
+            return Err(SystemError::Lengths {
+                matrices: "H",
+                m: h.len(),
+                delays: "hH",
+                d: hh.len(),
+            });
+        }
+        if a.is_empty() {
+            return Err(SystemError::Layout("an empty A"));
+        }
+        if a.len() + h.len() > MAX_TERMS {
+            return Err(SystemError::TooLarge {
+                what: "terms",
+                got: a.len() + h.len(),
+                limit: MAX_TERMS,
+            });
+        }
+        let n = a[0].len();
+        if n == 0 || n > MAX_STATES {
+            return Err(SystemError::TooLarge {
+                what: "states",
+                got: n,
+                limit: MAX_STATES,
+            });
+        }
+        let mut a0 = Array2::zeros((n, n));
+        let mut delayed = Vec::new();
+        for (i, (m, &d)) in a.iter().zip(ha).enumerate() {
+            let m = matrix(&format!("A[{i}]"), m, n)?;
+            let d = delay(format!("hA[{i}]"), d, false)?;
+            if d == 0.0 {
+                a0 += &m;
+            } else {
+                push_term(&mut delayed, d, m);
+            }
+        }
+        let mut neutral = Vec::new();
+        for (k, (m, &d)) in h.iter().zip(&hh).enumerate() {
+            let m = matrix(&format!("H[{k}]"), m, n)?;
+            let d = delay(format!("hH[{k}]"), d, true)?;
+            push_term(&mut neutral, d, m);
+        }
+        Ok(Tds {
+            a0,
+            delayed,
+            neutral,
+            b: Array1::zeros(n),
+        })
+    }
+
+    fn mechanical(&self) -> Result<Tds, SystemError> {
+        if self.h.is_some() || self.hh.is_some() {
+            return Err(SystemError::Layout("H or hH with M, C, K"));
+        }
+        let (Some(m), Some(c), Some(k)) = (&self.m, &self.c, &self.k) else {
+            return Err(SystemError::Layout("M, C and K incomplete"));
+        };
+        if self.feedback.len() > MAX_TERMS {
+            return Err(SystemError::TooLarge {
+                what: "terms",
+                got: self.feedback.len(),
+                limit: MAX_TERMS,
+            });
+        }
+        let n = m.len();
+        if n == 0 || 2 * n > MAX_STATES {
+            return Err(SystemError::TooLarge {
+                what: "states",
+                got: 2 * n,
+                limit: MAX_STATES,
+            });
+        }
+        let (m, c, k) = (matrix("M", m, n)?, matrix("C", c, n)?, matrix("K", k, n)?);
+        let mass = MassSolver::new(&m).ok_or(SystemError::Mass)?;
+        // x = (q, q'): x' = [[0, I], [-M^-1 K, -M^-1 C]] x + delayed [[0, 0], [-M^-1 P, -M^-1 V]]
+        let block = |p: Option<&Array2<f64>>, v: Option<&Array2<f64>>, identity: bool| {
+            let mut out = Array2::zeros((2 * n, 2 * n));
+            for i in 0..n {
+                if identity {
+                    out[[i, n + i]] = 1.0;
+                }
+            }
+            if let Some(p) = p {
+                let mp = mass.solve(p);
+                out.slice_mut(ndarray::s![n.., ..n]).assign(&(-mp));
+            }
+            if let Some(v) = v {
+                let mv = mass.solve(v);
+                out.slice_mut(ndarray::s![n.., n..]).assign(&(-mv));
+            }
+            out
+        };
+        let mut a0 = block(Some(&k), Some(&c), true);
+        let mut delayed = Vec::new();
+        for (j, f) in self.feedback.iter().enumerate() {
+            let d = delay(format!("feedback[{j}].delay"), f.delay, false)?;
+            let p = f
+                .position
+                .as_ref()
+                .map(|r| matrix(&format!("feedback[{j}].position"), r, n))
+                .transpose()?;
+            let v = f
+                .velocity
+                .as_ref()
+                .map(|r| matrix(&format!("feedback[{j}].velocity"), r, n))
+                .transpose()?;
+            let term = block(p.as_ref(), v.as_ref(), false);
+            if d == 0.0 {
+                a0 += &term;
+            } else {
+                push_term(&mut delayed, d, term);
+            }
+        }
+        Ok(Tds {
+            a0,
+            delayed,
+            neutral: Vec::new(),
+            b: Array1::zeros(2 * n),
+        })
+    }
+}
+
+/// `M^{-1} X` for the mass matrix: a division per row when `M` is diagonal (exact, as the
+/// scalar models divide by `m`), else a Cholesky solve (faer).
+enum MassSolver {
+    Diagonal(Vec<f64>),
+    Cholesky(faer::linalg::solvers::Llt<f64>),
+}
+
+impl MassSolver {
+    /// `None` unless `M` is symmetric (to `1e-12` of its largest entry) positive definite.
+    fn new(m: &Array2<f64>) -> Option<Self> {
+        let n = m.nrows();
+        let scale = m.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        let mut diagonal = true;
+        for i in 0..n {
+            for j in 0..i {
+                if (m[[i, j]] - m[[j, i]]).abs() > 1e-12 * scale {
+                    return None;
+                }
+                diagonal &= m[[i, j]] == 0.0 && m[[j, i]] == 0.0;
+            }
+        }
+        if diagonal {
+            let d: Vec<f64> = (0..n).map(|i| m[[i, i]]).collect();
+            return d.iter().all(|&x| x > 0.0).then_some(Self::Diagonal(d));
+        }
+        let fm = faer::Mat::<f64>::from_fn(n, n, |i, j| m[[i, j]]);
+        fm.llt(faer::Side::Lower).ok().map(Self::Cholesky)
+    }
+
+    fn solve(&self, x: &Array2<f64>) -> Array2<f64> {
+        match self {
+            Self::Diagonal(d) => Array2::from_shape_fn(x.dim(), |(i, j)| x[[i, j]] / d[i]),
+            Self::Cholesky(llt) => {
+                use faer::linalg::solvers::Solve;
+                let (r, c) = x.dim();
+                let b = faer::Mat::<f64>::from_fn(r, c, |i, j| x[[i, j]]);
+                let y = llt.solve(&b);
+                Array2::from_shape_fn((r, c), |(i, j)| y[(i, j)])
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::float_cmp)]
+mod tests {
+    use super::*;
+
+    fn spec(text: &str) -> SystemSpec {
+        serde_json::from_str(text).unwrap()
+    }
+
+    #[test]
+    fn merges_undelayed_and_equal_delays() {
+        let t = spec(r#"{"A": [[[1]], [[2]], [[3]], [[4]]], "hA": [0, 1, 0, 1]}"#)
+            .to_tds()
+            .unwrap();
+        assert_eq!(t.a0[[0, 0]], 4.0);
+        assert_eq!(t.delayed, vec![(1.0, Array2::from_elem((1, 1), 6.0))]);
+    }
+
+    #[test]
+    fn names_the_bad_field() {
+        let e = spec(r#"{"A": [[[1, 0], [0, 1]], [[1, 0]]], "hA": [0, 1]}"#)
+            .to_tds()
+            .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "A[1]: expected a 2 x 2 matrix, got 1 rows of lengths [2]"
+        );
+        let e = spec(r#"{"A": [[[1]]], "hA": [-1]}"#).to_tds().unwrap_err();
+        assert!(e.to_string().starts_with("hA[0] = -1"), "{e}");
+        let e = spec(r#"{"A": [[[1]]], "hA": [0], "H": [[[0.5]]], "hH": [0]}"#)
+            .to_tds()
+            .unwrap_err();
+        assert!(e.to_string().starts_with("hH[0] = 0"), "{e}");
+    }
+
+    #[test]
+    fn mechanical_form_is_the_state_space_form() {
+        // 2 q'' + 3 q' + 5 q = -(7 q(t - 0.1) + 11 q'(t - 0.1))
+        let t = spec(
+            r#"{"M": [[2]], "C": [[3]], "K": [[5]],
+                "feedback": [{"delay": 0.1, "position": [[7]], "velocity": [[11]]}]}"#,
+        )
+        .to_tds()
+        .unwrap();
+        assert_eq!(t.a0, ndarray::array![[0.0, 1.0], [-2.5, -1.5]]);
+        assert_eq!(
+            t.delayed,
+            vec![(0.1, ndarray::array![[0.0, 0.0], [-3.5, -5.5]])]
+        );
+        let e = spec(r#"{"M": [[-1]], "C": [[0]], "K": [[1]]}"#)
+            .to_tds()
+            .unwrap_err();
+        assert_eq!(e, SystemError::Mass);
+    }
+}

@@ -1,0 +1,516 @@
+//! The characteristic function of a matrix system, `f(s) = det M(s)` with
+//! `M(s) = s (I + sum_k H_k e^{-s g_k}) - A0 - sum_j A_j e^{-s tau_j}` (`docs/theory.md` (26)),
+//! evaluated without expansion: faer's LU with partial pivoting gives the determinant, and the
+//! same factors give `f'(s) = f(s) tr(M(s)^{-1} M'(s))` for Newton's method and `||M(s)^{-1}||`
+//! for the certified contour steps ((27)).
+
+use super::function::{Characteristic, THETA};
+use crate::model::Tds;
+use crate::quasipoly::{Kind, modulus};
+use faer::Mat;
+use faer::linalg::solvers::Solve;
+use ndarray::Array2;
+use num_complex::Complex64;
+
+/// A term `e^{-s delay} matrix` with the matrix's spectral norm.
+#[derive(Debug, Clone)]
+struct Term {
+    delay: f64,
+    /// Row-major entries.
+    entries: Vec<f64>,
+    /// `||matrix||_2`.
+    norm: f64,
+    /// The matrix's rank: `e^{-s delay}` appears in `det M(s)` to at most this power.
+    rank: usize,
+}
+
+/// `det M(s)` of a matrix system, a [`Characteristic`] for the root finder.
+#[derive(Debug, Clone)]
+pub struct Determinant {
+    n: usize,
+    /// `A0` and the `A_j` (undelayed first, delay 0).
+    a: Vec<Term>,
+    /// The `H_k` of a neutral system.
+    h: Vec<Term>,
+    /// Supremum of the real parts of the difference operator's roots, bounded from the norms
+    /// (neutral systems).
+    strong_bound: Option<f64>,
+    /// The exact strip for one neutral delay (from the eigenvalues of `H`).
+    strip: Option<[f64; 2]>,
+}
+
+fn spectral_norm(m: &Array2<f64>) -> f64 {
+    let (r, c) = m.dim();
+    let fm = Mat::<f64>::from_fn(r, c, |i, j| m[[i, j]]);
+    // the Frobenius norm bounds the spectral norm when the SVD does not converge
+    fm.singular_values()
+        .ok()
+        .and_then(|s| s.first().copied())
+        .unwrap_or_else(|| m.iter().map(|x| x * x).sum::<f64>().sqrt())
+}
+
+fn term(delay: f64, m: &Array2<f64>) -> Term {
+    Term {
+        delay,
+        entries: m.iter().copied().collect(),
+        norm: spectral_norm(m),
+        rank: rank(m),
+    }
+}
+
+/// The numerical rank (singular values above `1e-12` of the largest).
+fn rank(m: &Array2<f64>) -> usize {
+    let (r, c) = m.dim();
+    let fm = Mat::<f64>::from_fn(r, c, |i, j| m[[i, j]]);
+    match fm.singular_values() {
+        Ok(s) => {
+            let top = s.first().copied().unwrap_or(0.0);
+            s.iter().filter(|&&x| x > 1e-12 * top && x > 0.0).count()
+        }
+        Err(_) => r.min(c),
+    }
+}
+
+/// The root of the decreasing `x -> sum c e^{-d x} - 1` (bisection), if it has one.
+fn solve_decreasing(pairs: &[(f64, f64)]) -> Option<f64> {
+    let f = |x: f64| pairs.iter().map(|&(d, c)| c * (-d * x).exp()).sum::<f64>() - 1.0;
+    let (mut lo, mut hi) = (-1.0, 1.0);
+    while f(lo) <= 0.0 {
+        lo *= 2.0;
+        if lo < -1e12 {
+            return None;
+        }
+    }
+    while f(hi) > 0.0 {
+        hi *= 2.0;
+        if hi > 1e12 {
+            return None;
+        }
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Some(hi)
+}
+
+impl Determinant {
+    /// The characteristic function of `tds` (its input `b` plays no part).
+    pub fn new(tds: &Tds) -> Self {
+        let n = tds.dimension();
+        let mut a = vec![term(0.0, &tds.a0)];
+        a.extend(tds.delayed.iter().map(|(d, m)| term(*d, m)));
+        let h: Vec<Term> = tds
+            .neutral
+            .iter()
+            .filter(|(_, m)| m.iter().any(|&x| x != 0.0))
+            .map(|(d, m)| term(*d, m))
+            .collect();
+        let pairs: Vec<(f64, f64)> = h.iter().map(|t| (t.delay, t.norm)).collect();
+        let strong_bound = if h.is_empty() {
+            None
+        } else {
+            solve_decreasing(&pairs)
+        };
+        // one neutral delay g: det(I + H e^{-s g}) = 0 iff e^{-s g} = -1/mu, mu an eigenvalue
+        // of H, so the chains sit at Re s = ln|mu| / g
+        let strip = match tds.neutral.as_slice() {
+            [(g, m)] if !h.is_empty() => {
+                let fm = Mat::<f64>::from_fn(n, n, |i, j| m[[i, j]]);
+                fm.eigenvalues().ok().and_then(|mu| {
+                    let re: Vec<f64> = mu
+                        .iter()
+                        .map(|z| modulus(*z))
+                        .filter(|&r| r > 0.0)
+                        .map(|r| r.ln() / g)
+                        .collect();
+                    let lo = re.iter().copied().fold(f64::INFINITY, f64::min);
+                    let hi = re.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                    (lo.is_finite() && hi.is_finite()).then_some([lo, hi])
+                })
+            }
+            _ => None,
+        };
+        Self {
+            n,
+            a,
+            h,
+            strong_bound,
+            strip,
+        }
+    }
+
+    /// The state dimension.
+    pub fn dimension(&self) -> usize {
+        self.n
+    }
+
+    /// For a neutral system, an upper bound on the strong spectral abscissa of its difference
+    /// operator `I + sum_k H_k e^{-s g_k}`: the root `c` of `sum_k ||H_k||_2 e^{-g_k c} = 1`.
+    /// Right of it the operator is invertible for any delays, so at most finitely many roots
+    /// lie right of any line `Re s = sigma > c`.
+    pub fn strong_abscissa_bound(&self) -> Option<f64> {
+        self.strong_bound
+    }
+
+    /// `D^{-1} M(s)` and `D^{-1} M'(s)` with `D` the row sizes ([`Self::row_sizes`]), and `D`.
+    /// The row scaling leaves `M^{-1} M'` and the argument of the determinant unchanged
+    /// (`det M = det(D^{-1} M) prod D_i`, `D_i > 0`), and makes the rounding of the LU
+    /// factorisation depend on the row-scaled condition number, which stays moderate where
+    /// one delayed term dominates a row by many orders of magnitude.
+    fn matrices(
+        &self,
+        s: Complex64,
+        derivative: bool,
+    ) -> (Mat<Complex64>, Mat<Complex64>, Vec<f64>) {
+        let n = self.n;
+        let mut m = Mat::<Complex64>::zeros(n, n);
+        let mut dm = Mat::<Complex64>::zeros(if derivative { n } else { 0 }, n);
+        for i in 0..n {
+            m[(i, i)] = s;
+            if derivative {
+                dm[(i, i)] = Complex64::new(1.0, 0.0);
+            }
+        }
+        for t in &self.a {
+            let e = if t.delay == 0.0 {
+                Complex64::new(1.0, 0.0)
+            } else {
+                (-t.delay * s).exp()
+            };
+            for i in 0..n {
+                for j in 0..n {
+                    let x = t.entries[i * n + j];
+                    if x != 0.0 {
+                        m[(i, j)] -= e * x;
+                        if derivative && t.delay != 0.0 {
+                            dm[(i, j)] += e * (t.delay * x);
+                        }
+                    }
+                }
+            }
+        }
+        for t in &self.h {
+            let e = (-t.delay * s).exp();
+            // d/ds (s e^{-s g}) = e^{-s g} (1 - s g)
+            let de = e * (1.0 - s * t.delay);
+            for i in 0..n {
+                for j in 0..n {
+                    let x = t.entries[i * n + j];
+                    if x != 0.0 {
+                        m[(i, j)] += s * e * x;
+                        if derivative {
+                            dm[(i, j)] += de * x;
+                        }
+                    }
+                }
+            }
+        }
+        let d = self.row_sizes(s);
+        for (i, &di) in d.iter().enumerate() {
+            let inv = 1.0 / di;
+            for j in 0..n {
+                m[(i, j)] *= inv;
+                if derivative {
+                    dm[(i, j)] *= inv;
+                }
+            }
+        }
+        (m, dm, d)
+    }
+
+    /// `sum_j |M_ij|` term by term: the row sizes of `M(s)`, whose product bounds `|det M|`
+    /// (Hadamard) and scales its rounding.
+    fn row_sizes(&self, s: Complex64) -> Vec<f64> {
+        self.row_majorants(s, 0.0)
+    }
+
+    /// Majorants of the row sizes of `M(z)` on the disk `|z - s| <= radius`: `|z| <= |s| +
+    /// radius`, `|e^{-tau z}| <= e^{-tau (Re s - radius)}`.
+    fn row_majorants(&self, s: Complex64, radius: f64) -> Vec<f64> {
+        let n = self.n;
+        let r = modulus(s) + radius;
+        let x = s.re - radius;
+        let mut rows = vec![r; n];
+        for t in &self.a {
+            let w = if t.delay == 0.0 {
+                1.0
+            } else {
+                (-t.delay * x).exp()
+            };
+            for (i, row) in rows.iter_mut().enumerate() {
+                *row += w * t.entries[i * n..(i + 1) * n]
+                    .iter()
+                    .map(|x| x.abs())
+                    .sum::<f64>();
+            }
+        }
+        for t in &self.h {
+            let w = r * (-t.delay * x).exp();
+            for (i, row) in rows.iter_mut().enumerate() {
+                *row += w * t.entries[i * n..(i + 1) * n]
+                    .iter()
+                    .map(|x| x.abs())
+                    .sum::<f64>();
+            }
+        }
+        rows
+    }
+
+    /// `det M(s)` from an LU factorisation (the sign of the row permutation times the product
+    /// of `U`'s diagonal).
+    fn det_of(lu: &faer::linalg::solvers::PartialPivLu<Complex64>) -> Complex64 {
+        let u = lu.U();
+        let mut det = Complex64::new(1.0, 0.0);
+        for i in 0..u.nrows() {
+            det *= u[(i, i)];
+        }
+        // parity of the permutation: n minus its number of cycles
+        let (fwd, _) = lu.P().arrays();
+        let mut seen = vec![false; fwd.len()];
+        let mut transpositions = 0;
+        for start in 0..fwd.len() {
+            let mut i = start;
+            let mut len = 0;
+            while !seen[i] {
+                seen[i] = true;
+                i = fwd[i];
+                len += 1;
+            }
+            transpositions += len.max(1) - 1;
+        }
+        if transpositions % 2 == 1 { -det } else { det }
+    }
+}
+
+impl Characteristic for Determinant {
+    fn eval_with_derivative(&self, s: Complex64) -> (Complex64, Complex64) {
+        let (m, dm, d) = self.matrices(s, true);
+        let lu = m.partial_piv_lu();
+        let det = Self::det_of(&lu) * d.iter().product::<f64>();
+        let x = lu.solve(&dm);
+        let mut trace = Complex64::new(0.0, 0.0);
+        for i in 0..self.n {
+            trace += x[(i, i)];
+        }
+        (det, det * trace)
+    }
+
+    fn term_scale(&self, s: Complex64) -> f64 {
+        self.row_sizes(s).iter().product()
+    }
+
+    /// The largest delay of the expanded determinant, `sum_j rank(A_j) tau_j + sum_k rank(H_k)
+    /// g_k` (the determinant is linear in each row, so `e^{-s tau_j}` enters at most
+    /// `rank(A_j)` times): the scale of its phase's variation, which sets the grid step.
+    fn max_delay(&self) -> f64 {
+        self.a[1..]
+            .iter()
+            .chain(&self.h)
+            .map(|t| t.rank as f64 * t.delay)
+            .sum()
+    }
+
+    fn kind(&self) -> Kind {
+        if self.h.is_empty() {
+            Kind::Retarded
+        } else {
+            Kind::Neutral
+        }
+    }
+
+    fn neutral_strip(&self) -> Option<[f64; 2]> {
+        self.strip
+    }
+
+    /// At a root `M(s) x = 0`: `s (I + sum H_k e^{-s g_k}) x = (sum A_j e^{-s tau_j}) x`, so
+    /// `|s| (1 - sum ||H_k|| e^{-g_k sigma}) <= sum ||A_j|| e^{-tau_j sigma}` for `Re s >= sigma`.
+    fn modulus_bound(&self, sigma: f64) -> Option<f64> {
+        let gamma = 1.0
+            - self
+                .h
+                .iter()
+                .map(|t| t.norm * (-t.delay * sigma).exp())
+                .sum::<f64>();
+        if gamma <= 0.0 || !gamma.is_finite() {
+            return None;
+        }
+        let a: f64 = self
+            .a
+            .iter()
+            .map(|t| t.norm * (-t.delay * sigma).exp())
+            .sum();
+        let r = a / gamma * (1.0 + 1e-9);
+        r.is_finite().then_some(r)
+    }
+
+    /// The exact increment (`docs/theory.md` (27)), with `Z_j = M^{-1} A_j e^{-s tau_j}` and
+    /// `W_k = M^{-1} H_k e^{-s g_k}`:
+    ///
+    /// ```text
+    /// M(s)^{-1} (M(s + w) - M(s)) = w M^{-1} + sum_j Z_j (1 - e^{-w tau_j})
+    ///                               + sum_k W_k (s (e^{-w g_k} - 1) + w e^{-w g_k})
+    /// ```
+    ///
+    /// so for `|w| <= delta` its norm is at most `rho(delta)`, the same sum with
+    /// `e^{delta tau} - 1` for `|1 - e^{-w tau}|` (Frobenius norms). Its eigenvalues then have
+    /// modulus at most `rho`, and the argument of `f(s + w) / f(s) = det(I + M^{-1} (M(s + w) -
+    /// M(s)))` is at most `n asin(rho)`. The step keeps `rho` at `sin(asin(THETA) / n)` less the
+    /// rounding of the LU factorisation relative to it, `64 n eps ||M~^{-1}|| ||M~||` for the
+    /// row-scaled `M~ = D^{-1} M` that is factorised (LU being backward stable).
+    fn certified_step(&self, s: Complex64, max: f64) -> (Complex64, Option<f64>) {
+        let n = self.n;
+        let (m, _, d) = self.matrices(s, false);
+        let lu = m.partial_piv_lu();
+        let det = Self::det_of(&lu) * d.iter().product::<f64>();
+        if !det.is_finite() {
+            return (det, None);
+        }
+        // right-hand sides D^{-1} [I, A_j e^{-s tau_j} ..., H_k e^{-s g_k} ...], then I for
+        // the scaled inverse
+        let delayed = &self.a[1..];
+        let blocks = 1 + delayed.len() + self.h.len();
+        let mut rhs = Mat::<Complex64>::zeros(n, n * (blocks + 1));
+        for i in 0..n {
+            rhs[(i, i)] = Complex64::new(1.0 / d[i], 0.0);
+            rhs[(i, blocks * n + i)] = Complex64::new(1.0, 0.0);
+        }
+        for (b, t) in delayed.iter().chain(self.h.iter()).enumerate() {
+            let e = (-t.delay * s).exp();
+            for i in 0..n {
+                for j in 0..n {
+                    rhs[(i, (b + 1) * n + j)] = e * (t.entries[i * n + j] / d[i]);
+                }
+            }
+        }
+        let x = lu.solve(&rhs);
+        let norms: Vec<f64> = (0..=blocks)
+            .map(|b| x.subcols(b * n, n).norm_l2())
+            .collect();
+        if norms.iter().any(|v| !v.is_finite()) {
+            return (det, None);
+        }
+        let inv_norm = norms[0];
+        // the rows of D^{-1} M have l1 norms at most 1: ||D^{-1} M||_F <= sqrt(n)
+        let rounding = norms[blocks] * 64.0 * n as f64 * f64::EPSILON * (n as f64).sqrt();
+        let target = (THETA.asin() / n as f64).sin();
+        let budget = target - rounding;
+        if budget <= 0.5 * target {
+            return (det, None);
+        }
+        let r = modulus(s);
+        let rho = |delta: f64| {
+            let mut v = delta * inv_norm;
+            for (t, z) in delayed.iter().zip(&norms[1..]) {
+                v += z * (delta * t.delay).exp_m1();
+            }
+            for (t, w) in self.h.iter().zip(&norms[1 + delayed.len()..]) {
+                v += w * (r * (delta * t.delay).exp_m1() + delta * (delta * t.delay).exp());
+            }
+            v
+        };
+        // rho is increasing and convex in delta: bisect for rho(delta) = budget below max
+        let perturbation = if rho(max) <= budget {
+            max
+        } else {
+            let (mut lo, mut hi) = (0.0, max);
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if rho(mid) <= budget {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+                if hi - lo <= 1e-3 * hi {
+                    break;
+                }
+            }
+            lo
+        };
+        if perturbation >= max {
+            return (det, Some(max));
+        }
+        // The second certificate (theory 12.2): the scalar step (15) on f itself, with
+        // f'(s) = f(s) tr(M^{-1} M'(s)) from the same solves and |f''| bounded by Cauchy's
+        // estimate on a circle of radius R, where Hadamard's inequality bounds |f|.
+        let trace = |b: usize| (0..n).map(|i| x[(i, b * n + i)]).sum::<Complex64>();
+        let mut log_derivative = trace(0);
+        for (j, t) in delayed.iter().enumerate() {
+            log_derivative += trace(1 + j) * t.delay;
+        }
+        for (k, t) in self.h.iter().enumerate() {
+            log_derivative += trace(1 + delayed.len() + k) * (1.0 - s * t.delay);
+        }
+        let fv = modulus(det);
+        // relative rounding of the determinant, (1 + r)^n - 1, and of the log-derivative
+        let rel = (rounding.ln_1p() * n as f64).exp_m1();
+        let y_norm = inv_norm
+            + delayed
+                .iter()
+                .zip(&norms[1..])
+                .map(|(t, z)| t.delay * z)
+                .sum::<f64>()
+            + self
+                .h
+                .iter()
+                .zip(&norms[1 + delayed.len()..])
+                .map(|(t, w)| w * (1.0 + r * t.delay))
+                .sum::<f64>();
+        let dv = fv * (modulus(log_derivative) + n as f64 * rounding * y_norm) * (1.0 + rel);
+        let margin = THETA * fv * (1.0 - 2.0 * rel);
+        let tau = self
+            .a
+            .iter()
+            .chain(&self.h)
+            .map(|t| t.delay)
+            .fold(0.0, f64::max)
+            .max(f64::MIN_POSITIVE);
+        let mut best = perturbation;
+        for big in [0.5, 1.0, 2.0, 4.0] {
+            let radius = big / tau;
+            let hadamard: f64 = self.row_majorants(s, radius).iter().product();
+            // |f''| <= 2 R max|f| / (R - rho)^3 on the disk rho = R / 2
+            let m2 = 16.0 * hadamard / (radius * radius);
+            if !m2.is_finite() || margin <= 0.0 {
+                continue;
+            }
+            let delta =
+                (2.0 * margin / (dv + (dv * dv + 2.0 * m2 * margin).sqrt())).min(0.5 * radius);
+            best = best.max(delta);
+        }
+        (det, Some(best.min(max)))
+    }
+
+    fn map_grid(
+        &self,
+        x0: f64,
+        y0: f64,
+        step: f64,
+        nx: usize,
+        ny: usize,
+        parallel: bool,
+    ) -> (Array2<f64>, Array2<f64>) {
+        use rayon::prelude::*;
+        let row = |r: usize| -> Vec<Complex64> {
+            let y = y0 + r as f64 * step;
+            (0..nx)
+                .map(|c| {
+                    let (m, _, d) = self.matrices(Complex64::new(x0 + c as f64 * step, y), false);
+                    Self::det_of(&m.partial_piv_lu()) * d.iter().product::<f64>()
+                })
+                .collect()
+        };
+        let rows: Vec<Vec<Complex64>> = if parallel && nx * ny >= 256 {
+            (0..ny).into_par_iter().map(row).collect()
+        } else {
+            (0..ny).map(row).collect()
+        };
+        let re = Array2::from_shape_fn((ny, nx), |(r, c)| rows[r][c].re);
+        let im = Array2::from_shape_fn((ny, nx), |(r, c)| rows[r][c].im);
+        (re, im)
+    }
+}

@@ -1,0 +1,251 @@
+//! What the finder needs of a characteristic function: values and derivative, the size of the
+//! terms (the rounding scale), a certified contour step, bounds on where roots can lie, and a
+//! grid map. Two functions implement it: a scalar [`Quasipolynomial`] and the determinant of
+//! a matrix system's characteristic matrix ([`super::Determinant`]).
+
+use super::argument::{Rect, count_roots};
+use super::{bound, grid};
+use crate::quasipoly::{Kind, Quasipolynomial, modulus};
+use ndarray::Array2;
+use num_complex::Complex64;
+use rayon::prelude::*;
+
+/// Relative size of the certified disk: `|f(s + w) - f(s)| <= THETA |f(s)|`, or for a
+/// determinant `|arg f(s + w) / f(s)| <= asin(THETA)`. Any value below 1 keeps 0 out of the
+/// disk and the change of argument below `asin(THETA)` (1.12 rad here, below the quarter turn
+/// that quadrant counting needs).
+pub(crate) const THETA: f64 = 0.9;
+
+/// An analytic characteristic function `f` whose zeros are the roots sought, real on the real
+/// axis (real coefficients or real matrices).
+pub trait Characteristic: Sync {
+    /// `f(s)` and `f'(s)`.
+    fn eval_with_derivative(&self, s: Complex64) -> (Complex64, Complex64);
+
+    /// The size of the terms at `s`: rounding errors of `f(s)` are a small multiple of machine
+    /// epsilon times this, so `|f(s)| / term_scale(s)` says whether `s` is a root to working
+    /// precision.
+    fn term_scale(&self, s: Complex64) -> f64;
+
+    /// The longest delay (0 without delays): the scale of the phase's variation.
+    fn max_delay(&self) -> f64;
+
+    /// Retarded, neutral or advanced.
+    fn kind(&self) -> Kind;
+
+    /// For a neutral `f`: the strip `[alpha, beta]` of real parts where its root chains
+    /// accumulate.
+    fn neutral_strip(&self) -> Option<[f64; 2]>;
+
+    /// `R(sigma)`: every root with `Re s >= sigma` has `|s| <= R(sigma)`; `None` when no such
+    /// bound exists.
+    fn modulus_bound(&self, sigma: f64) -> Option<f64>;
+
+    /// `f(s)` and a certified step from `s`: a `delta <= max` such that for every `|w| <= delta`,
+    /// `f(s + w) != 0` and the argument of `f(s + w) / f(s)` stays within `asin(THETA)` of 0
+    /// (`docs/theory.md` (15)); `None` when `|f(s)|` is not above its rounding error.
+    fn certified_step(&self, s: Complex64, max: f64) -> (Complex64, Option<f64>);
+
+    /// A certified step for contours close around a cluster (the same guarantee as
+    /// [`certified_step`](Self::certified_step)), which may cost more per step; by default the
+    /// same step.
+    fn fine_step(&self, s: Complex64, max: f64) -> (Complex64, Option<f64>) {
+        self.certified_step(s, max)
+    }
+
+    /// `(Re f, Im f)` on the nodes `x0 + c step + i (y0 + r step)`, `r < ny`, `c < nx`; by
+    /// default point by point, rows in parallel for large grids (the same values for any
+    /// thread count).
+    fn map_grid(
+        &self,
+        x0: f64,
+        y0: f64,
+        step: f64,
+        nx: usize,
+        ny: usize,
+        parallel: bool,
+    ) -> (Array2<f64>, Array2<f64>) {
+        let row = |r: usize| -> Vec<Complex64> {
+            let y = y0 + r as f64 * step;
+            (0..nx)
+                .map(|c| {
+                    self.eval_with_derivative(Complex64::new(x0 + c as f64 * step, y))
+                        .0
+                })
+                .collect()
+        };
+        let rows: Vec<Vec<Complex64>> = if parallel && nx * ny >= 1024 {
+            (0..ny).into_par_iter().map(row).collect()
+        } else {
+            (0..ny).map(row).collect()
+        };
+        let re = Array2::from_shape_fn((ny, nx), |(r, c)| rows[r][c].re);
+        let im = Array2::from_shape_fn((ny, nx), |(r, c)| rows[r][c].im);
+        (re, im)
+    }
+
+    /// A certified enclosure of the simple root near `s`: a radius `rho` such that the disk of
+    /// radius `rho` around `s` holds exactly one root. By default from the argument principle
+    /// on squares of half-side `1e-10 |s|`, then 100 times larger; `None` if neither counts 1.
+    fn enclosure(&self, s: Complex64) -> Option<f64> {
+        let size = modulus(s).max(1.0);
+        for half in [1e-10 * size, 1e-8 * size, 1e-6 * size] {
+            let square = Rect {
+                re_min: s.re - half,
+                re_max: s.re + half,
+                im_min: s.im - half,
+                im_max: s.im + half,
+            };
+            if let Ok(c) = count_roots(self, &square, false, false) {
+                if c.roots == 1 {
+                    return Some(half * std::f64::consts::SQRT_2);
+                }
+                return None;
+            }
+        }
+        None
+    }
+}
+
+impl Characteristic for Quasipolynomial {
+    fn eval_with_derivative(&self, s: Complex64) -> (Complex64, Complex64) {
+        Quasipolynomial::eval_with_derivative(self, s)
+    }
+
+    fn term_scale(&self, s: Complex64) -> f64 {
+        Quasipolynomial::term_scale(self, s)
+    }
+
+    fn max_delay(&self) -> f64 {
+        Quasipolynomial::max_delay(self)
+    }
+
+    fn kind(&self) -> Kind {
+        Quasipolynomial::kind(self)
+    }
+
+    fn neutral_strip(&self) -> Option<[f64; 2]> {
+        bound::neutral_strip(self)
+    }
+
+    fn modulus_bound(&self, sigma: f64) -> Option<f64> {
+        bound::modulus_bound(self, sigma)
+    }
+
+    /// Taylor's theorem with the majorant `M2` of `|q''|` on a disk
+    /// ([`Quasipolynomial::disk_bounds`]): `|q(s + w) - q(s)| <= |w| |q'(s)| + |w|^2 M2 / 2`,
+    /// which the step keeps below `THETA (|q(s)| - e)`, `e` the rounding error of `q(s)`.
+    fn certified_step(&self, s: Complex64, max: f64) -> (Complex64, Option<f64>) {
+        let max_delay = self.max_delay().max(f64::MIN_POSITIVE);
+        let (v, dv) = Quasipolynomial::eval_with_derivative(self, s);
+        let dvn = modulus(dv);
+        let linear = if dvn > 0.0 {
+            THETA * modulus(v) / dvn
+        } else {
+            max
+        };
+        // The majorant M2 grows like e^{tau_max radius}: solve for the step on a disk whose
+        // radius is consistent with it (at most two shrinkings).
+        let mut radius = linear.min(max).min(2.0 / max_delay);
+        let mut delta = 0.0;
+        for _ in 0..3 {
+            let (scale, m2) = self.disk_bounds(s, radius);
+            // the margin of |q| over its rounding error
+            let m = modulus(v) - 64.0 * f64::EPSILON * scale;
+            if m <= 0.0 {
+                return (v, None);
+            }
+            // largest delta with delta |q'| + delta^2 M2 / 2 <= THETA m
+            delta =
+                (2.0 * THETA * m / (dvn + (dvn * dvn + 2.0 * m2 * THETA * m).sqrt())).min(radius);
+            if delta >= 0.5 * radius {
+                break;
+            }
+            radius = 2.0 * delta;
+        }
+        (v, Some(delta.min(max)))
+    }
+
+    /// Taylor's theorem to order `K = 8` (`docs/theory.md` 12.4):
+    /// `|q(s + w) - q(s)| <= sum_{k=1}^{K-1} |a_k| |w|^k + M_K |w|^K` with `a_k = q^(k)(s) / k!`
+    /// and `M_K` a majorant of `|q^(K)| / K!` on the disk, kept below `THETA (|q(s)| - e)`. Near
+    /// a cluster of `m <= 7` roots the low derivatives are small with `q`, and the step stays a
+    /// fraction of the distance to the cluster where the second-order step collapses; the
+    /// longer of the two steps is taken.
+    fn fine_step(&self, s: Complex64, max: f64) -> (Complex64, Option<f64>) {
+        const K: usize = 8;
+        let (v, standard) = self.certified_step(s, max);
+        let Some(standard) = standard else {
+            return (v, None);
+        };
+        // |a_k| plus its rounding error (a multiple of eps times the size of its terms)
+        let a: Vec<f64> = self
+            .taylor(s, K)
+            .iter()
+            .enumerate()
+            .map(|(k, ak)| modulus(*ak) + 64.0 * f64::EPSILON * self.derivative_majorant(s, 0.0, k))
+            .collect();
+        let e = 64.0 * f64::EPSILON * Quasipolynomial::term_scale(self, s);
+        let m = THETA * (modulus(v) - e);
+        let bound = |delta: f64, mk: f64| {
+            let mut p = delta;
+            let mut total = 0.0;
+            for ak in &a[1..] {
+                total += ak * p;
+                p *= delta;
+            }
+            total + mk * p
+        };
+        // grow the step while the bound holds on a disk of that radius
+        let mut delta = standard;
+        let mut trial = standard;
+        for _ in 0..40 {
+            trial *= 1.5;
+            if trial > max {
+                break;
+            }
+            let mk = self.derivative_majorant(s, trial, K);
+            if bound(trial, mk) > m {
+                break;
+            }
+            delta = trial;
+        }
+        (v, Some(delta.min(max)))
+    }
+
+    fn map_grid(
+        &self,
+        x0: f64,
+        y0: f64,
+        step: f64,
+        nx: usize,
+        ny: usize,
+        parallel: bool,
+    ) -> (Array2<f64>, Array2<f64>) {
+        grid::map_terms(self, x0, y0, step, nx, ny, parallel)
+    }
+
+    /// Rouche's theorem on a disk of radius `rho = 2 (|q(s)| + e) / |q'(s)|` against the linear
+    /// part: `|q(s + w) - q(s) - q'(s) w| <= M2 rho^2 / 2 < |q'(s)| rho - |q(s)| - e` on its
+    /// boundary gives exactly one root inside (`e`: the rounding error of the values).
+    fn enclosure(&self, s: Complex64) -> Option<f64> {
+        let (v, dv) = Quasipolynomial::eval_with_derivative(self, s);
+        let dvn = modulus(dv);
+        let scale = Quasipolynomial::term_scale(self, s);
+        let e = 64.0 * f64::EPSILON * scale;
+        if dvn == 0.0 || !dvn.is_finite() {
+            return None;
+        }
+        // |q'| is known to within its own rounding, a multiple of the size of its terms
+        let de = 64.0 * f64::EPSILON * self.derivative_scale(s);
+        let mut rho = 2.0 * (modulus(v) + e) / dvn;
+        for _ in 0..4 {
+            let (_, m2) = self.disk_bounds(s, rho);
+            if m2 * rho * rho / 2.0 + de * rho < (dvn - de) * rho - modulus(v) - e {
+                return Some(rho);
+            }
+            rho *= 4.0;
+        }
+        None
+    }
+}
