@@ -148,17 +148,7 @@ pub struct Identification {
 impl Config {
     /// Parses TOML text; `origin` names the source in errors.
     pub fn parse(text: &str, origin: &str) -> anyhow::Result<Self> {
-        toml::from_str(text).map_err(|e| {
-            // one line, the cause first: "FILE line N: reason"
-            let line = e
-                .span()
-                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
-            let reason = e.message().trim().replace('\n', " ");
-            match line {
-                Some(l) => anyhow::anyhow!("{origin} line {l}: {reason}"),
-                None => anyhow::anyhow!("{origin}: {reason}"),
-            }
-        })
+        parse_toml(origin, text)
     }
 
     /// Reads a TOML parameter file.
@@ -172,6 +162,23 @@ impl Config {
     pub fn paper() -> Self {
         Self::parse(PAPER_TOML, "data/paper.toml").expect("the built-in data/paper.toml is valid")
     }
+}
+
+/// Parses TOML text into `T` with one-line errors, the cause first: "ORIGIN line N: reason".
+pub fn parse_toml<T: serde::de::DeserializeOwned>(
+    origin: impl std::fmt::Display,
+    text: &str,
+) -> anyhow::Result<T> {
+    toml::from_str(text).map_err(|e| {
+        let line = e
+            .span()
+            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+        let reason = e.message().trim().replace('\n', " ");
+        match line {
+            Some(l) => anyhow::anyhow!("{origin} line {l}: {reason}"),
+            None => anyhow::anyhow!("{origin}: {reason}"),
+        }
+    })
 }
 
 #[cfg(test)]

@@ -37,6 +37,21 @@ pub fn read_quasipolynomial(path: &Path, layout: Layout) -> anyhow::Result<Quasi
         .with_context(|| format!("{}: invalid quasipolynomial", path.display()))
 }
 
+/// Reads a matrix time-delay system (`docs/theory.md` section 12), JSON or TOML by extension,
+/// validated.
+pub fn read_system(path: &Path) -> anyhow::Result<analysis::model::Tds> {
+    let format = format_of(path)?;
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read system file {}", path.display()))?;
+    let spec: analysis::model::SystemSpec = match format {
+        Format::Json => serde_json::from_str(&text)
+            .with_context(|| format!("{}: not a system file", path.display()))?,
+        Format::Toml => crate::config::parse_toml(path.display(), &text)?,
+    };
+    spec.to_tds()
+        .with_context(|| format!("{}: invalid system", path.display()))
+}
+
 /// Writes a quasipolynomial in drtk's ascending layout, as JSON or TOML by extension.
 pub fn write_quasipolynomial(path: &Path, q: &Quasipolynomial) -> anyhow::Result<()> {
     let spec = q.to_spec();

@@ -289,7 +289,7 @@ fn roots_of_a_file_in_a_region_and_in_qpmr_layout() {
         &["grid would have", "nodes"],
     );
     assert_usage_error(&["roots", "--qp", "no/such.json"], &["no/such.json"]);
-    assert_usage_error(&["roots"], &["--qp FILE or --design"]);
+    assert_usage_error(&["roots"], &["--qp FILE, --tds FILE or --design"]);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

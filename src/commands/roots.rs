@@ -1,12 +1,13 @@
-//! `drtk roots`: characteristic roots of a quasipolynomial file or of a DR design.
+//! `drtk roots`: characteristic roots of a quasipolynomial file, of a matrix time-delay system
+//! (`--tds`, the determinant of its characteristic matrix) or of a DR design.
 
 use crate::inputs::DesignArgs;
-use crate::io::read_quasipolynomial;
+use crate::io::{read_quasipolynomial, read_system};
 use crate::report::{Table, sig};
 use analysis::quasipoly::{Layout, Quasipolynomial};
 use analysis::roots::{
-    DecayMargin, Region, Root, RootReport, RootSettings, Status, decay_margin, find_roots,
-    region_above, rightmost,
+    Characteristic, DecayMargin, Determinant, Region, Root, RootReport, RootSettings, Status,
+    decay_margin, find_roots, region_above, rightmost,
 };
 use anyhow::{Context, anyhow, bail};
 use clap::Args;
@@ -17,8 +18,12 @@ use std::path::PathBuf;
 #[derive(Debug, Clone, Args)]
 pub struct RootsCommand {
     /// Quasipolynomial file (.json or .toml), as for `drtk qp`.
-    #[arg(long, value_name = "FILE", conflicts_with = "design")]
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["design", "tds"])]
     qp: Option<PathBuf>,
+    /// Matrix time-delay system file (.json or .toml): `A`, `hA` (and `H`, `hH` for a neutral
+    /// system) in TDS-CONTROL's layout, or `M`, `C`, `K` with `feedback` terms.
+    #[arg(long, value_name = "FILE", conflicts_with = "design")]
+    tds: Option<PathBuf>,
     /// Read the file's rows in QPmR's layout (descending powers).
     #[arg(long, requires = "qp")]
     qpmr_layout: bool,
@@ -75,6 +80,13 @@ struct RootsOutput<'a> {
     verification_region: Region,
     kind: analysis::quasipoly::Kind,
     neutral_strip: Option<[f64; 2]>,
+    /// Matrix systems: the state dimension.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    dimension: Option<usize>,
+    /// Neutral matrix systems: an upper bound on the strong spectral abscissa of the difference
+    /// operator (right of it, finitely many roots right of any vertical line).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    strong_abscissa_bound: Option<f64>,
     grid_step: f64,
     counters: analysis::roots::Counters,
     /// Every root with Re s >= sigma was found (rightmost and design modes).
@@ -102,47 +114,70 @@ fn parse_region(text: &str) -> anyhow::Result<Region> {
     Region::new(a, b, c, d).with_context(|| format!("--region '{text}'"))
 }
 
+/// What `drtk roots` solves: a quasipolynomial (from a file or a design) or a matrix system.
+enum Problem {
+    Scalar(Quasipolynomial, Option<f64>),
+    Matrix(Determinant),
+}
+
 /// Runs `drtk roots`; returns whether the result is verified.
 pub fn run(cmd: &RootsCommand) -> anyhow::Result<bool> {
-    let settings = RootSettings {
-        grid_step: cmd.grid_step,
-        ..RootSettings::default()
-    };
-    let (q, wd): (Quasipolynomial, Option<f64>) = match (&cmd.qp, cmd.design) {
-        (Some(path), _) => {
+    let problem = match (&cmd.qp, &cmd.tds, cmd.design) {
+        (Some(path), _, _) => {
             let layout = if cmd.qpmr_layout {
                 Layout::Qpmr
             } else {
                 Layout::Ascending
             };
-            (read_quasipolynomial(path, layout)?, None)
+            Problem::Scalar(read_quasipolynomial(path, layout)?, None)
         }
-        (None, true) => {
+        (None, Some(path), _) => Problem::Matrix(Determinant::new(&read_system(path)?)),
+        (None, None, true) => {
             let designs = cmd.design_args.designs()?;
             let [d] = designs.as_slice() else {
                 bail!("drtk roots --design needs a single design: give one --wd");
             };
-            (d.quasipolynomial(), Some(d.wd))
+            Problem::Scalar(d.quasipolynomial(), Some(d.wd))
         }
-        (None, false) => bail!("give --qp FILE or --design with the flags of drtk design"),
+        (None, None, false) => {
+            bail!("give --qp FILE, --tds FILE or --design with the flags of drtk design")
+        }
+    };
+    match &problem {
+        Problem::Scalar(q, wd) => solve(cmd, q, *wd, None),
+        Problem::Matrix(d) => solve(cmd, d, None, Some(d)),
+    }
+}
+
+/// Solves, reports and writes for any characteristic function; `wd` (a design's frequency)
+/// asks for the decay margin, `matrix` adds the matrix system's fields.
+fn solve<F: Characteristic>(
+    cmd: &RootsCommand,
+    q: &F,
+    wd: Option<f64>,
+    matrix: Option<&Determinant>,
+) -> anyhow::Result<bool> {
+    let settings = RootSettings {
+        grid_step: cmd.grid_step,
+        ..RootSettings::default()
     };
     let sigma_min = cmd.sigma_min.unwrap_or(-1000.0 / q.max_delay().max(1e-3));
     let mut complete_above = None;
     let mut abscissa = None;
     let mut margin: Option<DecayMargin> = None;
     let report: RootReport = if let Some(text) = &cmd.region {
-        find_roots(&q, &parse_region(text)?, &settings)?
+        find_roots(q, &parse_region(text)?, &settings)?
     } else if let Some(sigma) = cmd.above {
         complete_above = Some(sigma);
-        find_roots(&q, &region_above(&q, sigma)?, &settings)?
+        find_roots(q, &region_above(q, sigma)?, &settings)?
     } else if let Some(wd) = wd {
-        let dm = decay_margin(&q, wd, sigma_min, &settings)?;
+        let dm = decay_margin(q, wd, sigma_min, &settings)?;
         complete_above = Some(dm.rightmost.sigma);
         let report = dm.rightmost.report.clone();
         margin = Some(dm);
         report
     } else {
-        let r = rightmost(&q, sigma_min, &settings)?;
+        let r = rightmost(q, sigma_min, &settings)?;
         complete_above = Some(r.sigma);
         abscissa = r.abscissa;
         r.report
@@ -150,7 +185,7 @@ pub fn run(cmd: &RootsCommand) -> anyhow::Result<bool> {
     let (expected, found, reason) = match &report.status {
         Status::CountMismatch { expected, found } => (Some(*expected), Some(*found), None),
         Status::NotConverged { reason } => (None, None, Some(reason.as_str())),
-        Status::Verified => (None, None, None),
+        Status::Verified | Status::Unenclosed { .. } => (None, None, None),
     };
     let out = RootsOutput {
         status: report.status.name(),
@@ -163,6 +198,8 @@ pub fn run(cmd: &RootsCommand) -> anyhow::Result<bool> {
         verification_region: report.verification_region,
         kind: report.kind,
         neutral_strip: report.neutral_strip,
+        dimension: matrix.map(|d| d.dimension()),
+        strong_abscissa_bound: matrix.and_then(|d| d.strong_abscissa_bound()),
         grid_step: report.grid_step,
         counters: report.counters,
         complete_above,
@@ -177,7 +214,7 @@ pub fn run(cmd: &RootsCommand) -> anyhow::Result<bool> {
         // 1000 cells along the longer side: smooth curves for a figure (the roots come from
         // the certified search, not from this grid)
         let step = (r.re_max - r.re_min).max(r.im_max - r.im_min) / 1000.0;
-        let z = analysis::roots::zero_levels(&q, &r, step)?;
+        let z = analysis::roots::zero_levels(q, &r, step)?;
         let path = dir.join("zero_levels.csv");
         let mut w = crate::output::csv_writer();
         w.write_record(["level", "re0", "im0", "re1", "im1"])?;

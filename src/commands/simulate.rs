@@ -31,9 +31,21 @@ pub enum Scenario {
 /// `drtk simulate` flags.
 #[derive(Debug, Clone, Args)]
 pub struct SimulateCommand {
-    /// Which experiment.
-    #[arg(value_enum)]
-    scenario: Scenario,
+    /// Which experiment (not with --tds).
+    #[arg(value_enum, required_unless_present = "tds")]
+    scenario: Option<Scenario>,
+    /// Simulate a retarded matrix time-delay system file (as for `drtk roots --tds`) from a
+    /// constant history instead of an experiment (columns t, x1, ..., xn).
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["scenario", "sampled"], requires_all = ["history", "t_end"])]
+    tds: Option<PathBuf>,
+    /// The history of --tds: `const:x1,x2,...` (the state for t <= 0).
+    #[arg(
+        long,
+        value_name = "const:X1,X2,...",
+        requires = "tds",
+        allow_hyphen_values = true
+    )]
+    history: Option<String>,
     /// The design simulated: plant, delay, frequency (the DR's wd, and the forcing frequency of
     /// the absorber scenarios), virtual damping; flags over `--config` (default: the built-in
     /// data/paper.toml, its first wd).
@@ -153,6 +165,11 @@ impl Inputs {
 }
 
 impl SimulateCommand {
+    /// The experiment (present unless `--tds`, which clap enforces).
+    fn scenario(&self) -> Scenario {
+        self.scenario.unwrap_or(Scenario::Sdof)
+    }
+
     fn inputs(&self) -> anyhow::Result<(Config, Inputs)> {
         let config = self.design.config_or(Config::paper)?;
         let designs = self.design.designs_in(&config)?;
@@ -164,7 +181,7 @@ impl SimulateCommand {
             .experiment
             .as_ref()
             .ok_or_else(|| anyhow!("missing [experiment]"))?;
-        let sdof = self.scenario == Scenario::Sdof;
+        let sdof = self.scenario() == Scenario::Sdof;
         use analysis::check::{FORCE, Range, magnitude_within, within};
         if let Some(f) = self.force {
             magnitude_within("force", f, FORCE)?;
@@ -357,9 +374,9 @@ impl<'a> Summary<'a> {
     fn new(cmd: &SimulateCommand, inp: &'a Inputs, run: &Run, path: &Path) -> Self {
         let o = run.oscillation;
         Self {
-            scenario: cmd.scenario,
+            scenario: cmd.scenario(),
             design: &inp.design,
-            primary: if cmd.scenario == Scenario::Sdof {
+            primary: if cmd.scenario() == Scenario::Sdof {
                 None
             } else {
                 inp.primary
@@ -387,7 +404,7 @@ impl<'a> Summary<'a> {
 /// The sampled-data run of experiment 1: CSV `t, x, v, u` and the loop's eigen-analysis.
 fn run_sampled(cmd: &SimulateCommand, config: &Config, inp: &Inputs) -> anyhow::Result<()> {
     use analysis::simulate::{SampledLoop, VelocityEstimate, sampled_pair, simulate_sampled};
-    if cmd.scenario != Scenario::Sdof {
+    if cmd.scenario() != Scenario::Sdof {
         anyhow::bail!("--sampled is implemented for the sdof scenario only");
     }
     let d = &inp.design;
@@ -459,8 +476,94 @@ fn run_sampled(cmd: &SimulateCommand, config: &Config, inp: &Inputs) -> anyhow::
     Ok(())
 }
 
+/// The history of `--history const:x1,x2,...`, checked against the dimension.
+fn parse_history(text: &str, n: usize) -> anyhow::Result<Vec<f64>> {
+    let values = text
+        .strip_prefix("const:")
+        .ok_or_else(|| anyhow!("--history '{text}': expected const:x1,x2,..."))?;
+    let x: Vec<f64> = values
+        .split(',')
+        .map(|v| v.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| anyhow!("--history '{text}': expected const:x1,x2,... with numbers"))?;
+    if x.len() != n {
+        anyhow::bail!(
+            "--history has {} values but the system has {n} states",
+            x.len()
+        );
+    }
+    for (i, &v) in x.iter().enumerate() {
+        analysis::check::magnitude_within(
+            "history",
+            v,
+            analysis::check::Range { lo: 0.0, hi: 1e100 },
+        )
+        .map_err(|e| anyhow!("--history value {}: {e}", i + 1))?;
+    }
+    Ok(x)
+}
+
+/// `drtk simulate --tds`: a retarded matrix system from a constant history.
+fn run_tds(cmd: &SimulateCommand, path: &Path) -> anyhow::Result<()> {
+    use analysis::simulate::{Phase, Signal, simulate_from};
+    let tds = crate::io::read_system(path)?;
+    if !tds.neutral.is_empty() {
+        anyhow::bail!(
+            "{}: drtk simulate --tds takes retarded systems (no H terms)",
+            path.display()
+        );
+    }
+    let n = tds.dimension();
+    let x0 = parse_history(cmd.history.as_deref().unwrap_or_default(), n)?;
+    let t_end = cmd.t_end.unwrap_or_default();
+    analysis::check::within("t-end", t_end, analysis::check::Range { lo: 0.0, hi: 1e9 })?;
+    let settings = SimSettings {
+        dt: cmd.dt,
+        stride: cmd.stride,
+        method: match cmd.method {
+            SchemeArg::Rk4 => analysis::simulate::Method::Rk4,
+            SchemeArg::Exponential => analysis::simulate::Method::Exponential,
+        },
+    };
+    let phase = Phase {
+        until: t_end,
+        a0: tds.a0,
+        delayed: tds.delayed,
+        b: tds.b,
+        input: Signal::Zero,
+    };
+    let history = |_t: f64| (x0.clone(), vec![0.0; n]);
+    let traj = simulate_from(&[phase], &history, &settings)?;
+    let columns: Vec<String> = std::iter::once("t".to_string())
+        .chain((1..=n).map(|i| format!("x{i}")))
+        .collect();
+    let mut w = crate::output::csv_writer();
+    w.write_record(&columns)?;
+    for (t, y) in traj.t.iter().zip(&traj.y) {
+        if let Some(j) = y.iter().position(|v| !v.is_finite()) {
+            anyhow::bail!(
+                "the simulation left the floating-point range: x{} = {} at t = {t} s (reduce --t-end or the history)",
+                j + 1,
+                y[j]
+            );
+        }
+        w.write_record(std::iter::once(t).chain(y.iter()).map(|v| v.to_string()))?;
+    }
+    let out = cmd
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out/tds.csv"));
+    crate::output::finish_csv(&out, w)?;
+    println!("{}: {} samples of {n} states", path.display(), traj.t.len());
+    println!("written: {}", out.display());
+    Ok(())
+}
+
 /// Runs `drtk simulate`.
 pub fn run(cmd: &SimulateCommand) -> anyhow::Result<()> {
+    if let Some(path) = &cmd.tds {
+        return run_tds(cmd, path);
+    }
     let (config, inp) = cmd.inputs()?;
     if cmd.sampled {
         return run_sampled(cmd, &config, &inp);
@@ -473,8 +576,8 @@ pub fn run(cmd: &SimulateCommand) -> anyhow::Result<()> {
             SchemeArg::Exponential => analysis::simulate::Method::Exponential,
         },
     };
-    let r = run_scenario(cmd.scenario, &inp, &settings)?;
-    let name = format!("{:?}", cmd.scenario).to_lowercase();
+    let r = run_scenario(cmd.scenario(), &inp, &settings)?;
+    let name = format!("{:?}", cmd.scenario()).to_lowercase();
     let path = cmd
         .out
         .clone()
