@@ -9,7 +9,7 @@ venv=out/bench-venv
 if [ ! -x "$venv/bin/python" ]; then
   python3 -m venv "$venv"
 fi
-"$venv/bin/pip" install --quiet --disable-pip-version-check "qpmr==0.1.0" "jitcdde==1.8.3" sympy
+"$venv/bin/pip" install --quiet --disable-pip-version-check "qpmr==0.1.0" "tdcpy==0.0.1" "jitcdde==1.8.3" sympy
 # qpmr is single-threaded numpy; keep its BLAS to one thread for a like-for-like comparison
 cargo build --release --quiet
 OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 "$venv/bin/python" scripts/bench_peers.py

@@ -1,6 +1,8 @@
 #!/usr/bin/env python3
 """Times qpmr 0.1.0 (the Python port of QPmR) and drtk's root finder on the cases of
-data/reference/roots.json, same regions, and prints a table of median times and ratios.
+data/reference/roots.json, and tdcpy 0.0.1 (TDS-CONTROL's Python port) and drtk on the matrix
+systems of data/reference/tds_roots.json, same regions, and prints tables of median times and
+ratios, with what each peer returned checked against the 30-digit references.
 
 Run through scripts/bench-peers.sh, which provides the virtual environment with qpmr. drtk's
 times come from its criterion benchmark (analysis/benches/roots.rs), which this script runs.
@@ -94,6 +96,89 @@ def simulation_table():
     print(f"| drtk exponential, dt = 1e-3 s | {fmt(exp)} | {peer['median_s'] / exp:.0f}x | 1.5e-13 m (tests) |")
 
 
+def load_system(path):
+    if path.endswith(".toml"):
+        import tomllib
+        with open(path, "rb") as f:
+            return tomllib.load(f)
+    with open(path) as f:
+        return json.load(f)
+
+
+def tdcpy_system(spec):
+    """The tdcpy object of a system file (the mechanical form converted as drtk documents)."""
+    import numpy as np
+    import tdcpy
+
+    if "A" in spec:
+        a = [np.array(m, dtype=float) for m in spec["A"]]
+        ha = [float(h) for h in spec["hA"]]
+        if "H" in spec:
+            h = [np.array(m, dtype=float) for m in spec["H"]]
+            return tdcpy.NDDE(A=a, hA=ha, H=h, hH=[float(g) for g in spec["hH"]])
+        return tdcpy.RDDE(A=a, hA=ha)
+    m, c, k = (np.array(spec[x], dtype=float) for x in ("M", "C", "K"))
+    n = m.shape[0]
+    minv = np.linalg.inv(m)
+
+    def block(p, v, identity):
+        out = np.zeros((2 * n, 2 * n))
+        if identity:
+            out[:n, n:] = np.eye(n)
+        if p is not None:
+            out[n:, :n] = -minv @ np.array(p, dtype=float)
+        if v is not None:
+            out[n:, n:] = -minv @ np.array(v, dtype=float)
+        return out
+
+    a, ha = [block(k, c, True)], [0.0]
+    for f in spec.get("feedback", []):
+        a.append(block(f.get("position"), f.get("velocity"), False))
+        ha.append(float(f["delay"]))
+    return tdcpy.RDDE(A=a, hA=ha)
+
+
+def time_tdcpy(case, budget=3.0, min_runs=3, max_runs=21):
+    import tdcpy
+
+    system = tdcpy_system(load_system(os.path.join(ROOT, case["system"])))
+    region = [float(x) for x in case["region"]]
+    roots, _ = tdcpy.roots(system, region)  # warm-up, and the answer
+    times = []
+    start = time.perf_counter()
+    while len(times) < max_runs and (len(times) < min_runs or time.perf_counter() - start < budget):
+        t = time.perf_counter()
+        tdcpy.roots(system, region)
+        times.append(time.perf_counter() - t)
+    want = [complex(float(a), float(b)) for a, b in case["roots_upper"]]
+    want += [w.conjugate() for w in want if w.imag > 0]
+    got = [complex(r) for r in roots]
+    distinct = []
+    for g in got:
+        if all(abs(g - d) > 1e-6 * max(1.0, abs(d)) for d in distinct):
+            distinct.append(g)
+    found = sum(1 for w in want if got and min(abs(g - w) / max(1.0, abs(w)) for g in got) <= 1e-6)
+    return statistics.median(times), len(got), len(distinct), found, len(want)
+
+
+def matrix_table(drtk):
+    threads = sorted({s for (_, s) in drtk if s != "1 thread"})
+    many = threads[0] if threads else None
+    with open(os.path.join(ROOT, "data", "reference", "tds_roots.json")) as f:
+        matrix = json.load(f)["cases"]
+    print()
+    print(f"| matrix system | tdcpy 0.0.1 | tdcpy returned (distinct) | reference roots tdcpy found | drtk, 1 thread | tdcpy / drtk | drtk, {many} |")
+    print("| --- | --- | --- | --- | --- | --- | --- |")
+    for case in matrix:
+        name = "tds_" + os.path.basename(case["system"]).split(".")[0]
+        t_time, returned, distinct, found, total = time_tdcpy(case)
+        one = drtk.get((name, "1 thread"))
+        par = drtk.get((name, many)) if many else None
+        ratio = f"{t_time / one:.0f}x" if one else "-"
+        print(f"| {name} | {fmt(t_time)} | {returned} ({distinct}) | {found}/{total} | "
+              f"{fmt(one) if one else '-'} | {ratio} | {fmt(par) if par else '-'} |")
+
+
 def main():
     if "--simulation" in sys.argv:
         simulation_table()
@@ -115,6 +200,7 @@ def main():
         speed = f"{one / par:.2f}x" if one and par else "-"
         print(f"| {name} | {fmt(q_time)} | {found} | {fmt(one) if one else '-'} | {ratio} | "
               f"{fmt(par) if par else '-'} | {speed} |")
+    matrix_table(drtk)
 
 
 if __name__ == "__main__":

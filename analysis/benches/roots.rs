@@ -1,8 +1,10 @@
-//! Root finding on the reference cases of data/reference/roots.json (same regions as the peers
-//! of scripts/bench-peers.sh), single-threaded and with all cores.
+//! Root finding on the reference cases of data/reference/roots.json and on the matrix systems
+//! of data/reference/tds_roots.json (same regions as the peers of scripts/bench-peers.sh),
+//! single-threaded and with all cores.
 
+use analysis::model::SystemSpec;
 use analysis::quasipoly::Quasipolynomial;
-use analysis::roots::{Region, RootSettings, Status, find_roots};
+use analysis::roots::{Characteristic, Determinant, Region, RootSettings, Status, find_roots};
 use criterion::{Criterion, criterion_group, criterion_main};
 use serde_json::Value;
 use std::hint::black_box;
@@ -40,25 +42,61 @@ pub fn cases() -> Vec<(String, Quasipolynomial, Region)> {
         .collect()
 }
 
-fn bench(c: &mut Criterion) {
+/// The matrix systems of tds_roots.json: (`tds_` + file stem, determinant, upper half of the
+/// reference region).
+pub fn matrix_cases() -> Vec<(String, Determinant, Region)> {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+    let path = format!("{root}/data/reference/tds_roots.json");
+    let all: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    all["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            let file = c["system"].as_str().unwrap();
+            let text = std::fs::read_to_string(format!("{root}/{file}")).unwrap();
+            let spec: SystemSpec = if file.ends_with(".toml") {
+                toml::from_str(&text).unwrap()
+            } else {
+                serde_json::from_str(&text).unwrap()
+            };
+            let r: Vec<f64> = c["region"].as_array().unwrap().iter().map(num).collect();
+            let stem = file.rsplit('/').next().unwrap().split('.').next().unwrap();
+            (
+                format!("tds_{stem}"),
+                Determinant::new(&spec.to_tds().unwrap()),
+                Region::new(r[0], r[1], 0.0, r[3]).unwrap(),
+            )
+        })
+        .collect()
+}
+
+fn bench_one<F: Characteristic>(c: &mut Criterion, name: &str, q: &F, region: &Region) {
     let settings = RootSettings::default();
     let one = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
         .unwrap();
     let all = rayon::ThreadPoolBuilder::new().build().unwrap();
+    let report = find_roots(q, region, &settings).unwrap();
+    assert_eq!(report.status, Status::Verified, "{name}");
+    let mut group = c.benchmark_group(format!("find_roots/{name}"));
+    group.sample_size(20);
+    group.bench_function("1 thread", |b| {
+        one.install(|| b.iter(|| find_roots(black_box(q), region, &settings).unwrap()))
+    });
+    group.bench_function(format!("{} threads", all.current_num_threads()), |b| {
+        all.install(|| b.iter(|| find_roots(black_box(q), region, &settings).unwrap()))
+    });
+    group.finish();
+}
+
+fn bench(c: &mut Criterion) {
     for (name, q, region) in cases() {
-        let report = find_roots(&q, &region, &settings).unwrap();
-        assert_eq!(report.status, Status::Verified, "{name}");
-        let mut group = c.benchmark_group(format!("find_roots/{name}"));
-        group.sample_size(20);
-        group.bench_function("1 thread", |b| {
-            one.install(|| b.iter(|| find_roots(black_box(&q), &region, &settings).unwrap()))
-        });
-        group.bench_function(format!("{} threads", all.current_num_threads()), |b| {
-            all.install(|| b.iter(|| find_roots(black_box(&q), &region, &settings).unwrap()))
-        });
-        group.finish();
+        bench_one(c, &name, &q, &region);
+    }
+    for (name, d, region) in matrix_cases() {
+        bench_one(c, &name, &d, &region);
     }
 }
 

@@ -1,0 +1,197 @@
+//! Matrix time-delay systems end to end: `drtk roots --tds` against the independent 30-digit
+//! references of data/reference/tds_roots.json (scripts/reference_tds.py: Newton at 40 digits
+//! and an argument-principle count by quadrature), `drtk simulate --tds`, and bad system files.
+
+mod common;
+
+use common::{drtk, ok, ok_json, repo_path, tmp};
+use serde_json::Value;
+
+fn num(v: &Value) -> f64 {
+    v.as_str().unwrap().parse().unwrap()
+}
+
+#[test]
+fn matrix_systems_match_the_references_root_for_root() {
+    let text = std::fs::read_to_string(repo_path("data/reference/tds_roots.json")).unwrap();
+    let reference: Value = serde_json::from_str(&text).unwrap();
+    for case in reference["cases"].as_array().unwrap() {
+        let system = case["system"].as_str().unwrap();
+        let r: Vec<f64> = case["region"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        // the upper half of the symmetric reference region, mirrored by drtk
+        let region = format!("{},{},0,{}", r[0], r[1], r[3]);
+        let out = ok_json(&drtk(&[
+            "roots", "--tds", system, "--region", &region, "--json",
+        ]));
+        assert_eq!(out["status"], "verified", "{system}");
+        let expected: Vec<(f64, f64)> = case["roots_upper"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| (num(&p[0]), num(&p[1])))
+            .collect();
+        let found: Vec<&Value> = out["roots"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|x| x["conjugate"] == false)
+            .collect();
+        // the certified count, conjugates included, is the reference's independent count
+        let count = found
+            .iter()
+            .map(|x| {
+                let m = x["multiplicity"].as_u64().unwrap() as usize;
+                if x["im"].as_f64().unwrap() > 0.0 {
+                    2 * m
+                } else {
+                    m
+                }
+            })
+            .sum::<usize>();
+        assert_eq!(count, case["count"].as_u64().unwrap() as usize, "{system}");
+        // nothing duplicated, nothing missed: a one-to-one match within 1e-10
+        assert_eq!(found.len(), expected.len(), "{system}");
+        for (re, im) in &expected {
+            let near: Vec<&&Value> = found
+                .iter()
+                .filter(|x| {
+                    let d = (x["re"].as_f64().unwrap() - re).hypot(x["im"].as_f64().unwrap() - im);
+                    d <= 1e-10 * re.hypot(*im).max(1.0)
+                })
+                .collect();
+            assert_eq!(near.len(), 1, "{system}: reference root {re} + {im} i");
+            // the certified enclosure holds the reference root
+            let x = near[0];
+            let d = (x["re"].as_f64().unwrap() - re).hypot(x["im"].as_f64().unwrap() - im);
+            assert!(
+                d <= x["radius"].as_f64().unwrap(),
+                "{system}: {d:e} outside the enclosure"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_neutral_system_reports_its_strip_and_strong_abscissa_bound() {
+    let out = ok_json(&drtk(&[
+        "roots",
+        "--tds",
+        "data/systems/neutral2.json",
+        "--above",
+        "-0.5",
+        "--json",
+    ]));
+    assert_eq!(out["kind"], "neutral");
+    // H = [[0.5, 0.1], [0, -0.3]], g = 0.7: chains at ln 0.3 / 0.7 and ln 0.5 / 0.7
+    let strip = &out["neutral_strip"];
+    assert!((strip[0].as_f64().unwrap() - 0.3f64.ln() / 0.7).abs() < 1e-12);
+    assert!((strip[1].as_f64().unwrap() - 0.5f64.ln() / 0.7).abs() < 1e-12);
+    // the norm bound lies right of the exact strip (||H||_2 >= its spectral radius)
+    let c = out["strong_abscissa_bound"].as_f64().unwrap();
+    assert!(c >= strip[1].as_f64().unwrap() && c < -0.5, "{c}");
+    assert_eq!(out["status"], "verified");
+    // left of the bound no region can hold every root: refused with the reason
+    let bad = drtk(&[
+        "roots",
+        "--tds",
+        "data/systems/neutral2.json",
+        "--above",
+        "-2",
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("neutral"));
+}
+
+#[test]
+fn the_delayed_resonator_chain_is_simulated_at_its_spectral_abscissa() {
+    let dir = tmp("tds-simulate");
+    let csv = dir.join("chain.csv");
+    let abscissa = ok_json(&drtk(&[
+        "roots",
+        "--tds",
+        "data/systems/dr_chain.toml",
+        "--json",
+    ]))["spectral_abscissa"]
+        .as_f64()
+        .unwrap();
+    ok(&drtk(&[
+        "simulate",
+        "--tds",
+        "data/systems/dr_chain.toml",
+        "--history",
+        "const:0,0,0,0.01,0,0,0,0",
+        "--t-end",
+        "60",
+        "--dt",
+        "0.001",
+        "--stride",
+        "1",
+        "--out",
+        csv.to_str().unwrap(),
+    ]));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("t,x1,x2,x3,x4,x5,x6,x7,x8"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    // the envelope of x1 over two late windows decays at the abscissa (the next roots are
+    // at least 0.36 / s to the left: after 30 s their share is below e^-10)
+    let peak = |from: f64, to: f64| {
+        rows.iter()
+            .filter(|r| r[0] >= from && r[0] < to)
+            .map(|r| r[1].abs())
+            .fold(0.0, f64::max)
+    };
+    // windows a whole number of periods apart, so that the peaks are at the same phase
+    let period = 2.0 * std::f64::consts::PI / 6.994_551;
+    let (t0, t1) = (30.0, 30.0 + 28.0 * period);
+    let (a, b) = (peak(t0, t0 + period), peak(t1, t1 + period));
+    let rate = (b / a).ln() / (t1 - t0);
+    assert!(
+        (rate - abscissa).abs() < 2e-3 * abscissa.abs(),
+        "simulated {rate}, abscissa {abscissa}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bad_system_files_name_the_field() {
+    let dir = tmp("tds-bad");
+    let cases = [
+        (
+            r#"{"A": [[[1, 0], [0, 1]], [[1, 0]]], "hA": [0, 1]}"#,
+            "A[1]: expected a 2 x 2 matrix",
+        ),
+        (
+            r#"{"A": [[[1]]], "hA": [0, -1]}"#,
+            "A has 1 matrices but hA has 2 delays",
+        ),
+        (r#"{"A": [[[1]], [[2]]], "hA": [0, -1]}"#, "hA[1] = -1"),
+        (r#"{"A": [[[NaN]]], "hA": [0]}"#, "not a system file"),
+        (r#"{"A": [[[1]]], "hA": [0], "K": [[1]]}"#, "not both"),
+        (
+            r#"{"M": [[1, 2], [0, 1]], "C": [[0, 0], [0, 0]], "K": [[1, 0], [0, 1]]}"#,
+            "M is not symmetric",
+        ),
+        (
+            r#"{"A": [[[1]]], "hA": [0], "H": [[[0.5]]], "hH": [0]}"#,
+            "hH[0] = 0",
+        ),
+    ];
+    for (i, (text, needle)) in cases.iter().enumerate() {
+        let path = dir.join(format!("s{i}.json"));
+        std::fs::write(&path, text).unwrap();
+        let out = drtk(&["roots", "--tds", path.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{text}: {err}");
+        assert!(err.contains(needle), "{text}: '{needle}' not in {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
