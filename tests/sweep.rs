@@ -364,3 +364,52 @@ fn damaged_chunks_are_refused_listed_and_repaired_to_the_same_bytes() {
     assert!(!stale.exists());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The `structure` analysis: the DR designed at each point and placed in the chain template
+/// gives, at the paper's first design, the spectrum of data/systems/dr_chain.toml (the same
+/// system written out by hand), and its results do not depend on the thread count.
+#[test]
+fn a_structure_sweep_places_the_design_in_the_system_file() {
+    let dir = tmp("sweep-structure");
+    let spec = write_spec(
+        &dir,
+        r#"
+analysis = "structure"
+[fixed]
+m = 1.861
+c = 2.495
+k = 355.6
+h = 0.012
+[[axis]]
+name = "wd"
+values = [12.0, 13.823]
+[settings]
+system = "data/systems/dr_chain_template.toml"
+[output]
+dir = "unused"
+chunk_size = 1
+"#,
+    );
+    let one = run_and_merge(&spec, &dir.join("one"), &[&["--threads", "1"]]);
+    let two = run_and_merge(&spec, &dir.join("two"), &[&["--threads", "2"]]);
+    assert_eq!(one, two);
+    let text = String::from_utf8(one).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    let paper = &rows[1];
+    assert_eq!(paper[col("status")], "verified");
+    let abscissa: f64 = paper[col("spectral_abscissa")].parse().unwrap();
+    // the 30-digit reference of dr_chain.toml (data/reference/tds_roots.json)
+    assert!(
+        (abscissa - -0.014_470_392_785_971_634).abs() < 1e-12,
+        "{abscissa}"
+    );
+    assert_eq!(paper[col("rhp_count")], "0");
+    // at wd = 12 the structure with the DR is unstable: a pair in the right half-plane
+    assert_eq!(rows[0][col("rhp_count")], "2");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -8,15 +8,22 @@
 //! | `sensitivity` | as `roots`                              | none                                      |
 //! | `monte_carlo` | as `roots`                              | `samples`, `seed`, `errors`               |
 //! | `simulation`  | as `roots`                              | `step_force`, `t_on`, `t_end`, `dt`       |
+//! | `structure`   | as `roots`                              | `system` (a file), `floor_factor` (5)     |
 //!
 //! Without `kd` or `zeta_bar` a design takes the minimal virtual damping.
+//!
+//! `structure` sweeps a matrix system (`drtk roots --tds` files, JSON or TOML): the text of
+//! `system` may contain the placeholders `{m}`, `{c}`, `{k}`, `{h}`, `{wd}` (the point's
+//! values) and `{g1}`, `{g2}`, `{kd}` (the design's), each replaced by the number's shortest
+//! exact decimal form before the file is parsed (`{-g1}` for the negated value); the spectrum above `-floor_factor / h` of
+//! `det M(s)` is certified at every point.
 
 use crate::spec::{AnalysisKind, POINT_PARAMETERS, Spec};
 use analysis::admissible::{MapSettings, Neighbour, evaluate_point};
 use analysis::design::{Design, DesignInput, VirtualDamping, design};
 use analysis::parameter::Parameter;
 use analysis::plant::Plant;
-use analysis::roots::{RootSettings, decay_margin};
+use analysis::roots::{Determinant, RootSettings, decay_margin, spectrum_above};
 use analysis::sensitivity::{ErrorDistribution, MonteCarloSettings, monte_carlo};
 use analysis::simulate::{Method, SimSettings, oscillation, sdof_experiment, simulate};
 use serde::Deserialize;
@@ -72,6 +79,76 @@ impl Default for RootsSettings {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Empty {}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StructureSettings {
+    system: String,
+    #[serde(default = "five")]
+    floor_factor: f64,
+    #[serde(default = "sequential")]
+    roots: RootSettings,
+}
+
+fn five() -> f64 {
+    5.0
+}
+
+fn sequential() -> RootSettings {
+    RootSettings {
+        parallel: false,
+        ..RootSettings::default()
+    }
+}
+
+/// The system text with its placeholders replaced by the design's numbers (shortest decimal
+/// forms that read back to the same `f64`); an unknown `{name}` is an error.
+fn substitute(text: &str, d: &Design) -> Result<String, String> {
+    let values = [
+        ("m", d.plant.m),
+        ("c", d.plant.c),
+        ("k", d.plant.k),
+        ("h", d.h),
+        ("wd", d.wd),
+        ("g1", d.g1),
+        ("g2", d.g2),
+        ("kd", d.kd),
+    ];
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(i) = rest.find('{') {
+        out.push_str(&rest[..i]);
+        let after = &rest[i + 1..];
+        // `{-name}` is the negated value
+        let negate = after.starts_with('-');
+        let body = if negate { &after[1..] } else { after };
+        let name_end = body
+            .find(|ch: char| !(ch.is_ascii_alphanumeric() || ch == '_'))
+            .unwrap_or(body.len());
+        let name = &body[..name_end];
+        match (
+            values.iter().find(|(n, _)| *n == name),
+            body[name_end..].starts_with('}'),
+        ) {
+            (Some((_, v)), true) => {
+                let v = if negate { -v } else { *v };
+                out.push_str(&format!("{v:?}"));
+                rest = &body[name_end + 1..];
+            }
+            (None, true) if !name.is_empty() => {
+                return Err(format!(
+                    "unknown placeholder {{{name}}} (known: m, c, k, h, wd, g1, g2, kd)"
+                ));
+            }
+            _ => {
+                out.push('{');
+                rest = after;
+            }
+        }
+    }
+    out.push_str(rest);
+    Ok(out)
+}
 
 #[derive(Debug, Clone, Copy, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -151,6 +228,17 @@ pub enum Analysis {
     Sensitivity,
     /// See [`AnalysisKind::MonteCarlo`] (the same seed at every point: common random numbers).
     MonteCarlo(MonteCarloSettings),
+    /// See [`AnalysisKind::Structure`].
+    Structure {
+        /// The system file's name (for messages).
+        path: String,
+        /// Its text, with placeholders.
+        text: String,
+        /// Floor `-floor_factor / h`.
+        floor_factor: f64,
+        /// Root-finder settings.
+        roots: RootSettings,
+    },
     /// See [`AnalysisKind::Simulation`].
     Simulation {
         /// Step force before the switch-on, N.
@@ -274,6 +362,7 @@ impl Analysis {
             AnalysisKind::Sensitivity => "sensitivity",
             AnalysisKind::MonteCarlo => "monte_carlo",
             AnalysisKind::Simulation => "simulation",
+            AnalysisKind::Structure => "structure",
         };
         let needs: &[&'static str] = match spec.analysis {
             AnalysisKind::Admissible => &["m", "c", "k", "h", "zeta_bar", "wd"],
@@ -339,6 +428,20 @@ impl Analysis {
                 mc.seed = s.seed;
                 mc.roots.parallel = false;
                 Analysis::MonteCarlo(mc)
+            }
+            AnalysisKind::Structure => {
+                let s: StructureSettings = settings(t)?;
+                if !(s.floor_factor.is_finite() && s.floor_factor > 0.0) {
+                    return Err(AnalysisError::Settings("floor_factor must be > 0".into()));
+                }
+                let text = std::fs::read_to_string(&s.system)
+                    .map_err(|e| AnalysisError::Settings(format!("system = {}: {e}", s.system)))?;
+                Analysis::Structure {
+                    path: s.system,
+                    text,
+                    floor_factor: s.floor_factor,
+                    roots: s.roots,
+                }
             }
             AnalysisKind::Simulation => {
                 let s: SimulationSettings = settings(t)?;
@@ -427,6 +530,14 @@ impl Analysis {
                 "frequency_p50",
                 "probability_of_growth",
                 "decay_margin_p50",
+            ],
+            Analysis::Structure { .. } => vec![
+                "g1",
+                "g2",
+                "kd",
+                "spectral_abscissa",
+                "rhp_count",
+                "roots_found",
             ],
             Analysis::Simulation { .. } => vec![
                 "g1",
@@ -525,6 +636,35 @@ impl Analysis {
                 Ok(Outcome {
                     values,
                     status: dm.rightmost.report.status.to_string(),
+                })
+            }
+            Analysis::Structure {
+                path,
+                text,
+                floor_factor,
+                roots,
+            } => {
+                let d = designed()?;
+                let system = substitute(text, &d).map_err(|e| format!("{path}: {e}"))?;
+                let spec: analysis::model::SystemSpec = if path.ends_with(".toml") {
+                    toml::from_str(&system).map_err(|e| format!("{path}: {}", e.message()))?
+                } else {
+                    serde_json::from_str(&system).map_err(|e| format!("{path}: {e}"))?
+                };
+                let tds = spec.to_tds().map_err(|e| format!("{path}: {e}"))?;
+                let sp = spectrum_above(&Determinant::new(&tds), -floor_factor / d.h, roots, &[])
+                    .map_err(|e| e.to_string())?;
+                let values = vec![
+                    cell(d.g1),
+                    cell(d.g2),
+                    cell(d.kd),
+                    opt(sp.roots.first().map(|r| r.re)),
+                    count(sp.rhp_count),
+                    count(sp.roots.len()),
+                ];
+                Ok(Outcome {
+                    values,
+                    status: sp.status.to_string(),
                 })
             }
             Analysis::Sensitivity => {

@@ -70,6 +70,9 @@ pub enum AnalysisKind {
     MonteCarlo,
     /// Experiment 1 simulated: envelope growth rate, frequency and amplitude.
     Simulation,
+    /// The DR designed for its own plant (needs m, c, k, h, wd) placed in a matrix system file
+    /// through placeholders: the certified spectrum of the structure with the DR.
+    Structure,
 }
 
 /// How the axes combine.

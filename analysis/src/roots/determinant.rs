@@ -1,14 +1,15 @@
 //! The characteristic function of a matrix system, `f(s) = det M(s)` with
 //! `M(s) = s (I + sum_k H_k e^{-s g_k}) - A0 - sum_j A_j e^{-s tau_j}` (`docs/theory.md` (26)),
-//! evaluated without expansion: faer's LU with partial pivoting gives the determinant, and the
+//! evaluated without expansion: an LU factorisation with partial pivoting (module `lu`) gives
+//! the determinant, and the
 //! same factors give `f'(s) = f(s) tr(M(s)^{-1} M'(s))` for Newton's method and `||M(s)^{-1}||`
 //! for the certified contour steps ((27)).
 
 use super::function::{Characteristic, THETA};
+use super::lu::{Dense, Lu};
 use crate::model::Tds;
 use crate::quasipoly::{Kind, modulus};
 use faer::Mat;
-use faer::linalg::solvers::Solve;
 use ndarray::Array2;
 use num_complex::Complex64;
 
@@ -162,14 +163,10 @@ impl Determinant {
     /// (`det M = det(D^{-1} M) prod D_i`, `D_i > 0`), and makes the rounding of the LU
     /// factorisation depend on the row-scaled condition number, which stays moderate where
     /// one delayed term dominates a row by many orders of magnitude.
-    fn matrices(
-        &self,
-        s: Complex64,
-        derivative: bool,
-    ) -> (Mat<Complex64>, Mat<Complex64>, Vec<f64>) {
+    fn matrices(&self, s: Complex64, derivative: bool) -> (Dense, Dense, Vec<f64>) {
         let n = self.n;
-        let mut m = Mat::<Complex64>::zeros(n, n);
-        let mut dm = Mat::<Complex64>::zeros(if derivative { n } else { 0 }, n);
+        let mut m = Dense::zeros(n, n);
+        let mut dm = Dense::zeros(if derivative { n } else { 0 }, n);
         for i in 0..n {
             m[(i, i)] = s;
             if derivative {
@@ -260,39 +257,14 @@ impl Determinant {
         }
         rows
     }
-
-    /// `det M(s)` from an LU factorisation (the sign of the row permutation times the product
-    /// of `U`'s diagonal).
-    fn det_of(lu: &faer::linalg::solvers::PartialPivLu<Complex64>) -> Complex64 {
-        let u = lu.U();
-        let mut det = Complex64::new(1.0, 0.0);
-        for i in 0..u.nrows() {
-            det *= u[(i, i)];
-        }
-        // parity of the permutation: n minus its number of cycles
-        let (fwd, _) = lu.P().arrays();
-        let mut seen = vec![false; fwd.len()];
-        let mut transpositions = 0;
-        for start in 0..fwd.len() {
-            let mut i = start;
-            let mut len = 0;
-            while !seen[i] {
-                seen[i] = true;
-                i = fwd[i];
-                len += 1;
-            }
-            transpositions += len.max(1) - 1;
-        }
-        if transpositions % 2 == 1 { -det } else { det }
-    }
 }
 
 impl Characteristic for Determinant {
     fn eval_with_derivative(&self, s: Complex64) -> (Complex64, Complex64) {
         let (m, dm, d) = self.matrices(s, true);
-        let lu = m.partial_piv_lu();
-        let det = Self::det_of(&lu) * d.iter().product::<f64>();
-        let x = lu.solve(&dm);
+        let lu = Lu::new(m);
+        let det = lu.det() * d.iter().product::<f64>();
+        let x = lu.solve(dm);
         let mut trace = Complex64::new(0.0, 0.0);
         for i in 0..self.n {
             trace += x[(i, i)];
@@ -365,8 +337,8 @@ impl Characteristic for Determinant {
     fn certified_step(&self, s: Complex64, max: f64) -> (Complex64, Option<f64>) {
         let n = self.n;
         let (m, _, d) = self.matrices(s, false);
-        let lu = m.partial_piv_lu();
-        let det = Self::det_of(&lu) * d.iter().product::<f64>();
+        let lu = Lu::new(m);
+        let det = lu.det() * d.iter().product::<f64>();
         if !det.is_finite() {
             return (det, None);
         }
@@ -374,7 +346,7 @@ impl Characteristic for Determinant {
         // the scaled inverse
         let delayed = &self.a[1..];
         let blocks = 1 + delayed.len() + self.h.len();
-        let mut rhs = Mat::<Complex64>::zeros(n, n * (blocks + 1));
+        let mut rhs = Dense::zeros(n, n * (blocks + 1));
         for i in 0..n {
             rhs[(i, i)] = Complex64::new(1.0 / d[i], 0.0);
             rhs[(i, blocks * n + i)] = Complex64::new(1.0, 0.0);
@@ -387,10 +359,8 @@ impl Characteristic for Determinant {
                 }
             }
         }
-        let x = lu.solve(&rhs);
-        let norms: Vec<f64> = (0..=blocks)
-            .map(|b| x.subcols(b * n, n).norm_l2())
-            .collect();
+        let x = lu.solve(rhs);
+        let norms: Vec<f64> = (0..=blocks).map(|b| x.block_norm(b * n, n)).collect();
         if norms.iter().any(|v| !v.is_finite()) {
             return (det, None);
         }
@@ -500,7 +470,7 @@ impl Characteristic for Determinant {
             (0..nx)
                 .map(|c| {
                     let (m, _, d) = self.matrices(Complex64::new(x0 + c as f64 * step, y), false);
-                    Self::det_of(&m.partial_piv_lu()) * d.iter().product::<f64>()
+                    Lu::new(m).det() * d.iter().product::<f64>()
                 })
                 .collect()
         };

@@ -1,0 +1,247 @@
+//! LU factorisation with partial pivoting of the characteristic matrix, for its determinant and
+//! solves. Below `SMALL` rows an unblocked factorisation in one buffer: faer's blocked,
+//! vectorised kernels are built for large matrices, and for the 2 to 20 states of typical
+//! systems their dispatch and allocations took most of the time (measured on the 8-state DR
+//! chain: 60 % of a root computation in faer's small-matrix overhead). Above it, faer.
+
+use faer::Mat;
+use faer::linalg::solvers::{PartialPivLu, Solve};
+use num_complex::Complex64;
+
+/// A dense row-major complex matrix: one allocation, no dispatch.
+#[derive(Debug, Clone)]
+pub(crate) struct Dense {
+    pub rows: usize,
+    pub cols: usize,
+    pub data: Vec<Complex64>,
+}
+
+impl Dense {
+    pub fn zeros(rows: usize, cols: usize) -> Self {
+        Self {
+            rows,
+            cols,
+            data: vec![Complex64::new(0.0, 0.0); rows * cols],
+        }
+    }
+
+    /// The Frobenius norm of the columns `first..first + count`.
+    pub fn block_norm(&self, first: usize, count: usize) -> f64 {
+        let mut sum = 0.0;
+        for i in 0..self.rows {
+            for v in &self.data[i * self.cols + first..i * self.cols + first + count] {
+                sum += v.norm_sqr();
+            }
+        }
+        sum.sqrt()
+    }
+
+    fn to_faer(&self) -> Mat<Complex64> {
+        Mat::from_fn(self.rows, self.cols, |i, j| self[(i, j)])
+    }
+}
+
+impl std::ops::Index<(usize, usize)> for Dense {
+    type Output = Complex64;
+    fn index(&self, (i, j): (usize, usize)) -> &Complex64 {
+        &self.data[i * self.cols + j]
+    }
+}
+
+impl std::ops::IndexMut<(usize, usize)> for Dense {
+    fn index_mut(&mut self, (i, j): (usize, usize)) -> &mut Complex64 {
+        &mut self.data[i * self.cols + j]
+    }
+}
+
+/// Matrices with at most this many rows use the unblocked factorisation.
+const SMALL: usize = 32;
+
+/// A factorised square matrix.
+pub(crate) enum Lu {
+    /// Row-major `L \ U` in one buffer, the pivot row of each step, the permutation's parity.
+    Small {
+        n: usize,
+        lu: Vec<Complex64>,
+        pivots: Vec<usize>,
+        odd: bool,
+    },
+    /// faer's factorisation.
+    Large(PartialPivLu<Complex64>),
+}
+
+impl Lu {
+    /// Factorises `m` (square), taking its buffer.
+    pub fn new(m: Dense) -> Self {
+        let n = m.rows;
+        if n > SMALL {
+            return Self::Large(m.to_faer().partial_piv_lu());
+        }
+        let mut lu = m.data;
+        let mut pivots = vec![0; n];
+        let mut odd = false;
+        for k in 0..n {
+            let mut p = k;
+            let mut best = lu[k * n + k].norm_sqr();
+            for i in k + 1..n {
+                let v = lu[i * n + k].norm_sqr();
+                if v > best {
+                    best = v;
+                    p = i;
+                }
+            }
+            pivots[k] = p;
+            if p != k {
+                for j in 0..n {
+                    lu.swap(k * n + j, p * n + j);
+                }
+                odd = !odd;
+            }
+            let pivot = lu[k * n + k];
+            if pivot == Complex64::new(0.0, 0.0) {
+                continue; // singular: the determinant is 0, solves give non-finite numbers
+            }
+            let inv = 1.0 / pivot;
+            for i in k + 1..n {
+                let l = lu[i * n + k] * inv;
+                lu[i * n + k] = l;
+                if l != Complex64::new(0.0, 0.0) {
+                    for j in k + 1..n {
+                        let u = lu[k * n + j];
+                        lu[i * n + j] -= l * u;
+                    }
+                }
+            }
+        }
+        Self::Small { n, lu, pivots, odd }
+    }
+
+    /// The determinant: the permutation's sign times the product of `U`'s diagonal.
+    pub fn det(&self) -> Complex64 {
+        match self {
+            Self::Small { n, lu, odd, .. } => {
+                let d: Complex64 = (0..*n).map(|k| lu[k * n + k]).product();
+                if *odd { -d } else { d }
+            }
+            Self::Large(lu) => {
+                let u = lu.U();
+                let mut det = Complex64::new(1.0, 0.0);
+                for i in 0..u.nrows() {
+                    det *= u[(i, i)];
+                }
+                // parity of the permutation: n minus its number of cycles
+                let (fwd, _) = lu.P().arrays();
+                let mut seen = vec![false; fwd.len()];
+                let mut transpositions = 0;
+                for start in 0..fwd.len() {
+                    let mut i = start;
+                    let mut len = 0;
+                    while !seen[i] {
+                        seen[i] = true;
+                        i = fwd[i];
+                        len += 1;
+                    }
+                    transpositions += len.max(1) - 1;
+                }
+                if transpositions % 2 == 1 { -det } else { det }
+            }
+        }
+    }
+
+    /// `M^{-1} rhs`, in the buffer of `rhs`.
+    pub fn solve(&self, rhs: Dense) -> Dense {
+        match self {
+            Self::Small { n, lu, pivots, .. } => {
+                let n = *n;
+                let cols = rhs.cols;
+                // the right-hand sides permuted as the rows were
+                let mut x = rhs.data;
+                for (k, &p) in pivots.iter().enumerate() {
+                    if p != k {
+                        for j in 0..cols {
+                            x.swap(k * cols + j, p * cols + j);
+                        }
+                    }
+                }
+                // L y = P b (unit diagonal), then U x = y
+                for i in 1..n {
+                    for k in 0..i {
+                        let l = lu[i * n + k];
+                        if l != Complex64::new(0.0, 0.0) {
+                            for j in 0..cols {
+                                let v = x[k * cols + j];
+                                x[i * cols + j] -= l * v;
+                            }
+                        }
+                    }
+                }
+                for i in (0..n).rev() {
+                    for k in i + 1..n {
+                        let u = lu[i * n + k];
+                        if u != Complex64::new(0.0, 0.0) {
+                            for j in 0..cols {
+                                let v = x[k * cols + j];
+                                x[i * cols + j] -= u * v;
+                            }
+                        }
+                    }
+                    let inv = 1.0 / lu[i * n + i];
+                    for j in 0..cols {
+                        x[i * cols + j] *= inv;
+                    }
+                }
+                Dense {
+                    rows: n,
+                    cols,
+                    data: x,
+                }
+            }
+            Self::Large(lu) => {
+                let y = lu.solve(rhs.to_faer());
+                let mut out = Dense::zeros(rhs.rows, rhs.cols);
+                for i in 0..rhs.rows {
+                    for j in 0..rhs.cols {
+                        out[(i, j)] = y[(i, j)];
+                    }
+                }
+                out
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The unblocked and faer's factorisations agree on the determinant and on solves.
+    #[test]
+    fn small_and_large_paths_agree() {
+        let n = 7;
+        let mut m = Dense::zeros(n, n);
+        for i in 0..n {
+            for j in 0..n {
+                m[(i, j)] = Complex64::new(
+                    ((3 * i + 5 * j) % 11) as f64 - 5.0,
+                    ((i * j) % 7) as f64 * 0.3,
+                );
+            }
+        }
+        let large = Lu::Large(m.to_faer().partial_piv_lu());
+        let small = Lu::new(m);
+        let (a, b) = (small.det(), large.det());
+        assert!((a - b).norm() <= 1e-12 * b.norm(), "{a} vs {b}");
+        let mut rhs = Dense::zeros(n, 3);
+        for i in 0..n {
+            for j in 0..3 {
+                rhs[(i, j)] = Complex64::new(i as f64, j as f64 - 1.0);
+            }
+        }
+        let (x, y) = (small.solve(rhs.clone()), large.solve(rhs));
+        for i in 0..n {
+            for j in 0..3 {
+                assert!((x[(i, j)] - y[(i, j)]).norm() <= 1e-12 * (1.0 + y[(i, j)].norm()));
+            }
+        }
+    }
+}
