@@ -174,7 +174,7 @@ def matrix_table(drtk):
         t_time, returned, distinct, found, total = time_tdcpy(case)
         one = drtk.get((name, "1 thread"))
         par = drtk.get((name, many)) if many else None
-        ratio = f"{t_time / one:.0f}x" if one else "-"
+        ratio = (f"{t_time / one:.0f}x" if t_time >= 10 * one else f"{t_time / one:.2f}x") if one else "-"
         print(f"| {name} | {fmt(t_time)} | {returned} ({distinct}) | {found}/{total} | "
               f"{fmt(one) if one else '-'} | {ratio} | {fmt(par) if par else '-'} |")
 

@@ -383,11 +383,25 @@ impl Characteristic for Determinant {
             }
             v
         };
-        // rho is increasing and convex in delta: bisect for rho(delta) = budget below max
-        let perturbation = if rho(max) <= budget {
-            max
+        // rho is increasing and convex in delta, and above its linear part (e^x - 1 >= x), whose
+        // root bounds the step from above: bisect below that to 1 %
+        let slope = inv_norm
+            + delayed
+                .iter()
+                .zip(&norms[1..])
+                .map(|(t, z)| z * t.delay)
+                .sum::<f64>()
+            + self
+                .h
+                .iter()
+                .zip(&norms[1 + delayed.len()..])
+                .map(|(t, w)| w * (r * t.delay + 1.0))
+                .sum::<f64>();
+        let upper = (budget / slope).min(max);
+        let perturbation = if rho(upper) <= budget {
+            upper
         } else {
-            let (mut lo, mut hi) = (0.0, max);
+            let (mut lo, mut hi) = (0.0, upper);
             for _ in 0..60 {
                 let mid = 0.5 * (lo + hi);
                 if rho(mid) <= budget {
@@ -395,14 +409,23 @@ impl Characteristic for Determinant {
                 } else {
                     hi = mid;
                 }
-                if hi - lo <= 1e-3 * hi {
+                if hi - lo <= 1e-2 * hi {
                     break;
                 }
             }
             lo
         };
-        if perturbation >= max {
-            return (det, Some(max));
+        let tau = self
+            .a
+            .iter()
+            .chain(&self.h)
+            .map(|t| t.delay)
+            .fold(0.0, f64::max)
+            .max(f64::MIN_POSITIVE);
+        // a quarter radian of the longest delay's phase is as long as the contour needs: no
+        // second certificate then
+        if perturbation >= max || perturbation * tau >= 0.25 {
+            return (det, Some(perturbation.min(max)));
         }
         // The second certificate (theory 12.2): the scalar step (15) on f itself, with
         // f'(s) = f(s) tr(M^{-1} M'(s)) from the same solves and |f''| bounded by Cauchy's
@@ -432,13 +455,6 @@ impl Characteristic for Determinant {
                 .sum::<f64>();
         let dv = fv * (modulus(log_derivative) + n as f64 * rounding * y_norm) * (1.0 + rel);
         let margin = THETA * fv * (1.0 - 2.0 * rel);
-        let tau = self
-            .a
-            .iter()
-            .chain(&self.h)
-            .map(|t| t.delay)
-            .fold(0.0, f64::max)
-            .max(f64::MIN_POSITIVE);
         let mut best = perturbation;
         for big in [0.5, 1.0, 2.0, 4.0] {
             let radius = big / tau;
