@@ -109,33 +109,37 @@ pub(crate) fn neutral_strip(q: &Quasipolynomial) -> Option<[f64; 2]> {
                 .sum::<f64>()
     };
     // both functions are monotone decreasing in x (left: after dividing by e^{-dj x}); bisect
-    let solve = |f: &dyn Fn(f64) -> f64| {
-        let (mut lo, mut hi) = (-1.0, 1.0);
-        while f(lo) <= 0.0 {
-            lo *= 2.0;
-            if lo < -1e12 {
-                return None;
-            }
-        }
-        while f(hi) > 0.0 {
-            hi *= 2.0;
-            if hi > 1e12 {
-                return None;
-            }
-        }
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if f(mid) > 0.0 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        Some((lo, hi))
-    };
+    let solve = bisect_decreasing;
     let (_, beta) = solve(&right)?;
     let (alpha, _) = solve(&left)?;
     Some([alpha, beta])
+}
+
+/// The sign change `[lo, hi]` (to rounding) of a decreasing function, by bisection from
+/// `[-1, 1]` widened by doubling up to `1e12`; `None` if it has none there.
+pub(crate) fn bisect_decreasing(f: &dyn Fn(f64) -> f64) -> Option<(f64, f64)> {
+    let (mut lo, mut hi) = (-1.0, 1.0);
+    while f(lo) <= 0.0 {
+        lo *= 2.0;
+        if lo < -1e12 {
+            return None;
+        }
+    }
+    while f(hi) > 0.0 {
+        hi *= 2.0;
+        if hi > 1e12 {
+            return None;
+        }
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Some((lo, hi))
 }
 
 #[cfg(test)]

@@ -5,6 +5,7 @@
 //! same factors give `f'(s) = f(s) tr(M(s)^{-1} M'(s))` for Newton's method and `||M(s)^{-1}||`
 //! for the certified contour steps ((27)).
 
+use super::bound;
 use super::function::{Characteristic, THETA};
 use super::lu::{Dense, Lu};
 use crate::model::Tds;
@@ -72,31 +73,12 @@ fn rank(m: &Array2<f64>) -> usize {
     }
 }
 
-/// The root of the decreasing `x -> sum c e^{-d x} - 1` (bisection), if it has one.
+/// The root of the decreasing `x -> sum c e^{-d x} - 1`, if it has one (rounded up).
 fn solve_decreasing(pairs: &[(f64, f64)]) -> Option<f64> {
-    let f = |x: f64| pairs.iter().map(|&(d, c)| c * (-d * x).exp()).sum::<f64>() - 1.0;
-    let (mut lo, mut hi) = (-1.0, 1.0);
-    while f(lo) <= 0.0 {
-        lo *= 2.0;
-        if lo < -1e12 {
-            return None;
-        }
-    }
-    while f(hi) > 0.0 {
-        hi *= 2.0;
-        if hi > 1e12 {
-            return None;
-        }
-    }
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if f(mid) > 0.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    Some(hi)
+    bound::bisect_decreasing(&|x: f64| {
+        pairs.iter().map(|&(d, c)| c * (-d * x).exp()).sum::<f64>() - 1.0
+    })
+    .map(|(_, hi)| hi)
 }
 
 impl Determinant {
@@ -471,32 +453,9 @@ impl Characteristic for Determinant {
         (det, Some(best.min(max)))
     }
 
-    fn map_grid(
-        &self,
-        x0: f64,
-        y0: f64,
-        step: f64,
-        nx: usize,
-        ny: usize,
-        parallel: bool,
-    ) -> (Array2<f64>, Array2<f64>) {
-        use rayon::prelude::*;
-        let row = |r: usize| -> Vec<Complex64> {
-            let y = y0 + r as f64 * step;
-            (0..nx)
-                .map(|c| {
-                    let (m, _, d) = self.matrices(Complex64::new(x0 + c as f64 * step, y), false);
-                    Lu::new(m).det() * d.iter().product::<f64>()
-                })
-                .collect()
-        };
-        let rows: Vec<Vec<Complex64>> = if parallel && nx * ny >= 256 {
-            (0..ny).into_par_iter().map(row).collect()
-        } else {
-            (0..ny).map(row).collect()
-        };
-        let re = Array2::from_shape_fn((ny, nx), |(r, c)| rows[r][c].re);
-        let im = Array2::from_shape_fn((ny, nx), |(r, c)| rows[r][c].im);
-        (re, im)
+    /// The determinant alone: the factorisation without the solves.
+    fn value(&self, s: Complex64) -> Complex64 {
+        let (m, _, d) = self.matrices(s, false);
+        Lu::new(m).det() * d.iter().product::<f64>()
     }
 }

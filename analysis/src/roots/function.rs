@@ -22,6 +22,11 @@ pub trait Characteristic: Sync {
     /// `f(s)` and `f'(s)`.
     fn eval_with_derivative(&self, s: Complex64) -> (Complex64, Complex64);
 
+    /// `f(s)` alone (for grids); by default from [`eval_with_derivative`](Self::eval_with_derivative).
+    fn value(&self, s: Complex64) -> Complex64 {
+        self.eval_with_derivative(s).0
+    }
+
     /// The size of the terms at `s`: rounding errors of `f(s)` are a small multiple of machine
     /// epsilon times this, so `|f(s)| / term_scale(s)` says whether `s` is a root to working
     /// precision.
@@ -68,10 +73,7 @@ pub trait Characteristic: Sync {
         let row = |r: usize| -> Vec<Complex64> {
             let y = y0 + r as f64 * step;
             (0..nx)
-                .map(|c| {
-                    self.eval_with_derivative(Complex64::new(x0 + c as f64 * step, y))
-                        .0
-                })
+                .map(|c| self.value(Complex64::new(x0 + c as f64 * step, y)))
                 .collect()
         };
         let rows: Vec<Vec<Complex64>> = if parallel && nx * ny >= 1024 {
