@@ -165,6 +165,18 @@ impl Inputs {
 }
 
 impl SimulateCommand {
+    /// The integration settings of the flags.
+    fn integration(&self) -> SimSettings {
+        SimSettings {
+            dt: self.dt,
+            stride: self.stride,
+            method: match self.method {
+                SchemeArg::Rk4 => analysis::simulate::Method::Rk4,
+                SchemeArg::Exponential => analysis::simulate::Method::Exponential,
+            },
+        }
+    }
+
     /// The experiment (present unless `--tds`, which clap enforces).
     fn scenario(&self) -> Scenario {
         self.scenario.unwrap_or(Scenario::Sdof)
@@ -517,14 +529,7 @@ fn run_tds(cmd: &SimulateCommand, path: &Path) -> anyhow::Result<()> {
     let x0 = parse_history(cmd.history.as_deref().unwrap_or_default(), n)?;
     let t_end = cmd.t_end.unwrap_or_default();
     analysis::check::within("t-end", t_end, analysis::check::Range { lo: 0.0, hi: 1e9 })?;
-    let settings = SimSettings {
-        dt: cmd.dt,
-        stride: cmd.stride,
-        method: match cmd.method {
-            SchemeArg::Rk4 => analysis::simulate::Method::Rk4,
-            SchemeArg::Exponential => analysis::simulate::Method::Exponential,
-        },
-    };
+    let settings = cmd.integration();
     let phase = Phase {
         until: t_end,
         a0: tds.a0,
@@ -568,14 +573,7 @@ pub fn run(cmd: &SimulateCommand) -> anyhow::Result<()> {
     if cmd.sampled {
         return run_sampled(cmd, &config, &inp);
     }
-    let settings = SimSettings {
-        dt: cmd.dt,
-        stride: cmd.stride,
-        method: match cmd.method {
-            SchemeArg::Rk4 => analysis::simulate::Method::Rk4,
-            SchemeArg::Exponential => analysis::simulate::Method::Exponential,
-        },
-    };
+    let settings = cmd.integration();
     let r = run_scenario(cmd.scenario(), &inp, &settings)?;
     let name = format!("{:?}", cmd.scenario()).to_lowercase();
     let path = cmd
