@@ -784,3 +784,72 @@ fn a_config_with_its_own_kd_is_the_design_simulated() {
     assert_eq!(json["designs"][0]["kd"], designed["kd"]);
     assert_eq!(json["designs"][0]["g1"], designed["g1"]);
 }
+
+/// A sweep record made as a 1 kHz rig makes it (the force held over each sample; generated
+/// here by RK4 on the held force, independently of drtk) of a plant that is not the paper's:
+/// the default zero-order-hold time-domain fit returns the plant to 1e-6, the frequency-domain
+/// fit beside it carries the hold's lag in its damping, and `--input-hold continuous` keeps
+/// the frequency-domain fit alone.
+#[test]
+fn identify_with_the_dac_hold_recovers_an_unseen_plant() {
+    let (m, c, k) = (2.6, 3.3, 540.0);
+    let period = 1e-3;
+    let chirp = analysis::simulate::Signal::Chirp {
+        amplitude: 0.772,
+        f0_hz: 0.1,
+        f1_hz: 6.0,
+        duration: 90.0,
+        ramp: 2.0,
+    };
+    let (mut x, mut v) = (0.0f64, 0.0f64);
+    let mut text = String::from("t,u,x\n");
+    let sub = 50;
+    let h = period / sub as f64;
+    let f = |x: f64, v: f64, u: f64| (v, (u - c * v - k * x) / m);
+    for i in 0..=110_000 {
+        let t = i as f64 * period;
+        let u = chirp.at(t);
+        text.push_str(&format!("{t},{u},{x}\n"));
+        for _ in 0..sub {
+            let (a1, b1) = f(x, v, u);
+            let (a2, b2) = f(x + 0.5 * h * a1, v + 0.5 * h * b1, u);
+            let (a3, b3) = f(x + 0.5 * h * a2, v + 0.5 * h * b2, u);
+            let (a4, b4) = f(x + h * a3, v + h * b3, u);
+            x += h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+            v += h / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4);
+        }
+    }
+    let dir = common::tmp("identify-hold");
+    let path = dir.join("sweep.csv");
+    std::fs::write(&path, text).unwrap();
+    let p = path.to_str().unwrap();
+    let out = common::ok_json(&drtk(&["identify", "--sweep", p, "--json"]));
+    let rel = |v: &Value, want: f64| (v.as_f64().unwrap() - want).abs() / want;
+    assert_eq!(out["time_domain"]["hold"], "zoh");
+    for (name, want) in [("m", m), ("c", c), ("k", k)] {
+        assert!(
+            rel(&out["plant"][name], want) < 1e-6,
+            "{name}: {}",
+            out["plant"][name]
+        );
+        assert!(out["time_domain"]["std_errors"].is_array());
+    }
+    assert!(
+        rel(&out["fit"]["plant"]["c"], c) > 1e-3,
+        "{}",
+        out["fit"]["plant"]["c"]
+    );
+    let cont = common::ok_json(&drtk(&[
+        "identify",
+        "--sweep",
+        p,
+        "--input-hold",
+        "continuous",
+        "--json",
+    ]));
+    assert!(cont.get("time_domain").is_none());
+    assert_eq!(cont["plant"], cont["fit"]["plant"]);
+    let bad = drtk(&["identify", "--sweep", p, "--input-hold", "sampled"]);
+    assert_eq!(bad.status.code(), Some(2));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

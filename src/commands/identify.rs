@@ -2,8 +2,9 @@
 
 use crate::report::sig;
 use analysis::identify::{
-    FitSettings, FrfSettings, IdentifyError, Record, fit, frequency_response, measured, peak_pick,
-    static_stiffness, synthetic, validate,
+    FitSettings, FrfSettings, IdentifyError, InputHold, Record, TimeDomainSettings, fit,
+    frequency_response, measured, peak_pick, static_stiffness, synthetic, time_domain_fit,
+    validate,
 };
 use analysis::plant::Plant;
 use analysis::simulate::Signal;
@@ -35,6 +36,12 @@ pub struct IdentifyCommand {
     /// Fix k from the step tests in the least-squares fit (fit m and c only).
     #[arg(long)]
     fix_k: bool,
+    /// How the force samples acted on the rig: zoh (held over each sample, what a DAC does),
+    /// foh (linear between samples) or continuous (a continuous force, only sampled). With
+    /// zoh or foh the sweep is also fitted in the time domain on the exact sampled plant,
+    /// which is then the identified plant; continuous keeps the frequency-domain fit alone.
+    #[arg(long, value_name = "zoh|foh|continuous", default_value = "zoh")]
+    input_hold: InputHold,
     /// Write the fitted plant as a parameter file for `drtk design --config`.
     #[arg(long, value_name = "FILE")]
     write_plant: Option<PathBuf>,
@@ -248,6 +255,26 @@ pub fn run(cmd: &IdentifyCommand) -> anyhow::Result<()> {
             serde_json::json!({ "fit": fit_v.fit_percent, "peak_picking": peak_v.fit_percent }),
         );
         plant = Some(f.plant);
+        let mut time_domain = None;
+        if cmd.input_hold != InputHold::Continuous {
+            let td = time_domain_fit(
+                &record,
+                &f.plant,
+                &TimeDomainSettings {
+                    hold: cmd.input_hold,
+                    ..TimeDomainSettings::default()
+                },
+            )?;
+            let td_v = validate(&td.plant, &record)?;
+            out.insert("time_domain".into(), serde_json::to_value(&td)?);
+            out.insert(
+                "validation_time_domain_percent".into(),
+                serde_json::json!(td_v.fit_percent),
+            );
+            plant = Some(td.plant);
+            time_domain = Some((td, td_v));
+        }
+        out.insert("plant".into(), serde_json::to_value(plant)?);
         if let Some(dir) = &cmd.out {
             write_frf(dir, &frf, &f.plant, &pk.plant)?;
         }
@@ -293,6 +320,26 @@ pub fn run(cmd: &IdentifyCommand) -> anyhow::Result<()> {
                 sig(f.residual_rms, 3),
                 sig(fit_v.fit_percent, 4)
             );
+            if let Some((td, td_v)) = &time_domain {
+                println!(
+                    "\nTime-domain fit on the exact sampled plant ({:?} hold, {} iterations, {:?}):",
+                    td.hold, td.iterations, td.status
+                );
+                println!(
+                    "  m = {} kg (se {}), c = {} N s/m (se {}), k = {} N/m (se {})",
+                    sig(td.plant.m, 7),
+                    sig(td.std_errors[0], 2),
+                    sig(td.plant.c, 6),
+                    sig(td.std_errors[1], 2),
+                    sig(td.plant.k, 7),
+                    sig(td.std_errors[2], 2)
+                );
+                println!(
+                    "  residual rms {} m; validation fit {} %; this is the identified plant",
+                    sig(td.residual_rms, 3),
+                    sig(td_v.fit_percent, 4)
+                );
+            }
         }
     } else if !cmd.json {
         print_stiffness(stiffness.as_ref().expect("steps given"));

@@ -7,12 +7,17 @@ mod fit;
 mod frf;
 mod stiffness;
 mod synthetic;
+mod time_domain;
 mod validate;
 
 pub use fit::{Fit, FitSettings, fit};
 pub use frf::{FrfPoint, FrfSettings, PeakPick, frequency_response, peak_pick};
 pub use stiffness::{StepLevel, Stiffness, static_stiffness};
 pub use synthetic::{measured, synthetic};
+pub use time_domain::{
+    InputHold, TimeDomainFit, TimeDomainSettings, TimeDomainStatus, sampling_period,
+    time_domain_fit,
+};
 pub use validate::{Validation, validate};
 
 use crate::check::ParameterError;

@@ -1,0 +1,139 @@
+//! Identification from records made as a 1 kHz rig makes them: the force held constant over
+//! each sample (the DAC's zero-order hold), the displacement sampled. The records here are
+//! generated independently of the estimator: RK4 with 50 substeps per sample on the held
+//! force (no matrix exponential), for a plant other than the paper's (m 2.6, c 3.3, k 540).
+
+use analysis::identify::{
+    FitSettings, FrfSettings, InputHold, Record, TimeDomainSettings, TimeDomainStatus, fit,
+    frequency_response, measured, time_domain_fit,
+};
+use analysis::plant::Plant;
+use analysis::simulate::Signal;
+
+fn unseen() -> Plant {
+    Plant::new(2.6, 3.3, 540.0).unwrap()
+}
+
+/// The plant driven by the samples of `input`, each held for one period, from `(x0, v0)`.
+fn held_record(p: &Plant, input: Signal, period: f64, t_end: f64, x0: f64, v0: f64) -> Record {
+    let n = (t_end / period).round() as usize;
+    let sub = 50;
+    let h = period / sub as f64;
+    let f = |x: f64, v: f64, u: f64| (v, (u - p.c * v - p.k * x) / p.m);
+    let (mut x, mut v) = (x0, v0);
+    let (mut t, mut us, mut xs) = (Vec::new(), Vec::new(), Vec::new());
+    for k in 0..=n {
+        let tk = k as f64 * period;
+        let u = input.at(tk);
+        t.push(tk);
+        us.push(u);
+        xs.push(x);
+        for _ in 0..sub {
+            let (k1x, k1v) = f(x, v, u);
+            let (k2x, k2v) = f(x + 0.5 * h * k1x, v + 0.5 * h * k1v, u);
+            let (k3x, k3v) = f(x + 0.5 * h * k2x, v + 0.5 * h * k2v, u);
+            let (k4x, k4v) = f(x + h * k3x, v + h * k3v, u);
+            x += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+            v += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+        }
+    }
+    Record::new(t, us, xs).unwrap()
+}
+
+fn chirp() -> Signal {
+    Signal::Chirp {
+        amplitude: 0.772,
+        f0_hz: 0.1,
+        f1_hz: 6.0,
+        duration: 90.0,
+        ramp: 2.0,
+    }
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b
+}
+
+/// The frequency-domain fit of a record, the start of the time-domain fit.
+fn frequency_fit(r: &Record) -> Plant {
+    let frf = frequency_response(
+        r,
+        &FrfSettings {
+            band_hz: [0.1, 6.0],
+            points: 400,
+        },
+    )
+    .unwrap();
+    fit(&frf, &FitSettings::default()).unwrap().plant
+}
+
+#[test]
+fn exact_zero_order_hold_records_give_the_plant_to_1e_4() {
+    let p = unseen();
+    let r = held_record(&p, chirp(), 1e-3, 120.0, 0.0, 0.0);
+    let start = frequency_fit(&r);
+    // the frequency-domain estimate treats the held samples as a continuous force: its
+    // damping carries the hold's lag (the issue measured 0.74 % low)
+    assert!(rel(start.c, p.c) > 1e-3, "c {} (start)", start.c);
+    let f = time_domain_fit(&r, &start, &TimeDomainSettings::default()).unwrap();
+    assert_eq!(f.status, TimeDomainStatus::Converged);
+    for (got, want) in [(f.plant.m, p.m), (f.plant.c, p.c), (f.plant.k, p.k)] {
+        assert!(rel(got, want) < 1e-4, "{got} vs {want}");
+    }
+    // RK4 at 50 substeps is exact to ~1e-12 relative: so is the estimate
+    assert!(rel(f.plant.c, p.c) < 1e-8, "c {} vs {}", f.plant.c, p.c);
+    // assuming a linear interpolation of the force instead makes the model measurably wrong
+    // (6e-6 in c here: the output error absorbs most of the half-sample lag)
+    let wrong = time_domain_fit(
+        &r,
+        &start,
+        &TimeDomainSettings {
+            hold: InputHold::Foh,
+            ..TimeDomainSettings::default()
+        },
+    )
+    .unwrap();
+    assert!(rel(wrong.plant.c, p.c) > 1e-6, "c {}", wrong.plant.c);
+}
+
+#[test]
+fn a_record_that_ends_mid_sweep_and_starts_moving_is_fitted_exactly() {
+    let p = unseen();
+    // 50 s of the 90 s sweep, from x0 = 1 mm, v0 = -5 mm/s
+    let r = held_record(&p, chirp(), 1e-3, 50.0, 1e-3, -5e-3);
+    let start = Plant::new(p.m * 1.05, p.c * 0.9, p.k * 1.03).unwrap();
+    let f = time_domain_fit(&r, &start, &TimeDomainSettings::default()).unwrap();
+    for (got, want) in [(f.plant.m, p.m), (f.plant.c, p.c), (f.plant.k, p.k)] {
+        assert!(rel(got, want) < 2e-3, "{got} vs {want}");
+    }
+    assert!((f.initial_state[0] - 1e-3).abs() < 1e-9);
+    assert!((f.initial_state[1] + 5e-3).abs() < 1e-7);
+}
+
+#[test]
+fn noisy_quantised_records_give_the_plant_to_1_5_percent() {
+    let p = unseen();
+    let exact = held_record(&p, chirp(), 1e-3, 120.0, 0.0, 0.0);
+    let r = measured(&exact, 1e-5, 1e-5, 7);
+    let start = frequency_fit(&r);
+    let f = time_domain_fit(&r, &start, &TimeDomainSettings::default()).unwrap();
+    for (got, want, se) in [
+        (f.plant.m, p.m, f.std_errors[0]),
+        (f.plant.c, p.c, f.std_errors[1]),
+        (f.plant.k, p.k, f.std_errors[2]),
+    ] {
+        assert!(rel(got, want) < 0.015, "{got} vs {want}");
+        // the standard error is of the size of the actual error (within a factor 10)
+        assert!(
+            (got - want).abs() < 10.0 * se + 1e-12,
+            "{got} vs {want}, se {se}"
+        );
+    }
+    // the residuals are the measurement errors: 1e-5 noise plus the encoder's uniform 1e-5
+    let expected = (1e-10f64 + 1e-10 / 12.0).sqrt();
+    assert!(
+        (f.residual_rms / expected - 1.0).abs() < 0.05,
+        "{}",
+        f.residual_rms
+    );
+}
