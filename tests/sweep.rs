@@ -371,9 +371,15 @@ fn damaged_chunks_are_refused_listed_and_repaired_to_the_same_bytes() {
 #[test]
 fn a_structure_sweep_places_the_design_in_the_system_file() {
     let dir = tmp("sweep-structure");
+    let system = dir.join("chain.toml");
+    std::fs::copy(
+        common::repo_path("data/systems/dr_chain_template.toml"),
+        &system,
+    )
+    .unwrap();
     let spec = write_spec(
         &dir,
-        r#"
+        &r#"
 analysis = "structure"
 [fixed]
 m = 1.861
@@ -384,11 +390,12 @@ h = 0.012
 name = "wd"
 values = [12.0, 13.823]
 [settings]
-system = "data/systems/dr_chain_template.toml"
+system = "SYSTEM"
 [output]
 dir = "unused"
 chunk_size = 1
-"#,
+"#
+        .replace("SYSTEM", system.to_str().unwrap()),
     );
     let one = run_and_merge(&spec, &dir.join("one"), &[&["--threads", "1"]]);
     let two = run_and_merge(&spec, &dir.join("two"), &[&["--threads", "2"]]);
@@ -411,5 +418,20 @@ chunk_size = 1
     assert_eq!(paper[col("rhp_count")], "0");
     // at wd = 12 the structure with the DR is unstable: a pair in the right half-plane
     assert_eq!(rows[0][col("rhp_count")], "2");
+    // an edited system file makes the old results foreign: refused, naming the hash
+    let mut text = std::fs::read_to_string(&system).unwrap();
+    text = text.replace("1563.8", "1563.9");
+    std::fs::write(&system, text).unwrap();
+    let o = dir.join("one");
+    let again = drtk(&[
+        "sweep",
+        "run",
+        spec.to_str().unwrap(),
+        "--out",
+        o.to_str().unwrap(),
+    ]);
+    assert!(!again.status.success());
+    let err = String::from_utf8_lossy(&again.stderr);
+    assert!(err.contains("spec"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

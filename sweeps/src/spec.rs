@@ -355,12 +355,22 @@ impl Spec {
     }
 
     /// The spec's hash: SHA-256 of its canonical JSON without the output directory (moving
-    /// the results does not change what they are), as 64 hex digits.
+    /// the results does not change what they are), as 64 hex digits. For the `structure`
+    /// analysis the bytes of its system file are hashed too: an edited file makes the results
+    /// computed from the old one foreign.
     pub fn hash(&self) -> String {
         use sha2::{Digest, Sha256};
         let mut canonical = self.clone();
         canonical.output.dir = String::new();
-        let json = serde_json::to_string(&canonical).expect("a spec serialises");
+        let mut json = serde_json::to_string(&canonical).expect("a spec serialises");
+        if self.analysis == AnalysisKind::Structure {
+            if let Some(toml::Value::String(path)) = self.settings.get("system") {
+                // an unreadable file hashes as absent; the analysis then refuses to start
+                let bytes = std::fs::read(path).unwrap_or_default();
+                json.push('\n');
+                json.extend(Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")));
+            }
+        }
         Sha256::digest(json.as_bytes())
             .iter()
             .map(|b| format!("{b:02x}"))
