@@ -320,7 +320,7 @@ pub fn simulate_sampled(
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CompensationStatus {
-    /// Growth rate within 1e-8 per s of 0 and frequency within 1e-8 rad/s of `wd`.
+    /// Growth rate within 1e-10 per s of 0 and frequency within 1e-8 rad/s of `wd`.
     Converged,
     /// Newton's method stopped short of that tolerance.
     NotConverged,
@@ -347,78 +347,43 @@ pub struct Compensated {
     pub before: SampledPair,
     /// The sampled pair with the compensated gains.
     pub after: SampledPair,
-    /// Newton iterations.
+    /// Newton iterations on the gains (0 when Newton on the polynomial failed: the design's
+    /// gains are then reported, not converged).
     pub iterations: usize,
-    /// Whether the growth rate is within 1e-8 per s of 0 and the frequency within 1e-8 rad/s of
-    /// `wd`.
+    /// Whether the growth rate is within 1e-10 per s of 0 and the frequency within 1e-8 rad/s
+    /// of `wd`.
     pub converged: bool,
     /// The same as a status.
     pub status: CompensationStatus,
 }
 
-/// Compensates `design` for its implementation `lp`: Newton's method on `(g1, g2)` (Jacobian by
-/// central differences, relative step 1e-7) for the eigenvalue of the sampled loop nearest
-/// `e^{i wd T}` to be exactly `e^{i wd T}` (growth rate 0, frequency `wd`); at most 30
-/// iterations, stopping at a residual `|ln|z|| + |arg z - wd T|` of 1e-14 or when it no longer
-/// halves (the eigenvalues' rounding floor, which grows with the loop's dimension `N`).
-/// Converged means a growth rate below 1e-8 per s and a frequency error below 1e-8 rad/s in
-/// magnitude (the eigenvalues' rounding allows about 1e-9 per s for the 1 kHz, `N = 12` loop
-/// and grows with `N`).
+/// Compensates `design` for its implementation `lp`: Newton's method on `(g1, g2)` on the
+/// loop's characteristic polynomial in factored form
+/// ([`crate::simulate::compensate_z`], `docs/theory.md` 9.4), for the root near
+/// `e^{i wd T}` to be exactly `e^{i wd T}` (growth rate 0, frequency `wd`). The polynomial keeps
+/// its accuracy at any rate where the loop matrix's eigenvalues lose it with `N = h / T`: the
+/// compensated pair's growth rate is below 1e-10 per s from 500 Hz to 20 kHz (tested). `after`
+/// reports that root (`max_growth_rate` over the loop matrix's eigenvalues). Converged means a
+/// growth rate below 1e-10 per s and a frequency error below 1e-8 rad/s in magnitude.
 pub fn compensate(design: &Design, lp: &SampledLoop) -> Result<Compensated, SimulateError> {
     lp.validate()?;
     let t = lp.period;
     let before = sampled_pair(design, lp)?;
-    let residual = |g1: f64, g2: f64| -> Result<(f64, f64), SimulateError> {
-        let d = Design {
-            g1,
-            g2,
-            ..design.clone()
-        };
-        let p = sampled_pair(&d, lp)?;
-        Ok((p.z.norm().ln(), p.z.arg() - design.wd * t))
+    let (g1, g2, z, iterations) =
+        crate::simulate::compensate_z(design, lp).unwrap_or((design.g1, design.g2, before.z, 0));
+    let compensated = Design {
+        g1,
+        g2,
+        ..design.clone()
     };
-    let (mut g1, mut g2) = (design.g1, design.g2);
-    let mut r = residual(g1, g2)?;
-    let mut iterations = 0;
-    let size = |r: (f64, f64)| r.0.abs() + r.1.abs();
-    let mut best = (g1, g2, size(r));
-    while size(r) > 1e-14 && iterations < 30 {
-        iterations += 1;
-        let (h1, h2) = (1e-7 * g1.abs().max(1.0), 1e-7 * g2.abs().max(1.0));
-        let (a1, b1) = (residual(g1 + h1, g2)?, residual(g1 - h1, g2)?);
-        let (a2, b2) = (residual(g1, g2 + h2)?, residual(g1, g2 - h2)?);
-        let j = [
-            [(a1.0 - b1.0) / (2.0 * h1), (a2.0 - b2.0) / (2.0 * h2)],
-            [(a1.1 - b1.1) / (2.0 * h1), (a2.1 - b2.1) / (2.0 * h2)],
-        ];
-        let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
-        if det == 0.0 || !det.is_finite() {
-            break;
-        }
-        g1 -= (j[1][1] * r.0 - j[0][1] * r.1) / det;
-        g2 -= (-j[1][0] * r.0 + j[0][0] * r.1) / det;
-        r = residual(g1, g2)?;
-        if size(r) < best.2 {
-            let stalled = size(r) > 0.5 * best.2;
-            best = (g1, g2, size(r));
-            if stalled {
-                break;
-            }
-        } else {
-            break;
-        }
-    }
-    let (g1, g2, _) = best;
-    let after = sampled_pair(
-        &Design {
-            g1,
-            g2,
-            ..design.clone()
-        },
-        lp,
-    )?;
-    let converged =
-        after.growth_rate.abs() <= 1e-8 && (after.z.arg() / t - design.wd).abs() <= 1e-8;
+    let eigen = sampled_pair(&compensated, lp)?;
+    let after = SampledPair {
+        z,
+        growth_rate: z.norm().ln() / t,
+        omega: z.arg().abs() / t,
+        max_growth_rate: eigen.max_growth_rate.max(z.norm().ln() / t),
+    };
+    let converged = after.growth_rate.abs() <= 1e-10 && (after.omega - design.wd).abs() <= 1e-8;
     Ok(Compensated {
         g1,
         g2,
