@@ -210,28 +210,13 @@ impl Factored {
 
     /// The root Newton's method reaches from `z0` (the stopping rule of [`newton_z`]).
     pub fn root_near(&self, z0: Complex64) -> Option<Complex64> {
-        let mut z = z0;
-        let mut previous = f64::INFINITY;
-        for _ in 0..100 {
-            let (v, d, _, _) = self.eval(z);
-            if v == Complex64::new(0.0, 0.0) {
-                return Some(z);
-            }
-            if d == Complex64::new(0.0, 0.0) || !d.is_finite() {
-                return None;
-            }
-            let dz = v / d;
-            let step = dz.norm();
-            if step >= previous && step <= 1e-8 * z.norm() {
-                return Some(z);
-            }
-            z -= dz;
-            if step <= 4.0 * f64::EPSILON * z.norm() {
-                return Some(z);
-            }
-            previous = step;
-        }
-        None
+        newton_with(
+            |z| {
+                let (v, d, _, _) = self.eval(z);
+                (v, d)
+            },
+            z0,
+        )
     }
 }
 
@@ -250,10 +235,19 @@ fn horner(p: &[f64], z: Complex64) -> (Complex64, Complex64) {
 /// below `4 eps |z|`, or when steps below `1e-8 |z|` stop shrinking (the rounding floor of
 /// `p`); `None` if it does not converge.
 pub fn newton_z(p: &[f64], z0: Complex64) -> Option<Complex64> {
+    newton_with(|z| horner(p, z), z0)
+}
+
+/// Newton's method on a function given as `z -> (f(z), f'(z))`, with the stopping rule of
+/// [`newton_z`].
+fn newton_with(
+    f: impl Fn(Complex64) -> (Complex64, Complex64),
+    z0: Complex64,
+) -> Option<Complex64> {
     let mut z = z0;
     let mut previous = f64::INFINITY;
     for _ in 0..100 {
-        let (v, d) = horner(p, z);
+        let (v, d) = f(z);
         if v == Complex64::new(0.0, 0.0) {
             return Some(z);
         }
