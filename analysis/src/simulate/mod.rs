@@ -26,7 +26,7 @@ pub use sampled::{
     VelocityEstimate, compensate, equivalent_loop, sampled_pair, simulate_sampled,
     transition_matrix,
 };
-pub use sampled_polynomial::{Factored, characteristic_z, compensate_z, in_s, newton_z};
+pub use sampled_polynomial::{Factored, characteristic_z, compensate_z, newton_z};
 pub use signal::Signal;
 
 use crate::check::{ParameterError, positive};

@@ -10,12 +10,12 @@
 //! exact velocity:        p(z) = D z^(N+L) + g1 Nx + (kd z^N + g2) Nv
 //! ```
 //!
-//! Its roots are the loop matrix's nonzero eigenvalues. They are found as the roots of the
-//! quasipolynomial `q(s) = z^-deg p(z)`, `z = e^{s T}` (`sum_k p_k e^{-(deg - k) T s}`), whose roots
-//! `s` have `Re s = ln|z| / T` and `Im s = arg z / T`: the certified finder counts them in the
-//! strip `0 <= Im s <= pi / T` (the upper half of the `z`-plane), so the number outside the unit
-//! circle is certified, and Newton on `p` near `e^{i wd T}` gives the designed pair to the
-//! accuracy of the coefficients rather than of a large eigenvalue problem.
+//! Its roots are the loop matrix's nonzero eigenvalues. Newton on `p` in factored form
+//! ([`Factored`]) near `e^{i wd T}` gives the designed pair to the accuracy of the closed forms
+//! rather than of a large eigenvalue problem, and the compensation ([`compensate_z`]) uses it.
+//! (The expanded coefficients, [`characteristic_z`], lose that accuracy near `z = 1` as `T`
+//! shrinks: a certified count of the roots outside the unit circle from them failed at 4 kHz,
+//! so none is offered yet.)
 
 use super::SimulateError;
 use super::sampled::{SampledLoop, VelocityEstimate};
@@ -266,20 +266,6 @@ fn newton_with(
         previous = step;
     }
     None
-}
-
-/// The quasipolynomial `q(s) = z^-deg p(z)`, `z = e^{s T}`, whose roots are `ln z / T`.
-pub fn in_s(p: &[f64], period: f64) -> Result<crate::quasipoly::Quasipolynomial, SimulateError> {
-    let deg = p.len() - 1;
-    let delays: Vec<f64> = (0..=deg).map(|k| (deg - k) as f64 * period).collect();
-    let coefs: Vec<Vec<f64>> = p.iter().map(|&c| vec![c]).collect();
-    // reversed so that the delays ascend
-    let (delays, coefs): (Vec<f64>, Vec<Vec<f64>>) = delays
-        .into_iter()
-        .rev()
-        .zip(coefs.into_iter().rev())
-        .unzip();
-    crate::quasipoly::Quasipolynomial::new(delays, coefs).map_err(|_| SimulateError::Eigenvalues)
 }
 
 /// Gains compensated on the characteristic polynomial: Newton's method on `(g1, g2)` for the
