@@ -10,7 +10,7 @@
 set -euo pipefail
 
 repo=$(cd "$(dirname "$0")/.." && pwd)
-drtk="$repo/target/release/drtk"
+drtk="${CARGO_TARGET_DIR:-$repo/target}/release/drtk"
 [ -x "$drtk" ] || cargo build --release --manifest-path "$repo/Cargo.toml"
 
 if ! command -v slurmctld >/dev/null || ! command -v slurmd >/dev/null ||
