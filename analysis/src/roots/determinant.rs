@@ -39,37 +39,33 @@ pub struct Determinant {
     strong_bound: Option<f64>,
     /// The exact strip for one neutral delay (from the eigenvalues of `H`).
     strip: Option<[f64; 2]>,
+    /// The longest single delay (at least `f64::MIN_POSITIVE`).
+    longest: f64,
+    /// The longest delay of the expanded determinant ([`Characteristic::max_delay`]).
+    expanded: f64,
 }
 
-fn spectral_norm(m: &Array2<f64>) -> f64 {
+/// A term with its spectral norm and numerical rank (singular values above `1e-12` of the
+/// largest), both from one SVD; if the SVD does not converge, the Frobenius norm (which bounds
+/// the spectral norm) and full rank.
+fn term(delay: f64, m: &Array2<f64>) -> Term {
     let (r, c) = m.dim();
     let fm = Mat::<f64>::from_fn(r, c, |i, j| m[[i, j]]);
-    // the Frobenius norm bounds the spectral norm when the SVD does not converge
-    fm.singular_values()
-        .ok()
-        .and_then(|s| s.first().copied())
-        .unwrap_or_else(|| m.iter().map(|x| x * x).sum::<f64>().sqrt())
-}
-
-fn term(delay: f64, m: &Array2<f64>) -> Term {
+    let (norm, rank) = match fm.singular_values() {
+        Ok(sv) => {
+            let top = sv.first().copied().unwrap_or(0.0);
+            (
+                top,
+                sv.iter().filter(|&&x| x > 1e-12 * top && x > 0.0).count(),
+            )
+        }
+        Err(_) => (m.iter().map(|x| x * x).sum::<f64>().sqrt(), r.min(c)),
+    };
     Term {
         delay,
         entries: m.iter().copied().collect(),
-        norm: spectral_norm(m),
-        rank: rank(m),
-    }
-}
-
-/// The numerical rank (singular values above `1e-12` of the largest).
-fn rank(m: &Array2<f64>) -> usize {
-    let (r, c) = m.dim();
-    let fm = Mat::<f64>::from_fn(r, c, |i, j| m[[i, j]]);
-    match fm.singular_values() {
-        Ok(s) => {
-            let top = s.first().copied().unwrap_or(0.0);
-            s.iter().filter(|&&x| x > 1e-12 * top && x > 0.0).count()
-        }
-        Err(_) => r.min(c),
+        norm,
+        rank,
     }
 }
 
@@ -118,12 +114,25 @@ impl Determinant {
             }
             _ => None,
         };
+        let longest = a
+            .iter()
+            .chain(&h)
+            .map(|t| t.delay)
+            .fold(0.0, f64::max)
+            .max(f64::MIN_POSITIVE);
+        let expanded = a[1..]
+            .iter()
+            .chain(&h)
+            .map(|t| t.rank as f64 * t.delay)
+            .sum();
         Self {
             n,
             a,
             h,
             strong_bound,
             strip,
+            longest,
+            expanded,
         }
     }
 
@@ -262,11 +271,7 @@ impl Characteristic for Determinant {
     /// g_k` (the determinant is linear in each row, so `e^{-s tau_j}` enters at most
     /// `rank(A_j)` times): the scale of its phase's variation, which sets the grid step.
     fn max_delay(&self) -> f64 {
-        self.a[1..]
-            .iter()
-            .chain(&self.h)
-            .map(|t| t.rank as f64 * t.delay)
-            .sum()
+        self.expanded
     }
 
     fn kind(&self) -> Kind {
@@ -397,13 +402,7 @@ impl Characteristic for Determinant {
             }
             lo
         };
-        let tau = self
-            .a
-            .iter()
-            .chain(&self.h)
-            .map(|t| t.delay)
-            .fold(0.0, f64::max)
-            .max(f64::MIN_POSITIVE);
+        let tau = self.longest;
         // a quarter radian of the longest delay's phase is as long as the contour needs: no
         // second certificate then
         if perturbation >= max || perturbation * tau >= 0.25 {
