@@ -113,7 +113,9 @@ impl SampledLoop {
         Ok(())
     }
 
-    fn alpha(&self) -> f64 {
+    /// The filter's `alpha = tau / (tau + T)`, `tau = 1 / (2 pi fc)`; 0 for the difference and
+    /// the exact velocity.
+    pub(crate) fn alpha(&self) -> f64 {
         match self.velocity {
             VelocityEstimate::Filtered { cutoff_hz } => {
                 let tau = 1.0 / (2.0 * std::f64::consts::PI * cutoff_hz);

@@ -83,13 +83,7 @@ pub fn characteristic_z(design: &Design, lp: &SampledLoop) -> Result<Vec<f64>, S
             &mul(&damping, &nv),
         ),
         VelocityEstimate::Filtered { .. } | VelocityEstimate::Difference => {
-            let alpha = match lp.velocity {
-                VelocityEstimate::Filtered { cutoff_hz } => {
-                    let tau = 1.0 / (2.0 * std::f64::consts::PI * cutoff_hz);
-                    tau / (tau + t)
-                }
-                _ => 0.0,
-            };
+            let alpha = lp.alpha();
             let z_alpha = [-alpha, 1.0];
             let z_one = [-1.0, 1.0];
             let control = add(
@@ -134,14 +128,7 @@ impl Factored {
         let disc = Complex64::new(p.c * p.c - 4.0 * p.m * p.k, 0.0).sqrt();
         let l1 = (-p.c + disc) / (2.0 * p.m);
         let l2 = (-p.c - disc) / (2.0 * p.m);
-        let (exact_velocity, alpha) = match lp.velocity {
-            VelocityEstimate::Exact => (true, 0.0),
-            VelocityEstimate::Difference => (false, 0.0),
-            VelocityEstimate::Filtered { cutoff_hz } => {
-                let tau = 1.0 / (2.0 * std::f64::consts::PI * cutoff_hz);
-                (false, tau / (tau + lp.period))
-            }
-        };
+        let (exact_velocity, alpha) = (lp.velocity == VelocityEstimate::Exact, lp.alpha());
         Ok(Self {
             poles: [(l1 * lp.period).exp(), (l2 * lp.period).exp()],
             phi: [phi[[0, 1]], phi[[1, 0]], phi[[0, 0]], phi[[1, 1]]],
