@@ -16,6 +16,31 @@ use rayon::prelude::*;
 /// that quadrant counting needs).
 pub(crate) const THETA: f64 = 0.9;
 
+/// The nodes `x0 + c step + i (y0 + r step)`, `r < ny`, `c < nx`, of a grid map.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Nodes {
+    /// Real part of the first column.
+    pub x0: f64,
+    /// Imaginary part of the first row.
+    pub y0: f64,
+    /// The spacing.
+    pub step: f64,
+    /// Columns.
+    pub nx: usize,
+    /// Rows.
+    pub ny: usize,
+}
+
+impl Nodes {
+    /// The node of row `r`, column `c`.
+    pub fn at(&self, r: usize, c: usize) -> Complex64 {
+        Complex64::new(
+            self.x0 + c as f64 * self.step,
+            self.y0 + r as f64 * self.step,
+        )
+    }
+}
+
 /// An analytic characteristic function `f` whose zeros are the roots sought, real on the real
 /// axis (real coefficients or real matrices).
 pub trait Characteristic: Sync {
@@ -58,24 +83,12 @@ pub trait Characteristic: Sync {
         self.certified_step(s, max)
     }
 
-    /// `(Re f, Im f)` on the nodes `x0 + c step + i (y0 + r step)`, `r < ny`, `c < nx`; by
-    /// default point by point, rows in parallel for large grids (the same values for any
-    /// thread count).
-    fn map_grid(
-        &self,
-        x0: f64,
-        y0: f64,
-        step: f64,
-        nx: usize,
-        ny: usize,
-        parallel: bool,
-    ) -> (Array2<f64>, Array2<f64>) {
-        let row = |r: usize| -> Vec<Complex64> {
-            let y = y0 + r as f64 * step;
-            (0..nx)
-                .map(|c| self.value(Complex64::new(x0 + c as f64 * step, y)))
-                .collect()
-        };
+    /// `(Re f, Im f)` on the nodes, `ny x nx`; by default point by point, rows in parallel for
+    /// large grids (the same values for any thread count).
+    fn map_grid(&self, nodes: &Nodes, parallel: bool) -> (Array2<f64>, Array2<f64>) {
+        let Nodes { nx, ny, .. } = *nodes;
+        let row =
+            |r: usize| -> Vec<Complex64> { (0..nx).map(|c| self.value(nodes.at(r, c))).collect() };
         let rows: Vec<Vec<Complex64>> = if parallel && nx * ny >= 1024 {
             (0..ny).into_par_iter().map(row).collect()
         } else {
@@ -215,16 +228,8 @@ impl Characteristic for Quasipolynomial {
         (v, Some(delta.min(max)))
     }
 
-    fn map_grid(
-        &self,
-        x0: f64,
-        y0: f64,
-        step: f64,
-        nx: usize,
-        ny: usize,
-        parallel: bool,
-    ) -> (Array2<f64>, Array2<f64>) {
-        grid::map_terms(self, x0, y0, step, nx, ny, parallel)
+    fn map_grid(&self, nodes: &Nodes, parallel: bool) -> (Array2<f64>, Array2<f64>) {
+        grid::map_terms(self, nodes, parallel)
     }
 
     /// Rouche's theorem on a disk of radius `rho = 2 (|q(s)| + e) / |q'(s)|` against the linear

@@ -18,7 +18,7 @@
 //! direct evaluation; the map only locates estimates, which Newton then refines on `q` itself.
 
 use super::argument::Rect;
-use super::function::Characteristic;
+use super::function::{Characteristic, Nodes};
 use crate::quasipoly::Quasipolynomial;
 use ndarray::linalg::general_mat_mul;
 use ndarray::{Array2, Axis, s};
@@ -42,17 +42,20 @@ pub(crate) struct Grid {
     pub im: Array2<f64>,
 }
 
-/// A quasipolynomial on the nodes `x0 + c step + i (y0 + r step)` as two real matrix products
-/// (see the module docs): `(Re q, Im q)`, `ny x nx`.
+/// A quasipolynomial on the nodes as two real matrix products (see the module docs):
+/// `(Re q, Im q)`, `ny x nx`.
 pub(crate) fn map_terms(
     q: &Quasipolynomial,
-    x0: f64,
-    y0: f64,
-    step: f64,
-    nx: usize,
-    ny: usize,
+    nodes: &Nodes,
     parallel: bool,
 ) -> (Array2<f64>, Array2<f64>) {
+    let Nodes {
+        x0,
+        y0,
+        step,
+        nx,
+        ny,
+    } = *nodes;
     let terms = q.terms();
     let k_total: usize = terms.iter().map(|t| t.coefs.len()).sum();
     // F[k, c] = x_c^m e^{-tau_j x_c}
@@ -137,7 +140,16 @@ impl Grid {
         let y0 = rect.im_min - step;
         let nx = ((rect.width() / step).ceil() as usize) + 3;
         let ny = ((rect.height() / step).ceil() as usize) + 3;
-        let (re, im) = q.map_grid(x0, y0, step, nx, ny, parallel);
+        let (re, im) = q.map_grid(
+            &Nodes {
+                x0,
+                y0,
+                step,
+                nx,
+                ny,
+            },
+            parallel,
+        );
         Self {
             x0,
             y0,

@@ -45,7 +45,7 @@ mod spectrum;
 
 pub use determinant::Determinant;
 pub use finder::{find_roots, find_roots_near};
-pub use function::Characteristic;
+pub use function::{Characteristic, Nodes};
 pub use levels::{ZeroLevels, zero_levels};
 pub use problem::{Region, RootSettings, grid_step_heuristic};
 pub use report::{Counters, Root, RootReport, Status};
