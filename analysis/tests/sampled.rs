@@ -186,13 +186,110 @@ fn the_latency_limit_is_where_the_compensated_loop_matrix_turns_unstable() {
             ..SampledLoop::for_design(&d, 1e-3, v).unwrap()
         };
         let c = compensate(&d, &lp).unwrap();
-        // compensated with every eigenvalue of its loop matrix on or inside the circle, or not
-        let top = c.after.max_growth_rate;
+        // compensated, and every other eigenvalue of its loop matrix inside the circle (the
+        // pair's own growth is below 1e-10 per s on the polynomial; from the eigenvalues of a
+        // loop matrix of dimension 116 it carries ~1e-7 per s of rounding)
+        let compensated = analysis::design::Design {
+            g1: c.g1,
+            g2: c.g2,
+            ..d.clone()
+        };
+        let m = analysis::simulate::transition_matrix(&compensated, &lp);
+        let n = m.nrows();
+        let fm = faer::Mat::<f64>::from_fn(n, n, |i, j| m[[i, j]]);
+        let mut z: Vec<num_complex::Complex64> = fm
+            .eigenvalues()
+            .unwrap()
+            .iter()
+            .map(|e| num_complex::Complex64::new(e.re, e.im))
+            .collect();
+        for target in [c.after.z, c.after.z.conj()] {
+            let i = (0..z.len())
+                .min_by(|&a, &b| (z[a] - target).norm().total_cmp(&(z[b] - target).norm()))
+                .unwrap();
+            z.swap_remove(i);
+        }
+        let top = z
+            .iter()
+            .map(|e| e.norm().ln() * 1e3)
+            .fold(f64::NEG_INFINITY, f64::max);
         assert_eq!(
-            c.converged && top <= 1e-7,
+            c.converged && top < 0.0,
             stable,
-            "latency {latency}: converged {}, max growth {top}",
+            "latency {latency}: converged {}, others' max growth {top}",
             c.converged
         );
+    }
+}
+
+/// At 8 and 16 kHz, where the expanded polynomial's companion eigenvalues had lost the roots
+/// near `z = 1`, the enclosed roots (9.6) against the loop matrix's eigenvalues (dimension
+/// `2 N + 2 + latency`, up to 387), an independent computation: the same count outside the
+/// circle, the same largest growth among the other roots, and compensable.
+#[test]
+fn at_8_and_16_khz_the_enclosed_roots_agree_with_the_loop_matrix() {
+    use analysis::plant::Plant;
+    use analysis::simulate::{
+        SampledLoop, SampledSpec, VelocityEstimate, evaluate_sampled, transition_matrix,
+    };
+    let plant = Plant::new(1.861, 2.495, 355.6).unwrap();
+    for wd in [13.823, 16.537] {
+        let d = design(&plant, &DesignInput::new(0.012, wd)).unwrap();
+        for fs in [8000.0, 16000.0] {
+            for latency in [0, 1] {
+                let velocity = VelocityEstimate::Filtered { cutoff_hz: 100.0 };
+                let p = evaluate_sampled(
+                    &d,
+                    &SampledSpec {
+                        fs,
+                        velocity,
+                        latency,
+                    },
+                );
+                assert_eq!(p.sampled_status, "ok", "{wd} {fs} {latency}");
+                assert!(p.compensable && p.sampled_outside_count == Some(0));
+                let lp = SampledLoop {
+                    latency,
+                    ..SampledLoop::for_design(&d, 1.0 / fs, velocity).unwrap()
+                };
+                let m = transition_matrix(&d, &lp);
+                let n = m.nrows();
+                let fm = faer::Mat::<f64>::from_fn(n, n, |i, j| m[[i, j]]);
+                let mut z: Vec<num_complex::Complex64> = fm
+                    .eigenvalues()
+                    .unwrap()
+                    .iter()
+                    .map(|e| num_complex::Complex64::new(e.re, e.im))
+                    .collect();
+                let g = p.sampled_growth_rate.unwrap();
+                let pair = num_complex::Complex64::from_polar(
+                    (g / fs).exp(),
+                    p.sampled_frequency.unwrap() / fs,
+                );
+                for target in [pair, pair.conj()] {
+                    let i = (0..z.len())
+                        .min_by(|&a, &b| (z[a] - target).norm().total_cmp(&(z[b] - target).norm()))
+                        .unwrap();
+                    // the pair itself: |z| to the eigenvalues' rounding, ~1e-10
+                    assert!(
+                        (z[i] - target).norm() < 1e-8,
+                        "{wd} {fs}: {} vs {target}",
+                        z[i]
+                    );
+                    z.swap_remove(i);
+                }
+                let top = z
+                    .iter()
+                    .map(|e| e.norm().ln() * fs)
+                    .fold(f64::NEG_INFINITY, f64::max);
+                let margin = p.sampled_decay_margin.unwrap();
+                assert!(top < 0.0, "{wd} {fs}: {top}");
+                // ln|z| / T from eigenvalues with ~1e-10 error in |z|
+                assert!(
+                    (top - margin).abs() < 1e-9 * fs,
+                    "{wd} {fs} {latency}: {top} vs {margin}"
+                );
+            }
+        }
     }
 }

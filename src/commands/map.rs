@@ -290,7 +290,6 @@ pub fn run(cmd: &MapCommand) -> anyhow::Result<bool> {
     Ok(all_verified)
 }
 
-/// Writes map points as CSV, one row per point, in grid order.
 /// The map's CSV with the sampled columns appended to every row.
 fn write_sampled_points(
     path: &std::path::Path,
@@ -337,6 +336,7 @@ fn write_sampled_points(
     crate::output::finish_csv(path, w)
 }
 
+/// Writes map points as CSV, one row per point, in grid order.
 pub fn write_points(path: &std::path::Path, points: &[MapPoint]) -> anyhow::Result<()> {
     let mut w = crate::output::csv_writer();
     for p in points {

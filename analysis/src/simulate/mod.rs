@@ -12,6 +12,7 @@
 //! interval of one phase and the derivative from the right starts the first of the next, so
 //! the interpolant never straddles the jump.
 
+mod aberth;
 mod envelope;
 mod exponential;
 mod models;
@@ -20,6 +21,9 @@ mod sampled_map;
 mod sampled_polynomial;
 mod signal;
 
+pub use aberth::{
+    AberthRoots, AberthStatus, MAX_SWEEPS, MonicPolynomial, RootDisc, aberth, circle_start,
+};
 pub use envelope::{Oscillation, amplitude, oscillation};
 pub use models::{AbsorberSetup, absorber_experiment, primary_alone, sdof_experiment};
 pub use sampled::{

@@ -1,11 +1,10 @@
 //! One point of the admissible map as the sampled controller implements it (`docs/theory.md`
 //! 9.5): the designed pair's root of the loop's characteristic polynomial (factored form,
-//! Newton from `e^{i wd T}`), the polynomial's other roots (companion eigenvalues), and whether
-//! compensated gains make the implementation a resonator.
+//! Newton from `e^{i wd T}`), the polynomial's other roots (Aberth-Ehrlich with Gerschgorin
+//! enclosures, 9.6), and whether compensated gains make the implementation a resonator.
 
-use super::{
-    Factored, SampledLoop, SimulateError, VelocityEstimate, characteristic_z, compensate_z,
-};
+use super::aberth::{AberthStatus, MonicPolynomial, aberth, circle_start};
+use super::{Factored, SampledLoop, VelocityEstimate, compensate_z};
 use crate::Complex64;
 use crate::design::Design;
 use serde::{Deserialize, Serialize};
@@ -30,7 +29,8 @@ pub struct SampledPoint {
     pub sampled_frequency: Option<f64>,
     /// The largest `ln|z| / T` of the polynomial's other roots (nominal gains), 1/s.
     pub sampled_decay_margin: Option<f64>,
-    /// Roots outside the unit circle besides the designed pair (nominal gains).
+    /// Roots outside the unit circle besides the designed pair (nominal gains), certified by
+    /// their enclosures (9.6).
     pub sampled_outside_count: Option<usize>,
     /// A resonator with the nominal gains: `|growth| <= 1e-9` per s, every other root inside
     /// the unit circle.
@@ -38,8 +38,10 @@ pub struct SampledPoint {
     /// Compensated gains (Newton on the polynomial) put the pair on the circle (`|growth| <=
     /// 1e-10` per s) with every other root inside it.
     pub compensable: bool,
-    /// `ok`, or `invalid: <why>` (no design, `h` not a whole number of samples, a loop too
-    /// large, an eigenvalue failure).
+    /// `ok` (every number certified); `uncertain: <why>` (an enclosure of a root other than the
+    /// pair crosses the unit circle, so its side is not known: `sampled_outside_count` is empty,
+    /// `sampled_is_dr` or `compensable` false); or `invalid: <why>` (no design, `h` not a whole
+    /// number of samples, a loop too large, the root iteration did not settle).
     pub sampled_status: String,
 }
 
@@ -58,56 +60,79 @@ impl SampledPoint {
     }
 }
 
-/// The roots of the sampled loop's characteristic polynomial (9.4, expanded) other than the
-/// pair nearest `pair` (and its conjugate), as the eigenvalues of its companion matrix (faer):
-/// `(largest ln|z| / T, number outside the unit circle)`. The companion has the polynomial's
-/// degree `N + latency + 2 or 3`, against `2 + 2 N + latency` for the loop matrix (whose extra
-/// eigenvalues are zeros of the delay line): about five times less work at 1 kHz.
-fn others(
-    design: &Design,
-    lp: &SampledLoop,
-    pair: Complex64,
-) -> Result<(f64, usize), SimulateError> {
-    let p = characteristic_z(design, lp)?;
-    let lead = *p.last().ok_or(SimulateError::Eigenvalues)?;
-    let n = p.len() - 1;
-    if n == 0 || lead == 0.0 || !lead.is_finite() {
-        return Err(SimulateError::Eigenvalues);
+/// The sampled loop's roots other than the designed pair, enclosed (9.6).
+#[derive(Debug, Clone)]
+struct Others {
+    /// The largest `ln|z| / T` of the other roots.
+    margin: f64,
+    /// How many of them lie outside the unit circle; `None` when an enclosure crosses it.
+    outside: Option<usize>,
+    /// All roots' approximations (the next iteration's start).
+    roots: Vec<Complex64>,
+}
+
+/// Every root of `f` by the Aberth-Ehrlich iteration from `start` with Gerschgorin discs
+/// ([`aberth`]), the designed pair `pair` (Newton's root on the factored form) and its
+/// conjugate set aside: each must be alone in its disc's component.
+fn others(f: &Factored, start: &[Complex64], pair: Complex64, t: f64) -> Result<Others, String> {
+    let found = aberth(f, start);
+    if found.status != AberthStatus::Enclosed {
+        return Err(format!(
+            "the root iteration did not settle in {} sweeps",
+            found.iterations
+        ));
     }
-    let fm = faer::Mat::<f64>::from_fn(n, n, |i, j| {
-        if j == n - 1 {
-            -p[i] / lead
-        } else if i == j + 1 {
-            1.0
-        } else {
-            0.0
-        }
-    });
-    let eig = fm.eigenvalues().map_err(|_| SimulateError::Eigenvalues)?;
-    let mut z: Vec<Complex64> = eig.iter().map(|e| Complex64::new(e.re, e.im)).collect();
-    // the pair: the eigenvalue nearest the polynomial's root, and its conjugate
-    for target in [pair, pair.conj()] {
-        if let Some(i) =
-            (0..z.len()).min_by(|&a, &b| (z[a] - target).norm().total_cmp(&(z[b] - target).norm()))
+    let nearest = |target: Complex64, skip: Option<usize>| {
+        (0..found.discs.len())
+            .filter(|&i| Some(i) != skip)
+            .min_by(|&a, &b| {
+                (found.discs[a].z - target)
+                    .norm()
+                    .total_cmp(&(found.discs[b].z - target).norm())
+            })
+    };
+    let (Some(i), Some(j)) = (
+        nearest(pair, None),
+        nearest(pair.conj(), nearest(pair, None)),
+    ) else {
+        return Err("the polynomial has fewer than two roots".into());
+    };
+    for k in [i, j] {
+        let d = found.discs[k];
+        if d.cluster != 1 || (d.z - pair).norm().min((d.z - pair.conj()).norm()) > d.radius + 1e-12
         {
-            z.swap_remove(i);
+            return Err(format!(
+                "the designed pair is not isolated (enclosure radius {:e}, {} roots in its cluster)",
+                d.radius, d.cluster
+            ));
         }
     }
-    let t = lp.period;
-    let margin = z
-        .iter()
-        .map(|e| e.norm().ln() / t)
-        .fold(f64::NEG_INFINITY, f64::max);
-    let outside = z.iter().filter(|e| e.norm() > 1.0).count();
-    Ok((margin, outside))
+    let mut margin = f64::NEG_INFINITY;
+    let mut outside = Some(0);
+    for (k, d) in found.discs.iter().enumerate() {
+        if k == i || k == j {
+            continue;
+        }
+        margin = margin.max(d.z.norm().ln() / t);
+        let r = d.z.norm();
+        if r - d.radius > 1.0 {
+            outside = outside.map(|o| o + 1);
+        } else if r + d.radius >= 1.0 {
+            outside = None;
+        }
+    }
+    Ok(Others {
+        margin,
+        outside,
+        roots: found.discs.iter().map(|d| d.z).collect(),
+    })
 }
 
 /// The sampled verdict on `design` implemented as `spec`. Accuracy: the pair's root to the
 /// rounding of the factored polynomial (growth rates to about 1e-12 per s at 1 kHz); the other
-/// roots from the companion matrix's eigenvalues (not certified; they agree with the loop
-/// matrix's eigenvalues, an independent computation, in the tests). The expanded coefficients
-/// lose accuracy as `T` shrinks (9.4): above a few kHz the other roots near `z = 1` are less
-/// reliable than the pair.
+/// roots enclosed in Gerschgorin discs (9.6), so the count outside the unit circle is certified
+/// (`uncertain` when an enclosure crosses the circle) and the decay margin is within the
+/// enclosures' radii (below 1e-12 in `|z|` in the tests).
 pub fn evaluate_sampled(design: &Design, spec: &SampledSpec) -> SampledPoint {
     if !(spec.fs.is_finite() && spec.fs > 0.0) {
         return SampledPoint::invalid(format!("fs = {}: must be finite and > 0", spec.fs));
@@ -124,34 +149,48 @@ pub fn evaluate_sampled(design: &Design, spec: &SampledSpec) -> SampledPoint {
     }
     let t = lp.period;
     let target = Complex64::from_polar(1.0, design.wd * t);
-    let Some(z) = Factored::new(design, &lp)
-        .ok()
-        .and_then(|f| f.root_near(target))
-    else {
+    let Ok(f) = Factored::new(design, &lp) else {
+        return SampledPoint::invalid("the sampled loop could not be formed");
+    };
+    let Some(z) = f.root_near(target) else {
         return SampledPoint::invalid("Newton on the characteristic polynomial did not converge");
     };
     let growth = z.norm().ln() / t;
-    let (margin, outside) = match others(design, &lp, z) {
+    let nominal = match others(&f, &circle_start(f.degree(), 1.0), z, t) {
         Ok(x) => x,
         Err(e) => return SampledPoint::invalid(e),
     };
-    let compensable = compensate_z(design, &lp).is_some_and(|(g1, g2, zc, _)| {
+    let mut uncertain = nominal.outside.is_none().then_some(
+        "a root other than the pair is within its enclosure of the unit circle (nominal gains)",
+    );
+    let compensated = compensate_z(design, &lp).and_then(|(g1, g2, zc, _)| {
         let g = zc.norm().ln() / t;
-        let compensated = Design {
-            g1,
-            g2,
-            ..design.clone()
-        };
-        g.abs() <= 1e-10 && others(&compensated, &lp, zc).is_ok_and(|(_, out)| out == 0)
+        (g.abs() <= 1e-10).then(|| others(&f.with_gains(g1, g2), &nominal.roots, zc, t))
     });
+    let compensable = match compensated {
+        Some(Ok(Others {
+            outside: Some(out), ..
+        })) => out == 0,
+        Some(Ok(_)) => {
+            uncertain.get_or_insert(
+                "a root other than the pair is within its enclosure of the unit circle (compensated gains)",
+            );
+            false
+        }
+        Some(Err(_)) => {
+            uncertain.get_or_insert("the compensated loop's roots could not be enclosed");
+            false
+        }
+        None => false,
+    };
     SampledPoint {
         sampled_growth_rate: Some(growth),
         sampled_frequency: Some(z.arg().abs() / t),
-        sampled_decay_margin: Some(margin),
-        sampled_outside_count: Some(outside),
-        sampled_is_dr: growth.abs() <= 1e-9 && outside == 0,
+        sampled_decay_margin: Some(nominal.margin),
+        sampled_outside_count: nominal.outside,
+        sampled_is_dr: growth.abs() <= 1e-9 && nominal.outside == Some(0),
         compensable,
-        sampled_status: "ok".into(),
+        sampled_status: uncertain.map_or_else(|| "ok".into(), |why| format!("uncertain: {why}")),
     }
 }
 

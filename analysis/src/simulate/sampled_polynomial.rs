@@ -14,8 +14,8 @@
 //! ([`Factored`]) near `e^{i wd T}` gives the designed pair to the accuracy of the closed forms
 //! rather than of a large eigenvalue problem, and the compensation ([`compensate_z`]) uses it.
 //! (The expanded coefficients, [`characteristic_z`], lose that accuracy near `z = 1` as `T`
-//! shrinks: a certified count of the roots outside the unit circle from them failed at 4 kHz,
-//! so none is offered yet.)
+//! shrinks; every root with an enclosure comes from the factored form instead, by
+//! [`super::aberth`], 9.6.)
 
 use super::SimulateError;
 use super::sampled::{SampledLoop, VelocityEstimate};
@@ -96,6 +96,16 @@ pub fn characteristic_z(design: &Design, lp: &SampledLoop) -> Result<Vec<f64>, S
     Ok(p)
 }
 
+/// [`Factored::parts`]: the values at one point.
+struct Parts {
+    p: Complex64,
+    dp: Complex64,
+    dp_dg1: Complex64,
+    dp_dg2: Complex64,
+    /// The sum of the moduli of the factored terms (the scale of `p`'s rounding error).
+    size: f64,
+}
+
 /// `p(z)` evaluated in its factored form, which keeps the accuracy that the expanded
 /// coefficients lose near `z = 1` (the plant's poles `e^{lambda T}` and the filter's `alpha`
 /// crowd there as `T` shrinks; the expanded `D (z - alpha)` has coefficients of size 1 whose sum
@@ -153,7 +163,15 @@ impl Factored {
 
     /// `p(z)`, `p'(z)`, and the derivatives of `p(z)` in `g1` and `g2`.
     pub fn eval(&self, z: Complex64) -> (Complex64, Complex64, Complex64, Complex64) {
-        let one = Complex64::new(1.0, 0.0);
+        let parts = self.parts::<false>(z);
+        (parts.p, parts.dp, parts.dp_dg1, parts.dp_dg2)
+    }
+
+    /// Everything [`Factored::eval`] returns and the sum of the moduli of the factored terms.
+    /// The powers come from one `z^(N-1)` (and `z^L` with latency).
+    fn parts<const SIZE: bool>(&self, z: Complex64) -> Parts {
+        let abs = |w: Complex64| w.norm_sqr().sqrt();
+        let zero = Complex64::new(0.0, 0.0);
         let [b, c, a, d] = self.phi;
         let [g0, g1v] = self.gamma;
         let (u, w) = (z - self.poles[0], z - self.poles[1]);
@@ -161,37 +179,70 @@ impl Factored {
         let dden = u + w;
         let nx = (z - d) * g0 + b * g1v;
         let dnx = Complex64::new(g0, 0.0);
-        let zm = z.powu(self.m as u32);
+        // z^(N-1), z^N, z^L, z^(m-1) = z^(N-1) z^L, z^m (N >= 1)
+        let (zn1, zn) = if self.n == 0 {
+            (zero, Complex64::new(1.0, 0.0))
+        } else {
+            let zn1 = z.powu(self.n as u32 - 1);
+            (zn1, zn1 * z)
+        };
+        let zl = z.powu((self.m - self.n) as u32);
+        let zm = zn * zl;
         let dzm = if self.m == 0 {
-            Complex64::new(0.0, 0.0)
-        } else {
+            zero
+        } else if self.n == 0 {
             z.powu(self.m as u32 - 1) * self.m as f64
-        };
-        let zn = z.powu(self.n as u32);
-        let dzn = if self.n == 0 {
-            Complex64::new(0.0, 0.0)
         } else {
-            z.powu(self.n as u32 - 1) * self.n as f64
+            zn1 * zl * self.m as f64
         };
+        let dzn = zn1 * self.n as f64;
         let damping = zn * self.kd + self.g2;
         let ddamping = dzn * self.kd;
+        // the sizes cost ten square roots: only when asked for
+        let size_damping = || abs(zn) * self.kd.abs() + self.g2.abs();
+        let size_nx = || abs(z - d) * g0.abs() + (b * g1v).abs();
         if self.exact_velocity {
             let nv = Complex64::new(c * g0, 0.0) + (z - a) * g1v;
             let dnv = Complex64::new(g1v, 0.0);
             let p = den * zm + nx * self.g1 + damping * nv;
             let dp = dden * zm + den * dzm + dnx * self.g1 + ddamping * nv + damping * dnv;
-            (p, dp, nx, nv)
+            let size = if SIZE {
+                let size_nv = (c * g0).abs() + abs(z - a) * g1v.abs();
+                abs(u) * abs(w) * abs(zm) + size_nx() * self.g1.abs() + size_damping() * size_nv
+            } else {
+                0.0
+            };
+            Parts {
+                p,
+                dp,
+                dp_dg1: nx,
+                dp_dg2: nv,
+                size,
+            }
         } else {
             let za = z - self.alpha;
             let k = (1.0 - self.alpha) / self.period;
-            let zo = z - one;
+            let zo = z - 1.0;
             let control = za * self.g1 + damping * zo * k;
             let dcontrol = Complex64::new(self.g1, 0.0) + (ddamping * zo + damping) * k;
             let a_part = den * za;
             let da_part = dden * za + den;
             let p = a_part * zm + nx * control;
             let dp = da_part * zm + a_part * dzm + dnx * control + nx * dcontrol;
-            (p, dp, nx * za, nx * zo * k)
+            let size = if SIZE {
+                let size_za = abs(za);
+                abs(u) * abs(w) * size_za * abs(zm)
+                    + size_nx() * (size_za * self.g1.abs() + size_damping() * abs(zo) * k)
+            } else {
+                0.0
+            };
+            Parts {
+                p,
+                dp,
+                dp_dg1: nx * za,
+                dp_dg2: nx * zo * k,
+                size,
+            }
         }
     }
 
@@ -204,6 +255,27 @@ impl Factored {
             },
             z0,
         )
+    }
+}
+
+impl super::aberth::MonicPolynomial for Factored {
+    /// `N + L + 3` (filter or difference), `N + L + 2` (exact velocity); `p` is monic.
+    fn degree(&self) -> usize {
+        self.m + if self.exact_velocity { 2 } else { 3 }
+    }
+
+    /// `p(z)`, `p'(z)` and the rounding bound `(16 + 2 log2(m + 1)) eps S(z)`, where `S` is the
+    /// sum of the moduli of the factored terms (each a product of a few factors and a power
+    /// `z^m` by repeated squaring; a first-order bound, not interval arithmetic).
+    fn eval(&self, z: Complex64) -> (Complex64, Complex64) {
+        let parts = self.parts::<false>(z);
+        (parts.p, parts.dp)
+    }
+
+    fn eval_bounded(&self, z: Complex64) -> (Complex64, Complex64, f64) {
+        let parts = self.parts::<true>(z);
+        let factor = 16.0 + 2.0 * ((self.m + 1) as f64).log2();
+        (parts.p, parts.dp, factor * f64::EPSILON * parts.size)
     }
 }
 
