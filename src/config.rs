@@ -93,6 +93,10 @@ pub struct Experiment {
     pub delay_samples: u32,
     /// Encoder resolution, pulses per revolution.
     pub encoder_counts_per_rev: u32,
+    /// The encoder's resolution at the cart, m (the encoder study of `drtk paper`,
+    /// `docs/theory.md` 9.7); default `1e-5`.
+    #[serde(default = "default_encoder_resolution")]
+    pub encoder_resolution: f64,
     /// Platform bandwidth `[lo, hi]`, rad/s.
     pub bandwidth: [f64; 2],
     /// How velocity is estimated (informative).
@@ -105,6 +109,10 @@ pub struct Experiment {
     pub absorber: AbsorberExperiment,
     /// The identification sine sweep.
     pub identification: Identification,
+}
+
+fn default_encoder_resolution() -> f64 {
+    1e-5
 }
 
 /// Experiment 1: step force, then the DR law.

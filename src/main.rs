@@ -89,12 +89,18 @@ fn main() -> ExitCode {
             ) {
                 e.exit();
             }
-            // bad usage: one line, the cause first, like every other input error
+            // bad usage: one line, the cause first, like every other input error; clap puts
+            // what is missing or wrong on the lines after the first, up to "Usage:"
             let text = e.to_string();
-            let first = text.lines().find(|l| !l.trim().is_empty()).unwrap_or("");
+            let cause: Vec<&str> = text
+                .lines()
+                .map(str::trim)
+                .take_while(|l| !l.starts_with("Usage:") && !l.starts_with("For more information"))
+                .filter(|l| !l.is_empty() && !l.starts_with("tip:"))
+                .collect();
             eprintln!(
                 "drtk: error: {}",
-                first.trim_start_matches("error: ").trim_end()
+                cause.join(" ").trim_start_matches("error: ")
             );
             return ExitCode::from(2);
         }

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::drtk;
+use common::{drtk, ok_json};
 
 use serde_json::Value;
 
@@ -497,6 +497,47 @@ fn simulate_writes_the_experiments_and_the_sampled_loop() {
     );
     let said = String::from_utf8(out.stdout).unwrap();
     assert!(said.contains("-0.006634"), "{said}");
+    // the encoder study: amplitude spread over offsets beside the linear loop's, the same run
+    // for the same seed; a required argument is named in the one-line usage error
+    let args = [
+        "simulate",
+        "sdof",
+        "--sampled",
+        "--quantum",
+        "1e-5",
+        "--seeds",
+        "6",
+        "--t-end",
+        "8",
+        "--json",
+        "--out",
+        sampled.to_str().unwrap(),
+    ];
+    let a = ok_json(&drtk(&args));
+    let b = ok_json(&drtk(&args));
+    assert_eq!(a["encoder"], b["encoder"]);
+    let e = &a["encoder"];
+    assert_eq!(e["amplitudes"].as_array().unwrap().len(), 6);
+    let (lin, mean) = (
+        e["linear_amplitude"].as_f64().unwrap(),
+        e["mean"].as_f64().unwrap(),
+    );
+    // a 1e-5 m encoder on a ~1 cm oscillation: within 1e-3 of the linear amplitude
+    assert!(lin > 5e-3 && ((mean - lin) / lin).abs() < 1e-3, "{e}");
+    assert!(e["std"].as_f64().unwrap() > 0.0);
+    assert_usage_error(
+        &[
+            "simulate",
+            "sdof",
+            "--sampled",
+            "--quantum",
+            "1e-5",
+            "--seeds",
+            "0",
+        ],
+        &["seeds = 0"],
+    );
+    assert_usage_error(&["simulate", "--sampled"], &["<SCENARIO>"]);
     assert_usage_error(&["simulate", "absorber", "--sampled"], &["sdof"]);
     assert_usage_error(
         &["simulate", "sdof", "--dt", "7e-4"],

@@ -90,6 +90,17 @@ pub struct SimulateCommand {
     /// Extra samples of computation latency.
     #[arg(long, default_value_t = 0, requires = "sampled")]
     latency: usize,
+    /// With --quantum: also run experiment 1 with N encoder offsets (an incremental encoder
+    /// zeroed at an unknown point between two edges, docs/theory.md 9.7) and report the
+    /// sustained amplitude's spread over them beside the linear loop's (1 to 10000).
+    #[arg(long, value_name = "N", requires = "quantum")]
+    seeds: Option<usize>,
+    /// The first offset's seed (run i uses seed + i).
+    #[arg(long, default_value_t = 1, requires = "seeds")]
+    seed: u64,
+    /// Position noise before the encoder counts it, m (with --seeds).
+    #[arg(long, default_value_t = 0.0, requires = "seeds")]
+    noise: f64,
     /// Print the summary as one JSON object (the design simulated, the settings, the
     /// oscillation, the status) instead of text.
     #[arg(long)]
@@ -371,6 +382,8 @@ struct Summary<'a> {
     sampled: Option<analysis::simulate::SampledLoop>,
     /// The sampled loop's designed pair (`--sampled` runs without quantisation).
     sampled_pair: Option<analysis::simulate::SampledPair>,
+    /// The encoder study (`--seeds`): the amplitude over the last `window` s per offset.
+    encoder: Option<analysis::simulate::EncoderSpread>,
     samples: usize,
     /// Peak of the main displacement over the last 40 %, m.
     peak_amplitude: Option<f64>,
@@ -399,6 +412,7 @@ impl<'a> Summary<'a> {
             integration: None,
             sampled: None,
             sampled_pair: None,
+            encoder: None,
             samples: run.rows.len(),
             peak_amplitude: o.map(|o| o.amplitude),
             frequency: o.map(|o| o.omega),
@@ -448,6 +462,25 @@ fn run_sampled(cmd: &SimulateCommand, config: &Config, inp: &Inputs) -> anyhow::
             .collect(),
         oscillation: oscillation(&traj.t, &traj.component(0), 0.6 * inp.t_end, inp.t_end),
     };
+    let encoder = match (cmd.seeds, cmd.quantum) {
+        (Some(seeds), Some(quantum)) => {
+            let study = analysis::simulate::EncoderStudy {
+                quantum,
+                noise: cmd.noise,
+                seeds,
+                seed: cmd.seed,
+                step_force: inp.force,
+                t_on: inp.t_on,
+                t_end: inp.t_end,
+                window: (0.4 * (inp.t_end - inp.t_on)).min(2.0),
+            };
+            Some((
+                study.window,
+                analysis::simulate::encoder_spread(d, &lp, &study)?,
+            ))
+        }
+        _ => None,
+    };
     let path = cmd
         .out
         .clone()
@@ -457,6 +490,7 @@ fn run_sampled(cmd: &SimulateCommand, config: &Config, inp: &Inputs) -> anyhow::
         let summary = Summary {
             sampled: Some(lp),
             sampled_pair: Some(pair),
+            encoder: encoder.map(|(_, s)| s),
             ..Summary::new(cmd, inp, &run, &path)
         };
         println!("{}", serde_json::to_string(&summary)?);
@@ -482,6 +516,19 @@ fn run_sampled(cmd: &SimulateCommand, config: &Config, inp: &Inputs) -> anyhow::
             sig(o.amplitude, 8),
             sig(o.omega, 8),
             sig(o.growth_rate, 4)
+        );
+    }
+    if let Some((window, e)) = encoder {
+        println!(
+            "with the encoder, {} offsets: amplitude over the last {} s {} m (std {}, {} of the linear loop's {} m), range {} to {} m",
+            e.amplitudes.len(),
+            sig(window, 3),
+            sig(e.mean, 8),
+            sig(e.std, 2),
+            sig(e.relative_spread, 2),
+            sig(e.linear_amplitude, 8),
+            sig(e.min, 8),
+            sig(e.max, 8)
         );
     }
     println!("written: {}", path.display());

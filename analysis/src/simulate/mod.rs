@@ -13,6 +13,7 @@
 //! the interpolant never straddles the jump.
 
 mod aberth;
+mod encoder;
 mod envelope;
 mod exponential;
 mod models;
@@ -24,6 +25,7 @@ mod signal;
 pub use aberth::{
     AberthRoots, AberthStatus, MAX_SWEEPS, MonicPolynomial, RootDisc, aberth, circle_start,
 };
+pub use encoder::{EncoderSpread, EncoderStudy, MAX_ENCODER_SAMPLES, encoder_spread};
 pub use envelope::{Oscillation, amplitude, oscillation};
 pub use models::{AbsorberSetup, absorber_experiment, primary_alone, sdof_experiment};
 pub use sampled::{

@@ -262,13 +262,34 @@ pub fn simulate_sampled(
             hint: "shorten t_end",
         });
     }
+    let quantum = lp.quantum;
+    Ok(run_sampled(
+        design,
+        lp,
+        step_force,
+        t_on,
+        t_end,
+        |x: f64| quantum.map_or(x, |q| q * (x / q).round()),
+    ))
+}
+
+/// [`simulate_sampled`] after its checks, with the position measured as `measure(x)` at each
+/// sample (called once per sample, in order).
+pub(crate) fn run_sampled(
+    design: &Design,
+    lp: &SampledLoop,
+    step_force: f64,
+    t_on: f64,
+    t_end: f64,
+    mut measure: impl FnMut(f64) -> f64,
+) -> Trajectory {
+    let t = lp.period;
     let Tds { a0: a, b, .. } = Tds::plant(&design.plant);
     let (phi, gamma) = discretize(&a, &b, t);
     let steps = (t_end / t).round() as usize;
     let on = (t_on / t).round() as usize;
     let n = lp.delay_samples;
     let alpha = lp.alpha();
-    let measure = |x: f64| lp.quantum.map_or(x, |q| q * (x / q).round());
     let mut z = [0.0f64, 0.0];
     let mut xm_hist = vec![0.0; steps + 1];
     let mut vf_hist = vec![0.0; steps + 1];
@@ -315,7 +336,7 @@ pub fn simulate_sampled(
         ];
         z = next;
     }
-    Ok(out)
+    out
 }
 
 /// How a compensation ended.

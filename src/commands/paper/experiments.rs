@@ -193,6 +193,33 @@ pub(super) fn paper_experiments(
                 if lim.max_latency == Some(lim.max_latency_searched) { "at least " } else { "" },
                 show(lim.max_latency)
             ));
+            // the encoder's effect on the sustained oscillation, compensated gains
+            let compensated = analysis::design::Design {
+                g1: c.g1,
+                g2: c.g2,
+                ..d.clone()
+            };
+            let study = analysis::simulate::EncoderStudy {
+                quantum: e.encoder_resolution,
+                seeds: 64,
+                step_force: e.sdof.step_force,
+                t_on: e.sdof.switch_on,
+                t_end: e.sdof.duration,
+                ..analysis::simulate::EncoderStudy::default()
+            };
+            let s = analysis::simulate::encoder_spread(&compensated, &lp, &study)?;
+            lines.push(format!(
+                "  with a {:e} m encoder ({} offsets, compensated gains): amplitude over the last {} s {} mm, linear prediction {} mm; spread {} mm ({} of it), range {} to {} mm",
+                e.encoder_resolution,
+                study.seeds,
+                study.window,
+                sig(s.mean * 1e3, 7),
+                sig(s.linear_amplitude * 1e3, 7),
+                sig(s.std * 1e3, 2),
+                sig(s.relative_spread, 2),
+                sig(s.min * 1e3, 7),
+                sig(s.max * 1e3, 7)
+            ));
         }
     }
     for d in designs {
