@@ -1,4 +1,5 @@
-//! Certified design points per second: the admissible-space map of the paper's plant.
+//! Certified design points per second: the admissible-space map of the paper's plant, ideal
+//! and as the sampled controller implements it.
 
 use analysis::admissible::{MapGrid, MapSettings, map};
 use analysis::plant::Plant;
@@ -27,6 +28,30 @@ fn bench(c: &mut Criterion) {
     });
     group.bench_function(format!("{} threads", all.current_num_threads()), |b| {
         all.install(|| b.iter(|| map(&plant, &grid, &settings).unwrap()))
+    });
+    group.finish();
+
+    // as the sampled controller implements it (1 kHz, 100 Hz filter; delays of 2 to 50
+    // samples): every root of each point's characteristic polynomial enclosed, nominal and
+    // compensated
+    let sampled_grid = MapGrid {
+        h: [2, 6, 12, 25, 50]
+            .iter()
+            .map(|&n| n as f64 * 1e-3)
+            .collect(),
+        ..grid.clone()
+    };
+    let points = map(&plant, &sampled_grid, &settings).unwrap();
+    let spec = analysis::simulate::SampledSpec {
+        fs: 1000.0,
+        velocity: analysis::simulate::VelocityEstimate::Filtered { cutoff_hz: 100.0 },
+        latency: 0,
+    };
+    let mut group = c.benchmark_group("map/sampled_1khz_1000_points");
+    group.throughput(Throughput::Elements(points.len() as u64));
+    group.sample_size(10);
+    group.bench_function(format!("{} threads", all.current_num_threads()), |b| {
+        all.install(|| b.iter(|| analysis::admissible::sampled_map(&plant, &points, &spec)))
     });
     group.finish();
 }
