@@ -694,9 +694,65 @@ fn identify_reads_csv_writes_a_plant_and_names_bad_lines() {
         String::from_utf8_lossy(&out.stderr)
     );
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    // the synthetic records are held by a DAC (zero-order hold): the identified plant, the
+    // time-domain fit on the exact sampled plant, is Table I's to rounding; the frequency-domain
+    // fit, which treats the held samples as a continuous force, carries the hold's lag
+    for (name, want) in [("m", 1.861), ("c", 2.495), ("k", 355.6)] {
+        let got = v["plant"][name].as_f64().unwrap();
+        assert!(((got - want) / want).abs() < 1e-9, "{name} {got}");
+    }
+    let m = v["fit"]["plant"]["m"].as_f64().unwrap();
+    assert!((m - 1.861).abs() > 1e-4, "{m}");
+    let fd = v["validation_fit_percent"]["fit"].as_f64().unwrap();
+    assert!(fd > 99.0 && fd < 99.9999, "{fd}");
+    assert!(v["validation_time_domain_percent"].as_f64().unwrap() > 99.99999);
+    for s in v["step_validation"].as_array().unwrap() {
+        assert!(s["fit_percent"].as_f64().unwrap() > 99.99999, "{s}");
+    }
+    assert!(v.get("coherence").is_none());
+    // a continuous force, only sampled: the frequency-domain fit is exact again
+    let cont = dir.join("continuous");
+    let c = cont.to_str().unwrap();
+    let out = drtk(&["identify", "--synthetic", c, "--input-hold", "continuous"]);
+    assert!(out.status.success());
+    let cont_sweep = cont.join("sweep.csv").display().to_string();
+    let v = ok_json(&drtk(&[
+        "identify",
+        "--sweep",
+        &cont_sweep,
+        "--input-hold",
+        "continuous",
+        "--json",
+    ]));
     let m = v["fit"]["plant"]["m"].as_f64().unwrap();
     assert!((m - 1.861).abs() < 1e-5, "{m}");
-    assert!(v["validation_fit_percent"]["fit"].as_f64().unwrap() > 99.9);
+    // two noisy sweeps at once: coherence, one initial state and validation fit per record
+    let noisy: Vec<String> = (0..2)
+        .map(|i| {
+            let d = dir.join(format!("noisy{i}"));
+            let out = drtk(&[
+                "identify",
+                "--synthetic",
+                d.to_str().unwrap(),
+                "--noise",
+                &format!("{}e-5", i + 1),
+            ]);
+            assert!(out.status.success());
+            d.join("sweep.csv").display().to_string()
+        })
+        .collect();
+    let v = ok_json(&drtk(&[
+        "identify", "--sweep", &noisy[0], &noisy[1], "--json",
+    ]));
+    let records = v["time_domain"]["records"].as_array().unwrap();
+    assert_eq!(records.len(), 2);
+    let coherence = &v["coherence"];
+    assert!(coherence["min"].as_f64().unwrap() < coherence["mean"].as_f64().unwrap());
+    assert!(coherence["mean"].as_f64().unwrap() > 0.99, "{coherence}");
+    for (name, want) in [("m", 1.861), ("c", 2.495), ("k", 355.6)] {
+        let got = v["plant"][name].as_f64().unwrap();
+        assert!(((got - want) / want).abs() < 1e-3, "{name} {got}");
+    }
     // the plant file is a config that drtk design reads
     let out = drtk(&[
         "design",

@@ -55,6 +55,25 @@ fn drtk_paper_reproduces_every_printed_number() {
     }
     assert!(compared >= 40, "only {compared} comparisons");
     assert_eq!(json["designs"].as_array().unwrap().len(), 2);
+    // the identification step on held, noisy, quantised synthetic records: the time-domain
+    // fit recovers Table I to 1e-4 and its designs leave the root within 1e-4 per s of the
+    // axis on the true plant; peak picking misses c by a few tenths of a percent, which moves
+    // the root off the axis by more than 1e-3 per s
+    let id = &json["identification"];
+    for (name, want) in [("m", 1.861), ("c", 2.495), ("k", 355.6)] {
+        let got = id["time_domain"][name].as_f64().unwrap();
+        assert!(((got - want) / want).abs() < 1e-4, "{name} {got}");
+    }
+    for d in id["designs"].as_array().unwrap() {
+        assert!(
+            d["time_domain_growth"].as_f64().unwrap().abs() < 1e-4,
+            "{d}"
+        );
+        assert!(
+            d["peak_picking_growth"].as_f64().unwrap().abs() > 1e-3,
+            "{d}"
+        );
+    }
     // Fig. 1: Gamma written as CSV, both designs on its boundary
     let gamma = &json["gamma"];
     assert!(out.join("paper/gamma.csv").exists());

@@ -128,6 +128,7 @@ fn the_fit_keeps_damping_nonnegative() {
             FrfPoint {
                 omega,
                 h: 1.0 / Complex64::new(k - m * omega * omega, c * omega),
+                coherence: None,
             }
         })
         .collect();

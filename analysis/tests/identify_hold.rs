@@ -5,7 +5,7 @@
 
 use analysis::identify::{
     FitSettings, FrfSettings, InputHold, Record, TimeDomainSettings, TimeDomainStatus, fit,
-    frequency_response, measured, time_domain_fit,
+    frequency_response, frequency_response_of, measured, time_domain_fit, time_domain_fit_of,
 };
 use analysis::plant::Plant;
 use analysis::simulate::Signal;
@@ -136,4 +136,65 @@ fn noisy_quantised_records_give_the_plant_to_1_5_percent() {
         "{}",
         f.residual_rms
     );
+}
+
+/// Several records of one plant: a full sweep at rest and one cut mid-sweep that starts moving
+/// (exact), fitted jointly with an initial state each; then three noisy copies, whose coherence
+/// drops below 1 where the response is small and whose joint fit has smaller standard errors
+/// than one record's (by about `1 / sqrt 3`).
+#[test]
+fn several_records_are_fitted_jointly_with_their_own_initial_states() {
+    let p = unseen();
+    let full = held_record(&p, chirp(), 1e-3, 120.0, 0.0, 0.0);
+    let cut = held_record(&p, chirp(), 1e-3, 40.0, 2e-3, 1e-2);
+    let start = frequency_fit(&full);
+    let f =
+        time_domain_fit_of(&[full.clone(), cut], &start, &TimeDomainSettings::default()).unwrap();
+    assert_eq!(f.records.len(), 2);
+    for (got, want) in [(f.plant.m, p.m), (f.plant.c, p.c), (f.plant.k, p.k)] {
+        assert!(rel(got, want) < 1e-8, "{got} vs {want}");
+    }
+    assert!((f.records[1].initial_state[0] - 2e-3).abs() < 1e-10);
+    assert!((f.records[1].initial_state[1] - 1e-2).abs() < 1e-8);
+    assert!(
+        f.records.iter().all(|r| r.fit_percent > 99.9999),
+        "{:?}",
+        f.records
+    );
+
+    let noisy: Vec<Record> = (0..3).map(|i| measured(&full, 1e-5, 0.0, 40 + i)).collect();
+    let settings = FrfSettings {
+        band_hz: [0.1, 6.0],
+        points: 300,
+    };
+    let frf = frequency_response_of(&noisy, &settings).unwrap();
+    let coherence: Vec<f64> = frf.iter().map(|p| p.coherence.unwrap()).collect();
+    // near the resonance (|H| large against the noise) the records agree; at 6 Hz, where the
+    // response is ~30 times smaller, they agree less
+    let near = frf
+        .iter()
+        .zip(&coherence)
+        .min_by(|a, b| {
+            (a.0.omega - p.wn())
+                .abs()
+                .total_cmp(&(b.0.omega - p.wn()).abs())
+        })
+        .unwrap();
+    assert!(*near.1 > 0.9999, "{}", near.1);
+    assert!(coherence.iter().all(|c| (0.0..=1.0).contains(c)));
+    assert!(coherence[coherence.len() - 1] < *near.1);
+    assert!(
+        frequency_response(&noisy[0], &settings).unwrap()[0]
+            .coherence
+            .is_none()
+    );
+    let one = time_domain_fit(&noisy[0], &start, &TimeDomainSettings::default()).unwrap();
+    let all = time_domain_fit_of(&noisy, &start, &TimeDomainSettings::default()).unwrap();
+    for i in 0..3 {
+        let ratio = all.std_errors[i] / one.std_errors[i];
+        assert!((ratio - 1.0 / 3f64.sqrt()).abs() < 0.1, "{i}: {ratio}");
+    }
+    for (got, want) in [(all.plant.m, p.m), (all.plant.c, p.c), (all.plant.k, p.k)] {
+        assert!(rel(got, want) < 0.01, "{got} vs {want}");
+    }
 }

@@ -3,8 +3,8 @@
 use crate::report::sig;
 use analysis::identify::{
     FitSettings, FrfSettings, IdentifyError, InputHold, Record, TimeDomainSettings, fit,
-    frequency_response, measured, peak_pick, static_stiffness, synthetic, time_domain_fit,
-    validate,
+    frequency_response_of, measured, peak_pick, static_stiffness, synthetic_held,
+    time_domain_fit_of, validate, validate_held,
 };
 use analysis::plant::Plant;
 use analysis::simulate::Signal;
@@ -18,9 +18,12 @@ pub struct IdentifyCommand {
     /// Step-test records (CSV): the static stiffness k from their steady states.
     #[arg(long, value_name = "FILE", num_args = 1..)]
     step: Vec<PathBuf>,
-    /// The sine-sweep record (CSV): frequency response, peak picking and the fit.
-    #[arg(long, value_name = "FILE")]
-    sweep: Option<PathBuf>,
+    /// Sine-sweep records (CSV) of the plant: frequency response (H1 over the records, with
+    /// their coherence when there are two or more), peak picking, the least-squares fit and the
+    /// joint time-domain fit (one initial state per record, so records may start moving or
+    /// end mid-sweep).
+    #[arg(long, value_name = "FILE", num_args = 1..)]
+    sweep: Vec<PathBuf>,
     /// Column names for time, force and displacement (default t=t,u=u,x=x).
     #[arg(long, value_name = "t=NAME,u=NAME,x=NAME")]
     columns: Option<String>,
@@ -49,12 +52,14 @@ pub struct IdentifyCommand {
     #[arg(long)]
     json: bool,
     /// Also write DIR/frf.csv: the measured response and both models' at every frequency
-    /// (columns omega, measured_re, measured_im, fit_re, fit_im, peak_re, peak_im).
+    /// (columns omega, measured_re, measured_im, fit_re, fit_im, peak_re, peak_im, and
+    /// coherence with several sweep records).
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
     /// Instead: write synthetic experiments of Table I's plant into DIR (steps_1N.csv,
     /// steps_2N.csv, steps_3N.csv and sweep.csv; the paper's 0.772 N, 0.1-6 Hz, 90 s sweep at
-    /// 1 kHz, then 30 s of rest), with --noise and --quantum.
+    /// 1 kHz, then 30 s of rest), the force applied as --input-hold says (default zoh: held
+    /// over each sample, as the rig's DAC does), with --noise and --quantum.
     #[arg(long, value_name = "DIR")]
     synthetic: Option<PathBuf>,
     /// Synthetic displacement noise, standard deviation in m.
@@ -160,7 +165,13 @@ fn write_synthetic(dir: &Path, cmd: &IdentifyCommand) -> anyhow::Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let plant = Plant::new(1.861, 2.495, 355.6)?;
     for (i, f) in [1.0, 2.0, 3.0].into_iter().enumerate() {
-        let r = synthetic(&plant, Signal::Constant { value: f }, 1e-3, 30.0)?;
+        let r = synthetic_held(
+            &plant,
+            Signal::Constant { value: f },
+            1e-3,
+            30.0,
+            cmd.input_hold,
+        )?;
         let r = measured(&r, cmd.noise, cmd.quantum, i as u64);
         write_record(&dir.join(format!("steps_{f}N.csv")), &r)?;
     }
@@ -172,14 +183,15 @@ fn write_synthetic(dir: &Path, cmd: &IdentifyCommand) -> anyhow::Result<()> {
         ramp: 2.0,
     };
     let r = measured(
-        &synthetic(&plant, chirp, 1e-3, 120.0)?,
+        &synthetic_held(&plant, chirp, 1e-3, 120.0, cmd.input_hold)?,
         cmd.noise,
         cmd.quantum,
         100,
     );
     write_record(&dir.join("sweep.csv"), &r)?;
     println!(
-        "wrote steps_1N.csv, steps_2N.csv, steps_3N.csv and sweep.csv (Table I plant, noise {} m, quantum {} m) into {}",
+        "wrote steps_1N.csv, steps_2N.csv, steps_3N.csv and sweep.csv (Table I plant, force applied with a {:?} hold, noise {} m, quantum {} m) into {}",
+        cmd.input_hold,
         cmd.noise,
         cmd.quantum,
         dir.display()
@@ -192,7 +204,7 @@ pub fn run(cmd: &IdentifyCommand) -> anyhow::Result<()> {
     if let Some(dir) = &cmd.synthetic {
         return write_synthetic(dir, cmd);
     }
-    if cmd.step.is_empty() && cmd.sweep.is_none() {
+    if cmd.step.is_empty() && cmd.sweep.is_empty() {
         bail!("give --step FILES (static stiffness) and/or --sweep FILE (frequency response)");
     }
     let cols = parse_columns(cmd.columns.as_deref())?;
@@ -208,28 +220,33 @@ pub fn run(cmd: &IdentifyCommand) -> anyhow::Result<()> {
     if cmd.fix_k && cmd.step.is_empty() {
         bail!("--fix-k needs --step records for k");
     }
-    let stiffness = if cmd.step.is_empty() {
+    let step_records: Vec<Record> = cmd
+        .step
+        .iter()
+        .map(|p| read_record(p, &cols))
+        .collect::<Result<_, _>>()?;
+    let stiffness = if step_records.is_empty() {
         None
     } else {
-        let records: Vec<Record> = cmd
-            .step
-            .iter()
-            .map(|p| read_record(p, &cols))
-            .collect::<Result<_, _>>()?;
-        Some(static_stiffness(&records, cmd.settle)?)
+        Some(static_stiffness(&step_records, cmd.settle)?)
     };
     let mut out = serde_json::Map::new();
     if let Some(s) = &stiffness {
         out.insert("stiffness".into(), serde_json::to_value(s)?);
     }
     let mut plant = None;
-    if let Some(path) = &cmd.sweep {
+    let mut coherence_summary = None;
+    if !cmd.sweep.is_empty() {
         if !(2..=MAX_POINTS).contains(&cmd.points) {
             bail!("--points = {}: must be in [2, {MAX_POINTS}]", cmd.points);
         }
-        let record = read_record(path, &cols)?;
-        let frf = frequency_response(
-            &record,
+        let records: Vec<Record> = cmd
+            .sweep
+            .iter()
+            .map(|p| read_record(p, &cols))
+            .collect::<Result<_, _>>()?;
+        let frf = frequency_response_of(
+            &records,
             &FrfSettings {
                 band_hz: [*lo, *hi],
                 points: cmd.points,
@@ -246,35 +263,76 @@ pub fn run(cmd: &IdentifyCommand) -> anyhow::Result<()> {
         let f = fit(&frf, &settings)?;
         let k_for_peak = stiffness.as_ref().map_or(f.plant.k, |s| s.k);
         let pk = peak_pick(&frf, k_for_peak)?;
-        let fit_v = validate(&f.plant, &record)?;
-        let peak_v = validate(&pk.plant, &record)?;
+        // from rest, linear between samples; the worst record is the summary
+        let worst = |p: &Plant| -> anyhow::Result<f64> {
+            let mut w = f64::INFINITY;
+            for r in &records {
+                w = w.min(validate(p, r)?.fit_percent);
+            }
+            Ok(w)
+        };
+        let (fit_v, peak_v) = (worst(&f.plant)?, worst(&pk.plant)?);
         out.insert("peak_picking".into(), serde_json::to_value(pk)?);
         out.insert("fit".into(), serde_json::to_value(&f)?);
         out.insert(
             "validation_fit_percent".into(),
-            serde_json::json!({ "fit": fit_v.fit_percent, "peak_picking": peak_v.fit_percent }),
+            serde_json::json!({ "fit": fit_v, "peak_picking": peak_v }),
         );
+        let coherence: Vec<f64> = frf.iter().filter_map(|p| p.coherence).collect();
+        if !coherence.is_empty() {
+            let min = coherence.iter().copied().fold(f64::INFINITY, f64::min);
+            let mean = coherence.iter().sum::<f64>() / coherence.len() as f64;
+            out.insert(
+                "coherence".into(),
+                serde_json::json!({ "min": min, "mean": mean }),
+            );
+            coherence_summary = Some((min, mean));
+        }
         plant = Some(f.plant);
         let mut time_domain = None;
         if cmd.input_hold != InputHold::Continuous {
-            let td = time_domain_fit(
-                &record,
+            let td = time_domain_fit_of(
+                &records,
                 &f.plant,
                 &TimeDomainSettings {
                     hold: cmd.input_hold,
                     ..TimeDomainSettings::default()
                 },
             )?;
-            let td_v = validate(&td.plant, &record)?;
+            let td_v = td
+                .records
+                .iter()
+                .map(|r| r.fit_percent)
+                .fold(f64::INFINITY, f64::min);
             out.insert("time_domain".into(), serde_json::to_value(&td)?);
             out.insert(
                 "validation_time_domain_percent".into(),
-                serde_json::json!(td_v.fit_percent),
+                serde_json::json!(td_v),
             );
             plant = Some(td.plant);
             time_domain = Some((td, td_v));
         }
         out.insert("plant".into(), serde_json::to_value(plant)?);
+        // the identified plant on every step record, from rest under the hold
+        if let Some(p) = plant {
+            let hold = cmd.input_hold;
+            let steps: Vec<serde_json::Value> = cmd
+                .step
+                .iter()
+                .zip(&step_records)
+                .map(|(path, r)| {
+                    let v = if hold == InputHold::Continuous {
+                        validate(&p, r)?
+                    } else {
+                        validate_held(&p, r, hold)?
+                    };
+                    Ok(serde_json::json!({ "file": path.display().to_string(), "fit_percent": v.fit_percent }))
+                })
+                .collect::<anyhow::Result<_>>()?;
+            if !steps.is_empty() {
+                out.insert("step_validation".into(), serde_json::Value::Array(steps));
+            }
+        }
         if let Some(dir) = &cmd.out {
             write_frf(dir, &frf, &f.plant, &pk.plant)?;
         }
@@ -299,7 +357,7 @@ pub fn run(cmd: &IdentifyCommand) -> anyhow::Result<()> {
                 sig(pk.zeta, 4),
                 sig(pk.plant.m, 5),
                 sig(pk.plant.c, 4),
-                sig(peak_v.fit_percent, 4)
+                sig(peak_v, 4)
             );
             let se = |i: usize| f.std_errors[i].map_or("fixed or at bound".into(), |s| sig(s, 2));
             println!(
@@ -318,7 +376,7 @@ pub fn run(cmd: &IdentifyCommand) -> anyhow::Result<()> {
             println!(
                 "  relative residual rms {}; validation fit {} %",
                 sig(f.residual_rms, 3),
-                sig(fit_v.fit_percent, 4)
+                sig(fit_v, 4)
             );
             if let Some((td, td_v)) = &time_domain {
                 println!(
@@ -335,9 +393,35 @@ pub fn run(cmd: &IdentifyCommand) -> anyhow::Result<()> {
                     sig(td.std_errors[2], 2)
                 );
                 println!(
-                    "  residual rms {} m; validation fit {} %; this is the identified plant",
+                    "  residual rms {} m; validation fit {} %{}; this is the identified plant",
                     sig(td.residual_rms, 3),
-                    sig(td_v.fit_percent, 4)
+                    sig(*td_v, 4),
+                    if td.records.len() > 1 {
+                        " (the worst record)"
+                    } else {
+                        ""
+                    }
+                );
+                if td.records.len() > 1 {
+                    for (path, r) in cmd.sweep.iter().zip(&td.records) {
+                        println!(
+                            "    {}: from x0 = {} m, v0 = {} m/s; residual rms {} m, max {} m; fit {} %",
+                            path.display(),
+                            sig(r.initial_state[0], 4),
+                            sig(r.initial_state[1], 4),
+                            sig(r.residual_rms, 3),
+                            sig(r.residual_max, 3),
+                            sig(r.fit_percent, 6)
+                        );
+                    }
+                }
+            }
+            if let Some((min, mean)) = coherence_summary {
+                println!(
+                    "\nCoherence of the {} sweep records over the band: mean {}, lowest {}",
+                    records.len(),
+                    sig(mean, 6),
+                    sig(min, 4)
                 );
             }
         }
@@ -350,7 +434,11 @@ pub fn run(cmd: &IdentifyCommand) -> anyhow::Result<()> {
         };
         let text = format!(
             "# identified by drtk identify from {}\n[plant]\nm = {:?}   # kg\nc = {:?}   # N s/m\nk = {:?}   # N/m\n",
-            cmd.sweep.as_ref().expect("sweep").display(),
+            cmd.sweep
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
             p.m,
             p.c,
             p.k
@@ -374,7 +462,8 @@ fn write_frf(
 ) -> anyhow::Result<()> {
     let path = dir.join("frf.csv");
     let mut w = crate::output::csv_writer();
-    w.write_record([
+    let with_coherence = frf.iter().all(|p| p.coherence.is_some());
+    let mut header = vec![
         "omega",
         "measured_re",
         "measured_im",
@@ -382,7 +471,11 @@ fn write_frf(
         "fit_im",
         "peak_re",
         "peak_im",
-    ])?;
+    ];
+    if with_coherence {
+        header.push("coherence");
+    }
+    w.write_record(&header)?;
     // H = 1 / (k - m w^2 + i c w), as (re, im)
     let model = |p: &Plant, w: f64| {
         let (a, b) = (p.k - p.m * w * w, p.c * w);
@@ -391,7 +484,9 @@ fn write_frf(
     };
     for pt in frf {
         let (a, b) = (model(fit, pt.omega), model(peak, pt.omega));
-        w.write_record([pt.omega, pt.h.re, pt.h.im, a.0, a.1, b.0, b.1].map(|x| x.to_string()))?;
+        let mut row = vec![pt.omega, pt.h.re, pt.h.im, a.0, a.1, b.0, b.1];
+        row.extend(pt.coherence.filter(|_| with_coherence));
+        w.write_record(row.iter().map(|x| x.to_string()))?;
     }
     crate::output::finish_csv(&path, w)
 }

@@ -29,8 +29,13 @@ impl Default for FrfSettings {
 pub struct FrfPoint {
     /// Angular frequency, rad/s.
     pub omega: f64,
-    /// `H(i omega) = X / U`, m/N.
+    /// `H(i omega) = X / U`, m/N (with several records the H1 estimate
+    /// `sum X conj(U) / sum |U|^2`).
     pub h: Complex64,
+    /// The ordinary coherence `|sum X conj(U)|^2 / (sum |U|^2 sum |X|^2)` over the records, in
+    /// `[0, 1]`: 1 where every record agrees on `H`, lower where noise or a nonlinearity
+    /// differs between them. `None` with one record (identically 1 there, so no information).
+    pub coherence: Option<f64>,
 }
 
 /// The Fourier transform `sum_n w_n y_n e^{-i omega t_n}` (trapezoid weights `w_n`).
@@ -69,22 +74,42 @@ fn transform(t: &[f64], y: &[f64], omega: f64) -> Complex64 {
 /// transforms of the whole record. Exact (to the quadrature of the transforms, spectrally
 /// accurate for smooth signals) when the record starts and ends at rest, as a tapered sweep
 /// followed by a few decay times of rest gives; a record cut while the plant still moves biases
-/// the estimate, most at the band's ends.
+/// the estimate, most at the band's ends (the time-domain fit is exact there, section 11.2).
 pub fn frequency_response(
     r: &Record,
+    settings: &FrfSettings,
+) -> Result<Vec<FrfPoint>, IdentifyError> {
+    frequency_response_of(std::slice::from_ref(r), settings)
+}
+
+/// The frequency response of several sweep records of one plant: the H1 estimate
+/// `sum_r X_r conj(U_r) / sum_r |U_r|^2` (least squares in `H` over the records, so noise on
+/// the output averages out) and the coherence between input and output across the records.
+/// The band must lie below every record's Nyquist frequency.
+pub fn frequency_response_of(
+    records: &[Record],
     settings: &FrfSettings,
 ) -> Result<Vec<FrfPoint>, IdentifyError> {
     let [lo, hi] = settings.band_hz;
     positive("band_hz[0]", lo)?;
     positive("band_hz[1] - band_hz[0]", hi - lo)?;
-    // above the Nyquist frequency of the record the transform aliases: no response there
-    let n = r.t.len();
-    let nyquist = 0.5 * (n - 1) as f64 / (r.t[n - 1] - r.t[0]);
-    crate::check::within(
-        "band_hz[1] (the record's Nyquist frequency bounds it)",
-        hi,
-        crate::check::Range { lo, hi: nyquist },
-    )?;
+    if records.is_empty() {
+        return Err(IdentifyError::TooFew {
+            what: "sweep records",
+            need: 1,
+            got: 0,
+        });
+    }
+    // above the Nyquist frequency of a record the transform aliases: no response there
+    for r in records {
+        let n = r.t.len();
+        let nyquist = 0.5 * (n - 1) as f64 / (r.t[n - 1] - r.t[0]);
+        crate::check::within(
+            "band_hz[1] (the record's Nyquist frequency bounds it)",
+            hi,
+            crate::check::Range { lo, hi: nyquist },
+        )?;
+    }
     if settings.points < 3 {
         return Err(IdentifyError::TooFew {
             what: "frequencies",
@@ -98,9 +123,17 @@ pub fn frequency_response(
         .map(|i| {
             let f = lo + (hi - lo) * i as f64 / (settings.points - 1) as f64;
             let omega = 2.0 * std::f64::consts::PI * f;
+            let (mut xu, mut uu, mut xx) = (Complex64::new(0.0, 0.0), 0.0, 0.0);
+            for r in records {
+                let (x, u) = (transform(&r.t, &r.x, omega), transform(&r.t, &r.u, omega));
+                xu += x * u.conj();
+                uu += u.norm_sqr();
+                xx += x.norm_sqr();
+            }
             FrfPoint {
                 omega,
-                h: transform(&r.t, &r.x, omega) / transform(&r.t, &r.u, omega),
+                h: xu / uu,
+                coherence: (records.len() > 1).then(|| (xu.norm_sqr() / (uu * xx)).min(1.0)),
             }
         })
         .collect())

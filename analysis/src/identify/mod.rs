@@ -11,14 +11,16 @@ mod time_domain;
 mod validate;
 
 pub use fit::{Fit, FitSettings, fit};
-pub use frf::{FrfPoint, FrfSettings, PeakPick, frequency_response, peak_pick};
-pub use stiffness::{StepLevel, Stiffness, static_stiffness};
-pub use synthetic::{measured, synthetic};
-pub use time_domain::{
-    InputHold, TimeDomainFit, TimeDomainSettings, TimeDomainStatus, sampling_period,
-    time_domain_fit,
+pub use frf::{
+    FrfPoint, FrfSettings, PeakPick, frequency_response, frequency_response_of, peak_pick,
 };
-pub use validate::{Validation, validate};
+pub use stiffness::{StepLevel, Stiffness, static_stiffness};
+pub use synthetic::{measured, synthetic, synthetic_held};
+pub use time_domain::{
+    InputHold, RecordFit, TimeDomainFit, TimeDomainSettings, TimeDomainStatus, sampling_period,
+    time_domain_fit, time_domain_fit_of,
+};
+pub use validate::{Validation, validate, validate_held};
 
 use crate::check::ParameterError;
 use serde::{Deserialize, Serialize};

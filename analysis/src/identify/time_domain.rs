@@ -44,7 +44,7 @@ impl std::str::FromStr for InputHold {
 
 /// The sampled plant: `y_{k+1} = phi y_k + g0 u_k + g1 u_{k+1}`, `y = (x, v)`.
 #[derive(Debug, Clone, Copy)]
-struct Sampled {
+pub(super) struct Sampled {
     phi: [[f64; 2]; 2],
     g0: [f64; 2],
     g1: [f64; 2],
@@ -53,7 +53,7 @@ struct Sampled {
 /// The exact discretisation under the hold, from one exponential of the augmented matrix
 /// `[[A T, B T, 0], [0, 0, 1], [0, 0, 0]]` (its top blocks are `e^{A T}`,
 /// `int_0^T e^{A s} ds B` and `int_0^T e^{A s} (T - s) / T ds B`).
-fn sampled(p: &Plant, period: f64, hold: InputHold) -> Sampled {
+pub(super) fn sampled(p: &Plant, period: f64, hold: InputHold) -> Sampled {
     let (m, c, k) = (p.m, p.c, p.k);
     let mut aug = Array2::<f64>::zeros((4, 4));
     aug[[0, 1]] = period;
@@ -83,7 +83,7 @@ fn sampled(p: &Plant, period: f64, hold: InputHold) -> Sampled {
 }
 
 /// The simulated displacement at the samples, from `y_0 = (x0, v0)`.
-fn response(s: &Sampled, u: &[f64], x0: f64, v0: f64, out: &mut Vec<f64>) {
+pub(super) fn response(s: &Sampled, u: &[f64], x0: f64, v0: f64, out: &mut Vec<f64>) {
     out.clear();
     let (mut x, mut v) = (x0, v0);
     out.push(x);
@@ -127,6 +127,19 @@ pub enum TimeDomainStatus {
     IterationCap,
 }
 
+/// One record's part of a time-domain fit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RecordFit {
+    /// The record's estimated initial displacement and velocity (m, m/s).
+    pub initial_state: [f64; 2],
+    /// The rms of its displacement residuals, m.
+    pub residual_rms: f64,
+    /// The largest residual's magnitude, m.
+    pub residual_max: f64,
+    /// `100 (1 - |x - x_model| / |x - mean x|)` on this record, %.
+    pub fit_percent: f64,
+}
+
 /// The time-domain estimate.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TimeDomainFit {
@@ -134,10 +147,12 @@ pub struct TimeDomainFit {
     pub plant: Plant,
     /// Standard errors of m, c, k (kg, N s/m, N/m).
     pub std_errors: [f64; 3],
-    /// The estimated initial displacement and velocity (m, m/s).
+    /// The first record's estimated initial displacement and velocity (m, m/s).
     pub initial_state: [f64; 2],
-    /// The rms of the displacement residuals, m.
+    /// The rms of the displacement residuals over all records, m.
     pub residual_rms: f64,
+    /// Each record's initial state, residuals and validation fit, in order.
+    pub records: Vec<RecordFit>,
     /// The hold assumed.
     pub hold: InputHold,
     /// Gauss-Newton iterations used.
@@ -169,100 +184,117 @@ pub fn time_domain_fit(
     start: &Plant,
     settings: &TimeDomainSettings,
 ) -> Result<TimeDomainFit, IdentifyError> {
+    time_domain_fit_of(std::slice::from_ref(record), start, settings)
+}
+
+/// The output-error fit of one plant to several records at once (each uniformly sampled, at
+/// its own period), each with its own initial state: parameters `(ln m, ln c, ln k)` and
+/// `(x0, v0)` per record, the residuals of all records in one least-squares problem.
+pub fn time_domain_fit_of(
+    records: &[Record],
+    start: &Plant,
+    settings: &TimeDomainSettings,
+) -> Result<TimeDomainFit, IdentifyError> {
     start.validate()?;
     positive("tolerance", settings.tolerance)?;
-    let period = sampling_period(record)?;
-    let n = record.x.len();
-    if n < 10 {
+    if records.is_empty() {
         return Err(IdentifyError::TooFew {
-            what: "samples for the time-domain fit",
-            need: 10,
-            got: n,
+            what: "records for the time-domain fit",
+            need: 1,
+            got: 0,
         });
     }
-    // parameters: ln m, ln c, ln k, x0, v0 (ln c of a tiny floor when c = 0)
-    let mut theta = [
+    let periods: Vec<f64> = records
+        .iter()
+        .map(sampling_period)
+        .collect::<Result<_, _>>()?;
+    let n: usize = records.iter().map(|r| r.x.len()).sum();
+    let p = 3 + 2 * records.len();
+    if records.iter().any(|r| r.x.len() < 10) {
+        return Err(IdentifyError::TooFew {
+            what: "samples per record for the time-domain fit",
+            need: 10,
+            got: records.iter().map(|r| r.x.len()).min().unwrap_or(0),
+        });
+    }
+    // parameters: ln m, ln c, ln k (ln c of a tiny floor when c = 0), then x0, v0 per record
+    let mut theta = vec![
         start.m.ln(),
         start.c.max(1e-9 * start.m * start.wn()).ln(),
         start.k.ln(),
-        record.x[0],
-        0.0,
     ];
-    let plant_of = |t: &[f64; 5]| Plant {
+    for r in records {
+        theta.extend([r.x[0], 0.0]);
+    }
+    let plant_of = |t: &[f64]| Plant {
         m: t[0].exp(),
         c: t[1].exp(),
         k: t[2].exp(),
     };
-    let mut buf = Vec::with_capacity(n);
-    let mut residuals = |t: &[f64; 5], out: &mut Vec<f64>| -> f64 {
-        let s = sampled(&plant_of(t), period, settings.hold);
-        response(&s, &record.u, t[3], t[4], &mut buf);
+    let mut buf = Vec::new();
+    let mut residuals = |t: &[f64], out: &mut Vec<f64>| -> f64 {
+        let plant = plant_of(t);
         out.clear();
-        out.extend(buf.iter().zip(&record.x).map(|(y, x)| y - x));
+        for (i, (r, &period)) in records.iter().zip(&periods).enumerate() {
+            let s = sampled(&plant, period, settings.hold);
+            response(&s, &r.u, t[3 + 2 * i], t[4 + 2 * i], &mut buf);
+            out.extend(buf.iter().zip(&r.x).map(|(y, x)| y - x));
+        }
         out.iter().map(|r| r * r).sum()
     };
     // parameter scales for the finite differences and the step test
-    let x_scale = record
-        .x
-        .iter()
-        .fold(0.0f64, |a, x| a.max(x.abs()))
-        .max(1e-12);
-    let scale = [1.0, 1.0, 1.0, x_scale, x_scale * start.wn()];
+    let mut scale = vec![1.0; p];
+    for (i, r) in records.iter().enumerate() {
+        let x_scale = r.x.iter().fold(0.0f64, |a, x| a.max(x.abs())).max(1e-12);
+        scale[3 + 2 * i] = x_scale;
+        scale[4 + 2 * i] = x_scale * start.wn();
+    }
     let mut r0 = Vec::with_capacity(n);
     let mut cost = residuals(&theta, &mut r0);
     let mut lambda = 1e-3;
     let mut iterations = 0;
     let mut status = TimeDomainStatus::IterationCap;
-    let mut jac = vec![vec![0.0; n]; 5];
+    let mut jac = vec![vec![0.0; n]; p];
     let mut trial_r = Vec::with_capacity(n);
+    let (mut rp, mut rm) = (Vec::with_capacity(n), Vec::with_capacity(n));
     while iterations < settings.max_iterations {
         iterations += 1;
         // Jacobian by central differences (the initial-state columns are exact: linear)
-        for j in 0..5 {
+        for j in 0..p {
             let h = 1e-6 * scale[j];
-            let (mut tp, mut tm) = (theta, theta);
+            let (mut tp, mut tm) = (theta.clone(), theta.clone());
             tp[j] += h;
             tm[j] -= h;
-            let mut rp = Vec::with_capacity(n);
-            let mut rm = Vec::with_capacity(n);
             residuals(&tp, &mut rp);
             residuals(&tm, &mut rm);
             for (o, (a, b)) in jac[j].iter_mut().zip(rp.iter().zip(&rm)) {
                 *o = (a - b) / (2.0 * h);
             }
         }
-        // normal equations of the scaled problem (5 x 5, columns scaled to unit norm)
+        // normal equations of the scaled problem (columns scaled to unit norm)
         let norms: Vec<f64> = jac
             .iter()
             .map(|c| c.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-300))
             .collect();
-        let mut jtj = [[0.0; 5]; 5];
-        let mut jtr = [0.0; 5];
-        for a in 0..5 {
-            for b in 0..5 {
-                jtj[a][b] = jac[a].iter().zip(&jac[b]).map(|(x, y)| x * y).sum::<f64>()
-                    / (norms[a] * norms[b]);
-            }
-            jtr[a] = jac[a].iter().zip(&r0).map(|(x, y)| x * y).sum::<f64>() / norms[a];
-        }
+        let jtj = gram(&jac, Some(&norms));
+        let jtr: Vec<f64> = (0..p)
+            .map(|a| jac[a].iter().zip(&r0).map(|(x, y)| x * y).sum::<f64>() / norms[a])
+            .collect();
         let mut improved = false;
         for _ in 0..20 {
-            let mut m = jtj;
-            for (a, row) in m.iter_mut().enumerate() {
-                row[a] *= 1.0 + lambda;
+            let mut m = jtj.clone();
+            for a in 0..p {
+                m[(a, a)] *= 1.0 + lambda;
             }
-            let Some(d) = solve5(m, jtr) else {
+            let Some(d) = solve(&m, &jtr) else {
                 lambda *= 10.0;
                 continue;
             };
-            let mut trial = theta;
-            for a in 0..5 {
-                trial[a] -= d[a] / norms[a];
-            }
+            let trial: Vec<f64> = (0..p).map(|a| theta[a] - d[a] / norms[a]).collect();
             let c = residuals(&trial, &mut trial_r);
             if c.is_finite() && c <= cost {
                 let small =
-                    (0..5).all(|a| (d[a] / norms[a]).abs() <= settings.tolerance * scale[a]);
+                    (0..p).all(|a| (d[a] / norms[a]).abs() <= settings.tolerance * scale[a]);
                 theta = trial;
                 cost = c;
                 std::mem::swap(&mut r0, &mut trial_r);
@@ -284,19 +316,14 @@ pub fn time_domain_fit(
     let plant = plant_of(&theta);
     plant.validate()?;
     // standard errors: sigma^2 (J^T J)^{-1} in (ln m, ln c, ln k), times the parameter
-    let sigma2 = cost / (n as f64 - 5.0);
-    let mut jtj = [[0.0; 5]; 5];
-    for a in 0..5 {
-        for b in 0..5 {
-            jtj[a][b] = jac[a].iter().zip(&jac[b]).map(|(x, y)| x * y).sum::<f64>();
-        }
-    }
+    let sigma2 = cost / (n as f64 - p as f64).max(1.0);
+    let jtj = gram(&jac, None);
     let values = [plant.m, plant.c, plant.k];
     let mut std_errors = [f64::NAN; 3];
     for (a, se) in std_errors.iter_mut().enumerate() {
-        let mut e = [0.0; 5];
+        let mut e = vec![0.0; p];
         e[a] = 1.0;
-        *se = solve5(jtj, e).map_or(f64::NAN, |col| {
+        *se = solve(&jtj, &e).map_or(f64::NAN, |col| {
             (sigma2 * col[a]).max(0.0).sqrt() * values[a]
         });
     }
@@ -305,23 +332,51 @@ pub fn time_domain_fit(
             "the time-domain problem is singular: the record does not excite the plant".into(),
         ));
     }
+    // each record's residuals (r0 holds them at the solution, record after record)
+    let mut offset = 0;
+    let per_record = records
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let res = &r0[offset..offset + r.x.len()];
+            offset += r.x.len();
+            let mean = r.x.iter().sum::<f64>() / r.x.len() as f64;
+            let var: f64 = r.x.iter().map(|x| (x - mean).powi(2)).sum();
+            let err: f64 = res.iter().map(|e| e * e).sum();
+            RecordFit {
+                initial_state: [theta[3 + 2 * i], theta[4 + 2 * i]],
+                residual_rms: (err / res.len() as f64).sqrt(),
+                residual_max: res.iter().fold(0.0f64, |a, e| a.max(e.abs())),
+                fit_percent: 100.0 * (1.0 - (err / var.max(f64::MIN_POSITIVE)).sqrt()),
+            }
+        })
+        .collect();
     Ok(TimeDomainFit {
         plant,
         std_errors,
         initial_state: [theta[3], theta[4]],
         residual_rms: (cost / n as f64).sqrt(),
+        records: per_record,
         hold: settings.hold,
         iterations,
         status,
     })
 }
 
-/// Solves a 5 x 5 system (faer's LU); `None` if the solution is not finite (singular).
-fn solve5(a: [[f64; 5]; 5], b: [f64; 5]) -> Option<[f64; 5]> {
+/// `J^T J` of the columns `jac`, each scaled by `1 / norms` when given.
+fn gram(jac: &[Vec<f64>], norms: Option<&[f64]>) -> faer::Mat<f64> {
+    let p = jac.len();
+    faer::Mat::<f64>::from_fn(p, p, |a, b| {
+        let dot = jac[a].iter().zip(&jac[b]).map(|(x, y)| x * y).sum::<f64>();
+        norms.map_or(dot, |s| dot / (s[a] * s[b]))
+    })
+}
+
+/// Solves `a x = b` (faer's LU); `None` if the solution is not finite (singular).
+fn solve(a: &faer::Mat<f64>, b: &[f64]) -> Option<Vec<f64>> {
     use faer::linalg::solvers::Solve;
-    let m = faer::Mat::<f64>::from_fn(5, 5, |i, j| a[i][j]);
-    let rhs = faer::Mat::<f64>::from_fn(5, 1, |i, _| b[i]);
-    let x = m.partial_piv_lu().solve(&rhs);
-    let out = [x[(0, 0)], x[(1, 0)], x[(2, 0)], x[(3, 0)], x[(4, 0)]];
+    let rhs = faer::Mat::<f64>::from_fn(b.len(), 1, |i, _| b[i]);
+    let x = a.partial_piv_lu().solve(&rhs);
+    let out: Vec<f64> = (0..b.len()).map(|i| x[(i, 0)]).collect();
     out.iter().all(|v| v.is_finite()).then_some(out)
 }

@@ -56,3 +56,28 @@ pub fn validate(plant: &Plant, r: &Record) -> Result<Validation, IdentifyError> 
         simulated: sim,
     })
 }
+
+/// Simulates `plant` under the record's input as the rig applied it (`hold`, the exact sampled
+/// plant of section 11.2) from the record's first displacement at rest, and compares with the
+/// measured displacement. A record that is not uniformly sampled falls back to [`validate`]
+/// (linear between samples).
+pub fn validate_held(
+    plant: &Plant,
+    r: &Record,
+    hold: super::InputHold,
+) -> Result<Validation, IdentifyError> {
+    plant.validate()?;
+    let Ok(period) = super::sampling_period(r) else {
+        return validate(plant, r);
+    };
+    let s = super::time_domain::sampled(plant, period, hold);
+    let mut sim = Vec::with_capacity(r.x.len());
+    super::time_domain::response(&s, &r.u, r.x[0], 0.0, &mut sim);
+    let mean = r.x.iter().sum::<f64>() / r.x.len() as f64;
+    let err: f64 = r.x.iter().zip(&sim).map(|(a, b)| (a - b).powi(2)).sum();
+    let var: f64 = r.x.iter().map(|a| (a - mean).powi(2)).sum();
+    Ok(Validation {
+        fit_percent: 100.0 * (1.0 - (err / var.max(f64::MIN_POSITIVE)).sqrt()),
+        simulated: sim,
+    })
+}

@@ -227,7 +227,7 @@ pub fn perturbed_root(
 /// The certified root of the loop `(plant, law)` in the box `|Re s| <= 0.05 wd`,
 /// `|Im s - wd| <= 0.1 wd` around `i wd`; `None` unless exactly one simple root is verified
 /// there.
-pub(crate) fn root_near(
+pub fn root_near(
     plant: &Plant,
     law: &DrLaw,
     wd: f64,

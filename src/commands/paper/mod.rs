@@ -2,6 +2,7 @@
 //! them under `out/paper/`.
 
 mod experiments;
+mod identification;
 mod table;
 
 use experiments::paper_experiments;
@@ -37,6 +38,9 @@ struct PaperOutput {
     designs: Vec<Design>,
     /// Per design: the designed root, the decay margin and the roots above it.
     roots: Vec<DecayMargin>,
+    /// The identification step on synthetic records (Sec. IV-A), when the parameter file has
+    /// an `[experiment]`.
+    identification: Option<identification::PaperIdentification>,
     /// The paper's Gamma (Fig. 1) and where the designs sit on it.
     gamma: Gamma,
     table: Vec<Row>,
@@ -193,6 +197,17 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
     for line in &experiment_lines {
         println!("  {line}");
     }
+    let identified = match &config.experiment {
+        Some(_) => {
+            let (lines, id) = identification::paper_identification(&config, &designs)?;
+            println!("\nThe identification step (Sec. IV-A), on");
+            for line in &lines {
+                println!("  {line}");
+            }
+            Some(id)
+        }
+        None => None,
+    };
     let path = dir.join("design.json");
     let all_agree = table
         .iter()
@@ -227,6 +242,7 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
         experiment: config.experiment.clone(),
         designs,
         roots: margins,
+        identification: identified,
         gamma,
         table,
     };
