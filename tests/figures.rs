@@ -57,31 +57,36 @@ fn the_paper_figures_are_drawn_by_drtk_paper() {
     check(
         &p,
         "gamma",
-        (640, 460),
+        (640, 880),
         &[
-            ("b₁ = g₁/m (1/s²)", 1),
-            ("b₂ = g₂/m (1/s)", 1),
+            ("b₁ = g₁/m (1/s²)", 2),
+            ("b₂ = g₂/m (1/s)", 2),
             ("ωd = 13.823 rad/s", 1),
             ("ωd = 16.537 rad/s", 1),
             ("∂Γ", 1),
-        ],
-        2,
-    );
-    // experiment 1: both designs in both panels
-    check(
-        &p,
-        "experiment1",
-        (1280, 640),
-        &[
-            ("x (mm)", 1),
-            ("u (N)", 1),
-            ("t (s)", 2),
-            ("ωd = 13.823 rad/s", 2),
-            ("ωd = 16.537 rad/s", 2),
-            ("DR on", 2),
+            // the numbers of roots the curves move
+            ("1 root (s = 0)", 1),
+            ("2 roots", 2),
         ],
         4,
     );
+    // experiment 1: one figure per design, ideal and as implemented in both panels
+    for wd in ["13.823", "16.537"] {
+        check(
+            &p,
+            &format!("experiment1_wd{wd}"),
+            (1280, 640),
+            &[
+                ("x (mm)", 1),
+                ("u (N)", 1),
+                ("t (s)", 2),
+                ("ideal (continuous)", 2),
+                ("as implemented", 2),
+                ("DR on", 2),
+            ],
+            4,
+        );
+    }
     check(
         &p,
         "experiment2_w13.823",
@@ -102,7 +107,7 @@ fn the_paper_figures_are_drawn_by_drtk_paper() {
         "--out",
         again.to_str().unwrap(),
     ]));
-    for f in ["gamma.svg", "gamma.png", "experiment1.png"] {
+    for f in ["gamma.svg", "gamma.png", "experiment1_wd13.823.png"] {
         assert_eq!(
             std::fs::read(p.join(f)).unwrap(),
             std::fs::read(again.join(f)).unwrap(),

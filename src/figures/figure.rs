@@ -58,6 +58,10 @@ pub struct XyPanel {
     /// The series whose points (with the markers) set the axes' ranges; others are clipped
     /// (empty: every series).
     pub range_from: Vec<usize>,
+    /// An explicit view `((x0, x1), (y0, y1))` instead of the ranges of the data (a zoom).
+    pub view: Option<((f64, f64), (f64, f64))>,
+    /// Text placed at data coordinates (left end of the text at the point).
+    pub notes: Vec<((f64, f64), String)>,
 }
 
 /// A bar chart over categories.

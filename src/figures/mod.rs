@@ -43,23 +43,31 @@ pub fn gamma(csv: &Path, design_json: Option<&Path>) -> anyhow::Result<Figure> {
         by.entry(branch[i] as i64).or_default().push((b1[i], b2[i]));
     }
     let mut series = Vec::new();
+    let mut notes = Vec::new();
     if let Some(curve) = by.get(&0) {
         let mut closed = curve.clone();
         if let Some(&first) = curve.first() {
             closed.push(first); // the segment on b1 = -a^2
         }
         series.push(Series {
-            label: "∂Γ (boundary of Γ)".into(),
+            label: "∂Γ: crossing it moves 2 roots (±iω), 1 on b₁ = −a²".into(),
             points: closed,
             color: Some(0),
             dashed: false,
             fill: true,
         });
+        // the numbers of roots the curves move, written on them
+        if let (Some(&(lx, ly0)), Some(&(_, ly1))) = (curve.first(), curve.last()) {
+            notes.push(((lx, 0.5 * (ly0 + ly1)), " 1 root (s = 0)".to_string()));
+        }
+        if let Some(&(tx, ty)) = curve.get(curve.len() / 3) {
+            notes.push(((tx, ty), " 2 roots (±iω)".to_string()));
+        }
     }
     for (k, pts) in by.iter().filter(|(k, _)| **k > 0) {
         series.push(Series {
             label: if *k == 1 {
-                "further D-subdivision curves".into()
+                "further D-subdivision curves: 2 roots each".into()
             } else {
                 String::new()
             },
@@ -86,79 +94,136 @@ pub fn gamma(csv: &Path, design_json: Option<&Path>) -> anyhow::Result<Figure> {
             }
         }
     }
+    let overview = XyPanel {
+        x_label: "b₁ = g₁/m (1/s²)".into(),
+        y_label: "b₂ = g₂/m (1/s)".into(),
+        series: series.clone(),
+        // unlabelled here: the designs are a few pixels apart; the lower panel names them
+        markers: markers
+            .iter()
+            .map(|m| Marker {
+                label: String::new(),
+                ..m.clone()
+            })
+            .collect(),
+        notes,
+        // the region and the designs set the view; the further curves run off it
+        range_from: vec![0],
+        ..XyPanel::default()
+    };
+    let mut panels = vec![Panel::Xy(overview)];
+    // the designs' neighbourhood, where the paper's Fig. 1 is read: a second panel around them
+    // with the region's aspect (the full view shows them a few pixels apart)
+    if !markers.is_empty() {
+        let (full_x, full_y) = by.get(&0).map_or((1.0, 1.0), |c| {
+            let (xa, xb) = c
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                    (a.min(p.0), b.max(p.0))
+                });
+            let (ya, yb) = c
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                    (a.min(p.1), b.max(p.1))
+                });
+            ((xb - xa).max(1e-12), (yb - ya).max(1e-12))
+        });
+        let (mx0, mx1) = markers
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), m| {
+                (a.min(m.at.0), b.max(m.at.0))
+            });
+        let (my0, my1) = markers
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), m| {
+                (a.min(m.at.1), b.max(m.at.1))
+            });
+        let dx = (mx1 - mx0).max(0.02 * full_x);
+        let (x0, x1) = (mx0 - 2.5 * dx, mx1 + 2.5 * dx);
+        let half_y = (0.5 * (x1 - x0) * full_y / full_x).max(my1 - my0);
+        let ym = 0.5 * (my0 + my1);
+        panels.push(Panel::Xy(XyPanel {
+            x_label: "b₁ = g₁/m (1/s²), around the designs".into(),
+            y_label: "b₂ = g₂/m (1/s)".into(),
+            series: series
+                .iter()
+                .map(|s| Series {
+                    label: String::new(),
+                    ..s.clone()
+                })
+                .collect(),
+            markers,
+            view: Some(((x0, x1), (ym - half_y, ym + half_y))),
+            ..XyPanel::default()
+        }));
+    }
     Ok(Figure {
         name: "gamma".into(),
-        size: style::ONE_COLUMN,
-        panels: vec![Panel::Xy(XyPanel {
-            x_label: "b₁ = g₁/m (1/s²)".into(),
-            y_label: "b₂ = g₂/m (1/s)".into(),
-            series,
-            markers,
-            // the region and the designs set the view; the further curves run off it
-            range_from: vec![0],
-            ..XyPanel::default()
-        })],
+        size: (
+            style::ONE_COLUMN.0,
+            style::ONE_COLUMN.1 * panels.len() as u32 - 40 * (panels.len() as u32 - 1),
+        ),
+        panels,
     })
 }
 
-/// Experiment 1 (Figs. 4 and 5): position and control force of the SDOF DR for each design,
-/// ideal and, where `experiment1_wd<wd>_sampled.csv` lies beside it, as implemented.
-pub fn experiment1(files: &[(String, PathBuf)], switch_on: Option<f64>) -> anyhow::Result<Figure> {
-    let mut x = Vec::new();
-    let mut u = Vec::new();
-    for (i, (label, path)) in files.iter().enumerate() {
+/// Experiment 1 (Figs. 4 and 5): one figure per design, `experiment1_wd<wd>`, position and
+/// control force of the SDOF DR, ideal and, where `experiment1_wd<wd>_sampled.csv` lies beside
+/// it, as implemented (dashed), the switch-on marked.
+pub fn experiment1(
+    files: &[(String, PathBuf)],
+    switch_on: Option<f64>,
+) -> anyhow::Result<Vec<Figure>> {
+    let vlines: Vec<(f64, String)> = switch_on
+        .map(|s| (s, " DR on".to_string()))
+        .into_iter()
+        .collect();
+    let mut figures = Vec::new();
+    for (label, path) in files {
+        let mut x = Vec::new();
+        let mut u = Vec::new();
         let t = Table::read(path)?;
         let time = t.col("t")?;
         let pos: Vec<f64> = t.col("x")?.iter().map(|v| 1e3 * v).collect();
-        x.push(Series::line(
-            format!("ωd = {label} rad/s"),
-            zip(&time, &pos),
-            i,
-        ));
-        u.push(Series::line(
-            format!("ωd = {label} rad/s"),
-            zip(&time, &t.col("u")?),
-            i,
-        ));
-        // the sampled-data run beside it, dashed in the same colour
+        let ideal = format!("ωd = {label} rad/s, ideal (continuous)");
+        x.push(Series::line(ideal.clone(), zip(&time, &pos), 0));
+        u.push(Series::line(ideal, zip(&time, &t.col("u")?), 0));
+        // the sampled-data run over it, dashed
         let sampled = path.with_file_name(format!("experiment1_wd{label}_sampled.csv"));
         if sampled.exists() {
             let t = Table::read(&sampled)?;
             let time = t.col("t")?;
             let pos: Vec<f64> = t.col("x")?.iter().map(|v| 1e3 * v).collect();
-            let name = format!("ωd = {label} rad/s, sampled 1 kHz");
-            let mut a = Series::line(name.clone(), zip(&time, &pos), i);
+            let name = format!("ωd = {label} rad/s, as implemented (1 kHz, ZOH, 100 Hz filter)");
+            let mut a = Series::line(name.clone(), zip(&time, &pos), 1);
             a.dashed = true;
-            let mut b = Series::line(name, zip(&time, &t.col("u")?), i);
+            let mut b = Series::line(name, zip(&time, &t.col("u")?), 1);
             b.dashed = true;
             x.push(a);
             u.push(b);
         }
+        figures.push(Figure {
+            name: format!("experiment1_wd{label}"),
+            size: (style::TWO_COLUMN.0, 2 * style::PANEL_HEIGHT + 40),
+            panels: vec![
+                Panel::Xy(XyPanel {
+                    x_label: "t (s)".into(),
+                    y_label: "x (mm)".into(),
+                    series: x,
+                    vlines: vlines.clone(),
+                    ..XyPanel::default()
+                }),
+                Panel::Xy(XyPanel {
+                    x_label: "t (s)".into(),
+                    y_label: "u (N)".into(),
+                    series: u,
+                    vlines: vlines.clone(),
+                    ..XyPanel::default()
+                }),
+            ],
+        });
     }
-    let vlines: Vec<(f64, String)> = switch_on
-        .map(|s| (s, " DR on".to_string()))
-        .into_iter()
-        .collect();
-    Ok(Figure {
-        name: "experiment1".into(),
-        size: (style::TWO_COLUMN.0, 2 * style::PANEL_HEIGHT + 40),
-        panels: vec![
-            Panel::Xy(XyPanel {
-                x_label: "t (s)".into(),
-                y_label: "x (mm)".into(),
-                series: x,
-                vlines: vlines.clone(),
-                ..XyPanel::default()
-            }),
-            Panel::Xy(XyPanel {
-                x_label: "t (s)".into(),
-                y_label: "u (N)".into(),
-                series: u,
-                vlines,
-                ..XyPanel::default()
-            }),
-        ],
-    })
+    Ok(figures)
 }
 
 /// Experiment 2 (Figs. 6 and 7): the primary's and the absorber's displacement, passive
@@ -751,7 +816,7 @@ pub fn paper_figures(dir: &Path) -> anyhow::Result<Vec<Figure>> {
         }
     }
     if !exp1.is_empty() {
-        figs.push(experiment1(&exp1, switch("sdof"))?);
+        figs.extend(experiment1(&exp1, switch("sdof"))?);
     }
     for w in exp2 {
         let f = |kind: &str| dir.join(format!("experiment2_w{w}_{kind}.csv"));

@@ -93,9 +93,11 @@ where
         .map_err(err)
 }
 
-/// The legend, in the upper right (panels leave headroom for it).
+/// The legend at `position` (the emptiest corner, [`legend_corner`]; the upper right when the
+/// panel left headroom for it).
 fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
     chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
 ) -> anyhow::Result<()>
 where
     DB::ErrorType: 'static,
@@ -105,9 +107,69 @@ where
         .label_font((FONT, LEGEND))
         .background_style(WHITE.mix(0.85))
         .border_style(RGBColor(200, 200, 200))
-        .position(SeriesLabelPosition::UpperRight)
+        .position(position)
         .draw()
         .map_err(err)
+}
+
+/// The legend box's size in pixels: about 8.4 px per character of the longest label at the
+/// legend's font size, 60 px of sample line, padding and gap, 20 px a row and 36 px of
+/// padding and gap.
+fn legend_size(labels: &[&str]) -> (f64, f64) {
+    let chars = labels.iter().map(|l| l.chars().count()).max().unwrap_or(0);
+    // with the gap plotters leaves between the box and the plot's corner
+    (
+        60.0 + 8.4 * chars as f64 * LEGEND as f64 / 15.0,
+        36.0 + 20.0 * labels.len() as f64,
+    )
+}
+
+/// The corner of the plot whose legend-sized box covers the fewest points of the curves
+/// (segments sampled at 1/200 of the plot), preferring upper right, upper left, lower
+/// right, lower left on ties; `None` if every corner covers data. Points are given in plot
+/// fractions `(u, v)`, `v` upwards.
+fn legend_corner(curves: &[Vec<(f64, f64)>], box_frac: (f64, f64)) -> Option<SeriesLabelPosition> {
+    let (fw, fh) = box_frac;
+    let corners = [
+        (
+            SeriesLabelPosition::UpperRight,
+            (1.0 - fw, 1.0),
+            (1.0 - fh, 1.0),
+        ),
+        (SeriesLabelPosition::UpperLeft, (0.0, fw), (1.0 - fh, 1.0)),
+        (SeriesLabelPosition::LowerRight, (1.0 - fw, 1.0), (0.0, fh)),
+        (SeriesLabelPosition::LowerLeft, (0.0, fw), (0.0, fh)),
+    ];
+    if fw >= 0.95 || fh >= 0.95 {
+        return None;
+    }
+    let mut hits = [0usize; 4];
+    for c in curves {
+        for w in c.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let steps = ((b.0 - a.0).abs().max((b.1 - a.1).abs()) * 200.0)
+                .ceil()
+                .min(400.0) as usize;
+            for k in 0..=steps.max(1) {
+                let f = k as f64 / steps.max(1) as f64;
+                let (u, v) = (a.0 + f * (b.0 - a.0), a.1 + f * (b.1 - a.1));
+                for (i, (_, (u0, u1), (v0, v1))) in corners.iter().enumerate() {
+                    if u >= *u0 && u <= *u1 && v >= *v0 && v <= *v1 {
+                        hits[i] += 1;
+                    }
+                }
+            }
+        }
+        if c.len() == 1 {
+            let (u, v) = c[0];
+            for (i, (_, (u0, u1), (v0, v1))) in corners.iter().enumerate() {
+                if u >= *u0 && u <= *u1 && v >= *v0 && v <= *v1 {
+                    hits[i] += 1;
+                }
+            }
+        }
+    }
+    (0..4).find(|&i| hits[i] == 0).map(|i| corners[i].0.clone())
 }
 
 fn shape(s: &Series) -> ShapeStyle {
@@ -151,13 +213,58 @@ where
     };
     let (y0, mut y1) =
         range(ys).ok_or_else(|| anyhow!("no finite data to draw, or values beyond +-1e150"))?;
-    // headroom above the data for the legend, so that it hides none of it: the legend's
-    // height (about 19 px a row) as a fraction f of the plot's, then y1 += range f / (1 - f)
-    let entries = p.series.iter().filter(|s| !s.label.is_empty()).count();
-    if entries > 0 {
-        let plot = (area.dim_in_pixel().1 as f64 - 76.0).max(60.0);
-        let f = ((20.0 + 19.0 * entries as f64) / plot).min(0.6);
-        y1 += (y1 - y0) * f / (1.0 - f);
+    let (x0, x1, y0) = match p.view {
+        Some(((a, b), (c, d))) => {
+            y1 = d;
+            (a, b, c)
+        }
+        None => (x0, x1, y0),
+    };
+    // the legend in the emptiest corner; if every corner covers data, headroom above the data
+    // for it (its height as a fraction f of the plot's, then y1 += range f / (1 - f))
+    let labels: Vec<&str> = p
+        .series
+        .iter()
+        .filter(|s| !s.label.is_empty())
+        .map(|s| s.label.as_str())
+        .collect();
+    let (w_px, h_px) = area.dim_in_pixel();
+    let plot = (
+        (w_px as f64 - 120.0).max(60.0),
+        (h_px as f64 - 76.0).max(60.0),
+    );
+    let mut position = SeriesLabelPosition::UpperRight;
+    if !labels.is_empty() {
+        let (lw, lh) = legend_size(&labels);
+        let fx = |x: f64| {
+            if p.log_x {
+                (x.ln() - x0.ln()) / (x1.ln() - x0.ln())
+            } else {
+                (x - x0) / (x1 - x0)
+            }
+        };
+        let curves: Vec<Vec<(f64, f64)>> = p
+            .series
+            .iter()
+            .map(|s| {
+                decimate(&s.points, 2000)
+                    .iter()
+                    .map(|&(x, y)| (fx(x), (y - y0) / (y1 - y0)))
+                    .collect()
+            })
+            .chain(
+                p.markers
+                    .iter()
+                    .map(|m| vec![(fx(m.at.0), (m.at.1 - y0) / (y1 - y0))]),
+            )
+            .collect();
+        match legend_corner(&curves, (lw / plot.0, lh / plot.1)) {
+            Some(corner) => position = corner,
+            None => {
+                let f = ((20.0 + 19.0 * labels.len() as f64) / plot.1).min(0.6);
+                y1 += (y1 - y0) * f / (1.0 - f);
+            }
+        }
     }
     let mut builder = ChartBuilder::on(area);
     builder
@@ -177,11 +284,11 @@ where
             )
             .map_err(err)?;
         mesh_style(&mut chart, &p.x_label, &p.y_label)?;
-        xy_contents(&mut chart, p, (y0, y1))
+        xy_contents(&mut chart, p, (y0, y1), position)
     } else {
         let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(err)?;
         mesh_style(&mut chart, &p.x_label, &p.y_label)?;
-        xy_contents(&mut chart, p, (y0, y1))
+        xy_contents(&mut chart, p, (y0, y1), position)
     }
 }
 
@@ -189,12 +296,15 @@ fn xy_contents<'a, DB: DrawingBackend + 'a, X>(
     chart: &mut ChartContext<'a, DB, Cartesian2d<X, plotters::coord::types::RangedCoordf64>>,
     p: &XyPanel,
     (y0, y1): (f64, f64),
+    position: SeriesLabelPosition,
 ) -> anyhow::Result<()>
 where
     X: Ranged<ValueType = f64>,
     DB::ErrorType: 'static,
 {
     let xr = chart.x_range();
+    // guides first, so that the data's lines lie above them
+    guides(chart, p, (y0, y1))?;
     for s in &p.series {
         let pts = decimate(&s.points, 4000);
         let st = shape(s);
@@ -233,6 +343,57 @@ where
             }
         }
     }
+    // labels below and right of their points (away from the boundary a design sits on from
+    // inside), each moved down until its box clears the ones placed before it
+    let mut boxes: Vec<(i32, i32, i32, i32)> = Vec::new();
+    for m in &p.markers {
+        let (px, py) = chart.backend_coord(&m.at);
+        let mut dy = 8;
+        if !m.label.is_empty() {
+            let w = (8.4 * m.label.chars().count() as f64) as i32;
+            let overlaps = |y: i32, boxes: &[(i32, i32, i32, i32)]| {
+                boxes.iter().any(|&(x0, y0, x1, y1)| {
+                    px + 10 < x1 && px + 10 + w > x0 && y < y1 && y + 18 > y0
+                })
+            };
+            while overlaps(py + dy, &boxes) {
+                dy += 18;
+            }
+            boxes.push((px + 10, py + dy, px + 10 + w, py + dy + 18));
+        }
+        chart
+            .draw_series(std::iter::once(
+                EmptyElement::at(m.at)
+                    + Circle::new((0, 0), 5, BLACK.filled())
+                    + Text::new(m.label.clone(), (10, dy), (FONT, LEGEND).into_font()),
+            ))
+            .map_err(err)?;
+    }
+    for ((x, y), text) in &p.notes {
+        chart
+            .draw_series(std::iter::once(Text::new(
+                text.clone(),
+                (*x, *y),
+                (FONT, LEGEND).into_font(),
+            )))
+            .map_err(err)?;
+    }
+    if p.series.iter().any(|s| !s.label.is_empty()) {
+        legend(chart, position)?;
+    }
+    Ok(())
+}
+
+/// The panel's vertical and horizontal guides with their labels.
+fn guides<'a, DB: DrawingBackend + 'a, X>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, plotters::coord::types::RangedCoordf64>>,
+    p: &XyPanel,
+    (y0, y1): (f64, f64),
+) -> anyhow::Result<()>
+where
+    X: Ranged<ValueType = f64>,
+    DB::ErrorType: 'static,
+{
     for (x, label) in &p.vlines {
         let st = GUIDE.stroke_width(1);
         chart
@@ -264,20 +425,6 @@ where
                 )))
                 .map_err(err)?;
         }
-    }
-    for (i, m) in p.markers.iter().enumerate() {
-        // labels stacked below their points, so that close markers stay readable
-        let label = m.label.clone();
-        chart
-            .draw_series(std::iter::once(
-                EmptyElement::at(m.at)
-                    + Circle::new((0, 0), 5, BLACK.filled())
-                    + Text::new(label, (10, -26 - 18 * i as i32), (FONT, LEGEND).into_font()),
-            ))
-            .map_err(err)?;
-    }
-    if p.series.iter().any(|s| !s.label.is_empty()) {
-        legend(chart)?;
     }
     Ok(())
 }
@@ -383,7 +530,7 @@ where
                     style::color(1).stroke_width(LINE),
                 )
             });
-        legend(&mut chart)?;
+        legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     }
     Ok(())
 }
@@ -447,6 +594,52 @@ where
     zs.sort_by(f64::total_cmp);
     let q = |f: f64| zs[((f * (zs.len() - 1) as f64).round() as usize).min(zs.len() - 1)];
     let (zlo, zhi) = (q(0.02), q(0.98));
+    // the legend in a strip above the map, which its cells fill: outside the data
+    let censored = p.cells.iter().any(|c| c.2 == f64::NEG_INFINITY) && !p.censored_label.is_empty();
+    let curve_labels: Vec<&str> = p
+        .curves
+        .iter()
+        .filter(|s| !s.label.is_empty())
+        .map(|s| s.label.as_str())
+        .collect();
+    let rows = curve_labels.len() + usize::from(censored);
+    let (strip, area) = area.split_vertically(if rows > 0 { 12 + 22 * rows as i32 } else { 0 });
+    let mut row = 0;
+    let entry_y = |row: usize| 14 + 22 * row as i32;
+    if censored {
+        let y = entry_y(row);
+        strip
+            .draw(&Rectangle::new(
+                [(96, y - 7), (118, y + 7)],
+                RGBColor(190, 190, 190).filled(),
+            ))
+            .map_err(err)?;
+        strip
+            .draw(&Text::new(
+                p.censored_label.clone(),
+                (126, y - 9),
+                (FONT, LEGEND).into_font(),
+            ))
+            .map_err(err)?;
+        row += 1;
+    }
+    for label in &curve_labels {
+        let y = entry_y(row);
+        strip
+            .draw(&PathElement::new(
+                vec![(96, y), (118, y)],
+                BLACK.stroke_width(LINE + 1),
+            ))
+            .map_err(err)?;
+        strip
+            .draw(&Text::new(
+                label.to_string(),
+                (126, y - 9),
+                (FONT, LEGEND).into_font(),
+            ))
+            .map_err(err)?;
+        row += 1;
+    }
     let (main, bar) = area.split_horizontally(area.dim_in_pixel().0 as i32 - 150);
     let (x0, x1) = (half(&xs, 0).0, half(&xs, xs.len() - 1).1);
     let (y0, y1) = (half(&ys, 0).0, half(&ys, ys.len() - 1).1);
@@ -481,30 +674,13 @@ where
             Rectangle::new([(xa, ya), (xb, yb)], c.filled())
         }))
         .map_err(err)?;
-    if p.cells.iter().any(|c| c.2 == f64::NEG_INFINITY) && !p.censored_label.is_empty() {
-        chart
-            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
-            .map_err(err)?
-            .label(p.censored_label.clone())
-            .legend(|(x, y)| {
-                Rectangle::new(
-                    [(x, y - 6), (x + 22, y + 6)],
-                    RGBColor(190, 190, 190).filled(),
-                )
-            });
-    }
     for s in &p.curves {
-        let st = BLACK.stroke_width(LINE + 1);
-        let anno = chart
-            .draw_series(LineSeries::new(s.points.clone(), st))
+        chart
+            .draw_series(LineSeries::new(
+                s.points.clone(),
+                BLACK.stroke_width(LINE + 1),
+            ))
             .map_err(err)?;
-        if !s.label.is_empty() {
-            anno.label(s.label.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], st));
-        }
-    }
-    if p.curves.iter().any(|s| !s.label.is_empty()) {
-        legend(&mut chart)?;
     }
     // the colour bar
     // the bar beside the plot, its ticks and label on its far side (not between bar and plot)
