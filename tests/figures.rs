@@ -80,8 +80,8 @@ fn the_paper_figures_are_drawn_by_drtk_paper() {
                 ("x (mm)", 1),
                 ("u (N)", 1),
                 ("t (s)", 2),
-                ("ideal (continuous)", 2),
-                ("as implemented", 2),
+                ("ideal, ωd", 2),
+                ("sampled at 1 kHz", 2),
                 ("DR on", 2),
             ],
             4,
@@ -139,6 +139,48 @@ fn the_paper_figures_are_drawn_by_drtk_paper() {
         std::fs::read(bare.join("gamma.png")).unwrap()
     );
     assert!(!bare.join("gamma.svg").exists());
+    // one-column and two-column sizes, and every figure's data beside it as CSV: the curves
+    // at full resolution (the gamma polygon's vertices as in gamma.csv), finite numbers only
+    let sized = dir.join("sized");
+    for (size, width) in [("one-column", 640), ("two-column", 1280)] {
+        let out = sized.join(size);
+        ok(&drtk(&[
+            "figures",
+            "--from",
+            p.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--size",
+            size,
+        ]));
+        for name in ["gamma", "experiment1_wd13.823", "experiment2_w16.537"] {
+            let (w, h, _, _) = png_stats(&out.join(format!("{name}.png")));
+            assert_eq!(w, width, "{size} {name}");
+            assert!(h >= 480 && h <= 920, "{size} {name}: height {h}");
+        }
+    }
+    let data = std::fs::read_to_string(sized.join("one-column/gamma.data.csv")).unwrap();
+    let mut lines = data.lines();
+    assert_eq!(lines.next(), Some("panel,kind,series,label,x,y,z"));
+    let gamma_rows = std::fs::read_to_string(p.join("gamma.csv"))
+        .unwrap()
+        .lines()
+        .filter(|l| l.starts_with("0,"))
+        .count();
+    let boundary = data.lines().filter(|l| l.starts_with("0,line,0,")).count();
+    // the polygon closed by its first vertex
+    assert_eq!(boundary, gamma_rows + 1);
+    for l in data.lines().skip(1) {
+        for field in l.rsplit(',').take(3) {
+            assert!(
+                field.is_empty() || field.parse::<f64>().is_ok_and(f64::is_finite),
+                "{l}"
+            );
+        }
+    }
+    let out = drtk(&["figures", "--from", p.to_str().unwrap(), "--size", "10x10"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--size '10x10'"));
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -220,7 +262,7 @@ fn every_other_figure_renders_from_small_fixtures() {
         "--out",
         out.to_str().unwrap(),
     ]));
-    assert_eq!(text.lines().count(), 12, "{text}"); // 6 figures, 2 formats
+    assert_eq!(text.lines().count(), 18, "{text}"); // 6 figures, 2 formats and the data
     check(
         &out.join("sens"),
         "sensitivity",

@@ -19,6 +19,10 @@ pub struct FiguresCommand {
     /// Formats, comma-separated: svg, png.
     #[arg(long, default_value = "svg,png")]
     format: String,
+    /// Figure size: one-column (640 px wide), two-column (1280 px wide) or WxH pixels; by
+    /// default each figure's own. Every figure's data is also written as <name>.data.csv.
+    #[arg(long, value_name = "one-column|two-column|WxH")]
+    size: Option<crate::figures::figure::FigureSize>,
 }
 
 /// Parses `svg,png`.
@@ -48,7 +52,8 @@ pub fn run(cmd: &FiguresCommand) -> anyhow::Result<bool> {
         return Ok(true);
     }
     for (rel, fig) in &figures {
-        let drawn = render(fig, &cmd.out.join(rel), &formats).with_context(|| {
+        let fig = fig.resized(cmd.size.unwrap_or_default());
+        let drawn = render(&fig, &cmd.out.join(rel), &formats).with_context(|| {
             format!("figure {} from {}", fig.name, cmd.from.join(rel).display())
         })?;
         for path in drawn {

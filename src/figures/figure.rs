@@ -148,3 +148,66 @@ impl Format {
         }
     }
 }
+
+/// A figure size asked for on the command line (`--size`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FigureSize {
+    /// Each figure's own size.
+    #[default]
+    Own,
+    /// One journal column, [`super::style::ONE_COLUMN`]'s width.
+    OneColumn,
+    /// Two columns, [`super::style::TWO_COLUMN`]'s width.
+    TwoColumn,
+    /// Width and height in pixels.
+    Pixels(u32, u32),
+}
+
+impl std::str::FromStr for FigureSize {
+    type Err = String;
+    /// `one-column`, `two-column`, or `WxH` in pixels (each 200 to 8000).
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "one-column" => Ok(Self::OneColumn),
+            "two-column" => Ok(Self::TwoColumn),
+            other => {
+                let bad = || {
+                    format!(
+                        "--size '{other}': expected one-column, two-column or WxH in pixels (each 200 to 8000)"
+                    )
+                };
+                let (w, h) = other.split_once('x').ok_or_else(bad)?;
+                let (w, h): (u32, u32) =
+                    (w.parse().map_err(|_| bad())?, h.parse().map_err(|_| bad())?);
+                if !(200..=8000).contains(&w) || !(200..=8000).contains(&h) {
+                    return Err(bad());
+                }
+                Ok(Self::Pixels(w, h))
+            }
+        }
+    }
+}
+
+impl Figure {
+    /// The figure at `size`: a column width keeps the figure's aspect with each panel between
+    /// 240 and 460 pixels high (the layout's label areas are fixed in pixels, so a narrow
+    /// figure does not shrink its text).
+    pub fn resized(&self, size: FigureSize) -> Figure {
+        let n = self.panels.len().max(1) as f64;
+        let (w0, h0) = (self.size.0 as f64, self.size.1 as f64);
+        let to_width = |w: u32| {
+            let h = (h0 * w as f64 / w0).clamp(240.0 * n, 460.0 * n);
+            (w, h.round() as u32)
+        };
+        let size = match size {
+            FigureSize::Own => self.size,
+            FigureSize::OneColumn => to_width(super::style::ONE_COLUMN.0),
+            FigureSize::TwoColumn => to_width(super::style::TWO_COLUMN.0),
+            FigureSize::Pixels(w, h) => (w, h),
+        };
+        Figure {
+            size,
+            ..self.clone()
+        }
+    }
+}

@@ -13,6 +13,7 @@
 //! | `frf`                      | `frf.csv` (`drtk identify --out`)                        |
 //! | `root_map`                 | `zero_levels.csv` and `roots.json` (`drtk roots --out`)   |
 
+pub mod data;
 pub mod figure;
 pub mod render;
 pub mod scale;
@@ -185,7 +186,7 @@ pub fn experiment1(
         let t = Table::read(path)?;
         let time = t.col("t")?;
         let pos: Vec<f64> = t.col("x")?.iter().map(|v| 1e3 * v).collect();
-        let ideal = format!("ωd = {label} rad/s, ideal (continuous)");
+        let ideal = format!("ideal, ωd = {label} rad/s");
         x.push(Series::line(ideal.clone(), zip(&time, &pos), 0));
         u.push(Series::line(ideal, zip(&time, &t.col("u")?), 0));
         // the sampled-data run over it, dashed
@@ -194,7 +195,7 @@ pub fn experiment1(
             let t = Table::read(&sampled)?;
             let time = t.col("t")?;
             let pos: Vec<f64> = t.col("x")?.iter().map(|v| 1e3 * v).collect();
-            let name = format!("ωd = {label} rad/s, as implemented (1 kHz, ZOH, 100 Hz filter)");
+            let name = "sampled at 1 kHz (ZOH, filter)".to_string();
             let mut a = Series::line(name.clone(), zip(&time, &pos), 1);
             a.dashed = true;
             let mut b = Series::line(name, zip(&time, &t.col("u")?), 1);
@@ -804,13 +805,14 @@ pub fn paper_figures(dir: &Path) -> anyhow::Result<Vec<Figure>> {
         if let Some(wd) = name
             .strip_prefix("experiment1_wd")
             .and_then(|s| s.strip_suffix(".csv"))
-            .filter(|s| !s.ends_with("_sampled"))
+            .filter(|s| s.parse::<f64>().is_ok())
         {
             exp1.push((wd.to_string(), p.clone()));
         }
         if let Some(w) = name
             .strip_prefix("experiment2_w")
             .and_then(|s| s.strip_suffix("_dr.csv"))
+            .filter(|s| s.parse::<f64>().is_ok())
         {
             exp2.push(w.to_string());
         }
@@ -866,7 +868,11 @@ pub fn discover(from: &Path) -> anyhow::Result<Vec<(PathBuf, Figure)>> {
         }
         for p in entries
             .iter()
-            .filter(|p| p.extension().is_some_and(|x| x == "csv"))
+            // a figure's own data (`<name>.data.csv`) is not a result
+            .filter(|p| {
+                p.extension().is_some_and(|x| x == "csv")
+                    && !p.to_string_lossy().ends_with(".data.csv")
+            })
         {
             let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
             let stem = p.file_stem().and_then(|n| n.to_str()).unwrap_or("map");

@@ -12,7 +12,8 @@ fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
     anyhow!("drawing failed: {e:?}")
 }
 
-/// Writes `fig` in each format into `dir`; returns the files written.
+/// Writes `fig` in each format into `dir`, and its data as `<name>.data.csv`; returns the
+/// files written.
 pub fn render(fig: &Figure, dir: &Path, formats: &[Format]) -> anyhow::Result<Vec<PathBuf>> {
     style::init();
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
@@ -48,6 +49,10 @@ pub fn render(fig: &Figure, dir: &Path, formats: &[Format]) -> anyhow::Result<Ve
         }
         written.push(path);
     }
+    // the figure's data beside it, to re-plot it elsewhere
+    let data = dir.join(super::data::file_name(fig));
+    crate::output::write_file(&data, &super::data::to_csv(fig)?)?;
+    written.push(data);
     Ok(written)
 }
 
@@ -257,6 +262,12 @@ where
                     .iter()
                     .map(|m| vec![(fx(m.at.0), (m.at.1 - y0) / (y1 - y0))]),
             )
+            // the guides' labels at the top of the plot are obstacles too
+            .chain(p.vlines.iter().map(|(x, label)| {
+                let u = fx(*x);
+                let du = 8.4 * label.chars().count() as f64 / plot.0;
+                vec![(u, 0.97), (u + du, 0.97)]
+            }))
             .collect();
         match legend_corner(&curves, (lw / plot.0, lh / plot.1)) {
             Some(corner) => position = corner,
@@ -356,8 +367,16 @@ where
                     px + 10 < x1 && px + 10 + w > x0 && y < y1 && y + 18 > y0
                 })
             };
+            // above the point where below would leave the plot (a root on the real axis)
+            let bottom = chart.backend_coord(&(m.at.0, y0)).1;
+            let step = if py + dy + 18 > bottom {
+                dy = -26;
+                -18
+            } else {
+                18
+            };
             while overlaps(py + dy, &boxes) {
-                dy += 18;
+                dy += step;
             }
             boxes.push((px + 10, py + dy, px + 10 + w, py + dy + 18));
         }

@@ -28,6 +28,10 @@ pub struct PaperCommand {
     /// Parameter file to use instead of the built-in data/paper.toml.
     #[arg(long, value_name = "FILE")]
     config: Option<PathBuf>,
+    /// Figure size: one-column (640 px wide), two-column (1280 px wide) or WxH pixels; by
+    /// default each figure's own.
+    #[arg(long, value_name = "one-column|two-column|WxH")]
+    size: Option<crate::figures::figure::FigureSize>,
 }
 
 /// Everything `drtk paper` writes to `design.json`.
@@ -236,7 +240,7 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
             sig(g.distance_to_polygon, 2)
         );
     }
-    let structure_ok = paper_structure(&dir.join("structure"))?;
+    let structure_ok = paper_structure(&dir.join("structure"), cmd.size.unwrap_or_default())?;
     let output = PaperOutput {
         tool_version: env!("CARGO_PKG_VERSION"),
         experiment: config.experiment.clone(),
@@ -255,7 +259,8 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
     for f in &figures {
         use crate::figures::figure::Format;
         use crate::figures::render::render;
-        drawn.extend(render(f, &dir, &[Format::Svg, Format::Png])?);
+        let f = f.resized(cmd.size.unwrap_or_default());
+        drawn.extend(render(&f, &dir, &[Format::Svg, Format::Png])?);
     }
     println!(
         "\nFigures (Fig. 1, Figs. 4 to 7) in {}: {}",
@@ -284,7 +289,10 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
 /// The shipped non-collocated example (data/structures/three_carts.toml, embedded so that the
 /// command runs from anywhere): design, certified branches, the target's residual in the
 /// frequency response and in simulation, and its two figures.
-fn paper_structure(dir: &std::path::Path) -> anyhow::Result<bool> {
+fn paper_structure(
+    dir: &std::path::Path,
+    size: crate::figures::figure::FigureSize,
+) -> anyhow::Result<bool> {
     use crate::commands::structure::{StructureArgs, design_with, write_study};
     let name = std::path::Path::new("data/structures/three_carts.toml");
     let text = include_str!("../../../data/structures/three_carts.toml");
@@ -320,7 +328,7 @@ fn paper_structure(dir: &std::path::Path) -> anyhow::Result<bool> {
     for f in &crate::figures::structure_figures(dir)? {
         use crate::figures::figure::Format;
         drawn.extend(crate::figures::render::render(
-            f,
+            &f.resized(size),
             dir,
             &[Format::Svg, Format::Png],
         )?);
