@@ -156,7 +156,7 @@ fn the_paper_figures_are_drawn_by_drtk_paper() {
         for name in ["gamma", "experiment1_wd13.823", "experiment2_w16.537"] {
             let (w, h, _, _) = png_stats(&out.join(format!("{name}.png")));
             assert_eq!(w, width, "{size} {name}");
-            assert!(h >= 480 && h <= 920, "{size} {name}: height {h}");
+            assert!((480..=920).contains(&h), "{size} {name}: height {h}");
         }
     }
     let data = std::fs::read_to_string(sized.join("one-column/gamma.data.csv")).unwrap();

@@ -90,5 +90,5 @@ pub fn to_csv(fig: &Figure) -> anyhow::Result<Vec<u8>> {
             }
         }
     }
-    Ok(w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))?)
+    w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
 }
