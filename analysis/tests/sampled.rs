@@ -194,20 +194,9 @@ fn the_latency_limit_is_where_the_compensated_loop_matrix_turns_unstable() {
             g2: c.g2,
             ..d.clone()
         };
-        let m = analysis::simulate::transition_matrix(&compensated, &lp);
-        let n = m.nrows();
-        let fm = faer::Mat::<f64>::from_fn(n, n, |i, j| m[[i, j]]);
-        let mut z: Vec<num_complex::Complex64> = fm
-            .eigenvalues()
-            .unwrap()
-            .iter()
-            .map(|e| num_complex::Complex64::new(e.re, e.im))
-            .collect();
+        let mut z = loop_eigenvalues(&compensated, &lp);
         for target in [c.after.z, c.after.z.conj()] {
-            let i = (0..z.len())
-                .min_by(|&a, &b| (z[a] - target).norm().total_cmp(&(z[b] - target).norm()))
-                .unwrap();
-            z.swap_remove(i);
+            remove_nearest(&mut z, target);
         }
         let top = z
             .iter()
@@ -229,9 +218,7 @@ fn the_latency_limit_is_where_the_compensated_loop_matrix_turns_unstable() {
 #[test]
 fn at_8_and_16_khz_the_enclosed_roots_agree_with_the_loop_matrix() {
     use analysis::plant::Plant;
-    use analysis::simulate::{
-        SampledLoop, SampledSpec, VelocityEstimate, evaluate_sampled, transition_matrix,
-    };
+    use analysis::simulate::{SampledLoop, SampledSpec, VelocityEstimate, evaluate_sampled};
     let plant = Plant::new(1.861, 2.495, 355.6).unwrap();
     for wd in [13.823, 16.537] {
         let d = design(&plant, &DesignInput::new(0.012, wd)).unwrap();
@@ -252,31 +239,16 @@ fn at_8_and_16_khz_the_enclosed_roots_agree_with_the_loop_matrix() {
                     latency,
                     ..SampledLoop::for_design(&d, 1.0 / fs, velocity).unwrap()
                 };
-                let m = transition_matrix(&d, &lp);
-                let n = m.nrows();
-                let fm = faer::Mat::<f64>::from_fn(n, n, |i, j| m[[i, j]]);
-                let mut z: Vec<num_complex::Complex64> = fm
-                    .eigenvalues()
-                    .unwrap()
-                    .iter()
-                    .map(|e| num_complex::Complex64::new(e.re, e.im))
-                    .collect();
+                let mut z = loop_eigenvalues(&d, &lp);
                 let g = p.sampled_growth_rate.unwrap();
                 let pair = num_complex::Complex64::from_polar(
                     (g / fs).exp(),
                     p.sampled_frequency.unwrap() / fs,
                 );
                 for target in [pair, pair.conj()] {
-                    let i = (0..z.len())
-                        .min_by(|&a, &b| (z[a] - target).norm().total_cmp(&(z[b] - target).norm()))
-                        .unwrap();
                     // the pair itself: |z| to the eigenvalues' rounding, ~1e-10
-                    assert!(
-                        (z[i] - target).norm() < 1e-8,
-                        "{wd} {fs}: {} vs {target}",
-                        z[i]
-                    );
-                    z.swap_remove(i);
+                    let e = remove_nearest(&mut z, target);
+                    assert!((e - target).norm() < 1e-8, "{wd} {fs}: {e} vs {target}");
                 }
                 let top = z
                     .iter()
@@ -292,4 +264,28 @@ fn at_8_and_16_khz_the_enclosed_roots_agree_with_the_loop_matrix() {
             }
         }
     }
+}
+
+/// Every eigenvalue of the sampled loop's transition matrix (faer, dense): an independent
+/// computation of the roots the polynomial methods find.
+fn loop_eigenvalues(d: &analysis::design::Design, lp: &SampledLoop) -> Vec<num_complex::Complex64> {
+    let m = analysis::simulate::transition_matrix(d, lp);
+    let n = m.nrows();
+    let fm = faer::Mat::<f64>::from_fn(n, n, |i, j| m[[i, j]]);
+    fm.eigenvalues()
+        .unwrap()
+        .iter()
+        .map(|e| num_complex::Complex64::new(e.re, e.im))
+        .collect()
+}
+
+/// Removes and returns the value of `z` nearest `target`.
+fn remove_nearest(
+    z: &mut Vec<num_complex::Complex64>,
+    target: num_complex::Complex64,
+) -> num_complex::Complex64 {
+    let i = (0..z.len())
+        .min_by(|&a, &b| (z[a] - target).norm().total_cmp(&(z[b] - target).norm()))
+        .unwrap();
+    z.swap_remove(i)
 }
