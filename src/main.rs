@@ -26,6 +26,7 @@ macro_rules! print {
 mod commands;
 mod config;
 mod figures;
+mod implementation;
 mod inputs;
 mod io;
 mod output;

@@ -54,8 +54,8 @@ pub struct MapCommand {
     #[arg(long, value_name = "FILE", default_value = "out/map.csv")]
     out: PathBuf,
     /// Also evaluate every point as the sampled controller implements it:
-    /// `fs=HZ[,fc=HZ][,velocity=filter|difference|exact][,latency=N]` (default fc=100,
-    /// velocity=filter, latency=0; docs/theory.md 9.5). Adds the columns sampled_growth_rate,
+    /// `fs=HZ[,fc=HZ|none|exact][,velocity=filter|difference|exact][,latency=N]` (default
+    /// fc=100, velocity=filter, latency=0; docs/theory.md 9.5). Adds the columns sampled_growth_rate,
     /// sampled_frequency, sampled_decay_margin, sampled_outside_count, sampled_is_dr,
     /// compensable, sampled_status.
     #[arg(long, value_name = "SPEC")]
@@ -88,61 +88,11 @@ struct Summary {
     seconds: f64,
 }
 
-/// Parses `fs=1000,fc=100,velocity=filter,latency=0`.
+/// Parses `fs=1000,fc=100,velocity=filter,latency=0`: one implementation
+/// ([`crate::implementation`], the paper's 100 Hz filter by default).
 pub fn parse_sampled(text: &str) -> anyhow::Result<SampledSpec> {
-    let bad = |why: String| anyhow!("--sampled '{text}': {why}");
-    let (mut fs, mut fc, mut velocity, mut latency) = (None, 100.0, "filter".to_string(), 0usize);
-    for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
-        let (key, value) = part
-            .split_once('=')
-            .ok_or_else(|| bad(format!("'{part}' is not key=value")))?;
-        let number = || -> anyhow::Result<f64> {
-            let x: f64 = value
-                .parse()
-                .map_err(|_| bad(format!("{key} = '{value}' is not a number")))?;
-            if x.is_finite() && x > 0.0 {
-                Ok(x)
-            } else {
-                Err(bad(format!("{key} = {value}: must be finite and > 0")))
-            }
-        };
-        match key {
-            "fs" => fs = Some(number()?),
-            "fc" => fc = number()?,
-            "velocity" => velocity = value.to_string(),
-            "latency" => {
-                latency = value
-                    .parse()
-                    .ok()
-                    .filter(|&l: &usize| l <= 1000)
-                    .ok_or_else(|| bad(format!("latency = '{value}': a whole number 0 to 1000")))?
-            }
-            other => {
-                return Err(bad(format!(
-                    "unknown key '{other}' (fs, fc, velocity, latency)"
-                )));
-            }
-        }
-    }
-    let fs = fs.ok_or_else(|| bad("missing fs=HZ".into()))?;
-    if !(1.0..=1e7).contains(&fs) {
-        return Err(bad(format!("fs = {fs}: must be 1 to 1e7 Hz")));
-    }
-    let velocity = match velocity.as_str() {
-        "filter" => VelocityEstimate::Filtered { cutoff_hz: fc },
-        "difference" => VelocityEstimate::Difference,
-        "exact" => VelocityEstimate::Exact,
-        other => {
-            return Err(bad(format!(
-                "velocity = '{other}': filter, difference or exact"
-            )));
-        }
-    };
-    Ok(SampledSpec {
-        fs,
-        velocity,
-        latency,
-    })
+    crate::implementation::parse(text, VelocityEstimate::Filtered { cutoff_hz: 100.0 })?
+        .single(text)
 }
 
 fn axis(name: &str, text: &str) -> anyhow::Result<Axis> {

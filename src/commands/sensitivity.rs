@@ -50,7 +50,8 @@ pub struct SensitivityCommand {
     worst_case: bool,
     /// Sampled-data implementations: `fs=1000,fc=100,latency=0`; each key takes a list
     /// separated by `/` (`fs=500/1000/2000,fc=50/100/none/exact`): every combination.
-    /// `fc=none` is the plain backward difference, `fc=exact` the exact velocity. Repeatable.
+    /// `fc=none` is the plain backward difference, `fc=exact` the exact velocity (or
+    /// `velocity=filter|difference|exact`, as for `drtk map --sampled`). Repeatable.
     #[arg(long, value_name = "SETTINGS")]
     sampled: Vec<String>,
     /// Print JSON (every computed part in one object) instead of tables.
@@ -103,74 +104,16 @@ pub fn parse_errors(
     Ok(out)
 }
 
-/// Parses one `--sampled` value into the grid of implementations it lists.
+/// Parses one `--sampled` value into the grid of implementations it lists
+/// ([`crate::implementation`]; the plain backward difference when no estimate is named).
 pub fn parse_sampled(text: &str) -> anyhow::Result<ImplementationGrid> {
-    let mut grid = ImplementationGrid {
-        sample_rates_hz: Vec::new(),
-        velocity: Vec::new(),
-        latencies: vec![0],
+    let i = crate::implementation::parse(text, VelocityEstimate::Difference)?;
+    Ok(ImplementationGrid {
+        sample_rates_hz: i.fs,
+        velocity: i.velocity,
+        latencies: i.latency,
         compensate: true,
-    };
-    for item in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-        let (key, values) = item
-            .split_once('=')
-            .ok_or_else(|| anyhow!("--sampled: '{item}' is not key=value (fs, fc or latency)"))?;
-        let values: Vec<&str> = values.split('/').map(str::trim).collect();
-        let number = |v: &str| -> anyhow::Result<f64> {
-            let x: f64 = v
-                .parse()
-                .map_err(|_| anyhow!("--sampled: {key} = '{v}' is not a number"))?;
-            if !(x.is_finite() && x > 0.0) {
-                bail!("--sampled: {key} = {v}: must be a finite number > 0");
-            }
-            Ok(x)
-        };
-        match key.trim() {
-            "fs" => {
-                grid.sample_rates_hz = values
-                    .iter()
-                    .map(|v| {
-                        let fs = number(v)?;
-                        // T = 1/fs in the sampled model's range [1e-7, 1] s
-                        analysis::check::within(
-                            "--sampled fs",
-                            fs,
-                            analysis::check::Range { lo: 1.0, hi: 1e7 },
-                        )?;
-                        Ok(fs)
-                    })
-                    .collect::<anyhow::Result<_>>()?
-            }
-            "fc" => {
-                grid.velocity = values
-                    .iter()
-                    .map(|&v| match v {
-                        "none" => Ok(VelocityEstimate::Difference),
-                        "exact" => Ok(VelocityEstimate::Exact),
-                        _ => number(v).map(|cutoff_hz| VelocityEstimate::Filtered { cutoff_hz }),
-                    })
-                    .collect::<Result<_, _>>()?
-            }
-            "latency" => {
-                grid.latencies = values
-                    .iter()
-                    .map(|v| {
-                        v.parse::<usize>().map_err(|_| {
-                            anyhow!("--sampled: latency = '{v}' is not a whole number of samples")
-                        })
-                    })
-                    .collect::<Result<_, _>>()?
-            }
-            other => bail!("--sampled: unknown key '{other}' (expected fs, fc or latency)"),
-        }
-    }
-    if grid.sample_rates_hz.is_empty() {
-        bail!("--sampled '{text}': give the sampling rate, e.g. fs=1000");
-    }
-    if grid.velocity.is_empty() {
-        grid.velocity = vec![VelocityEstimate::Difference];
-    }
-    Ok(grid)
+    })
 }
 
 fn parse_plant(text: &str) -> anyhow::Result<Plant> {
