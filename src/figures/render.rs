@@ -615,10 +615,19 @@ where
     let (zlo, zhi) = (q(0.02), q(0.98));
     // the legend in a strip above the map, which its cells fill: outside the data
     let censored = p.cells.iter().any(|c| c.2 == f64::NEG_INFINITY) && !p.censored_label.is_empty();
+    // a curve that runs wholly outside the map (w_hat above the frequencies mapped) has no
+    // entry
+    let (mx0, mx1) = (half(&xs, 0).0, half(&xs, xs.len() - 1).1);
+    let (my0, my1) = (half(&ys, 0).0, half(&ys, ys.len() - 1).1);
     let curve_labels: Vec<&str> = p
         .curves
         .iter()
-        .filter(|s| !s.label.is_empty())
+        .filter(|s| {
+            !s.label.is_empty()
+                && s.points
+                    .iter()
+                    .any(|&(x, y)| x >= mx0 && x <= mx1 && y >= my0 && y <= my1)
+        })
         .map(|s| s.label.as_str())
         .collect();
     let rows = curve_labels.len() + usize::from(censored);
