@@ -231,33 +231,35 @@ pub fn circle_start(n: usize, radius: f64) -> Vec<Complex64> {
         .collect()
 }
 
+/// A monic polynomial from its roots (product form), for tests.
+#[cfg(test)]
+pub(crate) struct FromRoots(pub(crate) Vec<Complex64>);
+
+#[cfg(test)]
+impl MonicPolynomial for FromRoots {
+    fn degree(&self) -> usize {
+        self.0.len()
+    }
+    fn eval(&self, z: Complex64) -> (Complex64, Complex64) {
+        let (v, d, _) = self.eval_bounded(z);
+        (v, d)
+    }
+    fn eval_bounded(&self, z: Complex64) -> (Complex64, Complex64, f64) {
+        let mut v = Complex64::new(1.0, 0.0);
+        let mut d = Complex64::new(0.0, 0.0);
+        let mut size = 1.0;
+        for r in &self.0 {
+            d = d * (z - r) + v;
+            v *= z - r;
+            size *= (z - r).norm() + r.norm() * f64::EPSILON;
+        }
+        (v, d, 4.0 * self.0.len() as f64 * f64::EPSILON * size)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// A monic polynomial from its roots (product form), rounding bound from the factors.
-    struct FromRoots(Vec<Complex64>);
-
-    impl MonicPolynomial for FromRoots {
-        fn degree(&self) -> usize {
-            self.0.len()
-        }
-        fn eval(&self, z: Complex64) -> (Complex64, Complex64) {
-            let (v, d, _) = self.eval_bounded(z);
-            (v, d)
-        }
-        fn eval_bounded(&self, z: Complex64) -> (Complex64, Complex64, f64) {
-            let mut v = Complex64::new(1.0, 0.0);
-            let mut d = Complex64::new(0.0, 0.0);
-            let mut size = 1.0;
-            for r in &self.0 {
-                d = d * (z - r) + v;
-                v *= z - r;
-                size *= (z - r).norm() + r.norm() * f64::EPSILON;
-            }
-            (v, d, 4.0 * self.0.len() as f64 * f64::EPSILON * size)
-        }
-    }
 
     #[test]
     fn the_discs_enclose_known_roots_one_each() {

@@ -74,7 +74,12 @@ struct Others {
 /// Every root of `f` by the Aberth-Ehrlich iteration from `start` with Gerschgorin discs
 /// ([`aberth`]), the designed pair `pair` (Newton's root on the factored form) and its
 /// conjugate set aside: each must be alone in its disc's component.
-fn others(f: &Factored, start: &[Complex64], pair: Complex64, t: f64) -> Result<Others, String> {
+fn others(
+    f: &impl MonicPolynomial,
+    start: &[Complex64],
+    pair: Complex64,
+    t: f64,
+) -> Result<Others, String> {
     let found = aberth(f, start);
     if found.status != AberthStatus::Enclosed {
         return Err(format!(
@@ -248,5 +253,39 @@ pub fn sampled_limits(
         max_latency,
         max_latency_searched: searched,
         fs,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::aberth::FromRoots;
+    use super::*;
+
+    /// The pair set aside, the others counted by their discs: one outside, none, or one on
+    /// the circle (its disc crosses it: no count).
+    #[test]
+    fn roots_on_the_circle_leave_the_count_unknown() {
+        let t = 1e-3;
+        let pair = Complex64::from_polar(1.0, 0.0138);
+        let base = vec![
+            pair,
+            pair.conj(),
+            Complex64::new(0.5, 0.2),
+            Complex64::new(0.5, -0.2),
+            Complex64::new(-0.3, 0.0),
+        ];
+        for (extra, want) in [(1.1, Some(1)), (0.9, Some(0)), (1.0, None)] {
+            let mut roots = base.clone();
+            roots.push(Complex64::new(extra, 0.0));
+            let p = FromRoots(roots);
+            let o = others(&p, &circle_start(p.degree(), 1.0), pair, t).unwrap();
+            assert_eq!(o.outside, want, "{extra}");
+            let margin = f64::ln(extra) / t;
+            assert!((o.margin - margin).abs() < 1e-9, "{extra}: {}", o.margin);
+        }
+        // a pair that is not a root of the polynomial is refused
+        let p = FromRoots(base.clone());
+        let wrong = Complex64::from_polar(1.0, 0.5);
+        assert!(others(&p, &circle_start(p.degree(), 1.0), wrong, t).is_err());
     }
 }
