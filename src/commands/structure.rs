@@ -427,8 +427,14 @@ pub fn render(st: &MdofStructure, d: &StructureDesign, time: Option<&TimeSummary
                 sig(b.tau, 8)
             ),
             DesignStatus::NoStableBranch => format!(
-                "NO STABLE BRANCH among the {} computed (every loop certified, none stable); shown: the smallest delay",
-                d.branches.len()
+                "NO STABLE BRANCH among the {} computed (every loop certified, none with a positive delay stable{}); shown: the smallest delay",
+                d.branches.len(),
+                // a stable tau = 0 branch is undelayed feedback, not a resonator: say so
+                if d.branches.iter().any(|b| b.stable && b.tau == 0.0) {
+                    "; the tau = 0 branch is stable, but it is undelayed feedback"
+                } else {
+                    ""
+                }
             ),
             DesignStatus::NotCertified => "NOT CERTIFIED: no branch is certified stable and some root computation was not verified".into(),
         }
