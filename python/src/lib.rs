@@ -14,7 +14,7 @@ use analysis::model::SystemSpec;
 use analysis::plant::Plant;
 use analysis::quasipoly::{Layout, QuasipolySpec};
 use analysis::roots::{
-    Characteristic, Determinant, Region, RootReport, RootSettings, Status, find_roots,
+    Characteristic, Determinant, Region, RootReport, RootSettings, RootsSummary, find_roots,
     region_above, rightmost,
 };
 use analysis::sensitivity::{
@@ -44,34 +44,6 @@ type RootsOut = (
     bool,
 );
 
-/// The command line's `drtk roots --json` object (the fields it writes for these inputs).
-#[derive(serde::Serialize)]
-struct RootsJson<'a> {
-    status: &'static str,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    expected: Option<usize>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    found: Option<usize>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    reason: Option<&'a str>,
-    roots: &'a [analysis::roots::Root],
-    count: usize,
-    region: Region,
-    verification_region: Region,
-    kind: analysis::quasipoly::Kind,
-    neutral_strip: Option<[f64; 2]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    dimension: Option<usize>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    strong_abscissa_bound: Option<f64>,
-    grid_step: f64,
-    counters: analysis::roots::Counters,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    complete_above: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    spectral_abscissa: Option<f64>,
-}
-
 /// A solved problem: the report, the floor it is complete above, the spectral abscissa.
 struct Solved {
     report: RootReport,
@@ -81,28 +53,11 @@ struct Solved {
 
 fn roots_out(s: &Solved, matrix: Option<&Determinant>) -> PyResult<RootsOut> {
     let r = &s.report;
-    let (expected, found, reason) = match &r.status {
-        Status::CountMismatch { expected, found } => (Some(*expected), Some(*found), None),
-        Status::NotConverged { reason } => (None, None, Some(reason.as_str())),
-        _ => (None, None, None),
-    };
-    let text = to_json(&RootsJson {
-        status: r.status.name(),
-        expected,
-        found,
-        reason,
-        roots: &r.roots,
-        count: r.count,
-        region: r.region,
-        verification_region: r.verification_region,
-        kind: r.kind,
-        neutral_strip: r.neutral_strip,
-        dimension: matrix.map(|d| d.dimension()),
-        strong_abscissa_bound: matrix.and_then(|d| d.strong_abscissa_bound()),
-        grid_step: r.grid_step,
-        counters: r.counters,
+    // the command line's `drtk roots --json` object, from the same view
+    let text = to_json(&RootsSummary {
         complete_above: s.complete_above,
         spectral_abscissa: s.abscissa,
+        ..RootsSummary::new(r, matrix)
     })?;
     // the upper half-plane and real roots (the conjugates the region lists stay in the JSON)
     let upper: Vec<&analysis::roots::Root> = r.roots.iter().filter(|x| !x.conjugate).collect();

@@ -6,12 +6,11 @@ use crate::io::{read_quasipolynomial, read_system};
 use crate::report::{Table, sig};
 use analysis::quasipoly::{Layout, Quasipolynomial};
 use analysis::roots::{
-    Characteristic, DecayMargin, Determinant, Region, Root, RootReport, RootSettings, Status,
-    decay_margin, find_roots, region_above, rightmost,
+    Characteristic, DecayMargin, Determinant, Region, RootReport, RootSettings, RootsSummary,
+    Status, decay_margin, find_roots, region_above, rightmost,
 };
 use anyhow::{Context, anyhow, bail};
 use clap::Args;
-use serde::Serialize;
 use std::path::PathBuf;
 
 /// `drtk roots` flags.
@@ -62,42 +61,6 @@ pub struct RootsCommand {
     /// which `drtk figures` draws as a root map.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
-}
-
-/// `--json` output.
-#[derive(Debug, Serialize)]
-struct RootsOutput<'a> {
-    status: &'static str,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    expected: Option<usize>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    found: Option<usize>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    reason: Option<&'a str>,
-    roots: &'a [Root],
-    count: usize,
-    region: Region,
-    verification_region: Region,
-    kind: analysis::quasipoly::Kind,
-    neutral_strip: Option<[f64; 2]>,
-    /// Matrix systems: the state dimension.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    dimension: Option<usize>,
-    /// Neutral matrix systems: an upper bound on the strong spectral abscissa of the difference
-    /// operator (right of it, finitely many roots right of any vertical line).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    strong_abscissa_bound: Option<f64>,
-    grid_step: f64,
-    counters: analysis::roots::Counters,
-    /// Every root with Re s >= sigma was found (rightmost and design modes).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    complete_above: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    spectral_abscissa: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    decay_margin: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    designed_root: Option<Root>,
 }
 
 fn parse_region(text: &str) -> anyhow::Result<Region> {
@@ -182,30 +145,12 @@ fn solve<F: Characteristic>(
         abscissa = r.abscissa;
         r.report
     };
-    let (expected, found, reason) = match &report.status {
-        Status::CountMismatch { expected, found } => (Some(*expected), Some(*found), None),
-        Status::NotConverged { reason } => (None, None, Some(reason.as_str())),
-        Status::Verified | Status::Unenclosed { .. } => (None, None, None),
-    };
-    let out = RootsOutput {
-        status: report.status.name(),
-        expected,
-        found,
-        reason,
-        roots: &report.roots,
-        count: report.count,
-        region: report.region,
-        verification_region: report.verification_region,
-        kind: report.kind,
-        neutral_strip: report.neutral_strip,
-        dimension: matrix.map(|d| d.dimension()),
-        strong_abscissa_bound: matrix.and_then(|d| d.strong_abscissa_bound()),
-        grid_step: report.grid_step,
-        counters: report.counters,
+    let out = RootsSummary {
         complete_above,
         spectral_abscissa: abscissa,
         decay_margin: margin.as_ref().and_then(|m| m.margin),
         designed_root: margin.as_ref().and_then(|m| m.designed),
+        ..RootsSummary::new(&report, matrix)
     };
     if let Some(dir) = &cmd.out {
         let path = dir.join("roots.json");
@@ -235,7 +180,7 @@ fn solve<F: Characteristic>(
     Ok(report.status == Status::Verified)
 }
 
-fn render(out: &RootsOutput) -> String {
+fn render(out: &RootsSummary) -> String {
     let r = out.region;
     let mut s = format!(
         "{} roots in [{}, {}] x [{}, {}] ({:?} quasipolynomial): status {}",

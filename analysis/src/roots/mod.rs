@@ -42,6 +42,7 @@ mod problem;
 mod report;
 mod rightmost;
 mod spectrum;
+mod summary;
 
 pub use determinant::Determinant;
 pub use finder::{find_roots, find_roots_near};
@@ -51,6 +52,7 @@ pub use problem::{Region, RootSettings, grid_step_heuristic};
 pub use report::{Counters, Root, RootReport, Status};
 pub use rightmost::{DecayMargin, Rightmost, decay_margin, region_above, rightmost, roots_above};
 pub use spectrum::{ON_AXIS, Spectrum, spectrum_above};
+pub use summary::RootsSummary;
 
 use crate::check::ParameterError;
 
