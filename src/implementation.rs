@@ -6,53 +6,25 @@
 //! `fc=exact` the exact velocity, `fc=HZ` the filter at that cut-off (with `velocity=filter` the
 //! filter at `fc`, default 100 Hz).
 
+use analysis::sensitivity::implementation::ImplementationGrid;
 use analysis::simulate::{SampledSpec, VelocityEstimate};
 use anyhow::{anyhow, bail};
 
-/// The implementations one `--sampled` value lists.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Implementations {
-    /// Sampling rates, Hz, each in `[1, 1e7]`.
-    pub fs: Vec<f64>,
-    /// Velocity estimates.
-    pub velocity: Vec<VelocityEstimate>,
-    /// Extra samples of latency, each `0..=1000`.
-    pub latency: Vec<usize>,
-}
-
-impl Implementations {
-    /// Every combination, rate first.
-    pub fn specs(&self) -> Vec<SampledSpec> {
-        self.fs
-            .iter()
-            .flat_map(|&fs| {
-                self.velocity.iter().flat_map(move |&velocity| {
-                    self.latency.iter().map(move |&latency| SampledSpec {
-                        fs,
-                        velocity,
-                        latency,
-                    })
-                })
-            })
-            .collect()
-    }
-
-    /// The one implementation the value names; an error if it lists several.
-    pub fn single(&self, text: &str) -> anyhow::Result<SampledSpec> {
-        match self.specs().as_slice() {
-            [one] => Ok(*one),
-            many => bail!(
-                "--sampled '{text}': names {} implementations, give one value per key",
-                many.len()
-            ),
-        }
+/// The one implementation `grid` names; an error if it lists several.
+pub fn single(grid: &ImplementationGrid, text: &str) -> anyhow::Result<SampledSpec> {
+    match grid.specs().as_slice() {
+        [one] => Ok(*one),
+        many => bail!(
+            "--sampled '{text}': names {} implementations, give one value per key",
+            many.len()
+        ),
     }
 }
 
 /// Parses a `--sampled` value (module docs). Without `fc` or `velocity` the estimate is
 /// `default`: the paper's 100 Hz filter for `drtk map`, the plain difference for `drtk
 /// sensitivity` (their documented defaults).
-pub fn parse(text: &str, default: VelocityEstimate) -> anyhow::Result<Implementations> {
+pub fn parse(text: &str, default: VelocityEstimate) -> anyhow::Result<ImplementationGrid> {
     let bad = |why: String| anyhow!("--sampled '{text}': {why}");
     let (mut fs, mut fc, mut kinds, mut latency) = (Vec::new(), None, None, vec![0usize]);
     for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
@@ -162,10 +134,11 @@ pub fn parse(text: &str, default: VelocityEstimate) -> anyhow::Result<Implementa
             out
         }
     };
-    Ok(Implementations {
-        fs,
+    Ok(ImplementationGrid {
+        sample_rates_hz: fs,
         velocity,
-        latency,
+        latencies: latency,
+        compensate: true,
     })
 }
 
@@ -185,7 +158,7 @@ mod tests {
         .unwrap();
         assert_eq!(a, b);
         assert_eq!(
-            a.single("x").unwrap(),
+            single(&a, "x").unwrap(),
             SampledSpec {
                 fs: 1000.0,
                 velocity: FILTER,
@@ -194,7 +167,7 @@ mod tests {
         );
         let c = parse("fs=500/1000,fc=none/exact/50", FILTER).unwrap();
         assert_eq!(c.specs().len(), 6);
-        assert!(c.single("x").is_err());
+        assert!(single(&c, "x").is_err());
         assert_eq!(
             parse("fs=1000,velocity=difference", FILTER)
                 .unwrap()

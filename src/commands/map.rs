@@ -91,8 +91,8 @@ struct Summary {
 /// Parses `fs=1000,fc=100,velocity=filter,latency=0`: one implementation
 /// ([`crate::implementation`], the paper's 100 Hz filter by default).
 pub fn parse_sampled(text: &str) -> anyhow::Result<SampledSpec> {
-    crate::implementation::parse(text, VelocityEstimate::Filtered { cutoff_hz: 100.0 })?
-        .single(text)
+    let grid = crate::implementation::parse(text, VelocityEstimate::Filtered { cutoff_hz: 100.0 })?;
+    crate::implementation::single(&grid, text)
 }
 
 fn axis(name: &str, text: &str) -> anyhow::Result<Axis> {

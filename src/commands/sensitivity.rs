@@ -107,13 +107,7 @@ pub fn parse_errors(
 /// Parses one `--sampled` value into the grid of implementations it lists
 /// ([`crate::implementation`]; the plain backward difference when no estimate is named).
 pub fn parse_sampled(text: &str) -> anyhow::Result<ImplementationGrid> {
-    let i = crate::implementation::parse(text, VelocityEstimate::Difference)?;
-    Ok(ImplementationGrid {
-        sample_rates_hz: i.fs,
-        velocity: i.velocity,
-        latencies: i.latency,
-        compensate: true,
-    })
+    crate::implementation::parse(text, VelocityEstimate::Difference)
 }
 
 fn parse_plant(text: &str) -> anyhow::Result<Plant> {

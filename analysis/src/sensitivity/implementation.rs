@@ -19,6 +19,26 @@ pub struct ImplementationGrid {
     pub compensate: bool,
 }
 
+impl ImplementationGrid {
+    /// Every combination of rate, velocity estimate and latency, rate first.
+    pub fn specs(&self) -> Vec<crate::simulate::SampledSpec> {
+        self.sample_rates_hz
+            .iter()
+            .flat_map(|&fs| {
+                self.velocity.iter().flat_map(move |&velocity| {
+                    self.latencies
+                        .iter()
+                        .map(move |&latency| crate::simulate::SampledSpec {
+                            fs,
+                            velocity,
+                            latency,
+                        })
+                })
+            })
+            .collect()
+    }
+}
+
 /// One implementation of the design.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ImplementationEffect {
@@ -62,76 +82,73 @@ pub fn implementation_effects(
     grid: &ImplementationGrid,
 ) -> Vec<ImplementationEffect> {
     use rayon::prelude::*;
-    let cases: Vec<(f64, VelocityEstimate, usize)> = grid
-        .sample_rates_hz
-        .iter()
-        .flat_map(|&fs| {
-            grid.velocity
-                .iter()
-                .flat_map(move |&v| grid.latencies.iter().map(move |&l| (fs, v, l)))
-        })
-        .collect();
-    cases
+    grid.specs()
         .into_par_iter()
-        .map(|(fs, velocity, latency)| {
-            let (kind, cutoff_hz) = match velocity {
-                VelocityEstimate::Exact => ("exact", None),
-                VelocityEstimate::Difference => ("difference", None),
-                VelocityEstimate::Filtered { cutoff_hz } => ("filtered", Some(cutoff_hz)),
-            };
-            let mut row = ImplementationEffect {
-                fs_hz: fs,
-                velocity: kind.into(),
-                cutoff_hz,
-                latency,
-                growth_rate: None,
-                frequency: None,
-                max_growth_rate: None,
-                delay_position: None,
-                delay_velocity: None,
-                predicted_growth_rate: None,
-                predicted_frequency: None,
-                compensated_g1: None,
-                compensated_g2: None,
-                compensated_growth_rate: None,
-                status: "ok".into(),
-            };
-            let lp = match SampledLoop::for_design(design, 1.0 / fs, velocity) {
-                Ok(lp) => SampledLoop { latency, ..lp },
-                Err(e) => {
-                    row.status = format!("error: {e}");
-                    return row;
+        .map(
+            |crate::simulate::SampledSpec {
+                 fs,
+                 velocity,
+                 latency,
+             }| {
+                let (kind, cutoff_hz) = match velocity {
+                    VelocityEstimate::Exact => ("exact", None),
+                    VelocityEstimate::Difference => ("difference", None),
+                    VelocityEstimate::Filtered { cutoff_hz } => ("filtered", Some(cutoff_hz)),
+                };
+                let mut row = ImplementationEffect {
+                    fs_hz: fs,
+                    velocity: kind.into(),
+                    cutoff_hz,
+                    latency,
+                    growth_rate: None,
+                    frequency: None,
+                    max_growth_rate: None,
+                    delay_position: None,
+                    delay_velocity: None,
+                    predicted_growth_rate: None,
+                    predicted_frequency: None,
+                    compensated_g1: None,
+                    compensated_g2: None,
+                    compensated_growth_rate: None,
+                    status: "ok".into(),
+                };
+                let lp = match SampledLoop::for_design(design, 1.0 / fs, velocity) {
+                    Ok(lp) => SampledLoop { latency, ..lp },
+                    Err(e) => {
+                        row.status = format!("error: {e}");
+                        return row;
+                    }
+                };
+                let eq = equivalent_loop(design, &lp);
+                row.delay_position = Some(eq.delays.position);
+                row.delay_velocity = Some(eq.delays.velocity);
+                if eq.converged {
+                    row.predicted_growth_rate = Some(eq.root.re);
+                    row.predicted_frequency = Some(eq.root.im);
                 }
-            };
-            let eq = equivalent_loop(design, &lp);
-            row.delay_position = Some(eq.delays.position);
-            row.delay_velocity = Some(eq.delays.velocity);
-            if eq.converged {
-                row.predicted_growth_rate = Some(eq.root.re);
-                row.predicted_frequency = Some(eq.root.im);
-            }
-            match sampled_pair(design, &lp) {
-                Ok(p) => {
-                    row.growth_rate = Some(p.growth_rate);
-                    row.frequency = Some(p.omega);
-                    row.max_growth_rate = Some(p.max_growth_rate);
-                }
-                Err(e) => row.status = format!("error: {e}"),
-            }
-            if grid.compensate && row.status == "ok" {
-                match compensate(design, &lp) {
-                    Ok(c) => {
-                        row.compensated_g1 = Some(c.g1);
-                        row.compensated_g2 = Some(c.g2);
-                        row.compensated_growth_rate = Some(c.after.growth_rate);
-                        if !c.converged {
-                            row.status = "compensation not converged to 1e-8 per s".into();
-                        }
+                match sampled_pair(design, &lp) {
+                    Ok(p) => {
+                        row.growth_rate = Some(p.growth_rate);
+                        row.frequency = Some(p.omega);
+                        row.max_growth_rate = Some(p.max_growth_rate);
                     }
                     Err(e) => row.status = format!("error: {e}"),
                 }
-            }
-            row
-        })
+                if grid.compensate && row.status == "ok" {
+                    match compensate(design, &lp) {
+                        Ok(c) => {
+                            row.compensated_g1 = Some(c.g1);
+                            row.compensated_g2 = Some(c.g2);
+                            row.compensated_growth_rate = Some(c.after.growth_rate);
+                            if !c.converged {
+                                row.status = "compensation not converged to 1e-8 per s".into();
+                            }
+                        }
+                        Err(e) => row.status = format!("error: {e}"),
+                    }
+                }
+                row
+            },
+        )
         .collect()
 }
