@@ -4,7 +4,8 @@
 //! enclosures, 9.6), and whether compensated gains make the implementation a resonator.
 
 use super::aberth::{AberthStatus, MonicPolynomial, aberth, circle_start};
-use super::{Factored, SampledLoop, VelocityEstimate, compensate_z};
+use super::sampled_polynomial::compensate_from;
+use super::{Factored, SampledLoop, VelocityEstimate};
 use crate::Complex64;
 use crate::design::Design;
 use serde::{Deserialize, Serialize};
@@ -96,10 +97,8 @@ fn others(
                     .total_cmp(&(found.discs[b].z - target).norm())
             })
     };
-    let (Some(i), Some(j)) = (
-        nearest(pair, None),
-        nearest(pair.conj(), nearest(pair, None)),
-    ) else {
+    let i = nearest(pair, None);
+    let (Some(i), Some(j)) = (i, nearest(pair.conj(), i)) else {
         return Err("the polynomial has fewer than two roots".into());
     };
     for k in [i, j] {
@@ -168,7 +167,7 @@ pub fn evaluate_sampled(design: &Design, spec: &SampledSpec) -> SampledPoint {
     let mut uncertain = nominal.outside.is_none().then_some(
         "a root other than the pair is within its enclosure of the unit circle (nominal gains)",
     );
-    let compensated = compensate_z(design, &lp).and_then(|(g1, g2, zc, _)| {
+    let compensated = compensate_from(&f, z, design, t).and_then(|(g1, g2, zc, _)| {
         let g = zc.norm().ln() / t;
         (g.abs() <= 1e-10).then(|| others(&f.with_gains(g1, g2), &nominal.roots, zc, t))
     });

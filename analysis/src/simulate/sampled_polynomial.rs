@@ -334,11 +334,21 @@ fn newton_with(
 /// longer halves (at most 30 steps). Returns `(g1, g2, z, iterations)`; `None` if Newton on
 /// `p` fails.
 pub fn compensate_z(design: &Design, lp: &SampledLoop) -> Option<(f64, f64, Complex64, usize)> {
-    let t = lp.period;
-    let target = Complex64::from_polar(1.0, design.wd * t);
+    let target = Complex64::from_polar(1.0, design.wd * lp.period);
     let base = Factored::new(design, lp).ok()?;
+    let z = base.root_near(target)?;
+    compensate_from(&base, z, design, lp.period)
+}
+
+/// [`compensate_z`] from the factored polynomial `base` of `design`'s loop and its root `z`
+/// near `e^{i wd T}`, already found (the sampled map has both at hand).
+pub(crate) fn compensate_from(
+    base: &Factored,
+    mut z: Complex64,
+    design: &Design,
+    t: f64,
+) -> Option<(f64, f64, Complex64, usize)> {
     let (mut g1, mut g2) = (design.g1, design.g2);
-    let mut z = base.root_near(target)?;
     let size = |z: Complex64| z.norm().ln().abs() + (z.arg() - design.wd * t).abs();
     let mut iterations = 0;
     for _ in 0..30 {
