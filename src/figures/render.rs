@@ -149,28 +149,25 @@ fn legend_corner(curves: &[Vec<(f64, f64)>], box_frac: (f64, f64)) -> Option<Ser
         return None;
     }
     let mut hits = [0usize; 4];
+    let mut hit = |u: f64, v: f64| {
+        for (i, (_, (u0, u1), (v0, v1))) in corners.iter().enumerate() {
+            if u >= *u0 && u <= *u1 && v >= *v0 && v <= *v1 {
+                hits[i] += 1;
+            }
+        }
+    };
     for c in curves {
+        if let [(u, v)] = c.as_slice() {
+            hit(*u, *v);
+        }
         for w in c.windows(2) {
             let (a, b) = (w[0], w[1]);
             let steps = ((b.0 - a.0).abs().max((b.1 - a.1).abs()) * 200.0)
                 .ceil()
-                .min(400.0) as usize;
-            for k in 0..=steps.max(1) {
-                let f = k as f64 / steps.max(1) as f64;
-                let (u, v) = (a.0 + f * (b.0 - a.0), a.1 + f * (b.1 - a.1));
-                for (i, (_, (u0, u1), (v0, v1))) in corners.iter().enumerate() {
-                    if u >= *u0 && u <= *u1 && v >= *v0 && v <= *v1 {
-                        hits[i] += 1;
-                    }
-                }
-            }
-        }
-        if c.len() == 1 {
-            let (u, v) = c[0];
-            for (i, (_, (u0, u1), (v0, v1))) in corners.iter().enumerate() {
-                if u >= *u0 && u <= *u1 && v >= *v0 && v <= *v1 {
-                    hits[i] += 1;
-                }
+                .clamp(1.0, 400.0) as usize;
+            for k in 0..=steps {
+                let f = k as f64 / steps as f64;
+                hit(a.0 + f * (b.0 - a.0), a.1 + f * (b.1 - a.1));
             }
         }
     }
