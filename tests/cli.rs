@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{drtk, ok_json};
+use common::{drtk, ok_json, table_one};
 
 use serde_json::Value;
 
@@ -374,25 +374,21 @@ fn boundary_writes_csv_and_decides_membership_two_ways() {
 fn map_writes_one_row_per_point_and_a_sidecar() {
     let dir = std::env::temp_dir().join(format!("drtk-cli-map-{}", std::process::id()));
     let out = dir.join("m.csv");
-    let args = [
+    let args = table_one(
         "map",
-        "--m",
-        "1.861",
-        "--c",
-        "2.495",
-        "--k",
-        "355.6",
-        "--h",
-        "0.006,0.012",
-        "--zeta-bar",
-        "0.3:0.5:3",
-        "--wd",
-        "5:140:4",
-        "--band",
-        "0,50.26",
-        "--out",
-        out.to_str().unwrap(),
-    ];
+        &[
+            "--h",
+            "0.006,0.012",
+            "--zeta-bar",
+            "0.3:0.5:3",
+            "--wd",
+            "5:140:4",
+            "--band",
+            "0,50.26",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
     let run = drtk(&args);
     assert!(
         run.status.success(),
@@ -956,25 +952,21 @@ fn identify_with_the_dac_hold_recovers_an_unseen_plant() {
 fn map_sampled_adds_the_implemented_loops_columns() {
     let dir = common::tmp("map-sampled");
     let out = dir.join("map.csv");
-    let text = common::ok(&common::drtk(&[
+    let text = common::ok(&common::drtk(&table_one(
         "map",
-        "--m",
-        "1.861",
-        "--c",
-        "2.495",
-        "--k",
-        "355.6",
-        "--h",
-        "0.012",
-        "--zeta-bar",
-        "0.5",
-        "--wd",
-        "13.823,16.537",
-        "--sampled",
-        "fs=1000,fc=100",
-        "--out",
-        out.to_str().unwrap(),
-    ]));
+        &[
+            "--h",
+            "0.012",
+            "--zeta-bar",
+            "0.5",
+            "--wd",
+            "13.823,16.537",
+            "--sampled",
+            "fs=1000,fc=100",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    )));
     assert!(text.contains("2 compensable"), "{text}");
     let csv = std::fs::read_to_string(&out).unwrap();
     let mut lines = csv.lines();
@@ -993,23 +985,19 @@ fn map_sampled_adds_the_implemented_loops_columns() {
         "fs=1000,velocity=magic",
         "fs=1000,latency=-1",
     ] {
-        let o = common::drtk(&[
+        let o = common::drtk(&table_one(
             "map",
-            "--m",
-            "1.861",
-            "--c",
-            "2.495",
-            "--k",
-            "355.6",
-            "--h",
-            "0.012",
-            "--wd",
-            "13.823",
-            "--sampled",
-            bad,
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+            &[
+                "--h",
+                "0.012",
+                "--wd",
+                "13.823",
+                "--sampled",
+                bad,
+                "--out",
+                out.to_str().unwrap(),
+            ],
+        ));
         assert_eq!(o.status.code(), Some(2), "{bad}");
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(

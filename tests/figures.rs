@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{drtk, drtk_env, ok, tmp};
+use common::{drtk, drtk_env, ok, table_one, tmp};
 use std::path::Path;
 
 /// Size and pixel statistics of a PNG: (width, height, fraction of non-white pixels, distinct
@@ -387,25 +387,21 @@ fn structure_and_sampled_map_figures_are_drawn() {
     ]);
     assert!(o.status.success());
     let map = dir.join("map.csv");
-    let o = common::drtk(&[
+    let o = common::drtk(&table_one(
         "map",
-        "--m",
-        "1.861",
-        "--c",
-        "2.495",
-        "--k",
-        "355.6",
-        "--h",
-        "0.004:0.012:5",
-        "--zeta-bar",
-        "0.5",
-        "--wd",
-        "2:40:20",
-        "--sampled",
-        "fs=1000,fc=100",
-        "--out",
-        map.to_str().unwrap(),
-    ]);
+        &[
+            "--h",
+            "0.004:0.012:5",
+            "--zeta-bar",
+            "0.5",
+            "--wd",
+            "2:40:20",
+            "--sampled",
+            "fs=1000,fc=100",
+            "--out",
+            map.to_str().unwrap(),
+        ],
+    ));
     assert!(o.status.success());
     let figs = dir.join("fig");
     let o = common::drtk(&[

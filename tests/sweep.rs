@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{drtk, ok, tmp};
+use common::{drtk, ok, table_one, tmp};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
@@ -528,25 +528,21 @@ chunk_size = 1
     let two = run_and_merge(&spec, &dir.join("two"), &[&["--threads", "2"]]);
     assert_eq!(one, two);
     let map = dir.join("map.csv");
-    let m = drtk(&[
+    let m = drtk(&table_one(
         "map",
-        "--m",
-        "1.861",
-        "--c",
-        "2.495",
-        "--k",
-        "355.6",
-        "--h",
-        "0.012",
-        "--zeta-bar",
-        "0.5",
-        "--wd",
-        "13.823,16.537",
-        "--sampled",
-        "fs=1000,fc=100",
-        "--out",
-        map.to_str().unwrap(),
-    ]);
+        &[
+            "--h",
+            "0.012",
+            "--zeta-bar",
+            "0.5",
+            "--wd",
+            "13.823,16.537",
+            "--sampled",
+            "fs=1000,fc=100",
+            "--out",
+            map.to_str().unwrap(),
+        ],
+    ));
     assert!(m.status.success());
     let table = |text: &str| -> Vec<std::collections::BTreeMap<String, String>> {
         let mut lines = text.lines();

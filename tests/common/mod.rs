@@ -41,6 +41,13 @@ pub fn ok_json(out: &Output) -> Value {
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("not one JSON object ({e}): {text}"))
 }
 
+/// `COMMAND` with Table I's plant (`--m 1.861 --c 2.495 --k 355.6`), then `rest`.
+pub fn table_one<'a>(command: &'a str, rest: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec![command, "--m", "1.861", "--c", "2.495", "--k", "355.6"];
+    args.extend_from_slice(rest);
+    args
+}
+
 /// A fresh scratch directory named after the test and the process.
 pub fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("drtk-test-{name}-{}", std::process::id()));
