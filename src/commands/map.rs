@@ -255,18 +255,7 @@ fn write_sampled_points(
     let mut reader = csv::Reader::from_reader(bytes.as_slice());
     let mut w = crate::output::csv_writer();
     let mut header: Vec<String> = reader.headers()?.iter().map(String::from).collect();
-    header.extend(
-        [
-            "sampled_growth_rate",
-            "sampled_frequency",
-            "sampled_decay_margin",
-            "sampled_outside_count",
-            "sampled_is_dr",
-            "compensable",
-            "sampled_status",
-        ]
-        .map(String::from),
-    );
+    header.extend(SampledPoint::COLUMNS.map(String::from));
     w.write_record(&header)?;
     let opt = |x: Option<f64>| x.map_or(String::new(), |v| v.to_string());
     for (record, s) in reader.records().zip(sampled) {

@@ -607,18 +607,7 @@ impl Analysis {
             ],
             Analysis::SampledAdmissible { map, .. } => {
                 let mut v = Analysis::Admissible(map.clone()).columns();
-                v.extend(
-                    [
-                        "sampled_growth_rate",
-                        "sampled_frequency",
-                        "sampled_decay_margin",
-                        "sampled_outside_count",
-                        "sampled_is_dr",
-                        "compensable",
-                        "sampled_status",
-                    ]
-                    .map(String::from),
-                );
+                v.extend(analysis::simulate::SampledPoint::COLUMNS.map(String::from));
                 return v;
             }
             Analysis::Roots { .. } => vec![

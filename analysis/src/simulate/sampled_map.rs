@@ -47,6 +47,17 @@ pub struct SampledPoint {
 }
 
 impl SampledPoint {
+    /// The column names of these fields, in order, as the map and the sweep write them.
+    pub const COLUMNS: [&'static str; 7] = [
+        "sampled_growth_rate",
+        "sampled_frequency",
+        "sampled_decay_margin",
+        "sampled_outside_count",
+        "sampled_is_dr",
+        "compensable",
+        "sampled_status",
+    ];
+
     /// A point that could not be evaluated.
     pub fn invalid(why: impl std::fmt::Display) -> Self {
         Self {
