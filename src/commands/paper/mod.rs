@@ -254,22 +254,14 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
         &path,
         (serde_json::to_string_pretty(&output)? + "\n").as_bytes(),
     )?;
-    let figures = crate::figures::paper_figures(&dir)?;
-    let mut drawn = Vec::new();
-    for f in &figures {
-        use crate::figures::figure::Format;
-        use crate::figures::render::render;
-        let f = f.resized(cmd.size.unwrap_or_default());
-        drawn.extend(render(&f, &dir, &[Format::Svg, Format::Png])?);
-    }
+    let drawn = draw(
+        &crate::figures::paper_figures(&dir)?,
+        &dir,
+        cmd.size.unwrap_or_default(),
+    )?;
     println!(
-        "\nFigures (Fig. 1, Figs. 4 to 7) in {}: {}",
-        dir.display(),
-        drawn
-            .iter()
-            .filter_map(|p| p.file_name().and_then(|n| n.to_str()))
-            .collect::<Vec<_>>()
-            .join(", ")
+        "\nFigures (Fig. 1, Figs. 4 to 7) in {}: {drawn}",
+        dir.display()
     );
     let n = output.table.len();
     if all_agree {
@@ -284,6 +276,29 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
         );
     }
     Ok(all_agree && platform_ok && roots_ok && structure_ok)
+}
+
+/// Draws `figures` at `size` into `dir` (SVG, PNG and the data CSV); the file names written,
+/// comma-separated.
+fn draw(
+    figures: &[crate::figures::figure::Figure],
+    dir: &std::path::Path,
+    size: crate::figures::figure::FigureSize,
+) -> anyhow::Result<String> {
+    use crate::figures::figure::Format;
+    let mut drawn = Vec::new();
+    for f in figures {
+        drawn.extend(crate::figures::render::render(
+            &f.resized(size),
+            dir,
+            &[Format::Svg, Format::Png],
+        )?);
+    }
+    Ok(drawn
+        .iter()
+        .filter_map(|p| p.file_name().and_then(|n| n.to_str()))
+        .collect::<Vec<_>>()
+        .join(", "))
 }
 
 /// The shipped non-collocated example (data/structures/three_carts.toml, embedded so that the
@@ -324,23 +339,10 @@ fn paper_structure(
         sig(summary.ratio, 3),
         sig(summary.t_end, 4)
     );
-    let mut drawn = Vec::new();
-    for f in &crate::figures::structure_figures(dir)? {
-        use crate::figures::figure::Format;
-        drawn.extend(crate::figures::render::render(
-            &f.resized(size),
-            dir,
-            &[Format::Svg, Format::Png],
-        )?);
-    }
+    let drawn = draw(&crate::figures::structure_figures(dir)?, dir, size)?;
     println!(
-        "  written to {}: structure.json, structure_response.csv, structure_time.csv, {}",
-        dir.display(),
-        drawn
-            .iter()
-            .filter_map(|p| p.file_name().and_then(|n| n.to_str()))
-            .collect::<Vec<_>>()
-            .join(", ")
+        "  written to {}: structure.json, structure_response.csv, structure_time.csv, {drawn}",
+        dir.display()
     );
     Ok(d.status == analysis::absorption::DesignStatus::Verified && summary.ratio < 1e-6)
 }
