@@ -4,6 +4,11 @@
 //! the determinant, and the
 //! same factors give `f'(s) = f(s) tr(M(s)^{-1} M'(s))` for Newton's method and `||M(s)^{-1}||`
 //! for the certified contour steps ((27)).
+//!
+//! Every matrix is stored balanced, `D^{-1} A D` with one diagonal `D` of powers of two for the
+//! whole system ([`balance`]): an exact similarity, so `det M(s)` is the same number, while the
+//! norms that size the certified steps and enclosures no longer depend on the units of the
+//! state (a mechanical system's velocities in m/s or in units of `sqrt(k/m)`).
 
 use super::bound;
 use super::function::{Characteristic, THETA};
@@ -14,16 +19,16 @@ use faer::Mat;
 use ndarray::Array2;
 use num_complex::Complex64;
 
-/// A term `e^{-s delay} matrix` with the matrix's spectral norm.
+/// A term `e^{-s delay} matrix`, stored balanced, with its spectral norms.
 #[derive(Debug, Clone)]
-struct Term {
-    delay: f64,
-    /// Row-major entries.
-    entries: Vec<f64>,
-    /// `||matrix||_2`.
-    norm: f64,
-    /// `||D^{-1} matrix D||_2` for the balancing `D` of the whole system ([`balance`]).
-    balanced: f64,
+pub(super) struct Term {
+    pub(super) delay: f64,
+    /// Row-major entries of the balanced matrix `D^{-1} matrix D` ([`balance`]).
+    pub(super) entries: Vec<f64>,
+    /// `||D^{-1} matrix D||_2`, the norm of `entries`.
+    pub(super) norm: f64,
+    /// `||matrix||_2` as given (a second bound on the roots: the smaller of the two holds).
+    plain: f64,
     /// The matrix's rank: `e^{-s delay}` appears in `det M(s)` to at most this power.
     rank: usize,
 }
@@ -65,17 +70,28 @@ fn norm_and_rank(m: &Array2<f64>) -> (f64, usize) {
     }
 }
 
-/// A term with its spectral norm, its balanced norm `||D^{-1} m D||_2` and its rank.
+/// A term with its balanced entries `D^{-1} m D`, both spectral norms and its rank.
 fn term(delay: f64, m: &Array2<f64>, d: &[f64]) -> Term {
-    let (norm, rank) = norm_and_rank(m);
+    let (plain, rank) = norm_and_rank(m);
     let scaled = Array2::from_shape_fn(m.dim(), |(i, j)| m[[i, j]] * d[j] / d[i]);
     Term {
         delay,
-        entries: m.iter().copied().collect(),
-        norm,
-        balanced: norm_and_rank(&scaled).0,
+        entries: scaled.iter().copied().collect(),
+        norm: norm_and_rank(&scaled).0,
+        plain,
         rank,
     }
+}
+
+/// Whether scaling by `d` keeps every entry exact: powers of two change only the exponent,
+/// unless a product overflows or falls into the subnormal range.
+fn exact_scaling(mats: &[&Array2<f64>], d: &[f64]) -> bool {
+    mats.iter().all(|m| {
+        m.indexed_iter().all(|((i, j), &x)| {
+            let y = x * d[j] / d[i];
+            x == 0.0 || (y.is_finite() && y.abs() >= f64::MIN_POSITIVE)
+        })
+    })
 }
 
 /// A diagonal similarity `D` (powers of two, so exact) that balances the row and column sums
@@ -136,7 +152,10 @@ impl Determinant {
             .chain(tds.delayed.iter().map(|(_, m)| m))
             .chain(tds.neutral.iter().map(|(_, m)| m))
             .collect();
-        let scale = balance(&all, n);
+        let mut scale = balance(&all, n);
+        if !exact_scaling(&all, &scale) {
+            scale = vec![1.0; n];
+        }
         let mut a = vec![term(0.0, &tds.a0, &scale)];
         a.extend(tds.delayed.iter().map(|(d, m)| term(*d, m, &scale)));
         let h: Vec<Term> = tds
@@ -149,8 +168,8 @@ impl Determinant {
         let strong_bound = if h.is_empty() {
             None
         } else {
-            let plain: Vec<(f64, f64)> = h.iter().map(|t| (t.delay, t.norm)).collect();
-            let balanced: Vec<(f64, f64)> = h.iter().map(|t| (t.delay, t.balanced)).collect();
+            let plain: Vec<(f64, f64)> = h.iter().map(|t| (t.delay, t.plain)).collect();
+            let balanced: Vec<(f64, f64)> = h.iter().map(|t| (t.delay, t.norm)).collect();
             match (solve_decreasing(&plain), solve_decreasing(&balanced)) {
                 (Some(x), Some(y)) => Some(x.min(y)),
                 (x, y) => x.or(y),
@@ -217,6 +236,23 @@ impl Determinant {
     /// one delayed term dominates a row by many orders of magnitude.
     fn matrices(&self, s: Complex64, derivative: bool) -> (Dense, Dense, Vec<f64>) {
         let n = self.n;
+        let (mut m, mut dm) = self.characteristic(s, derivative);
+        let d = self.row_sizes(s);
+        for (i, &di) in d.iter().enumerate() {
+            let inv = 1.0 / di;
+            for j in 0..n {
+                m[(i, j)] *= inv;
+                if derivative {
+                    dm[(i, j)] *= inv;
+                }
+            }
+        }
+        (m, dm, d)
+    }
+
+    /// `M(s)` of the balanced system and, with `derivative`, `M'(s)` (else an empty matrix).
+    pub(super) fn characteristic(&self, s: Complex64, derivative: bool) -> (Dense, Dense) {
+        let n = self.n;
         let mut m = Dense::zeros(n, n);
         let mut dm = Dense::zeros(if derivative { n } else { 0 }, n);
         for i in 0..n {
@@ -259,17 +295,30 @@ impl Determinant {
                 }
             }
         }
-        let d = self.row_sizes(s);
-        for (i, &di) in d.iter().enumerate() {
-            let inv = 1.0 / di;
-            for j in 0..n {
-                m[(i, j)] *= inv;
-                if derivative {
-                    dm[(i, j)] *= inv;
-                }
-            }
+        (m, dm)
+    }
+
+    /// Bounds on the disk `|z - s| <= radius` (spectral norms, from the terms' norms):
+    /// `sup ||M(z) - M(s)||` and `sup ||M''(z)||` (`docs/theory.md` 12.5).
+    pub(super) fn increment_bounds(&self, s: Complex64, radius: f64) -> (f64, f64) {
+        let r = modulus(s);
+        let mut increment = radius;
+        let mut second = 0.0;
+        for t in &self.a[1..] {
+            let e = (-t.delay * s.re).exp();
+            increment += t.norm * e * (t.delay * radius).exp_m1();
+            second += t.norm * t.delay * t.delay * e * (t.delay * radius).exp();
         }
-        (m, dm, d)
+        for t in &self.h {
+            let g = t.delay;
+            let e = (-g * s.re).exp();
+            let far = e * (g * radius).exp();
+            // z e^{-z g} - s e^{-s g} = (z - s) e^{-z g} + s (e^{-z g} - e^{-s g})
+            increment += t.norm * (r * e * (g * radius).exp_m1() + radius * far);
+            // (z e^{-z g})'' = e^{-z g} (g^2 z - 2 g)
+            second += t.norm * far * (g * g * (r + radius) + 2.0 * g);
+        }
+        (increment, second)
     }
 
     /// `sum_j |M_ij|` term by term: the row sizes of `M(s)`, whose product bounds `|det M|`
@@ -369,7 +418,7 @@ impl Characteristic for Determinant {
             let r = a / gamma * (1.0 + 1e-9);
             r.is_finite().then_some(r)
         };
-        match (bound(|t| t.norm), bound(|t| t.balanced)) {
+        match (bound(|t| t.plain), bound(|t| t.norm)) {
             (Some(x), Some(y)) => Some(x.min(y)),
             (x, y) => x.or(y),
         }
@@ -379,16 +428,20 @@ impl Characteristic for Determinant {
     /// `W_k = M^{-1} H_k e^{-s g_k}`:
     ///
     /// ```text
-    /// M(s)^{-1} (M(s + w) - M(s)) = w M^{-1} + sum_j Z_j (1 - e^{-w tau_j})
-    ///                               + sum_k W_k (s (e^{-w g_k} - 1) + w e^{-w g_k})
+    /// X(w) = M(s)^{-1} (M(s + w) - M(s)) = w M^{-1} + sum_j Z_j (1 - e^{-w tau_j})
+    ///                                      + sum_k W_k (s (e^{-w g_k} - 1) + w e^{-w g_k})
     /// ```
     ///
-    /// so for `|w| <= delta` its norm is at most `rho(delta)`, the same sum with
-    /// `e^{delta tau} - 1` for `|1 - e^{-w tau}|` (Frobenius norms). Its eigenvalues then have
-    /// modulus at most `rho`, and the argument of `f(s + w) / f(s) = det(I + M^{-1} (M(s + w) -
-    /// M(s)))` is at most `n asin(rho)`. The step keeps `rho` at `sin(asin(THETA) / n)` less the
-    /// rounding of the LU factorisation relative to it, `64 n eps ||M~^{-1}|| ||M~||` for the
-    /// row-scaled `M~ = D^{-1} M` that is factorised (LU being backward stable).
+    /// `f(s + w) / f(s) = det(I + X) = prod (1 + lambda_i)`, and by Weyl's inequality
+    /// `sum |lambda_i| <= ||X||_*` (the nuclear norm), which the triangle inequality and
+    /// `||Y||_* <= sqrt(rank Y) ||Y||_F` bound by `rho(delta)`: the sum above with Frobenius
+    /// norms weighted by `sqrt(n)` for `M^{-1}` and `sqrt(rank A_j)` for the delayed blocks
+    /// (`Z_j` has at most `A_j`'s rank), and `e^{delta tau} - 1` for `|1 - e^{-w tau}|`. With
+    /// `rho <= THETA < 1` no factor vanishes and the argument is at most `sum asin |lambda_i| <=
+    /// asin(rho)` (asin(x)/x increases). So the step shrinks like `sqrt(n)` with the dimension,
+    /// not like `n`, and a low-rank delayed term costs as a scalar one (theory 12.2). The
+    /// computed norms are inflated by the LU's relative rounding, `64 n eps ||M~^{-1}||_F
+    /// ||M~||_F` for the row-scaled `M~ = D^{-1} M` that is factorised (backward stable).
     fn certified_step(&self, s: Complex64, max: f64) -> (Complex64, Option<f64>) {
         let n = self.n;
         let (m, _, d) = self.matrices(s, false);
@@ -419,21 +472,31 @@ impl Characteristic for Determinant {
         if norms.iter().any(|v| !v.is_finite()) {
             return (det, None);
         }
-        let inv_norm = norms[0];
         // the rows of D^{-1} M have l1 norms at most 1: ||D^{-1} M||_F <= sqrt(n)
-        let rounding = norms[blocks] * 64.0 * n as f64 * f64::EPSILON * (n as f64).sqrt();
-        let target = (THETA.asin() / n as f64).sin();
-        let budget = target - rounding;
-        if budget <= 0.5 * target {
+        let sqrt_n = (n as f64).sqrt();
+        let rounding = norms[blocks] * 64.0 * n as f64 * f64::EPSILON * sqrt_n;
+        // the phase of the computed determinant is off by about sqrt(n) rounding: keep it a
+        // small part of the quarter turn's slack over asin(THETA)
+        if sqrt_n * rounding > 0.05 {
             return (det, None);
         }
+        let up = 1.0 + rounding;
+        // nuclear weights of the blocks: sqrt(n) for M^{-1}, sqrt(rank) for a delayed term
+        let inv_norm = sqrt_n * norms[0] * up;
+        let weighted: Vec<f64> = delayed
+            .iter()
+            .chain(self.h.iter())
+            .zip(&norms[1..blocks])
+            .map(|(t, z)| (t.rank.max(1) as f64).sqrt() * z * up)
+            .collect();
+        let budget = THETA;
         let r = modulus(s);
         let rho = |delta: f64| {
             let mut v = delta * inv_norm;
-            for (t, z) in delayed.iter().zip(&norms[1..]) {
+            for (t, z) in delayed.iter().zip(&weighted) {
                 v += z * (delta * t.delay).exp_m1();
             }
-            for (t, w) in self.h.iter().zip(&norms[1 + delayed.len()..]) {
+            for (t, w) in self.h.iter().zip(&weighted[delayed.len()..]) {
                 v += w * (r * (delta * t.delay).exp_m1() + delta * (delta * t.delay).exp());
             }
             v
@@ -443,13 +506,13 @@ impl Characteristic for Determinant {
         let slope = inv_norm
             + delayed
                 .iter()
-                .zip(&norms[1..])
+                .zip(&weighted)
                 .map(|(t, z)| z * t.delay)
                 .sum::<f64>()
             + self
                 .h
                 .iter()
-                .zip(&norms[1 + delayed.len()..])
+                .zip(&weighted[delayed.len()..])
                 .map(|(t, w)| w * (r * t.delay + 1.0))
                 .sum::<f64>();
         let upper = (budget / slope).min(max);
@@ -490,7 +553,7 @@ impl Characteristic for Determinant {
         let fv = modulus(det);
         // relative rounding of the determinant, (1 + r)^n - 1, and of the log-derivative
         let rel = (rounding.ln_1p() * n as f64).exp_m1();
-        let y_norm = inv_norm
+        let y_norm = norms[0]
             + delayed
                 .iter()
                 .zip(&norms[1..])
@@ -518,6 +581,13 @@ impl Characteristic for Determinant {
             best = best.max(delta);
         }
         (det, Some(best.min(max)))
+    }
+
+    /// Rouche's theorem on the bordered function (module `bordered`, theory 12.5): a few
+    /// factorisations, whatever the root's conditioning; `None` for a multiple root or a
+    /// cluster, which the finder then counts on a square.
+    fn enclosure(&self, s: Complex64) -> Option<f64> {
+        super::bordered::simple_root_radius(self, s)
     }
 
     /// The determinant alone: the factorisation without the solves.

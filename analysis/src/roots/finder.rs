@@ -20,8 +20,9 @@ struct Found {
     multiplicity: usize,
     /// Half-side of the square counted around a cluster (0 for a simple root).
     radius: f64,
-    /// For a cluster, the largest distance from `s` to a point of its square: every root
-    /// counted lies within it (0 for a simple root, whose enclosure is computed at the end).
+    /// A certified enclosure: every root counted lies within it of `s` (for a cluster the
+    /// largest distance to a point of its square; 0 for a simple root not yet enclosed, whose
+    /// enclosure is computed at the end).
     enclosure: f64,
 }
 
@@ -112,6 +113,21 @@ impl<F: Characteristic + ?Sized> Finder<'_, F> {
             .any(|&i| self.found[i].covers(z, self.mirrored))
     }
 
+    /// The index of a recorded root within `1e-9 max(1, |s|)` of `s` (of its conjugate when
+    /// mirrored and below the axis).
+    fn known(&self, s: Complex64) -> Option<usize> {
+        let s = if self.mirrored && s.im < 0.0 {
+            s.conj()
+        } else {
+            s
+        };
+        let tol = 1e-9 * modulus(s).max(1.0);
+        self.by_im
+            .range(ImKey(s.im - tol)..=ImKey(s.im + tol))
+            .flat_map(|(_, v)| v.iter().copied())
+            .find(|&i| self.found[i].multiplicity > 0 && modulus(self.found[i].s - s) <= tol)
+    }
+
     /// Adds a root unless it is already known; a cluster replaces the roots inside it.
     fn add(&mut self, mut s: Complex64, multiplicity: usize, radius: f64, enclosure: f64) {
         if self.mirrored && s.im < 0.0 {
@@ -120,14 +136,8 @@ impl<F: Characteristic + ?Sized> Finder<'_, F> {
         if self.in_cluster(s) {
             return;
         }
-        // a root already known: the candidates are the entries within tol in Im s
-        let tol = 1e-9 * modulus(s).max(1.0);
-        let near = self
-            .by_im
-            .range(ImKey(s.im - tol)..=ImKey(s.im + tol))
-            .flat_map(|(_, v)| v.iter().copied())
-            .find(|&i| self.found[i].multiplicity > 0 && modulus(self.found[i].s - s) <= tol);
-        if let Some(i) = near {
+        // a root already known
+        if let Some(i) = self.known(s) {
             let f = &mut self.found[i];
             f.multiplicity = f.multiplicity.max(multiplicity);
             return;
@@ -261,18 +271,22 @@ impl<F: Characteristic + ?Sized> Finder<'_, F> {
             if c.multiplicity > 1 {
                 self.add(c.centre, c.multiplicity, c.radius, c.enclosure);
             } else {
-                self.add(c.centre, 1, 0.0, 0.0);
+                // one root: the square that counted it is its enclosure
+                self.add(c.centre, 1, 0.0, c.enclosure);
             }
         }
     }
 
     /// Records a converged Newton result after checking it: residual at rounding level,
-    /// real-axis polishing, and a multiplicity check for ill-conditioned roots.
+    /// real-axis polishing, then a certified enclosure of a simple root
+    /// ([`Characteristic::enclosure`]); where none can be proved the root may be multiple and
+    /// is counted as a cluster. A root already recorded costs nothing more: estimates that
+    /// converge to it are dropped before any check.
     fn accept(&mut self, s: Complex64, step: f64) {
-        if self.in_cluster(s) {
+        if self.in_cluster(s) || self.known(s).is_some() {
             return;
         }
-        let (v, dv) = self.q.eval_with_derivative(s);
+        let v = self.q.value(s);
         let scale = self.q.term_scale(s);
         if modulus(v) > 1e-8 * scale {
             return; // Newton's step was small but this is no root
@@ -283,16 +297,18 @@ impl<F: Characteristic + ?Sized> Finder<'_, F> {
             if let Some((x, k)) = newton_real(self.q, s.re, self.settings.newton, 1e-6 * size) {
                 self.counters.newton_iterations += k;
                 s = Complex64::new(x, 0.0);
+                if self.known(s).is_some() {
+                    return;
+                }
             }
         }
-        // an ill-conditioned root may be multiple: count around it
-        let condition = scale / (modulus(dv) * size);
-        // (NaN, from a vanishing derivative, counts as ill-conditioned)
-        if condition.partial_cmp(&1e7) != Some(std::cmp::Ordering::Less) {
-            self.try_cluster(s, step);
-            return;
+        // The enclosure proves the root simple, whatever its condition number (which grows
+        // with the dimension and the units of a matrix system's state); where it cannot, the
+        // roots around s are counted.
+        match self.q.enclosure(s) {
+            Some(rho) => self.add(s, 1, 0.0, rho),
+            None => self.try_cluster(s, step),
         }
-        self.add(s, 1, 0.0, 0.0);
     }
 
     /// Splits a cell into sub-cells of at most about 64 x 64 nodes of its step (at least two),
@@ -549,9 +565,9 @@ pub fn find_roots_near<F: Characteristic + ?Sized>(
         .filter(|f| f.multiplicity > 0 && upper.contains(f.s))
         .copied()
         .collect();
-    // enclosures of the simple roots (the clusters carry theirs), in parallel when many
+    // enclosures of the roots that carry none yet, in parallel when many
     let enclose = |f: &Found| {
-        if f.multiplicity > 1 {
+        if f.multiplicity > 1 || f.enclosure > 0.0 {
             Some(f.enclosure)
         } else {
             q.enclosure(f.s)

@@ -30,6 +30,7 @@
 //! ```
 
 mod argument;
+mod bordered;
 mod bound;
 mod determinant;
 mod finder;
