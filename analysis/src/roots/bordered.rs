@@ -103,13 +103,18 @@ pub(super) fn simple_root_radius(det: &Determinant, s0: Complex64) -> Option<f64
 
 /// A unit approximate null vector of `m` (of `m^H` with `adjoint`): two steps of inverse
 /// iteration from a fixed start, which a nearly singular `m` turns into its null direction.
+/// The matrix is shifted by `1e-14 ||m||_F (1 + i)` first, so that an exactly singular one
+/// (at an exact root) still factorises; the shift is far below the gap to the next singular
+/// value of a simple root, and only the start of the bordering depends on it.
 fn null_vector(m: &Dense, adjoint: bool) -> Option<Vec<Complex64>> {
     let n = m.rows;
+    let shift = Complex64::new(1.0, 1.0) * (1e-14 * frobenius(m)).max(f64::MIN_POSITIVE);
     let mut a = Dense::zeros(n, n);
     for i in 0..n {
         for j in 0..n {
             a[(i, j)] = if adjoint { m[(j, i)].conj() } else { m[(i, j)] };
         }
+        a[(i, i)] += shift;
     }
     let lu = Lu::new(a);
     let mut v = Dense::zeros(n, 1);

@@ -11,8 +11,9 @@
 //! state (a mechanical system's velocities in m/s or in units of `sqrt(k/m)`).
 
 use super::bound;
-use super::function::{Characteristic, THETA};
+use super::function::{Characteristic, Nodes, THETA, map_by};
 use super::lu::{Dense, Lu};
+use super::modal::Modal;
 use crate::model::Tds;
 use crate::quasipoly::{Kind, modulus};
 use faer::Mat;
@@ -29,6 +30,11 @@ pub(super) struct Term {
     pub(super) norm: f64,
     /// `||matrix||_2` as given (a second bound on the roots: the smaller of the two holds).
     plain: f64,
+    /// The nonzero entries of `entries` as `(row, column, value)`, row by row: structures
+    /// and actuators give sparse matrices, and `M(s)` is assembled from these alone.
+    nonzeros: Vec<(usize, usize, f64)>,
+    /// `sum_j |entries_ij|` per row `i`.
+    row_abs: Vec<f64>,
     /// The matrix's rank: `e^{-s delay}` appears in `det M(s)` to at most this power.
     rank: usize,
 }
@@ -50,6 +56,8 @@ pub struct Determinant {
     longest: f64,
     /// The longest delay of the expanded determinant ([`Characteristic::max_delay`]).
     expanded: f64,
+    /// The delay-free modes, where the delayed terms touch few rows and columns (grid maps).
+    modal: Option<Modal>,
 }
 
 /// The largest singular value and the numerical rank (singular values above `1e-12` of the
@@ -74,11 +82,23 @@ fn norm_and_rank(m: &Array2<f64>) -> (f64, usize) {
 fn term(delay: f64, m: &Array2<f64>, d: &[f64]) -> Term {
     let (plain, rank) = norm_and_rank(m);
     let scaled = Array2::from_shape_fn(m.dim(), |(i, j)| m[[i, j]] * d[j] / d[i]);
+    let nonzeros = scaled
+        .indexed_iter()
+        .filter(|(_, x)| **x != 0.0)
+        .map(|((i, j), &x)| (i, j, x))
+        .collect();
+    let row_abs = scaled
+        .rows()
+        .into_iter()
+        .map(|r| r.iter().map(|x| x.abs()).sum())
+        .collect();
     Term {
         delay,
         entries: scaled.iter().copied().collect(),
         norm: norm_and_rank(&scaled).0,
         plain,
+        nonzeros,
+        row_abs,
         rank,
     }
 }
@@ -205,6 +225,20 @@ impl Determinant {
             .chain(&h)
             .map(|t| t.rank as f64 * t.delay)
             .sum();
+        // the rows and columns of the state that the delayed terms touch
+        let touched = |row: bool| -> Vec<usize> {
+            (0..n)
+                .filter(|&i| {
+                    a[1..].iter().chain(&h).any(|t| {
+                        (0..n).any(|j| {
+                            let k = if row { i * n + j } else { j * n + i };
+                            t.entries[k] != 0.0
+                        })
+                    })
+                })
+                .collect()
+        };
+        let modal = Modal::new(&a[0].entries, n, touched(true), touched(false));
         Self {
             n,
             a,
@@ -213,7 +247,57 @@ impl Determinant {
             strip,
             longest,
             expanded,
+            modal,
         }
+    }
+
+    /// Which evaluation maps grids: `modal` (the delay-free modes and the delayed block,
+    /// theory 12.6) or `lu` (a factorisation per node).
+    pub fn grid_method(&self) -> &'static str {
+        if self.modal.is_some() { "modal" } else { "lu" }
+    }
+
+    /// The delayed block `D(s)` on the modal form's rows and columns (row-major `p x q`):
+    /// `sum_j A_j e^{-s tau_j} - s sum_k H_k e^{-s g_k}` restricted to them.
+    fn delayed_block(&self, modal: &Modal, s: Complex64) -> Vec<Complex64> {
+        let n = self.n;
+        let (rows, cols) = (&modal.rows, &modal.cols);
+        let mut d = vec![Complex64::new(0.0, 0.0); rows.len() * cols.len()];
+        let weighted = self.a[1..]
+            .iter()
+            .map(|t| (t, (-t.delay * s).exp()))
+            .chain(self.h.iter().map(|t| (t, -s * (-t.delay * s).exp())));
+        for (t, e) in weighted {
+            for (a, &i) in rows.iter().enumerate() {
+                for (b, &j) in cols.iter().enumerate() {
+                    let x = t.entries[i * n + j];
+                    if x != 0.0 {
+                        d[a * cols.len() + b] += e * x;
+                    }
+                }
+            }
+        }
+        d
+    }
+
+    /// Whether the modal form reproduces the factorised determinant (to `1e-6` in phase and
+    /// relative modulus, up to the positive factor it leaves out) at three nodes of a grid.
+    fn modal_agrees(&self, modal: &Modal, nodes: &Nodes) -> bool {
+        let probes = [
+            nodes.at(0, 0),
+            nodes.at(nodes.ny / 2, nodes.nx / 2),
+            nodes.at(nodes.ny - 1, nodes.nx - 1),
+        ];
+        probes.iter().all(|&s| {
+            let exact = self.value(s);
+            let fast = modal.scaled_value(s, &self.delayed_block(modal, s));
+            let (ne, nf) = (exact.norm(), fast.norm());
+            ne.is_finite()
+                && ne > 0.0
+                && nf.is_finite()
+                && nf > 0.0
+                && (exact / ne - fast / nf).norm() <= 1e-6
+        })
     }
 
     /// The state dimension.
@@ -267,15 +351,10 @@ impl Determinant {
             } else {
                 (-t.delay * s).exp()
             };
-            for i in 0..n {
-                for j in 0..n {
-                    let x = t.entries[i * n + j];
-                    if x != 0.0 {
-                        m[(i, j)] -= e * x;
-                        if derivative && t.delay != 0.0 {
-                            dm[(i, j)] += e * (t.delay * x);
-                        }
-                    }
+            for &(i, j, x) in &t.nonzeros {
+                m[(i, j)] -= e * x;
+                if derivative && t.delay != 0.0 {
+                    dm[(i, j)] += e * (t.delay * x);
                 }
             }
         }
@@ -283,15 +362,11 @@ impl Determinant {
             let e = (-t.delay * s).exp();
             // d/ds (s e^{-s g}) = e^{-s g} (1 - s g)
             let de = e * (1.0 - s * t.delay);
-            for i in 0..n {
-                for j in 0..n {
-                    let x = t.entries[i * n + j];
-                    if x != 0.0 {
-                        m[(i, j)] += s * e * x;
-                        if derivative {
-                            dm[(i, j)] += de * x;
-                        }
-                    }
+            let se = s * e;
+            for &(i, j, x) in &t.nonzeros {
+                m[(i, j)] += se * x;
+                if derivative {
+                    dm[(i, j)] += de * x;
                 }
             }
         }
@@ -340,20 +415,14 @@ impl Determinant {
             } else {
                 (-t.delay * x).exp()
             };
-            for (i, row) in rows.iter_mut().enumerate() {
-                *row += w * t.entries[i * n..(i + 1) * n]
-                    .iter()
-                    .map(|x| x.abs())
-                    .sum::<f64>();
+            for (row, a) in rows.iter_mut().zip(&t.row_abs) {
+                *row += w * a;
             }
         }
         for t in &self.h {
             let w = r * (-t.delay * x).exp();
-            for (i, row) in rows.iter_mut().enumerate() {
-                *row += w * t.entries[i * n..(i + 1) * n]
-                    .iter()
-                    .map(|x| x.abs())
-                    .sum::<f64>();
+            for (row, a) in rows.iter_mut().zip(&t.row_abs) {
+                *row += w * a;
             }
         }
         rows
@@ -588,6 +657,17 @@ impl Characteristic for Determinant {
     /// cluster, which the finder then counts on a square.
     fn enclosure(&self, s: Complex64) -> Option<f64> {
         super::bordered::simple_root_radius(self, s)
+    }
+
+    /// From the modal form where it applies and agrees with the factorisation at probe
+    /// nodes (signs are all a map needs), else a factorisation per node.
+    fn map_grid(&self, nodes: &Nodes, parallel: bool) -> (Array2<f64>, Array2<f64>) {
+        match &self.modal {
+            Some(modal) if self.modal_agrees(modal, nodes) => map_by(nodes, parallel, |s| {
+                modal.scaled_value(s, &self.delayed_block(modal, s))
+            }),
+            _ => map_by(nodes, parallel, |s| self.value(s)),
+        }
     }
 
     /// The determinant alone: the factorisation without the solves.

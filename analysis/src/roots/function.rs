@@ -41,6 +41,25 @@ impl Nodes {
     }
 }
 
+/// `(Re v, Im v)` of `v(s)` on the nodes, `ny x nx`: point by point, rows in parallel for large
+/// grids (the same values for any thread count).
+pub(crate) fn map_by<V: Fn(Complex64) -> Complex64 + Sync>(
+    nodes: &Nodes,
+    parallel: bool,
+    v: V,
+) -> (Array2<f64>, Array2<f64>) {
+    let Nodes { nx, ny, .. } = *nodes;
+    let row = |r: usize| -> Vec<Complex64> { (0..nx).map(|c| v(nodes.at(r, c))).collect() };
+    let rows: Vec<Vec<Complex64>> = if parallel && nx * ny >= 1024 {
+        (0..ny).into_par_iter().map(row).collect()
+    } else {
+        (0..ny).map(row).collect()
+    };
+    let re = Array2::from_shape_fn((ny, nx), |(r, c)| rows[r][c].re);
+    let im = Array2::from_shape_fn((ny, nx), |(r, c)| rows[r][c].im);
+    (re, im)
+}
+
 /// An analytic characteristic function `f` whose zeros are the roots sought, real on the real
 /// axis (real coefficients or real matrices).
 pub trait Characteristic: Sync {
@@ -86,17 +105,7 @@ pub trait Characteristic: Sync {
     /// `(Re f, Im f)` on the nodes, `ny x nx`; by default point by point, rows in parallel for
     /// large grids (the same values for any thread count).
     fn map_grid(&self, nodes: &Nodes, parallel: bool) -> (Array2<f64>, Array2<f64>) {
-        let Nodes { nx, ny, .. } = *nodes;
-        let row =
-            |r: usize| -> Vec<Complex64> { (0..nx).map(|c| self.value(nodes.at(r, c))).collect() };
-        let rows: Vec<Vec<Complex64>> = if parallel && nx * ny >= 1024 {
-            (0..ny).into_par_iter().map(row).collect()
-        } else {
-            (0..ny).map(row).collect()
-        };
-        let re = Array2::from_shape_fn((ny, nx), |(r, c)| rows[r][c].re);
-        let im = Array2::from_shape_fn((ny, nx), |(r, c)| rows[r][c].im);
-        (re, im)
+        map_by(nodes, parallel, |s| self.value(s))
     }
 
     /// A certified enclosure of the simple root near `s`: a radius `rho` such that the disk of

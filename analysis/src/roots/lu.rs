@@ -102,13 +102,15 @@ impl Lu {
                 continue; // singular: the determinant is 0, solves give non-finite numbers
             }
             let inv = 1.0 / pivot;
-            for i in k + 1..n {
-                let l = lu[i * n + k] * inv;
-                lu[i * n + k] = l;
+            // rows below k minus multiples of row k, on disjoint slices (no bounds checks)
+            let (top, below) = lu.split_at_mut((k + 1) * n);
+            let pivot_row = &top[k * n + k + 1..(k + 1) * n];
+            for row in below.chunks_exact_mut(n) {
+                let l = row[k] * inv;
+                row[k] = l;
                 if l != Complex64::new(0.0, 0.0) {
-                    for j in k + 1..n {
-                        let u = lu[k * n + j];
-                        lu[i * n + j] -= l * u;
+                    for (x, &u) in row[k + 1..].iter_mut().zip(pivot_row) {
+                        *x -= l * u;
                     }
                 }
             }
@@ -206,31 +208,34 @@ impl Lu {
                         }
                     }
                 }
-                // L y = P b (unit diagonal), then U x = y
+                // L y = P b (unit diagonal), then U x = y, row by row on disjoint slices
                 for i in 1..n {
+                    let (done, rest) = x.split_at_mut(i * cols);
+                    let xi = &mut rest[..cols];
                     for k in 0..i {
                         let l = lu[i * n + k];
                         if l != Complex64::new(0.0, 0.0) {
-                            for j in 0..cols {
-                                let v = x[k * cols + j];
-                                x[i * cols + j] -= l * v;
+                            for (v, &w) in xi.iter_mut().zip(&done[k * cols..(k + 1) * cols]) {
+                                *v -= l * w;
                             }
                         }
                     }
                 }
                 for i in (0..n).rev() {
+                    let (head, solved) = x.split_at_mut((i + 1) * cols);
+                    let xi = &mut head[i * cols..];
                     for k in i + 1..n {
                         let u = lu[i * n + k];
                         if u != Complex64::new(0.0, 0.0) {
-                            for j in 0..cols {
-                                let v = x[k * cols + j];
-                                x[i * cols + j] -= u * v;
+                            let from = (k - i - 1) * cols;
+                            for (v, &w) in xi.iter_mut().zip(&solved[from..from + cols]) {
+                                *v -= u * w;
                             }
                         }
                     }
                     let inv = 1.0 / lu[i * n + i];
-                    for j in 0..cols {
-                        x[i * cols + j] *= inv;
+                    for v in xi.iter_mut() {
+                        *v *= inv;
                     }
                 }
                 Dense {

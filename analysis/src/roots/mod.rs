@@ -38,6 +38,7 @@ mod function;
 mod grid;
 mod levels;
 pub(crate) mod lu;
+mod modal;
 mod newton;
 mod problem;
 mod report;
