@@ -35,6 +35,8 @@ pub(super) struct Term {
     nonzeros: Vec<(usize, usize, f64)>,
     /// `sum_j |entries_ij|` per row `i`.
     row_abs: Vec<f64>,
+    /// The columns with a nonzero entry, ascending.
+    cols: Vec<usize>,
     /// The matrix's rank: `e^{-s delay}` appears in `det M(s)` to at most this power.
     rank: usize,
 }
@@ -92,6 +94,9 @@ fn term(delay: f64, m: &Array2<f64>, d: &[f64]) -> Term {
         .into_iter()
         .map(|r| r.iter().map(|x| x.abs()).sum())
         .collect();
+    let cols = (0..scaled.ncols())
+        .filter(|&j| scaled.column(j).iter().any(|&x| x != 0.0))
+        .collect();
     Term {
         delay,
         entries: scaled.iter().copied().collect(),
@@ -99,6 +104,7 @@ fn term(delay: f64, m: &Array2<f64>, d: &[f64]) -> Term {
         plain,
         nonzeros,
         row_abs,
+        cols,
         rank,
     }
 }
@@ -154,6 +160,16 @@ fn balance(mats: &[&Array2<f64>], n: usize) -> Vec<f64> {
         }
     }
     d
+}
+
+/// The factor that takes `det(D^{-1} M(s))` back to `det M(s)`: the product of the row sizes
+/// `d_i`, or 1 where that product overflows or underflows (a few hundred states). Every value
+/// is taken with its own scale (`term_scale` returns the same number, the derivative comes as
+/// `f tr(M^{-1} M')`), and the argument principle and the grid read only phases and signs,
+/// which a positive factor leaves alone.
+fn value_scale(d: &[f64]) -> f64 {
+    let p: f64 = d.iter().product();
+    if p.is_finite() && p > 0.0 { p } else { 1.0 }
 }
 
 /// The root of the decreasing `x -> sum c e^{-d x} - 1`, if it has one (rounded up).
@@ -433,7 +449,7 @@ impl Characteristic for Determinant {
     fn eval_with_derivative(&self, s: Complex64) -> (Complex64, Complex64) {
         let (m, dm, d) = self.matrices(s, true);
         let lu = Lu::new(m);
-        let det = lu.det() * d.iter().product::<f64>();
+        let det = lu.det() * value_scale(&d);
         let x = lu.solve(dm);
         let mut trace = Complex64::new(0.0, 0.0);
         for i in 0..self.n {
@@ -443,7 +459,7 @@ impl Characteristic for Determinant {
     }
 
     fn term_scale(&self, s: Complex64) -> f64 {
-        self.row_sizes(s).iter().product()
+        value_scale(&self.row_sizes(s))
     }
 
     /// The largest delay of the expanded determinant, `sum_j rank(A_j) tau_j + sum_k rank(H_k)
@@ -515,29 +531,46 @@ impl Characteristic for Determinant {
         let n = self.n;
         let (m, _, d) = self.matrices(s, false);
         let lu = Lu::new(m);
-        let det = lu.det() * d.iter().product::<f64>();
+        let det = lu.det() * value_scale(&d);
         if !det.is_finite() {
             return (det, None);
         }
-        // right-hand sides D^{-1} [I, A_j e^{-s tau_j} ..., H_k e^{-s g_k} ...], then I for
-        // the scaled inverse
+        // Right-hand sides: I, whose solution is the scaled inverse M~^{-1} (and M^{-1} =
+        // M~^{-1} D^{-1} column by column), then D^{-1} A_j e^{-s tau_j} and D^{-1} H_k
+        // e^{-s g_k} on their nonzero columns only (the others solve to zero).
         let delayed = &self.a[1..];
         let blocks = 1 + delayed.len() + self.h.len();
-        let mut rhs = Dense::zeros(n, n * (blocks + 1));
-        for i in 0..n {
-            rhs[(i, i)] = Complex64::new(1.0 / d[i], 0.0);
-            rhs[(i, blocks * n + i)] = Complex64::new(1.0, 0.0);
+        let terms: Vec<&Term> = delayed.iter().chain(self.h.iter()).collect();
+        let mut offsets = vec![n];
+        for t in &terms {
+            offsets.push(offsets.last().copied().unwrap_or(n) + t.cols.len());
         }
-        for (b, t) in delayed.iter().chain(self.h.iter()).enumerate() {
+        let mut rhs = Dense::zeros(n, offsets[terms.len()]);
+        for i in 0..n {
+            rhs[(i, i)] = Complex64::new(1.0, 0.0);
+        }
+        for (t, &off) in terms.iter().zip(&offsets) {
             let e = (-t.delay * s).exp();
-            for i in 0..n {
-                for j in 0..n {
-                    rhs[(i, (b + 1) * n + j)] = e * (t.entries[i * n + j] / d[i]);
-                }
+            for &(i, j, x) in &t.nonzeros {
+                let c = t.cols.binary_search(&j).unwrap_or(0);
+                rhs[(i, off + c)] = e * (x / d[i]);
             }
         }
         let x = lu.solve(rhs);
-        let norms: Vec<f64> = (0..=blocks).map(|b| x.block_norm(b * n, n)).collect();
+        // norms[0] = ||M^{-1}||_F, then the delayed blocks, then ||M~^{-1}||_F
+        let mut norms = vec![0.0; blocks + 1];
+        for i in 0..n {
+            for j in 0..n {
+                let v = x[(i, j)].norm_sqr();
+                norms[0] += v / (d[j] * d[j]);
+                norms[blocks] += v;
+            }
+        }
+        norms[0] = norms[0].sqrt();
+        norms[blocks] = norms[blocks].sqrt();
+        for (b, (t, &off)) in terms.iter().zip(&offsets).enumerate() {
+            norms[b + 1] = x.block_norm(off, t.cols.len());
+        }
         if norms.iter().any(|v| !v.is_finite()) {
             return (det, None);
         }
@@ -611,13 +644,21 @@ impl Characteristic for Determinant {
         // The second certificate (theory 12.2): the scalar step (15) on f itself, with
         // f'(s) = f(s) tr(M^{-1} M'(s)) from the same solves and |f''| bounded by Cauchy's
         // estimate on a circle of radius R, where Hadamard's inequality bounds |f|.
-        let trace = |b: usize| (0..n).map(|i| x[(i, b * n + i)]).sum::<Complex64>();
-        let mut log_derivative = trace(0);
+        // traces: of M^{-1} = M~^{-1} D^{-1}, and of each block on its own columns
+        let trace = |b: usize| {
+            let (t, off) = (terms[b], offsets[b]);
+            t.cols
+                .iter()
+                .enumerate()
+                .map(|(c, &j)| x[(j, off + c)])
+                .sum::<Complex64>()
+        };
+        let mut log_derivative: Complex64 = (0..n).map(|i| x[(i, i)] / d[i]).sum();
         for (j, t) in delayed.iter().enumerate() {
-            log_derivative += trace(1 + j) * t.delay;
+            log_derivative += trace(j) * t.delay;
         }
         for (k, t) in self.h.iter().enumerate() {
-            log_derivative += trace(1 + delayed.len() + k) * (1.0 - s * t.delay);
+            log_derivative += trace(delayed.len() + k) * (1.0 - s * t.delay);
         }
         let fv = modulus(det);
         // relative rounding of the determinant, (1 + r)^n - 1, and of the log-derivative
@@ -639,7 +680,14 @@ impl Characteristic for Determinant {
         let mut best = perturbation;
         for big in [0.5, 1.0, 2.0, 4.0] {
             let radius = big / tau;
-            let hadamard: f64 = self.row_majorants(s, radius).iter().product();
+            // on the scale of the value: prod (majorant_i / d_i) times the value's scale
+            let hadamard: f64 = self
+                .row_majorants(s, radius)
+                .iter()
+                .zip(&d)
+                .map(|(m, di)| m / di)
+                .product::<f64>()
+                * value_scale(&d);
             // |f''| <= 2 R max|f| / (R - rho)^3 on the disk rho = R / 2
             let m2 = 16.0 * hadamard / (radius * radius);
             if !m2.is_finite() || margin <= 0.0 {
@@ -673,6 +721,6 @@ impl Characteristic for Determinant {
     /// The determinant alone: the factorisation without the solves.
     fn value(&self, s: Complex64) -> Complex64 {
         let (m, _, d) = self.matrices(s, false);
-        Lu::new(m).det() * d.iter().product::<f64>()
+        Lu::new(m).det() * value_scale(&d)
     }
 }
