@@ -15,6 +15,11 @@ fi
 cargo build --release --quiet
 OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 "$venv/bin/python" scripts/bench_peers.py
 OMP_NUM_THREADS=1 "$venv/bin/python" scripts/bench_peers.py --simulation
+# Matrix systems at structure sizes: the chain series (2 to 32 masses) and the random series
+# (4 to 32 states) against tdcpy, side by side, with the root sets compared to 1e-10; then the
+# chains of 50 and 64 masses for drtk alone
+"$venv/bin/python" scripts/bench_matrix.py --max-chain 32
+"$venv/bin/python" scripts/bench_matrix.py --only-chains 50,64 --no-tdcpy
 # drtk's Python package, built into the same environment, against qpmr and tdcpy in one process
 "$venv/bin/pip" install --quiet --disable-pip-version-check maturin
 CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$PWD/target}" "$venv/bin/pip" install --quiet --disable-pip-version-check ./python

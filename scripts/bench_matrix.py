@@ -88,15 +88,18 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--max-chain", type=int, default=16, help="largest chain (masses)")
     ap.add_argument("--no-tdcpy", action="store_true")
+    ap.add_argument("--only-chains", help="comma-separated chain sizes (masses), no random series")
     ap.add_argument("--timeout", type=float, default=600.0)
     args = ap.parse_args()
     os.makedirs(OUT, exist_ok=True)
     cases = []
-    for n in (2, 4, 8, 16, 32, 64):
-        if n <= args.max_chain:
-            cases.append((f"chain, {n} masses", 2 * n, chain(n), (-30.0, 5.0, -500.0, 500.0)))
-    for n in (4, 8, 16, 32):
-        cases.append((f"random, seed {n}", n, random_system(n, n), (-2.0, 2.0, -8.0, 8.0)))
+    chains = [int(x) for x in args.only_chains.split(",")] if args.only_chains else [
+        n for n in (2, 4, 8, 16, 32, 64) if n <= args.max_chain]
+    for n in chains:
+        cases.append((f"chain, {n} masses", 2 * n, chain(n), (-30.0, 5.0, -500.0, 500.0)))
+    if not args.only_chains:
+        for n in (4, 8, 16, 32):
+            cases.append((f"random, seed {n}", n, random_system(n, n), (-2.0, 2.0, -8.0, 8.0)))
     print("| system | states | drtk status | drtk roots | drtk | tdcpy roots | drtk's found by tdcpy (1e-10) | tdcpy's found by drtk | tdcpy | tdcpy / drtk |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     series = {}

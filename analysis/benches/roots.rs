@@ -1,5 +1,6 @@
-//! Root finding on the reference cases of data/reference/roots.json and on the matrix systems
-//! of data/reference/tds_roots.json (same regions as the peers of scripts/bench-peers.sh),
+//! Root finding on the reference cases of data/reference/roots.json, on the matrix systems
+//! of data/reference/tds_roots.json (same regions as the peers of scripts/bench-peers.sh) and
+//! on a structure (data/systems/chain16.json: 16 masses, 32 states, one delayed feedback),
 //! single-threaded and with all cores.
 
 use analysis::model::SystemSpec;
@@ -46,6 +47,15 @@ pub fn cases() -> Vec<(String, Quasipolynomial, Region)> {
 /// reference region).
 pub fn matrix_cases() -> Vec<(String, Determinant, Region)> {
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+    let read = |file: &str| -> Determinant {
+        let text = std::fs::read_to_string(format!("{root}/{file}")).unwrap();
+        let spec: SystemSpec = if file.ends_with(".toml") {
+            toml::from_str(&text).unwrap()
+        } else {
+            serde_json::from_str(&text).unwrap()
+        };
+        Determinant::new(&spec.to_tds().unwrap())
+    };
     let path = format!("{root}/data/reference/tds_roots.json");
     let all: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     all["cases"]
@@ -54,20 +64,19 @@ pub fn matrix_cases() -> Vec<(String, Determinant, Region)> {
         .iter()
         .map(|c| {
             let file = c["system"].as_str().unwrap();
-            let text = std::fs::read_to_string(format!("{root}/{file}")).unwrap();
-            let spec: SystemSpec = if file.ends_with(".toml") {
-                toml::from_str(&text).unwrap()
-            } else {
-                serde_json::from_str(&text).unwrap()
-            };
             let r: Vec<f64> = c["region"].as_array().unwrap().iter().map(num).collect();
             let stem = file.rsplit('/').next().unwrap().split('.').next().unwrap();
             (
                 format!("tds_{stem}"),
-                Determinant::new(&spec.to_tds().unwrap()),
+                read(file),
                 Region::new(r[0], r[1], 0.0, r[3]).unwrap(),
             )
         })
+        .chain(std::iter::once((
+            "structure_chain16".to_string(),
+            read("data/systems/chain16.json"),
+            Region::new(-30.0, 5.0, 0.0, 500.0).unwrap(),
+        )))
         .collect()
 }
 

@@ -11,8 +11,8 @@
 //! state (a mechanical system's velocities in m/s or in units of `sqrt(k/m)`).
 
 use super::bound;
-use super::function::{Characteristic, Nodes, THETA, map_by};
-use super::lu::{Dense, Lu};
+use super::function::{Characteristic, Nodes, RootMeasures, THETA, map_by};
+use super::lu::{Dense, Lu, log_product};
 use super::modal::Modal;
 use crate::model::Tds;
 use crate::quasipoly::{Kind, modulus};
@@ -60,6 +60,9 @@ pub struct Determinant {
     expanded: f64,
     /// The delay-free modes, where the delayed terms touch few rows and columns (grid maps).
     modal: Option<Modal>,
+    /// The eigenvalues of `A0` and of `A0 + sum_j A_j` (delays 0) in the closed upper
+    /// half-plane: Newton's starting points ([`Characteristic::candidates`]).
+    candidates: Vec<Complex64>,
 }
 
 /// The largest singular value and the numerical rank (singular values above `1e-12` of the
@@ -162,14 +165,67 @@ fn balance(mats: &[&Array2<f64>], n: usize) -> Vec<f64> {
     d
 }
 
-/// The factor that takes `det(D^{-1} M(s))` back to `det M(s)`: the product of the row sizes
-/// `d_i`, or 1 where that product overflows or underflows (a few hundred states). Every value
-/// is taken with its own scale (`term_scale` returns the same number, the derivative comes as
-/// `f tr(M^{-1} M')`), and the argument principle and the grid read only phases and signs,
-/// which a positive factor leaves alone.
-fn value_scale(d: &[f64]) -> f64 {
-    let p: f64 = d.iter().product();
-    if p.is_finite() && p > 0.0 { p } else { 1.0 }
+/// The eigenvalues with `Im >= 0` of `A0` and, for a retarded system with delays, of
+/// `A0 + sum_j A_j` (every delay 0): the roots of a structure whose delayed terms are weak or
+/// short sit near them. Empty if an eigenvalue solver fails (they only save work).
+fn delay_free_eigenvalues(tds: &Tds) -> Vec<Complex64> {
+    let n = tds.dimension();
+    let mut sets = vec![tds.a0.clone()];
+    if tds.neutral.is_empty() && !tds.delayed.is_empty() {
+        let mut sum = tds.a0.clone();
+        for (_, m) in &tds.delayed {
+            sum += m;
+        }
+        sets.push(sum);
+    }
+    let mut out = Vec::new();
+    for m in sets {
+        let fm = Mat::<f64>::from_fn(n, n, |i, j| m[[i, j]]);
+        if let Ok(values) = fm.eigenvalues() {
+            out.extend(values.into_iter().filter(|z| z.im >= 0.0 && z.is_finite()));
+        }
+    }
+    out
+}
+
+/// `det M(s)` in log form and the factors it came from ([`Determinant::log_value`]).
+struct LogValue {
+    phase: Complex64,
+    /// `ln |det M(s)|`.
+    ln_det: f64,
+    /// `ln |det D^{-1} M(s)|`, the relative residual's logarithm.
+    ln_scaled: f64,
+    lu: Lu,
+    /// `D^{-1} M'(s)` (empty unless asked for).
+    dm: Dense,
+    /// The row sizes `D`.
+    d: Vec<f64>,
+}
+
+impl LogValue {
+    /// `tr(M^{-1} M'(s))` from the factors.
+    fn log_derivative(self) -> Complex64 {
+        let x = self.lu.solve(self.dm);
+        (0..x.rows).map(|i| x[(i, i)]).sum()
+    }
+}
+
+/// The largest `|ln|v||` a value is given with: `det M(s)` of a few dozen states leaves the
+/// floating-point range (a product of `n` row sizes), while the argument principle and the
+/// grid read only phases and signs, and Newton's method only the ratio `f / f'`.
+const LN_RANGE: f64 = 600.0;
+
+/// `phase e^{a}` with `a = ln |det M|` moved into `[-LN_RANGE, LN_RANGE]`, and `a + ln |t|` too
+/// where a derivative `f' = f t` comes with it; 0 for a singular matrix.
+fn representable(phase: Complex64, ln_det: f64, ln_t: f64) -> (Complex64, f64) {
+    if ln_det == f64::NEG_INFINITY {
+        return (Complex64::new(0.0, 0.0), 0.0);
+    }
+    let a = ln_det
+        .min(LN_RANGE - ln_t.max(0.0))
+        .max(-LN_RANGE - ln_t.min(0.0))
+        .clamp(-LN_RANGE, LN_RANGE);
+    (phase * a.exp(), a)
 }
 
 /// The root of the decreasing `x -> sum c e^{-d x} - 1`, if it has one (rounded up).
@@ -255,6 +311,7 @@ impl Determinant {
                 .collect()
         };
         let modal = Modal::new(&a[0].entries, n, touched(true), touched(false));
+        let candidates = delay_free_eigenvalues(tds);
         Self {
             n,
             a,
@@ -264,6 +321,7 @@ impl Determinant {
             longest,
             expanded,
             modal,
+            candidates,
         }
     }
 
@@ -327,6 +385,26 @@ impl Determinant {
     /// lie right of any line `Re s = sigma > c`.
     pub fn strong_abscissa_bound(&self) -> Option<f64> {
         self.strong_bound
+    }
+
+    /// `det M(s)` as `(phase, ln |det M(s)|, ln |det D^{-1} M(s)|)` from a factorisation of
+    /// the row-scaled matrix, with the factorisation, `D^{-1} M'(s)` (if asked for) and `D`.
+    fn log_value(&self, s: Complex64, derivative: bool) -> LogValue {
+        let (m, dm, d) = self.matrices(s, derivative);
+        let lu = Lu::new(m);
+        let (phase, ln_scaled) = lu.log_det();
+        let (_, ln_rows) = log_product(
+            Complex64::new(1.0, 0.0),
+            d.iter().map(|&x| Complex64::new(x, 0.0)),
+        );
+        LogValue {
+            phase,
+            ln_det: ln_scaled + ln_rows,
+            ln_scaled,
+            lu,
+            dm,
+            d,
+        }
     }
 
     /// `D^{-1} M(s)` and `D^{-1} M'(s)` with `D` the row sizes ([`Self::row_sizes`]), and `D`.
@@ -446,20 +524,38 @@ impl Determinant {
 }
 
 impl Characteristic for Determinant {
+    /// `det M(s)` and `f'(s) = f(s) tr(M^{-1} M')` with the exact phase and ratio, their
+    /// modulus moved into the floating-point range where it leaves it (`LN_RANGE`).
     fn eval_with_derivative(&self, s: Complex64) -> (Complex64, Complex64) {
-        let (m, dm, d) = self.matrices(s, true);
-        let lu = Lu::new(m);
-        let det = lu.det() * value_scale(&d);
-        let x = lu.solve(dm);
-        let mut trace = Complex64::new(0.0, 0.0);
-        for i in 0..self.n {
-            trace += x[(i, i)];
-        }
-        (det, det * trace)
+        let lv = self.log_value(s, true);
+        let (phase, ln_det) = (lv.phase, lv.ln_det);
+        let trace = lv.log_derivative();
+        let (v, _) = representable(phase, ln_det, trace.norm().ln());
+        (v, v * trace)
     }
 
+    /// `prod_i d_i(s)` (the row sizes), moved by the same factor as the value
+    /// ([`Characteristic::value`]) where that leaves the floating-point range.
     fn term_scale(&self, s: Complex64) -> f64 {
-        value_scale(&self.row_sizes(s))
+        let lv = self.log_value(s, false);
+        let (_, a) = representable(lv.phase, lv.ln_det, 0.0);
+        (a - lv.ln_scaled).exp()
+    }
+
+    /// From the log form: the relative residual `|det D^{-1} M|` and the condition
+    /// `1 / (|det D^{-1} M| |tr(M^{-1} M')| max(1, |s|))`, neither formed from numbers that
+    /// can overflow; the residual is `|det M|` where representable (else moved as the value).
+    fn root_measures(&self, s: Complex64) -> RootMeasures {
+        let lv = self.log_value(s, true);
+        let (phase, ln_det, ln_scaled) = (lv.phase, lv.ln_det, lv.ln_scaled);
+        let trace = lv.log_derivative();
+        let (v, _) = representable(phase, ln_det, 0.0);
+        let ln_condition = -(ln_scaled + trace.norm().ln()) - modulus(s).max(1.0).ln();
+        RootMeasures {
+            residual: v.norm(),
+            relative_residual: ln_scaled.exp(),
+            condition: ln_condition.exp().min(f64::MAX),
+        }
     }
 
     /// The largest delay of the expanded determinant, `sum_j rank(A_j) tau_j + sum_k rank(H_k)
@@ -529,10 +625,16 @@ impl Characteristic for Determinant {
     /// ||M~||_F` for the row-scaled `M~ = D^{-1} M` that is factorised (backward stable).
     fn certified_step(&self, s: Complex64, max: f64) -> (Complex64, Option<f64>) {
         let n = self.n;
-        let (m, _, d) = self.matrices(s, false);
-        let lu = Lu::new(m);
-        let det = lu.det() * value_scale(&d);
-        if !det.is_finite() {
+        let LogValue {
+            phase,
+            ln_det,
+            ln_scaled,
+            lu,
+            d,
+            ..
+        } = self.log_value(s, false);
+        let (det, _) = representable(phase, ln_det, 0.0);
+        if !(det.is_finite() && ln_scaled.is_finite()) {
             return (det, None);
         }
         // Right-hand sides: I, whose solution is the scaled inverse M~^{-1} (and M^{-1} =
@@ -660,8 +762,9 @@ impl Characteristic for Determinant {
         for (k, t) in self.h.iter().enumerate() {
             log_derivative += trace(delayed.len() + k) * (1.0 - s * t.delay);
         }
-        let fv = modulus(det);
-        // relative rounding of the determinant, (1 + r)^n - 1, and of the log-derivative
+        // relative rounding of the determinant, (1 + r)^n - 1, and of the log-derivative; the
+        // bounds below are all divided by |f(s)|, so no magnitude leaves the floating-point
+        // range whatever n
         let rel = (rounding.ln_1p() * n as f64).exp_m1();
         let y_norm = norms[0]
             + delayed
@@ -675,21 +778,21 @@ impl Characteristic for Determinant {
                 .zip(&norms[1 + delayed.len()..])
                 .map(|(t, w)| w * (1.0 + r * t.delay))
                 .sum::<f64>();
-        let dv = fv * (modulus(log_derivative) + n as f64 * rounding * y_norm) * (1.0 + rel);
-        let margin = THETA * fv * (1.0 - 2.0 * rel);
+        let dv = (modulus(log_derivative) + n as f64 * rounding * y_norm) * (1.0 + rel);
+        let margin = THETA * (1.0 - 2.0 * rel);
         let mut best = perturbation;
         for big in [0.5, 1.0, 2.0, 4.0] {
             let radius = big / tau;
-            // on the scale of the value: prod (majorant_i / d_i) times the value's scale
-            let hadamard: f64 = self
+            // Hadamard's bound over |f(s)|: prod_i (majorant_i / d_i) / |det D^{-1} M(s)|
+            let ln_hadamard: f64 = self
                 .row_majorants(s, radius)
                 .iter()
                 .zip(&d)
-                .map(|(m, di)| m / di)
-                .product::<f64>()
-                * value_scale(&d);
+                .map(|(m, di)| (m / di).ln())
+                .sum::<f64>()
+                - ln_scaled;
             // |f''| <= 2 R max|f| / (R - rho)^3 on the disk rho = R / 2
-            let m2 = 16.0 * hadamard / (radius * radius);
+            let m2 = 16.0 * ln_hadamard.exp() / (radius * radius);
             if !m2.is_finite() || margin <= 0.0 {
                 continue;
             }
@@ -698,6 +801,10 @@ impl Characteristic for Determinant {
             best = best.max(delta);
         }
         (det, Some(best.min(max)))
+    }
+
+    fn candidates(&self) -> &[Complex64] {
+        &self.candidates
     }
 
     /// Rouche's theorem on the bordered function (module `bordered`, theory 12.5): a few
@@ -720,7 +827,7 @@ impl Characteristic for Determinant {
 
     /// The determinant alone: the factorisation without the solves.
     fn value(&self, s: Complex64) -> Complex64 {
-        let (m, _, d) = self.matrices(s, false);
-        Lu::new(m).det() * value_scale(&d)
+        let lv = self.log_value(s, false);
+        representable(lv.phase, lv.ln_det, 0.0).0
     }
 }

@@ -161,8 +161,11 @@ impl<F: Characteristic + ?Sized> Finder<'_, F> {
         self.by_im.entry(ImKey(s.im)).or_default().push(index);
     }
 
-    /// Maps a cell, refines its estimates, and records the roots.
-    fn map_cell(&mut self, rect: &Rect, step: f64) {
+    /// Maps a cell, refines its estimates, and records the roots. The estimates whose Newton
+    /// run did not converge are re-mapped locally only while the cell still lacks roots
+    /// (`count`, with `mirrored` as the cell's): around a structure's crowded modes most of
+    /// them lie near roots that other estimates have already found.
+    fn map_cell(&mut self, rect: &Rect, step: f64, mirrored: bool, count: usize) {
         let grid = Grid::map(self.q, rect, step, self.settings.parallel);
         self.counters.grid_nodes += grid.nodes();
         let estimates = grid.estimates(self.settings.parallel);
@@ -185,7 +188,18 @@ impl<F: Characteristic + ?Sized> Finder<'_, F> {
                 .map(|&e| newton(q, e, tol, iterations, 2.0 * step))
                 .collect()
         };
+        let mut deferred = Vec::new();
         for (e, run) in estimates.into_iter().zip(runs) {
+            if run.end == NewtonEnd::Converged {
+                self.refine_from(e, run, step, 0);
+            } else {
+                deferred.push((e, run));
+            }
+        }
+        for (e, run) in deferred {
+            if self.found_in(rect, mirrored) >= count {
+                break;
+            }
             self.refine_from(e, run, step, 0);
         }
     }
@@ -286,9 +300,7 @@ impl<F: Characteristic + ?Sized> Finder<'_, F> {
         if self.in_cluster(s) || self.known(s).is_some() {
             return;
         }
-        let v = self.q.value(s);
-        let scale = self.q.term_scale(s);
-        if modulus(v) > 1e-8 * scale {
+        if !(self.q.root_measures(s).relative_residual <= 1e-8) {
             return; // Newton's step was small but this is no root
         }
         let size = modulus(s).max(1.0);
@@ -505,11 +517,33 @@ pub fn find_roots_near<F: Characteristic + ?Sized>(
         });
     }
 
-    // Continuation: Newton from the guesses; their roots may complete the count already.
-    if winding > 0 && !guesses.is_empty() {
+    // Continuation: Newton from the guesses and the function's own candidates (those in the
+    // verification region); their roots may complete the count already. The runs are pure
+    // and taken in order, so the outcome does not depend on the thread count.
+    let starts: Vec<Complex64> = guesses
+        .iter()
+        .copied()
+        .chain(q.candidates().iter().filter_map(|&z| {
+            let inside = |z: Complex64| {
+                z.re >= vrect.re_min
+                    && z.re <= vrect.re_max
+                    && z.im >= vrect.im_min
+                    && z.im <= vrect.im_max
+            };
+            // candidates come with Im >= 0; real coefficients make the conjugate one too
+            [z, z.conj()].into_iter().find(|&c| inside(c))
+        }))
+        .collect();
+    if winding > 0 && !starts.is_empty() {
         let scale = w.max(h);
-        for &g in guesses {
-            let run = newton(q, g, settings.newton, settings.max_newton_iterations, scale);
+        let run =
+            |&g: &Complex64| newton(q, g, settings.newton, settings.max_newton_iterations, scale);
+        let runs: Vec<_> = if settings.parallel && starts.len() >= 16 {
+            starts.par_iter().map(run).collect()
+        } else {
+            starts.iter().map(run).collect()
+        };
+        for run in runs {
             finder.counters.newton_iterations += run.iterations;
             if run.end == NewtonEnd::Converged {
                 finder.accept(run.s, step);
@@ -533,7 +567,7 @@ pub fn find_roots_near<F: Characteristic + ?Sized>(
                 finder.counters.refinements += 1;
             }
             first = false;
-            finder.map_cell(&cell.rect, cell.step);
+            finder.map_cell(&cell.rect, cell.step, cell.mirrored, cell.count);
             if finder.found_in(&cell.rect, cell.mirrored) == cell.count {
                 continue;
             }
@@ -643,15 +677,14 @@ fn make_root<F: Characteristic + ?Sized>(
     radius: f64,
     conjugate: bool,
 ) -> Root {
-    let (v, dv) = q.eval_with_derivative(s);
-    let scale = q.term_scale(s);
+    let m = q.root_measures(s);
     Root {
         re: s.re,
         im: s.im,
         multiplicity,
-        residual: modulus(v),
-        relative_residual: modulus(v) / scale,
-        condition: (multiplicity == 1).then(|| scale / (modulus(dv) * modulus(s).max(1.0))),
+        residual: m.residual,
+        relative_residual: m.relative_residual,
+        condition: (multiplicity == 1).then_some(m.condition),
         radius,
         conjugate,
     }

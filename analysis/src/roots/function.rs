@@ -60,6 +60,17 @@ pub(crate) fn map_by<V: Fn(Complex64) -> Complex64 + Sync>(
     (re, im)
 }
 
+/// How well a point solves `f(s) = 0` ([`Characteristic::root_measures`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RootMeasures {
+    /// `|f(s)|`.
+    pub residual: f64,
+    /// `|f(s)| / term_scale(s)`: about machine epsilon at a root to working precision.
+    pub relative_residual: f64,
+    /// `term_scale / (|f'(s)| max(1, |s|))`, at most `f64::MAX`.
+    pub condition: f64,
+}
+
 /// An analytic characteristic function `f` whose zeros are the roots sought, real on the real
 /// axis (real coefficients or real matrices).
 pub trait Characteristic: Sync {
@@ -75,6 +86,20 @@ pub trait Characteristic: Sync {
     /// epsilon times this, so `|f(s)| / term_scale(s)` says whether `s` is a root to working
     /// precision.
     fn term_scale(&self, s: Complex64) -> f64;
+
+    /// How well `s` solves `f(s) = 0`: the residual, the relative residual `|f| / term_scale`
+    /// and the condition `term_scale / (|f'| max(1, |s|))`, all finite (the report's numbers);
+    /// by default from [`eval_with_derivative`](Self::eval_with_derivative) and
+    /// [`term_scale`](Self::term_scale).
+    fn root_measures(&self, s: Complex64) -> RootMeasures {
+        let (v, dv) = self.eval_with_derivative(s);
+        let scale = self.term_scale(s);
+        RootMeasures {
+            residual: modulus(v),
+            relative_residual: modulus(v) / scale,
+            condition: (scale / (modulus(dv) * modulus(s).max(1.0))).min(f64::MAX),
+        }
+    }
 
     /// The longest delay (0 without delays): the scale of the phase's variation.
     fn max_delay(&self) -> f64;
@@ -94,6 +119,14 @@ pub trait Characteristic: Sync {
     /// `f(s + w) != 0` and the argument of `f(s + w) / f(s)` stays within `asin(THETA)` of 0
     /// (`docs/theory.md` (15)); `None` when `|f(s)|` is not above its rounding error.
     fn certified_step(&self, s: Complex64, max: f64) -> (Complex64, Option<f64>);
+
+    /// Starting points for Newton's method that are likely near roots, tried before any grid
+    /// is mapped (for a matrix system the eigenvalues of the delay-free matrices, near which a
+    /// structure's lightly coupled modes sit); by default none. Only work depends on them:
+    /// the count certifies the result.
+    fn candidates(&self) -> &[Complex64] {
+        &[]
+    }
 
     /// A certified step for contours close around a cluster (the same guarantee as
     /// [`certified_step`](Self::certified_step)), which may cost more per step; by default the

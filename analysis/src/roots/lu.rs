@@ -54,6 +54,32 @@ impl std::ops::IndexMut<(usize, usize)> for Dense {
     }
 }
 
+/// `(phase, ln|product|)` of `start` times the factors, with the running product rescaled by
+/// powers of two whenever it leaves `[2^-256, 2^256]`: one logarithm in all instead of one per
+/// factor, and no overflow or underflow whatever their number (`(0, -inf)` if one is 0).
+pub(crate) fn log_product(
+    start: Complex64,
+    factors: impl Iterator<Item = Complex64>,
+) -> (Complex64, f64) {
+    let mut exponent = 0i64;
+    let mut p = start;
+    for f in factors {
+        if f == Complex64::new(0.0, 0.0) {
+            return (Complex64::new(0.0, 0.0), f64::NEG_INFINITY);
+        }
+        p *= f;
+        let size = p.re.abs().max(p.im.abs());
+        if !(size <= 2f64.powi(256) && size >= 2f64.powi(-256)) {
+            // the exponent of the larger part; an exact rescaling by 2^-e
+            let e = size.log2().floor() as i64;
+            p *= 2f64.powi(-e as i32);
+            exponent += e;
+        }
+    }
+    let r = p.norm();
+    (p / r, r.ln() + exponent as f64 * std::f64::consts::LN_2)
+}
+
 /// Matrices with at most this many rows use the unblocked factorisation.
 const SMALL: usize = 32;
 
@@ -122,17 +148,10 @@ impl Lu {
     /// the size (`(0, -inf)` for a singular matrix).
     pub fn log_det(&self) -> (Complex64, f64) {
         let (diagonal, odd) = self.diagonal();
-        let mut phase = Complex64::new(if odd { -1.0 } else { 1.0 }, 0.0);
-        let mut log = 0.0;
-        for d in diagonal {
-            let r = d.norm();
-            if r == 0.0 {
-                return (Complex64::new(0.0, 0.0), f64::NEG_INFINITY);
-            }
-            phase *= d / r;
-            log += r.ln();
-        }
-        (phase, log)
+        log_product(
+            Complex64::new(if odd { -1.0 } else { 1.0 }, 0.0),
+            diagonal.into_iter(),
+        )
     }
 
     /// `U`'s diagonal and whether the permutation is odd.

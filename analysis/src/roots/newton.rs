@@ -121,7 +121,7 @@ pub(crate) struct Cluster {
 /// method can separate them. So the square of half-side `rho` is grown from `rho0` (by 4) until
 /// its count is certified, then taken 4 times larger, which holds the whole scatter; its count
 /// is the multiplicity. The centre is the mean of the roots inside, from the trapezoidal rule
-/// for `(1/2 pi i) \oint z q'(z)/q(z) dz` on the inscribed circle, which converges exponentially
+/// for `(1/2 pi i) \oint z q'(z)/q(z) dz` on the circle of half the square, which converges exponentially
 /// and, unlike Newton's method, is not degraded by the multiplicity. With `on_axis` (real
 /// coefficients and a square that would cross the real axis) the square is centred on the axis,
 /// where the mean of a conjugate-symmetric cluster is real. `None` if no square up to `rho_max`
@@ -188,9 +188,11 @@ pub(crate) fn cluster<F: Characteristic + ?Sized>(
                 _ => break,
             }
         }
-        // mean of the roots by the trapezoidal rule on the inscribed circle
+        // mean of the roots by the trapezoidal rule on a circle of half the square: a root
+        // outside the square is then at least twice the radius away, and the rule's error
+        // falls like 2^-n (on the inscribed circle it could fall like 0.9^n only)
         let n = 16 * m + 32;
-        let r = 0.9 * rho;
+        let r = 0.5 * rho;
         let mut sum = Complex64::new(0.0, 0.0);
         let mut count = Complex64::new(0.0, 0.0);
         for k in 0..n {

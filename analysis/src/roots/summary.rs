@@ -30,6 +30,11 @@ pub struct RootsSummary<'a> {
     pub kind: crate::quasipoly::Kind,
     /// Neutral systems: the strip the asymptotic chains lie in.
     pub neutral_strip: Option<[f64; 2]>,
+    /// Which evaluation path ran: `quasipolynomial` (a scalar function), `determinant-lu`
+    /// (a matrix system, every value from a factorisation of `M(s)`) or `determinant-modal`
+    /// (grid maps from the delay-free modes and the delayed block, `docs/theory.md` 12.6;
+    /// Newton, the counts and the enclosures from the factorisation).
+    pub method: &'static str,
     /// Matrix systems: the state dimension.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dimension: Option<usize>,
@@ -75,6 +80,11 @@ impl<'a> RootsSummary<'a> {
             verification_region: report.verification_region,
             kind: report.kind,
             neutral_strip: report.neutral_strip,
+            method: match matrix {
+                None => "quasipolynomial",
+                Some(d) if d.grid_method() == "modal" => "determinant-modal",
+                Some(_) => "determinant-lu",
+            },
             dimension: matrix.map(|d| d.dimension()),
             strong_abscissa_bound: matrix.and_then(|d| d.strong_abscissa_bound()),
             grid_step: report.grid_step,
