@@ -39,6 +39,8 @@ pub(super) struct Term {
     cols: Vec<usize>,
     /// The matrix's rank: `e^{-s delay}` appears in `det M(s)` to at most this power.
     rank: usize,
+    /// Whether this is an `H_k` (the term `s e^{-s g_k} H_k` of a neutral system).
+    neutral: bool,
 }
 
 /// `det M(s)` of a matrix system, a [`Characteristic`] for the root finder.
@@ -109,6 +111,7 @@ fn term(delay: f64, m: &Array2<f64>, d: &[f64]) -> Term {
         row_abs,
         cols,
         rank,
+        neutral: false,
     }
 }
 
@@ -210,10 +213,17 @@ impl LogValue {
     }
 }
 
+/// Whether a modal Newton correction is large enough to take as it is: the last steps, which
+/// decide where the iteration stops, come from the factorisation.
+fn modal_step_is_coarse(step: Complex64, s: Complex64) -> bool {
+    step.norm() > 1e-6 * s.norm().max(1.0)
+}
+
 /// The largest `|ln|v||` a value is given with: `det M(s)` of a few dozen states leaves the
 /// floating-point range (a product of `n` row sizes), while the argument principle and the
-/// grid read only phases and signs, and Newton's method only the ratio `f / f'`.
-const LN_RANGE: f64 = 600.0;
+/// grid read only phases and signs, and Newton's method only the ratio `f / f'`. `e^300` keeps
+/// the squares that complex division forms (`|f'|^2` in `f / f'`) finite.
+const LN_RANGE: f64 = 300.0;
 
 /// `phase e^{a}` with `a = ln |det M|` moved into `[-LN_RANGE, LN_RANGE]`, and `a + ln |t|` too
 /// where a derivative `f' = f t` comes with it; 0 for a singular matrix.
@@ -254,7 +264,10 @@ impl Determinant {
             .neutral
             .iter()
             .filter(|(_, m)| m.iter().any(|&x| x != 0.0))
-            .map(|(d, m)| term(*d, m, &scale))
+            .map(|(d, m)| Term {
+                neutral: true,
+                ..term(*d, m, &scale)
+            })
             .collect();
         // either set of norms bounds the strong abscissa; the smaller root is the better bound
         let strong_bound = if h.is_empty() {
@@ -334,14 +347,32 @@ impl Determinant {
     /// The delayed block `D(s)` on the modal form's rows and columns (row-major `p x q`):
     /// `sum_j A_j e^{-s tau_j} - s sum_k H_k e^{-s g_k}` restricted to them.
     fn delayed_block(&self, modal: &Modal, s: Complex64) -> Vec<Complex64> {
+        self.block_with(modal, |t| {
+            let e = (-t.delay * s).exp();
+            if t.neutral { -s * e } else { e }
+        })
+    }
+
+    /// `D'(s)`, the derivative of [`Self::delayed_block`]: `-tau_j e^{-s tau_j}` per delayed
+    /// term, `-(1 - s g_k) e^{-s g_k}` per neutral one.
+    fn delayed_block_derivative(&self, modal: &Modal, s: Complex64) -> Vec<Complex64> {
+        self.block_with(modal, |t| {
+            let e = (-t.delay * s).exp();
+            if t.neutral {
+                -(1.0 - s * t.delay) * e
+            } else {
+                -t.delay * e
+            }
+        })
+    }
+
+    /// `sum_terms weight(term) entries` on the modal form's rows and columns.
+    fn block_with(&self, modal: &Modal, weight: impl Fn(&Term) -> Complex64) -> Vec<Complex64> {
         let n = self.n;
         let (rows, cols) = (&modal.rows, &modal.cols);
         let mut d = vec![Complex64::new(0.0, 0.0); rows.len() * cols.len()];
-        let weighted = self.a[1..]
-            .iter()
-            .map(|t| (t, (-t.delay * s).exp()))
-            .chain(self.h.iter().map(|t| (t, -s * (-t.delay * s).exp())));
-        for (t, e) in weighted {
+        for t in self.a[1..].iter().chain(&self.h) {
+            let e = weight(t);
             for (a, &i) in rows.iter().enumerate() {
                 for (b, &j) in cols.iter().enumerate() {
                     let x = t.entries[i * n + j];
@@ -805,6 +836,28 @@ impl Characteristic for Determinant {
 
     fn candidates(&self) -> &[Complex64] {
         &self.candidates
+    }
+
+    /// From the modal form (theory 12.6) while the correction is large, `n p q` operations;
+    /// near convergence (a correction below `1e-6 max(1, |s|)`) from the factorisation, so
+    /// that the iterate Newton's method stops at solves `det M(s) = 0` itself.
+    fn newton_step(&self, s: Complex64) -> Option<Complex64> {
+        if let Some(modal) = &self.modal {
+            let d = self.delayed_block(modal, s);
+            let dd = self.delayed_block_derivative(modal, s);
+            if let Some(ld) = modal.log_derivative(s, &d, &dd) {
+                let step = 1.0 / ld;
+                if step.is_finite() && modal_step_is_coarse(step, s) {
+                    return Some(step);
+                }
+            }
+        }
+        let lv = self.log_value(s, true);
+        if lv.ln_det == f64::NEG_INFINITY {
+            return Some(Complex64::new(0.0, 0.0));
+        }
+        let step = 1.0 / lv.log_derivative();
+        step.is_finite().then_some(step)
     }
 
     /// Rouche's theorem on the bordered function (module `bordered`, theory 12.5): a few

@@ -82,6 +82,21 @@ pub trait Characteristic: Sync {
         self.eval_with_derivative(s).0
     }
 
+    /// Newton's correction `f(s) / f'(s)`: `Some(0)` at an exact zero, `None` where `f'`
+    /// vanishes or a value is not finite; by default from
+    /// [`eval_with_derivative`](Self::eval_with_derivative). It only moves estimates: a root is
+    /// accepted on [`root_measures`](Self::root_measures) and [`enclosure`](Self::enclosure).
+    fn newton_step(&self, s: Complex64) -> Option<Complex64> {
+        let (v, dv) = self.eval_with_derivative(s);
+        if modulus(v) == 0.0 {
+            Some(Complex64::new(0.0, 0.0))
+        } else if modulus(dv) == 0.0 || !dv.is_finite() || !v.is_finite() {
+            None
+        } else {
+            Some(v / dv)
+        }
+    }
+
     /// The size of the terms at `s`: rounding errors of `f(s)` are a small multiple of machine
     /// epsilon times this, so `|f(s)| / term_scale(s)` says whether `s` is a root to working
     /// precision.

@@ -76,6 +76,55 @@ impl Modal {
         })
     }
 
+    /// `f'(s) / f(s)` for `f = det M` with the delayed block `d = D(s)` and its derivative
+    /// `dd = D'(s)`: `sum_i 1 / (s - lambda_i) + tr(N^{-1} N')` with `N = I_p - D G`,
+    /// `N' = -(D' G + D G')`, `G' = -sum_i c_i r_i^T / (s - lambda_i)^2`; `None` at an
+    /// eigenvalue or where `N` is singular.
+    pub(super) fn log_derivative(
+        &self,
+        s: Complex64,
+        d: &[Complex64],
+        dd: &[Complex64],
+    ) -> Option<Complex64> {
+        let (p, q) = (self.rows.len(), self.cols.len());
+        let zero = Complex64::new(0.0, 0.0);
+        let (mut g, mut dg) = (vec![zero; q * p], vec![zero; q * p]);
+        let mut total = zero;
+        for (i, &l) in self.lambda.iter().enumerate() {
+            let z = s - l;
+            if z == zero {
+                return None;
+            }
+            let w = 1.0 / z;
+            total += w;
+            let ci = &self.c[i * q..(i + 1) * q];
+            let ri = &self.r[i * p..(i + 1) * p];
+            for (a, &cv) in ci.iter().enumerate() {
+                let cw = cv * w;
+                for (b, &rv) in ri.iter().enumerate() {
+                    g[a * p + b] += cw * rv;
+                    dg[a * p + b] -= cw * w * rv;
+                }
+            }
+        }
+        // N = I - D G and -N' = D' G + D G', p x p
+        let mut n = Dense::zeros(p, p);
+        let mut minus_dn = Dense::zeros(p, p);
+        for a in 0..p {
+            n[(a, a)] = Complex64::new(1.0, 0.0);
+            for b in 0..p {
+                for k in 0..q {
+                    n[(a, b)] -= d[a * q + k] * g[k * p + b];
+                    minus_dn[(a, b)] += dd[a * q + k] * g[k * p + b] + d[a * q + k] * dg[k * p + b];
+                }
+            }
+        }
+        let x = Lu::new(n).solve(minus_dn);
+        let trace: Complex64 = (0..p).map(|a| x[(a, a)]).sum();
+        let out = total - trace;
+        out.is_finite().then_some(out)
+    }
+
     /// `det M(s) / |det(s I - A0)|` for the delayed block `d = D(s)` (row-major `p x q`).
     pub(super) fn scaled_value(&self, s: Complex64, d: &[Complex64]) -> Complex64 {
         let (p, q) = (self.rows.len(), self.cols.len());

@@ -36,18 +36,16 @@ pub(crate) fn newton<F: Characteristic + ?Sized>(
 ) -> NewtonRun {
     let mut s = s0;
     for k in 1..=max_iterations {
-        let (v, dv) = q.eval_with_derivative(s);
-        if modulus(v) == 0.0 {
+        let Some(ds) = q.newton_step(s) else {
+            break;
+        };
+        if modulus(ds) == 0.0 {
             return NewtonRun {
                 s,
                 end: NewtonEnd::Converged,
                 iterations: k,
             };
         }
-        if modulus(dv) == 0.0 || !dv.is_finite() || !v.is_finite() {
-            break;
-        }
-        let ds = v / dv;
         s -= ds;
         if modulus(s - s0) > max_move || !s.is_finite() {
             return NewtonRun {
