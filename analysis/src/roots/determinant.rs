@@ -596,6 +596,15 @@ impl Characteristic for Determinant {
         self.expanded
     }
 
+    /// Half the expanded delay: the grid samples its phase twice per turn. The expanded delay
+    /// bounds the fastest exponential of `det M`, which reaches full weight only where every
+    /// delayed term dominates its rows at once; on the random series of
+    /// `scripts/bench_matrix.py` (4 to 32 states, two full-rank delays) two samples per turn
+    /// needed no refinement, and four mapped four times the nodes.
+    fn grid_delay(&self) -> f64 {
+        0.5 * self.expanded
+    }
+
     fn kind(&self) -> Kind {
         if self.h.is_empty() {
             Kind::Retarded

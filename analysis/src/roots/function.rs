@@ -119,6 +119,12 @@ pub trait Characteristic: Sync {
     /// The longest delay (0 without delays): the scale of the phase's variation.
     fn max_delay(&self) -> f64;
 
+    /// The delay whose phase the grid step (16) resolves; by default
+    /// [`max_delay`](Self::max_delay).
+    fn grid_delay(&self) -> f64 {
+        self.max_delay()
+    }
+
     /// Retarded, neutral or advanced.
     fn kind(&self) -> Kind;
 

@@ -131,7 +131,8 @@ impl RootSettings {
 ///
 /// `step = min( pi / (2 tau_max),  0.5 sqrt(area / count),  min(width, height) / 4 )`
 ///
-/// The first term samples the phase of the longest delay four times per turn (QPmR uses
+/// The first term samples the phase of the longest delay (`tau_max`, [`Characteristic::grid_delay`])
+/// four times per turn (QPmR uses
 /// `pi / (10 tau_max)`; the count check and local refinement make a coarser start safe: on the
 /// reference cases `pi / (2 tau_max)` needs no refinement, `pi / tau_max` does); the second is half the mean
 /// distance between the roots the region holds, known from the argument principle before any
@@ -143,8 +144,8 @@ pub fn grid_step_heuristic<F: Characteristic + ?Sized>(
     height: f64,
     count: usize,
 ) -> f64 {
-    let delay_term = if q.max_delay() > 0.0 {
-        PI / (2.0 * q.max_delay())
+    let delay_term = if q.grid_delay() > 0.0 {
+        PI / (2.0 * q.grid_delay())
     } else {
         f64::INFINITY
     };
