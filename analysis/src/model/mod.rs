@@ -18,7 +18,9 @@ mod tds;
 
 pub use coupled::coupled_quasipolynomial;
 pub(crate) use system::matrix as system_matrix;
-pub use system::{Feedback, MAX_STATES, MAX_TERMS, Rows, SystemError, SystemSpec};
+pub use system::{
+    Feedback, MAX_DELAYED_ROWS, MAX_STATES, MAX_TERMS, Rows, SystemError, SystemSpec,
+};
 pub use tds::Tds;
 
 use crate::check::ParameterError;

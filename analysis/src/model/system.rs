@@ -12,6 +12,13 @@ use serde::{Deserialize, Serialize};
 /// system beyond this is a job for a sparse eigenvalue method.
 pub const MAX_STATES: usize = 200;
 
+/// The most rows of the state that delayed terms may touch. A certified contour step costs a
+/// factorisation and its solves, and its length shrinks with the delayed terms' ranks
+/// (`docs/theory.md` 12.2): 100 states with two dense delays take about 10 s in a 1 x 1
+/// region on 2 cores, 200 about 3 minutes, while a 200-state structure with one actuator
+/// (one row) takes 14 s in a 35 x 1000 region.
+pub const MAX_DELAYED_ROWS: usize = 100;
+
 /// The most delayed terms accepted.
 pub const MAX_TERMS: usize = 100;
 
@@ -179,18 +186,36 @@ fn push_term(terms: &mut Vec<(f64, Array2<f64>)>, h: f64, a: Array2<f64>) {
 
 impl SystemSpec {
     /// The validated system: square matrices of one size, finite entries, delays `>= 0`
-    /// (`> 0` for the neutral terms), at most [`MAX_STATES`] states and [`MAX_TERMS`] terms.
-    /// Undelayed `A_i` are summed into `A0`; equal delays are merged; terms keep the file's
-    /// order otherwise. The result has no input (`b = 0`).
+    /// (`> 0` for the neutral terms), at most [`MAX_STATES`] states, [`MAX_TERMS`] terms and
+    /// [`MAX_DELAYED_ROWS`] rows touched by delayed terms. Undelayed `A_i` are summed into
+    /// `A0`; equal delays are merged; terms keep the file's order otherwise. The result has no
+    /// input (`b = 0`).
     pub fn to_tds(&self) -> Result<Tds, SystemError> {
         let first_order = self.a.is_some() || self.ha.is_some();
         let mechanical = self.m.is_some() || self.c.is_some() || self.k.is_some();
-        match (first_order, mechanical) {
+        let tds = match (first_order, mechanical) {
             (true, false) => self.first_order(),
             (false, true) => self.mechanical(),
             (true, true) => Err(SystemError::Layout("both")),
             (false, false) => Err(SystemError::Layout("neither")),
+        }?;
+        let n = tds.dimension();
+        let touched = (0..n)
+            .filter(|&i| {
+                tds.delayed
+                    .iter()
+                    .chain(&tds.neutral)
+                    .any(|(_, m)| m.row(i).iter().any(|&x| x != 0.0))
+            })
+            .count();
+        if touched > MAX_DELAYED_ROWS {
+            return Err(SystemError::TooLarge {
+                what: "rows touched by delayed terms",
+                got: touched,
+                limit: MAX_DELAYED_ROWS,
+            });
         }
+        Ok(tds)
     }
 
     fn first_order(&self) -> Result<Tds, SystemError> {
@@ -442,6 +467,43 @@ mod tests {
             .to_tds()
             .unwrap_err();
         assert!(e.to_string().starts_with("hH[0] = 0"), "{e}");
+    }
+
+    /// Dense delayed terms are refused beyond `MAX_DELAYED_ROWS` rows, naming the bound; a
+    /// structure of `MAX_STATES` states with one delayed actuator row is accepted.
+    #[test]
+    fn dense_delayed_terms_are_limited_by_their_rows() {
+        let dense = |n: usize| SystemSpec {
+            a: Some(vec![vec![vec![0.5; n]; n], vec![vec![0.1; n]; n]]),
+            ha: Some(vec![0.0, 1.0]),
+            ..SystemSpec::default()
+        };
+        assert!(dense(MAX_DELAYED_ROWS).to_tds().is_ok());
+        let e = dense(MAX_DELAYED_ROWS + 1).to_tds().unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "rows touched by delayed terms = 101 is above the limit 100"
+        );
+        let n = MAX_STATES / 2;
+        let diagonal = |x: f64| -> Rows {
+            (0..n)
+                .map(|i| (0..n).map(|j| if i == j { x } else { 0.0 }).collect())
+                .collect()
+        };
+        let mut p = vec![vec![0.0; n]; n];
+        p[n - 1][n - 1] = 3.0;
+        let structure = SystemSpec {
+            m: Some(diagonal(1.0)),
+            c: Some(diagonal(0.1)),
+            k: Some(diagonal(4.0)),
+            feedback: vec![Feedback {
+                delay: 0.1,
+                position: Some(p),
+                velocity: None,
+            }],
+            ..SystemSpec::default()
+        };
+        assert_eq!(structure.to_tds().unwrap().dimension(), MAX_STATES);
     }
 
     #[test]
