@@ -7,7 +7,8 @@ Two series, the same regions for both tools, one run side by side on this machin
 - random retarded systems x' = A0 x + A1 x(t - 1) + A2 x(t - 2) (entries N(0, 1/n), A0 shifted
   by -2 I, seeded), region [-2, 2] x [-8, 8].
 
-For each case: drtk's wall time (one process, its JSON status and root count), tdcpy's, the roots
+For each case: drtk's wall time (the median of three processes, its JSON status and root count),
+tdcpy's (the median of three calls), the roots
 each returned, how many of drtk's roots tdcpy matched to 1e-10 relative (and the reverse), and
 the growth exponent of drtk's time with the state dimension. Systems are written to
 out/bench-matrix/. Run through scripts/bench-peers.sh (which installs tdcpy), or directly with
@@ -54,26 +55,43 @@ def random_system(n, seed):
     return {"A": a, "hA": [0.0, 1.0, 2.0]}
 
 
+RUNS = 3
+
+
 def run_drtk(path, region, timeout):
+    """drtk's JSON and its median wall time over RUNS processes. Each run starts after a pause:
+    numpy's BLAS threads keep spinning for a while after tdcpy's last call and would take the
+    cores from the next process."""
     args = [DRTK, "roots", "--tds", path, "--region", ",".join(str(x) for x in region), "--json"]
-    t = time.perf_counter()
-    try:
-        p = subprocess.run(args, capture_output=True, text=True, timeout=timeout)
-    except subprocess.TimeoutExpired:
-        return None, timeout
-    elapsed = time.perf_counter() - t
-    out = json.loads(p.stdout)
-    return out, elapsed
+    times, out = [], None
+    for _ in range(RUNS):
+        time.sleep(0.5)
+        t = time.perf_counter()
+        try:
+            p = subprocess.run(args, capture_output=True, text=True, timeout=timeout)
+        except subprocess.TimeoutExpired:
+            return None, timeout
+        times.append(time.perf_counter() - t)
+        out = json.loads(p.stdout)
+        if times[-1] > 10.0:
+            break
+    return out, sorted(times)[len(times) // 2]
 
 
 def run_tdcpy(spec, region):
+    """tdcpy's roots and its median wall time over RUNS calls in this process."""
     import tdcpy
     from bench_peers import tdcpy_system
 
     system = tdcpy_system(spec)
-    t = time.perf_counter()
-    roots, _ = tdcpy.roots(system, list(region))
-    return [complex(r) for r in roots], time.perf_counter() - t
+    times = []
+    for _ in range(RUNS):
+        t = time.perf_counter()
+        roots, _ = tdcpy.roots(system, list(region))
+        times.append(time.perf_counter() - t)
+        if times[-1] > 10.0:
+            break
+    return [complex(r) for r in roots], sorted(times)[len(times) // 2]
 
 
 def matched(a, b, rel=1e-10):
