@@ -2,7 +2,9 @@
 //!
 //! A file is written to a temporary file in its own directory (`NAME.tmp.PID`) and renamed over
 //! the target when complete, so a reader never sees half a file and a failed write (a full disk,
-//! a missing directory) leaves nothing behind but an error naming the file. Standard output goes
+//! a missing directory) leaves nothing behind but an error naming the file; the target's mode is
+//! kept, and what is not a regular file is never replaced by one (a symbolic link is followed, a
+//! character device or FIFO written through, anything else refused: `sweeps::write`). Standard output goes
 //! through [`print_out`]: a failed write (a full device, a closed pipe) is an error naming
 //! "standard output", exit 2, never a panic.
 
@@ -11,13 +13,19 @@ use std::io::Write;
 use std::path::Path;
 
 /// Writes `bytes` to `path` atomically, creating the directory: the sweeps' own
-/// [`sweeps::run::write_atomic`] (temporary sibling, rename, the temporary removed on failure).
+/// [`sweeps::write::write_atomic`] (temporary sibling, rename, the temporary removed on
+/// failure; special files written through or refused, never replaced).
 pub fn write_file(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create directory {}", dir.display()))?;
     }
-    sweeps::run::write_atomic(path, bytes)
+    // the context names the file; the error's own text would name it again
+    sweeps::write::write_atomic(path, bytes)
+        .map_err(|e| match e {
+            sweeps::run::RunError::Io { cause, .. } => anyhow::Error::new(cause),
+            other => anyhow::Error::new(other),
+        })
         .with_context(|| format!("cannot write {}", path.display()))
 }
 

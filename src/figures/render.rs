@@ -37,9 +37,12 @@ pub fn render(fig: &Figure, dir: &Path, formats: &[Format]) -> anyhow::Result<Ve
                     let root = BitMapBackend::new(&tmp, fig.size).into_drawing_area();
                     draw(&root, fig).and_then(|()| root.present().map_err(err))
                 };
+                // the bytes go through the one writer, which never replaces a special file
                 result.and_then(|()| {
-                    std::fs::rename(&tmp, &path)
-                        .with_context(|| format!("cannot write {}", path.display()))
+                    let bytes = std::fs::read(&tmp)
+                        .with_context(|| format!("cannot write {}", path.display()))?;
+                    std::fs::remove_file(&tmp).ok();
+                    crate::output::write_file(&path, &bytes)
                 })
             }
         };

@@ -69,10 +69,10 @@ pub fn write_chunk(
     match std::fs::remove_file(receipt_path(&path)) {
         Ok(()) => {}
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-        Err(source) => {
+        Err(cause) => {
             return Err(RunError::Io {
                 path: receipt_path(&path),
-                source,
+                cause,
             });
         }
     }

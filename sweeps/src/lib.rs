@@ -19,3 +19,4 @@ pub mod plan;
 pub mod run;
 pub mod slurm;
 pub mod spec;
+pub mod write;

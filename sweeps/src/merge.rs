@@ -54,7 +54,7 @@ fn shard_files(layout: &Layout) -> Result<Vec<PathBuf>, RunError> {
             .filter(|p| p.extension().is_some_and(|x| x == "json"))
             .collect(),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
-        Err(source) => return Err(RunError::Io { path: dir, source }),
+        Err(cause) => return Err(RunError::Io { path: dir, cause }),
     };
     v.sort();
     Ok(v)
@@ -77,9 +77,9 @@ pub fn status(dir: &Path) -> Result<Status, RunError> {
     let mut shards = Vec::new();
     let mut foreign = Vec::new();
     for path in shard_files(&layout)? {
-        let text = std::fs::read_to_string(&path).map_err(|source| RunError::Io {
+        let text = std::fs::read_to_string(&path).map_err(|cause| RunError::Io {
             path: path.clone(),
-            source,
+            cause,
         })?;
         let s: ShardStats = serde_json::from_str(&text).map_err(|e| RunError::Corrupt {
             path: path.clone(),

@@ -11,7 +11,7 @@ use crate::analyses::{Analysis, State, write_number};
 use crate::plan::{Plan, Shard};
 use crate::spec::Spec;
 use serde::{Deserialize, Serialize};
-use std::io::{IsTerminal, Write};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
@@ -19,13 +19,14 @@ use std::time::{Duration, Instant};
 /// Why a run, merge or status cannot proceed.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
-    /// A file could not be read or written.
-    #[error("{path}: {source}")]
+    /// A file could not be read or written. (The cause is part of the message, not a
+    /// separate source: a chain printed whole would say it twice.)
+    #[error("{path}: {cause}")]
     Io {
         /// The file.
         path: PathBuf,
         /// The cause.
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     /// A file is not what the sweep wrote.
     #[error("{path}: {why}")]
@@ -56,9 +57,9 @@ pub enum RunError {
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
-    move |source| RunError::Io {
+    move |cause| RunError::Io {
         path: path.to_path_buf(),
-        source,
+        cause,
     }
 }
 
@@ -194,22 +195,7 @@ impl Layout {
     }
 }
 
-/// Writes `bytes` to `path` atomically: a temporary file in the same directory, then a rename,
-/// so a killed process leaves either the whole file or none. (No fsync: a chunk is cheap to
-/// recompute, and syncing every chunk costs more than the sweep's own work on small chunks; after
-/// a power loss, check with `drtk sweep merge`, which verifies every chunk's rows.)
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RunError> {
-    let tmp = path.with_extension(format!("tmp.{}", std::process::id()));
-    let written = std::fs::File::create(&tmp)
-        .and_then(|mut f| f.write_all(bytes))
-        .map_err(io(&tmp))
-        .and_then(|()| std::fs::rename(&tmp, path).map_err(io(path)));
-    if written.is_err() {
-        // a full disk must not leave the temporary behind
-        std::fs::remove_file(&tmp).ok();
-    }
-    written
-}
+pub use crate::write::write_atomic;
 
 /// Reads `sweep.json` of a directory.
 pub fn read_sweep_file(dir: &Path) -> Result<SweepFile, RunError> {

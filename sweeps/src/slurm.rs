@@ -153,23 +153,44 @@ pub fn write_scripts(
     workdir: &Path,
     out_dir: &Path,
     o: &SlurmOptions,
-) -> std::io::Result<SlurmScripts> {
+) -> Result<SlurmScripts, crate::run::RunError> {
     use std::os::unix::fs::PermissionsExt;
     let dir = out_dir.join("slurm");
-    std::fs::create_dir_all(&dir)?;
+    std::fs::create_dir_all(&dir).map_err(|cause| crate::run::RunError::Io {
+        path: dir.clone(),
+        cause,
+    })?;
     let scripts = SlurmScripts {
         array: dir.join("array.sbatch"),
         merge: dir.join("merge.sbatch"),
         submit: dir.join("submit.sh"),
     };
-    std::fs::write(&scripts.array, array_script(exe, spec, workdir, out_dir, o))?;
-    std::fs::write(&scripts.merge, merge_script(exe, workdir, out_dir, o))?;
-    std::fs::write(
+    // each script whole or not at all (a full disk leaves no empty script behind)
+    let write = crate::write::write_atomic;
+    write(
+        &scripts.array,
+        array_script(exe, spec, workdir, out_dir, o).as_bytes(),
+    )?;
+    write(
+        &scripts.merge,
+        merge_script(exe, workdir, out_dir, o).as_bytes(),
+    )?;
+    write(
         &scripts.submit,
-        submit_script(&scripts.array, &scripts.merge),
+        submit_script(&scripts.array, &scripts.merge).as_bytes(),
     )?;
     for p in [&scripts.array, &scripts.merge, &scripts.submit] {
-        std::fs::set_permissions(p, std::fs::Permissions::from_mode(0o755))?;
+        // executable, if it is a regular file (a script written through to a device keeps the
+        // device's mode)
+        let regular = std::fs::symlink_metadata(p).is_ok_and(|m| m.is_file());
+        if regular {
+            std::fs::set_permissions(p, std::fs::Permissions::from_mode(0o755)).map_err(
+                |cause| crate::run::RunError::Io {
+                    path: p.clone(),
+                    cause,
+                },
+            )?;
+        }
     }
     Ok(scripts)
 }
