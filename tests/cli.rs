@@ -194,6 +194,68 @@ fn bad_input_exits_2_naming_the_parameter_and_bound() {
     );
 }
 
+/// Messages that say what was given: a negative force keeps its sign and the signed interval,
+/// a far point of `boundary --point` is a bound (not a panic), `qp --at` where `e^{-tau s}`
+/// overflows is refused (not NaN with exit 0), an empty system says it is empty.
+#[test]
+fn hostile_values_get_messages_that_name_them() {
+    assert_usage_error(
+        &["simulate", "sdof", "--force=-1e10"],
+        &["force = -1e10", "[-1e9, 1e9]"],
+    );
+    assert_usage_error(
+        &[
+            "boundary",
+            "--m",
+            "1.861",
+            "--c",
+            "2.495",
+            "--k",
+            "355.6",
+            "--h",
+            "0.012",
+            "--point",
+            "1e308,-1e308",
+        ],
+        &["b1 = 1e308", "[-1e21, 1e21]"],
+    );
+    let d = common::tmp("hostile-messages");
+    let q = d.join("q.json");
+    let out = drtk(&[
+        "design",
+        "--m",
+        "1.861",
+        "--c",
+        "2.495",
+        "--k",
+        "355.6",
+        "--h",
+        "0.012",
+        "--wd",
+        "13.823",
+        "--qp-out",
+        q.to_str().unwrap(),
+    ]);
+    assert!(out.status.success());
+    assert_usage_error(
+        &["qp", "--qp", q.to_str().unwrap(), "--at=-1e5,0"],
+        &["--at -100000,0", "floating-point range"],
+    );
+    let empty = d.join("empty.json");
+    std::fs::write(&empty, r#"{"A": [[]], "hA": [0]}"#).unwrap();
+    assert_usage_error(
+        &[
+            "roots",
+            "--tds",
+            empty.to_str().unwrap(),
+            "--region",
+            "-1,1,0,1",
+        ],
+        &["A[0] is empty", "at least one state"],
+    );
+    std::fs::remove_dir_all(&d).ok();
+}
+
 #[test]
 fn outside_theorem_on_request_is_reported() {
     let mut args: Vec<String> = with("--h", "0.02");

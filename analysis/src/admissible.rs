@@ -172,6 +172,10 @@ impl DrFamily {
         p: crate::boundary::BoundaryPoint,
         settings: &RootSettings,
     ) -> Result<(usize, Status), AdmissibleError> {
+        // b = g / m within the gains' and masses' bounds: |b| <= 1e12 / 1e-9
+        let bound = crate::check::Range { lo: 0.0, hi: 1e21 };
+        crate::check::magnitude_within("b1", p.b1, bound)?;
+        crate::check::magnitude_within("b2", p.b2, bound)?;
         let sp = spectrum_above(&self.quasipolynomial(p), 0.0, settings, &[])?;
         Ok((sp.rhp_count, sp.status))
     }

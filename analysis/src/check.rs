@@ -99,7 +99,19 @@ pub fn magnitude_within(
     value: f64,
     range: Range,
 ) -> Result<f64, ParameterError> {
-    within(name, value.abs(), range).map(|_| value)
+    // the message names the value as given, sign included, and the signed interval
+    within(name, value.abs(), range)
+        .map(|_| value)
+        .map_err(|e| match e {
+            ParameterError::OutOfRange { lo, hi, .. } if lo == 0.0 => ParameterError::OutOfRange {
+                name,
+                value,
+                lo: -hi,
+                hi,
+            },
+            ParameterError::NotFinite { .. } => ParameterError::NotFinite { name, value },
+            other => other,
+        })
 }
 
 /// A scalar parameter that is not finite or breaks its sign bound; names the parameter.

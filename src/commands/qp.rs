@@ -78,14 +78,25 @@ pub fn run(cmd: &QpCommand) -> anyhow::Result<()> {
             .iter()
             .map(|&s| {
                 let (v, dv) = q.eval_with_derivative(s);
-                Evaluation {
+                let relative_residual = v.norm() / q.term_scale(s);
+                // a value beyond the floating-point range is an input it cannot be given at,
+                // never a NaN printed with exit 0
+                if !(v.is_finite() && dv.is_finite() && relative_residual.is_finite()) {
+                    anyhow::bail!(
+                        "--at {},{}: q or q' leaves the floating-point range there (e^(-tau s) \
+                         overflows): choose a point with a smaller real part's magnitude",
+                        s.re,
+                        s.im
+                    );
+                }
+                Ok(Evaluation {
                     s: [s.re, s.im],
                     q: [v.re, v.im],
                     dq: [dv.re, dv.im],
-                    relative_residual: v.norm() / q.term_scale(s),
-                }
+                    relative_residual,
+                })
             })
-            .collect(),
+            .collect::<anyhow::Result<Vec<_>>>()?,
     };
     if cmd.json {
         println!("{}", serde_json::to_string(&report)?);

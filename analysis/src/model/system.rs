@@ -125,6 +125,12 @@ pub enum SystemError {
         /// The limit.
         limit: usize,
     },
+    /// No state at all (empty matrices).
+    #[error("{field} is empty: a system needs at least one state")]
+    Empty {
+        /// `A[0]` or `M`.
+        field: &'static str,
+    },
     /// The mass matrix cannot be inverted (not positive definite).
     #[error("M is not symmetric positive definite")]
     Mass,
@@ -263,7 +269,10 @@ impl SystemSpec {
             });
         }
         let n = a[0].len();
-        if n == 0 || n > MAX_STATES {
+        if n == 0 {
+            return Err(SystemError::Empty { field: "A[0]" });
+        }
+        if n > MAX_STATES {
             return Err(SystemError::TooLarge {
                 what: "states",
                 got: n,
@@ -310,7 +319,10 @@ impl SystemSpec {
             });
         }
         let n = m.len();
-        if n == 0 || 2 * n > MAX_STATES {
+        if n == 0 {
+            return Err(SystemError::Empty { field: "M" });
+        }
+        if 2 * n > MAX_STATES {
             return Err(SystemError::TooLarge {
                 what: "states",
                 got: 2 * n,
