@@ -100,10 +100,11 @@ pub fn magnitude_within(
     range: Range,
 ) -> Result<f64, ParameterError> {
     // the message names the value as given, sign included, and the signed interval
+    let symmetric = range.lo == 0.0;
     within(name, value.abs(), range)
         .map(|_| value)
         .map_err(|e| match e {
-            ParameterError::OutOfRange { lo, hi, .. } if lo == 0.0 => ParameterError::OutOfRange {
+            ParameterError::OutOfRange { hi, .. } if symmetric => ParameterError::OutOfRange {
                 name,
                 value,
                 lo: -hi,

@@ -80,7 +80,8 @@ fn parse_region(text: &str) -> anyhow::Result<Region> {
 /// What `drtk roots` solves: a quasipolynomial (from a file or a design) or a matrix system.
 enum Problem {
     Scalar(Quasipolynomial, Option<f64>),
-    Matrix(Determinant),
+    /// Boxed: the determinant carries its terms, modes and candidates.
+    Matrix(Box<Determinant>),
 }
 
 /// Runs `drtk roots`; returns whether the result is verified.
@@ -94,7 +95,7 @@ pub fn run(cmd: &RootsCommand) -> anyhow::Result<bool> {
             };
             Problem::Scalar(read_quasipolynomial(path, layout)?, None)
         }
-        (None, Some(path), _) => Problem::Matrix(Determinant::new(&read_system(path)?)),
+        (None, Some(path), _) => Problem::Matrix(Box::new(Determinant::new(&read_system(path)?))),
         (None, None, true) => {
             let designs = cmd.design_args.designs()?;
             let [d] = designs.as_slice() else {
@@ -108,7 +109,7 @@ pub fn run(cmd: &RootsCommand) -> anyhow::Result<bool> {
     };
     match &problem {
         Problem::Scalar(q, wd) => solve(cmd, q, *wd, None),
-        Problem::Matrix(d) => solve(cmd, d, None, Some(d)),
+        Problem::Matrix(d) => solve(cmd, d.as_ref(), None, Some(d.as_ref())),
     }
 }
 

@@ -55,7 +55,7 @@ pub(super) fn simple_root_radius(det: &Determinant, s0: Complex64) -> Option<f64
     let k_norm = frobenius(&k);
     // the computed inverse of a backward-stable LU: ||dK|| <= c (n + 1) eps ||K||^2 ||B0||
     let dk = 64.0 * (n + 1) as f64 * f64::EPSILON * k_norm * k_norm * b_norm;
-    if !(dk <= MAX_ROUNDING * k_norm) {
+    if dk.is_nan() || dk > MAX_ROUNDING * k_norm {
         return None;
     }
     let u: Vec<Complex64> = (0..=n).map(|i| k[(i, n)]).collect();
@@ -78,7 +78,7 @@ pub(super) fn simple_root_radius(det: &Determinant, s0: Complex64) -> Option<f64
     let e0 = dk;
     let e1 = m1_norm * (dk * (u_norm + l_norm) + 4.0 * n as f64 * f64::EPSILON * u_norm * l_norm);
     let slope = modulus(g1) - e1;
-    if !(slope > 0.0) {
+    if slope.is_nan() || slope <= 0.0 {
         return None;
     }
     let value = modulus(g0) + e0;

@@ -300,7 +300,8 @@ impl<F: Characteristic + ?Sized> Finder<'_, F> {
         if self.in_cluster(s) || self.known(s).is_some() {
             return;
         }
-        if !(self.q.root_measures(s).relative_residual <= 1e-8) {
+        let residual = self.q.root_measures(s).relative_residual;
+        if residual.is_nan() || residual > 1e-8 {
             return; // Newton's step was small but this is no root
         }
         let size = modulus(s).max(1.0);
