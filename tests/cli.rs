@@ -204,41 +204,19 @@ fn hostile_values_get_messages_that_name_them() {
         &["force = -1e10", "[-1e9, 1e9]"],
     );
     assert_usage_error(
-        &[
-            "boundary",
-            "--m",
-            "1.861",
-            "--c",
-            "2.495",
-            "--k",
-            "355.6",
-            "--h",
-            "0.012",
-            "--point",
-            "1e308,-1e308",
-        ],
+        &table_one("boundary", &["--h", "0.012", "--point", "1e308,-1e308"]),
         &["b1 = 1e308", "[-1e21, 1e21]"],
     );
     let d = common::tmp("hostile-messages");
     let q = d.join("q.json");
-    let out = drtk(&[
+    let q_path = q.to_str().unwrap();
+    let design = table_one(
         "design",
-        "--m",
-        "1.861",
-        "--c",
-        "2.495",
-        "--k",
-        "355.6",
-        "--h",
-        "0.012",
-        "--wd",
-        "13.823",
-        "--qp-out",
-        q.to_str().unwrap(),
-    ]);
-    assert!(out.status.success());
+        &["--h", "0.012", "--wd", "13.823", "--qp-out", q_path],
+    );
+    assert!(drtk(&design).status.success());
     assert_usage_error(
-        &["qp", "--qp", q.to_str().unwrap(), "--at=-1e5,0"],
+        &["qp", "--qp", q_path, "--at=-1e5,0"],
         &["--at -100000,0", "floating-point range"],
     );
     let empty = d.join("empty.json");

@@ -81,36 +81,32 @@ fn matrix_systems_match_the_references_root_for_root() {
 /// columns of 32 states) is; both verified. A scalar problem says so.
 #[test]
 fn the_json_names_the_evaluation_path() {
-    let lu = ok_json(&drtk(&[
-        "roots",
-        "--tds",
-        "data/systems/dr_chain.toml",
-        "--region",
-        "-30,5,0,500",
-        "--json",
-    ]));
+    let roots = |file: &str| {
+        ok_json(&drtk(&[
+            "roots",
+            "--tds",
+            file,
+            "--region",
+            "-30,5,0,500",
+            "--json",
+        ]))
+    };
+    let lu = roots("data/systems/dr_chain.toml");
     assert_eq!(lu["method"], "determinant-lu");
     assert_eq!(lu["status"], "verified");
-    let modal = ok_json(&drtk(&[
-        "roots",
-        "--tds",
-        "data/systems/chain16.json",
-        "--region",
-        "-30,5,0,500",
-        "--json",
-    ]));
+    let modal = roots("data/systems/chain16.json");
     assert_eq!(modal["method"], "determinant-modal");
     assert_eq!(modal["status"], "verified");
     assert_eq!(modal["dimension"], 32);
     // 16 structural modes and the delay's roots in the upper half, each enclosed
-    let roots = modal["roots"].as_array().unwrap();
-    assert!(roots.len() > 32, "{} roots", roots.len());
-    assert!(roots.iter().all(|r| r["radius"].as_f64().unwrap() > 0.0));
-    let scalar = ok_json(&drtk(&[
-        "roots", "--design", "--m", "1.861", "--c", "2.495", "--k", "355.6", "--h", "0.012",
-        "--wd", "13.823", "--json",
-    ]));
-    assert_eq!(scalar["method"], "quasipolynomial");
+    let found = modal["roots"].as_array().unwrap();
+    assert!(found.len() > 32, "{} roots", found.len());
+    assert!(found.iter().all(|r| r["radius"].as_f64().unwrap() > 0.0));
+    let design = common::table_one(
+        "roots",
+        &["--design", "--h", "0.012", "--wd", "13.823", "--json"],
+    );
+    assert_eq!(ok_json(&drtk(&design))["method"], "quasipolynomial");
 }
 
 #[test]

@@ -7,17 +7,14 @@
 
 mod common;
 
-use common::{drtk, tmp};
+use common::{drtk, table_one, tmp};
 use std::os::unix::fs::{FileTypeExt, PermissionsExt};
 
-const BOUNDARY: [&str; 8] = [
-    "boundary", "--m", "1.861", "--c", "2.495", "--k", "355.6", "--h",
-];
-
 fn boundary_csv(path: &std::path::Path) -> std::process::Output {
-    let mut args: Vec<&str> = BOUNDARY.to_vec();
-    args.extend(["0.012", "--csv", path.to_str().unwrap()]);
-    drtk(&args)
+    drtk(&table_one(
+        "boundary",
+        &["--h", "0.012", "--csv", path.to_str().unwrap()],
+    ))
 }
 
 #[test]

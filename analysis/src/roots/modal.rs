@@ -76,94 +76,103 @@ impl Modal {
         })
     }
 
+    /// The resolvent's block at `s`: `G = sum_i c_i r_i^T / (s - lambda_i)` (row-major
+    /// `q x p`), with `derivative` also `G' = -sum_i c_i r_i^T / (s - lambda_i)^2`, the phase of
+    /// `det(s I - A0) = prod (s - lambda_i)` and `sum_i 1 / (s - lambda_i)`; `None` at an
+    /// eigenvalue.
+    fn resolvent(&self, s: Complex64, derivative: bool) -> Option<Resolvent> {
+        let (p, q) = (self.rows.len(), self.cols.len());
+        let zero = Complex64::new(0.0, 0.0);
+        let mut out = Resolvent {
+            g: vec![zero; q * p],
+            dg: vec![zero; if derivative { q * p } else { 0 }],
+            phase: Complex64::new(1.0, 0.0),
+            trace: zero,
+        };
+        for (i, &l) in self.lambda.iter().enumerate() {
+            let z = s - l;
+            let size = z.norm();
+            if size == 0.0 {
+                return None;
+            }
+            out.phase *= z / size;
+            // renormalise the phase now and then: rounding in a long product of unit numbers
+            if i % 64 == 63 {
+                out.phase /= out.phase.norm();
+            }
+            let w = 1.0 / z;
+            out.trace += w;
+            let ci = &self.c[i * q..(i + 1) * q];
+            let ri = &self.r[i * p..(i + 1) * p];
+            for (a, &cv) in ci.iter().enumerate() {
+                let cw = cv * w;
+                for (b, &rv) in ri.iter().enumerate() {
+                    out.g[a * p + b] += cw * rv;
+                    if derivative {
+                        out.dg[a * p + b] -= cw * w * rv;
+                    }
+                }
+            }
+        }
+        Some(out)
+    }
+
+    /// `I_p - D X` for a `q x p` block `X` (row-major `p x p`).
+    fn identity_minus(&self, d: &[Complex64], x: &[Complex64]) -> Dense {
+        let (p, q) = (self.rows.len(), self.cols.len());
+        let mut m = Dense::zeros(p, p);
+        for a in 0..p {
+            m[(a, a)] = Complex64::new(1.0, 0.0);
+            for b in 0..p {
+                for k in 0..q {
+                    m[(a, b)] -= d[a * q + k] * x[k * p + b];
+                }
+            }
+        }
+        m
+    }
+
     /// `f'(s) / f(s)` for `f = det M` with the delayed block `d = D(s)` and its derivative
     /// `dd = D'(s)`: `sum_i 1 / (s - lambda_i) + tr(N^{-1} N')` with `N = I_p - D G`,
-    /// `N' = -(D' G + D G')`, `G' = -sum_i c_i r_i^T / (s - lambda_i)^2`; `None` at an
-    /// eigenvalue or where `N` is singular.
+    /// `N' = -(D' G + D G')`; `None` at an eigenvalue or where `N` is singular.
     pub(super) fn log_derivative(
         &self,
         s: Complex64,
         d: &[Complex64],
         dd: &[Complex64],
     ) -> Option<Complex64> {
-        let (p, q) = (self.rows.len(), self.cols.len());
-        let zero = Complex64::new(0.0, 0.0);
-        let (mut g, mut dg) = (vec![zero; q * p], vec![zero; q * p]);
-        let mut total = zero;
-        for (i, &l) in self.lambda.iter().enumerate() {
-            let z = s - l;
-            if z == zero {
-                return None;
-            }
-            let w = 1.0 / z;
-            total += w;
-            let ci = &self.c[i * q..(i + 1) * q];
-            let ri = &self.r[i * p..(i + 1) * p];
-            for (a, &cv) in ci.iter().enumerate() {
-                let cw = cv * w;
-                for (b, &rv) in ri.iter().enumerate() {
-                    g[a * p + b] += cw * rv;
-                    dg[a * p + b] -= cw * w * rv;
-                }
-            }
-        }
-        // N = I - D G and -N' = D' G + D G', p x p
-        let mut n = Dense::zeros(p, p);
+        let p = self.rows.len();
+        let r = self.resolvent(s, true)?;
+        let n = self.identity_minus(d, &r.g);
+        // -N' = D' G + D G' = 2 I - (I - D' G) - (I - D G')
+        let (a, b) = (self.identity_minus(dd, &r.g), self.identity_minus(d, &r.dg));
         let mut minus_dn = Dense::zeros(p, p);
-        for a in 0..p {
-            n[(a, a)] = Complex64::new(1.0, 0.0);
-            for b in 0..p {
-                for k in 0..q {
-                    n[(a, b)] -= d[a * q + k] * g[k * p + b];
-                    minus_dn[(a, b)] += dd[a * q + k] * g[k * p + b] + d[a * q + k] * dg[k * p + b];
-                }
+        for i in 0..p {
+            for j in 0..p {
+                let unit = if i == j { 2.0 } else { 0.0 };
+                minus_dn[(i, j)] = Complex64::new(unit, 0.0) - a[(i, j)] - b[(i, j)];
             }
         }
         let x = Lu::new(n).solve(minus_dn);
         let trace: Complex64 = (0..p).map(|a| x[(a, a)]).sum();
-        let out = total - trace;
+        let out = r.trace - trace;
         out.is_finite().then_some(out)
     }
 
     /// `det M(s) / |det(s I - A0)|` for the delayed block `d = D(s)` (row-major `p x q`).
     pub(super) fn scaled_value(&self, s: Complex64, d: &[Complex64]) -> Complex64 {
-        let (p, q) = (self.rows.len(), self.cols.len());
-        let mut phase = Complex64::new(1.0, 0.0);
-        // G = sum_i c_i r_i^T / (s - lambda_i), q x p
-        let mut g = vec![Complex64::new(0.0, 0.0); q * p];
-        for (i, &l) in self.lambda.iter().enumerate() {
-            let z = s - l;
-            let size = z.norm();
-            if size == 0.0 {
-                return Complex64::new(f64::NAN, f64::NAN);
-            }
-            phase *= z / size;
-            let w = 1.0 / z;
-            let ci = &self.c[i * q..(i + 1) * q];
-            let ri = &self.r[i * p..(i + 1) * p];
-            for (a, &cv) in ci.iter().enumerate() {
-                let cw = cv * w;
-                for (b, &rv) in ri.iter().enumerate() {
-                    g[a * p + b] += cw * rv;
-                }
-            }
-            // renormalise the phase now and then: rounding in a long product of unit numbers
-            if i % 64 == 63 {
-                phase /= phase.norm();
-            }
+        match self.resolvent(s, false) {
+            Some(r) => r.phase * Lu::new(self.identity_minus(d, &r.g)).det(),
+            None => Complex64::new(f64::NAN, f64::NAN),
         }
-        // I_p - D G, p x p
-        let mut m = Dense::zeros(p, p);
-        for a in 0..p {
-            m[(a, a)] = Complex64::new(1.0, 0.0);
-            for b in 0..p {
-                let mut sum = Complex64::new(0.0, 0.0);
-                for k in 0..q {
-                    sum += d[a * q + k] * g[k * p + b];
-                }
-                m[(a, b)] -= sum;
-            }
-        }
-        phase * Lu::new(m).det()
     }
+}
+
+/// [`Modal::resolvent`]'s parts.
+struct Resolvent {
+    g: Vec<Complex64>,
+    dg: Vec<Complex64>,
+    phase: Complex64,
+    /// `sum_i 1 / (s - lambda_i) = tr (s I - A0)^{-1}`.
+    trace: Complex64,
 }
