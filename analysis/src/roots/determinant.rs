@@ -596,13 +596,19 @@ impl Characteristic for Determinant {
         self.expanded
     }
 
-    /// Half the expanded delay: the grid samples its phase twice per turn. The expanded delay
-    /// bounds the fastest exponential of `det M`, which reaches full weight only where every
-    /// delayed term dominates its rows at once; on the random series of
+    /// For a retarded system half the expanded delay: the grid samples its phase twice per
+    /// turn. The expanded delay bounds the fastest exponential of `det M`, which reaches full
+    /// weight only where every delayed term dominates its rows at once; on the random series of
     /// `scripts/bench_matrix.py` (4 to 32 states, two full-rank delays) two samples per turn
-    /// needed no refinement, and four mapped four times the nodes.
+    /// needed no refinement, and four mapped four times the nodes. A neutral system's terms
+    /// `s H_k e^{-s g_k}` weigh as much as `s` all along its chains: the whole expanded delay
+    /// (on `neutral2.json` half of it cost a refinement and twice the contour evaluations).
     fn grid_delay(&self) -> f64 {
-        0.5 * self.expanded
+        if self.h.is_empty() {
+            0.5 * self.expanded
+        } else {
+            self.expanded
+        }
     }
 
     fn kind(&self) -> Kind {
