@@ -11,7 +11,7 @@
 //! state (a mechanical system's velocities in m/s or in units of `sqrt(k/m)`).
 
 use super::bound;
-use super::function::{Characteristic, Nodes, RootMeasures, THETA, map_by};
+use super::function::{Characteristic, Nodes, RootMeasures, THETA, map_by, ratio};
 use super::lu::{Dense, Lu, log_product};
 use super::modal::Modal;
 use crate::model::Tds;
@@ -861,7 +861,7 @@ impl Characteristic for Determinant {
             let d = self.delayed_block(modal, s);
             let dd = self.delayed_block_derivative(modal, s);
             if let Some(ld) = modal.log_derivative(s, &d, &dd) {
-                let step = 1.0 / ld;
+                let step = ratio(Complex64::new(1.0, 0.0), ld);
                 if step.is_finite() && modal_step_is_coarse(step, s) {
                     return Some(step);
                 }
@@ -871,7 +871,7 @@ impl Characteristic for Determinant {
         if lv.ln_det == f64::NEG_INFINITY {
             return Some(Complex64::new(0.0, 0.0));
         }
-        let step = 1.0 / lv.log_derivative();
+        let step = ratio(Complex64::new(1.0, 0.0), lv.log_derivative());
         step.is_finite().then_some(step)
     }
 

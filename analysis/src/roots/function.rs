@@ -60,6 +60,14 @@ pub(crate) fn map_by<V: Fn(Complex64) -> Complex64 + Sync>(
     (re, im)
 }
 
+/// `a / b` without forming `|b|^2`: both are scaled by the larger part of `b` first
+/// (num_complex's division squares `b`, which overflows to NaN beyond about `1e154`; values
+/// of high-degree or strongly delayed functions get there).
+pub(crate) fn ratio(a: Complex64, b: Complex64) -> Complex64 {
+    let k = b.re.abs().max(b.im.abs());
+    (a / k) / (b / k)
+}
+
 /// How well a point solves `f(s) = 0` ([`Characteristic::root_measures`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RootMeasures {
@@ -93,7 +101,7 @@ pub trait Characteristic: Sync {
         } else if modulus(dv) == 0.0 || !dv.is_finite() || !v.is_finite() {
             None
         } else {
-            Some(v / dv)
+            Some(ratio(v, dv))
         }
     }
 
@@ -317,5 +325,21 @@ impl Characteristic for Quasipolynomial {
             rho *= 4.0;
         }
         None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Where `|b|^2` overflows, the scaled division still gives the quotient.
+    #[test]
+    fn ratio_does_not_overflow_where_division_does() {
+        let (a, b) = (Complex64::new(1e200, 0.0), Complex64::new(1e200, 1e200));
+        assert!(!(a / b).is_finite());
+        let r = ratio(a, b);
+        assert!((r - Complex64::new(0.5, -0.5)).norm() < 1e-15, "{r}");
+        let (c, d) = (Complex64::new(3.0, 4.0), Complex64::new(1.0, -2.0));
+        assert!((ratio(c, d) - c / d).norm() < 1e-15);
     }
 }
