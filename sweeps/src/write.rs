@@ -173,6 +173,18 @@ mod tests {
         CString::new(p.as_os_str().as_bytes()).unwrap()
     }
 
+    /// A device node of `kind` (`S_IFCHR`, `S_IFBLK`) at `p`; false without the right to
+    /// mknod.
+    fn mknod(p: &Path, kind: libc::mode_t, major: u32, minor: u32) -> bool {
+        unsafe {
+            libc::mknod(
+                c_path(p).as_ptr(),
+                kind | 0o600,
+                libc::makedev(major, minor),
+            ) == 0
+        }
+    }
+
     #[test]
     fn a_regular_file_keeps_its_mode() {
         let d = dir("mode");
@@ -251,13 +263,7 @@ mod tests {
     fn a_character_device_is_written_through_not_replaced() {
         let d = dir("dev");
         let dev = d.join("null");
-        let made = unsafe {
-            libc::mknod(
-                c_path(&dev).as_ptr(),
-                libc::S_IFCHR | 0o666,
-                libc::makedev(1, 3),
-            )
-        } == 0;
+        let made = mknod(&dev, libc::S_IFCHR, 1, 3);
         let path = if made {
             dev.clone()
         } else {
@@ -286,14 +292,7 @@ mod tests {
         let e = write_atomic(&d, b"x").unwrap_err().to_string();
         assert!(e.contains("a directory, not a file"), "{e}");
         let block = d.join("block");
-        if unsafe {
-            libc::mknod(
-                c_path(&block).as_ptr(),
-                libc::S_IFBLK | 0o600,
-                libc::makedev(7, 200),
-            )
-        } == 0
-        {
+        if mknod(&block, libc::S_IFBLK, 7, 200) {
             let e = write_atomic(&block, b"x").unwrap_err().to_string();
             assert!(e.contains("a block device"), "{e}");
             assert!(

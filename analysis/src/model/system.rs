@@ -205,15 +205,7 @@ impl SystemSpec {
             (true, true) => Err(SystemError::Layout("both")),
             (false, false) => Err(SystemError::Layout("neither")),
         }?;
-        let n = tds.dimension();
-        let touched = (0..n)
-            .filter(|&i| {
-                tds.delayed
-                    .iter()
-                    .chain(&tds.neutral)
-                    .any(|(_, m)| m.row(i).iter().any(|&x| x != 0.0))
-            })
-            .count();
+        let touched = tds.delayed_support(true).len();
         if touched > MAX_DELAYED_ROWS {
             return Err(SystemError::TooLarge {
                 what: "rows touched by delayed terms",

@@ -36,4 +36,17 @@ impl Tds {
     pub fn dimension(&self) -> usize {
         self.a0.nrows()
     }
+
+    /// The rows (`rows`) or columns of the state that some delayed or neutral term touches
+    /// (has a nonzero entry in), ascending: the size of the delayed block.
+    pub fn delayed_support(&self, rows: bool) -> Vec<usize> {
+        (0..self.dimension())
+            .filter(|&i| {
+                self.delayed.iter().chain(&self.neutral).any(|(_, m)| {
+                    let line = if rows { m.row(i) } else { m.column(i) };
+                    line.iter().any(|&x| x != 0.0)
+                })
+            })
+            .collect()
+    }
 }

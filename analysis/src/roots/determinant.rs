@@ -310,20 +310,14 @@ impl Determinant {
             .chain(&h)
             .map(|t| t.rank as f64 * t.delay)
             .sum();
-        // the rows and columns of the state that the delayed terms touch
-        let touched = |row: bool| -> Vec<usize> {
-            (0..n)
-                .filter(|&i| {
-                    a[1..].iter().chain(&h).any(|t| {
-                        (0..n).any(|j| {
-                            let k = if row { i * n + j } else { j * n + i };
-                            t.entries[k] != 0.0
-                        })
-                    })
-                })
-                .collect()
-        };
-        let modal = Modal::new(&a[0].entries, n, touched(true), touched(false));
+        // the balancing is exact (`exact_scaling`): the balanced terms touch the same rows
+        // and columns
+        let modal = Modal::new(
+            &a[0].entries,
+            n,
+            tds.delayed_support(true),
+            tds.delayed_support(false),
+        );
         let candidates = delay_free_eigenvalues(tds);
         Self {
             n,
@@ -385,8 +379,8 @@ impl Determinant {
         d
     }
 
-    /// Whether the modal form reproduces the factorised determinant (to `1e-6` in phase and
-    /// relative modulus, up to the positive factor it leaves out) at three nodes of a grid.
+    /// Whether the modal form reproduces the phase of the factorised determinant to `1e-6` at
+    /// three nodes of a grid (its modulus differs by the positive factor it leaves out).
     fn modal_agrees(&self, modal: &Modal, nodes: &Nodes) -> bool {
         let probes = [
             nodes.at(0, 0),
