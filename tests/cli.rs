@@ -235,6 +235,71 @@ fn hostile_values_get_messages_that_name_them() {
 }
 
 #[test]
+fn a_map_with_an_impossible_implementation_or_no_valid_row_fails() {
+    let d = common::tmp("map-invalid");
+    let out = d.join("m.csv");
+    let map = |extra: &[&str]| {
+        let mut args = vec![
+            "map",
+            "--m",
+            "1.861",
+            "--c",
+            "2.495",
+            "--k",
+            "355.6",
+            "--wd",
+            "10:20:3",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        drtk(&args)
+    };
+    // a cut-off beyond its bound is the implementation's error, before any output
+    assert_usage_error(
+        &[
+            "map",
+            "--m",
+            "1.861",
+            "--c",
+            "2.495",
+            "--k",
+            "355.6",
+            "--h",
+            "0.01",
+            "--wd",
+            "10",
+            "--sampled",
+            "fs=1000,fc=1e308",
+        ],
+        &["--sampled", "cutoff_hz = 1e308", "[0.001, 1e9]"],
+    );
+    // delays that are no whole number of 1 ms samples: every sampled verdict invalid, exit 1
+    let r = map(&["--h", "0.0101,0.0203", "--sampled", "fs=1000"]);
+    let text = String::from_utf8_lossy(&r.stdout);
+    assert_eq!(r.status.code(), Some(1), "{text}");
+    assert!(text.contains("every sampled verdict is invalid"), "{text}");
+    // the same grid at whole samples: every verdict is a number, exit 0, rows streamed whole
+    let r = map(&["--h", "0.01,0.02", "--sampled", "fs=1000"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let csv = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 6, "{csv}");
+    assert!(
+        csv.lines()
+            .next()
+            .unwrap()
+            .ends_with("compensable,sampled_status")
+    );
+    assert!(csv.lines().skip(1).all(|l| l.ends_with(",ok")), "{csv}");
+    // every point invalid (zeta_bar below the plant's damping): exit 1
+    let r = map(&["--h", "0.01", "--zeta-bar", "0.01"]);
+    let text = String::from_utf8_lossy(&r.stdout);
+    assert_eq!(r.status.code(), Some(1), "{text}");
+    assert!(text.contains("every point is invalid"), "{text}");
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
 fn outside_theorem_on_request_is_reported() {
     let mut args: Vec<String> = with("--h", "0.02");
     args.extend(["--outside-theorem".into(), "--json".into()]);

@@ -34,6 +34,9 @@ pub enum AdmissibleError {
     /// The boundary of a family could not be computed.
     #[error(transparent)]
     Boundary(#[from] crate::boundary::BoundaryError),
+    /// The sampled implementation asked for cannot exist.
+    #[error(transparent)]
+    Sampled(#[from] crate::simulate::SimulateError),
 }
 
 /// Settings of a map.
@@ -339,82 +342,168 @@ pub struct MapGrid {
     pub wd: Vec<f64>,
 }
 
+/// The most points a map may have (streamed by [`map_streamed`]: memory does not grow with it;
+/// at about 8e4 points/s on two cores, 1e8 points take about 20 minutes).
+pub const MAX_MAP_POINTS: usize = 100_000_000;
+
+/// The most points [`map`] returns in memory (a few hundred bytes each: about 0.3 GB, and
+/// several times that as JSON in the Python package); larger maps go through
+/// [`map_streamed`] (`drtk map`) or `drtk sweep`.
+pub const MAX_COLLECTED_POINTS: usize = 1_000_000;
+
+/// Points evaluated between two calls of a streamed map's sink (whole `wd` lines): what the
+/// map holds in memory, and how often a caller can report progress or stop it (about 0.2 s
+/// of work on two cores).
+const BATCH_POINTS: usize = 16_384;
+
 impl MapGrid {
-    /// Number of points.
+    /// Number of points (`usize::MAX` if the product overflows).
     pub fn len(&self) -> usize {
-        self.h.len() * self.zeta_bar.len() * self.wd.len()
+        self.h
+            .len()
+            .checked_mul(self.zeta_bar.len())
+            .and_then(|n| n.checked_mul(self.wd.len()))
+            .unwrap_or(usize::MAX)
     }
 
     /// Whether the grid has no point.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
+
+    /// Checks every axis non-empty with every value in its bounds (`h` in [`DELAY`], `wd` in
+    /// [`FREQUENCY`], `zeta_bar` in [`RATIO`]) and at most [`MAX_MAP_POINTS`] points, so that
+    /// a map that starts also finishes (no bad value halfway through a streamed file).
+    pub fn validate(&self) -> Result<(), AdmissibleError> {
+        for (name, axis, range) in [
+            ("h", &self.h, DELAY),
+            ("zeta_bar", &self.zeta_bar, RATIO),
+            ("wd", &self.wd, FREQUENCY),
+        ] {
+            if axis.is_empty() {
+                return Err(ParameterError::NotPositive {
+                    name: match name {
+                        "h" => "h axis length",
+                        "zeta_bar" => "zeta_bar axis length",
+                        _ => "wd axis length",
+                    },
+                    value: 0.0,
+                }
+                .into());
+            }
+            for &v in axis {
+                within(name, v, range)?;
+            }
+        }
+        crate::check::at_most(
+            "map points",
+            self.len(),
+            MAX_MAP_POINTS,
+            "split the study with `drtk sweep`",
+        )?;
+        Ok(())
+    }
 }
 
-/// Evaluates every point of `grid`, lines of `wd` in parallel, each line with continuation.
-/// The points come back in grid order (`h` outermost, `wd` innermost), the same for any thread
-/// count: a line's result depends only on its own points.
+/// How a streamed map ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Streamed {
+    /// Every point was evaluated and passed to the sink.
+    Complete,
+    /// The sink asked to stop (an interrupt, a failed write); the points passed so far are in
+    /// grid order.
+    Stopped,
+}
+
+/// Evaluates every point of `grid` ([`evaluate_point`]), lines of `wd` in parallel, each line
+/// with continuation, and passes them to `sink` in grid order (`h` outermost, `wd` innermost)
+/// in batches of whole lines: memory is one batch's, whatever the grid's size. The points are
+/// the same for any thread count and batch size (a line's result depends only on its own
+/// points). Inputs are checked before the first point ([`MapGrid::validate`],
+/// [`MapSettings::validate`], the plant), so a map that starts runs to its end unless the sink
+/// returns [`std::ops::ControlFlow::Break`].
+pub fn map_streamed(
+    plant: &Plant,
+    grid: &MapGrid,
+    settings: &MapSettings,
+    mut sink: impl FnMut(&[MapPoint]) -> std::ops::ControlFlow<()>,
+) -> Result<Streamed, AdmissibleError> {
+    plant.validate()?;
+    settings.validate()?;
+    grid.validate()?;
+    let per_line = grid.wd.len();
+    let lines_per_batch = (BATCH_POINTS / per_line).max(1);
+    let lines = grid
+        .h
+        .iter()
+        .flat_map(|&h| grid.zeta_bar.iter().map(move |&z| (h, z)));
+    let mut batch: Vec<(f64, f64)> = Vec::with_capacity(lines_per_batch);
+    let mut lines = lines.peekable();
+    while lines.peek().is_some() {
+        batch.clear();
+        batch.extend(lines.by_ref().take(lines_per_batch));
+        let results: Vec<Result<Vec<MapPoint>, AdmissibleError>> = batch
+            .par_iter()
+            .map(|&(h, zeta_bar)| {
+                let mut neighbour: Option<Neighbour> = None;
+                grid.wd
+                    .iter()
+                    .map(|&wd| {
+                        let (point, next) =
+                            evaluate_point(plant, h, zeta_bar, wd, settings, neighbour.as_ref())?;
+                        neighbour = Some(next);
+                        Ok(point)
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut points = Vec::with_capacity(batch.len() * per_line);
+        for r in results {
+            points.extend(r?);
+        }
+        if sink(&points).is_break() {
+            return Ok(Streamed::Stopped);
+        }
+    }
+    Ok(Streamed::Complete)
+}
+
+/// Every point of `grid` in memory, in grid order ([`map_streamed`]); at most
+/// [`MAX_COLLECTED_POINTS`] points.
 pub fn map(
     plant: &Plant,
     grid: &MapGrid,
     settings: &MapSettings,
 ) -> Result<Vec<MapPoint>, AdmissibleError> {
-    plant.validate()?;
-    for (name, axis) in [
-        ("h", &grid.h),
-        ("zeta_bar", &grid.zeta_bar),
-        ("wd", &grid.wd),
-    ] {
-        if axis.is_empty() {
-            return Err(ParameterError::NotPositive {
-                name: match name {
-                    "h" => "h axis length",
-                    "zeta_bar" => "zeta_bar axis length",
-                    _ => "wd axis length",
-                },
-                value: 0.0,
-            }
-            .into());
-        }
-    }
-    let lines: Vec<(f64, f64)> = grid
-        .h
-        .iter()
-        .flat_map(|&h| grid.zeta_bar.iter().map(move |&z| (h, z)))
-        .collect();
-    let results: Vec<Result<Vec<MapPoint>, AdmissibleError>> = lines
-        .par_iter()
-        .map(|&(h, zeta_bar)| {
-            let mut neighbour: Option<Neighbour> = None;
-            grid.wd
-                .iter()
-                .map(|&wd| {
-                    let (point, next) =
-                        evaluate_point(plant, h, zeta_bar, wd, settings, neighbour.as_ref())?;
-                    neighbour = Some(next);
-                    Ok(point)
-                })
-                .collect()
-        })
-        .collect();
+    grid.validate()?;
+    crate::check::at_most(
+        "map points held in memory",
+        grid.len(),
+        MAX_COLLECTED_POINTS,
+        "stream larger maps with `drtk map` or `drtk sweep`",
+    )?;
     let mut out = Vec::with_capacity(grid.len());
-    for r in results {
-        out.extend(r?);
-    }
+    map_streamed(plant, grid, settings, |points| {
+        out.extend_from_slice(points);
+        std::ops::ControlFlow::Continue(())
+    })?;
     Ok(out)
 }
 
 /// The sampled controller's verdict on every point of a map (`docs/theory.md` 9.5), in
 /// parallel and in order: each point's design (its `h`, `wd`, `kd`, Theorem 1 or not)
-/// implemented as `spec`. Points the map could not evaluate are `invalid: not a design`.
+/// implemented as `spec`, which is checked first ([`crate::simulate::SampledSpec::validate`]).
+/// Points the map could not evaluate are `invalid: not a design`.
 pub fn sampled_map(
     plant: &Plant,
     points: &[MapPoint],
     spec: &crate::simulate::SampledSpec,
-) -> Vec<crate::simulate::SampledPoint> {
+) -> Result<Vec<crate::simulate::SampledPoint>, AdmissibleError> {
     use crate::design::{DesignInput, VirtualDamping, design};
     use crate::simulate::{SampledPoint, evaluate_sampled};
-    points
+    plant.validate()?;
+    spec.validate()?;
+    Ok(points
         .par_iter()
         .map(|p| {
             if p.status.starts_with("invalid") {
@@ -431,7 +520,7 @@ pub fn sampled_map(
                 Err(e) => SampledPoint::invalid(e),
             }
         })
-        .collect()
+        .collect())
 }
 
 #[cfg(test)]

@@ -154,6 +154,38 @@ pub enum ParameterError {
         /// Largest value allowed.
         hi: f64,
     },
+    /// A size (points, samples, states) above its documented limit, checked before anything
+    /// is allocated.
+    #[error("{what} = {value}: must be <= {limit} ({hint})")]
+    TooLarge {
+        /// What is counted, as the user names it.
+        what: &'static str,
+        /// The size asked for (`usize::MAX` when it overflows).
+        value: usize,
+        /// The largest size allowed.
+        limit: usize,
+        /// What the limit protects, or what to do instead.
+        hint: &'static str,
+    },
+}
+
+/// `value` (a count) must be at most `limit`.
+pub fn at_most(
+    what: &'static str,
+    value: usize,
+    limit: usize,
+    hint: &'static str,
+) -> Result<usize, ParameterError> {
+    if value > limit {
+        Err(ParameterError::TooLarge {
+            what,
+            value,
+            limit,
+            hint,
+        })
+    } else {
+        Ok(value)
+    }
 }
 
 /// `value` must be finite and > 0.

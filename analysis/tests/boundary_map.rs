@@ -207,3 +207,81 @@ fn the_vertex_cap_is_reported_not_hidden() {
     assert_eq!(capped.status(), TraceStatus::VertexCap);
     assert_eq!(capped.curve.status.to_string(), "vertex_cap");
 }
+
+#[test]
+fn a_streamed_map_is_the_collected_map_in_batches_and_stops_when_asked() {
+    use analysis::admissible::{Streamed, map_streamed};
+    use std::ops::ControlFlow;
+    let plant = table_one();
+    // 2 x 9000 lines of one point: more than one batch (16384 points), lines kept whole
+    let grid = MapGrid {
+        h: vec![0.006, 0.012],
+        zeta_bar: (0..9000).map(|i| 0.3 + 1e-5 * i as f64).collect(),
+        wd: vec![13.823],
+    };
+    let settings = MapSettings::default();
+    let mut batches = Vec::new();
+    let mut streamed = Vec::new();
+    let end = map_streamed(&plant, &grid, &settings, |b| {
+        batches.push(b.len());
+        streamed.extend_from_slice(b);
+        ControlFlow::Continue(())
+    })
+    .unwrap();
+    assert_eq!(end, Streamed::Complete);
+    assert!(batches.len() >= 2, "{batches:?}");
+    assert_eq!(streamed.len(), grid.len());
+    assert_eq!(streamed, map(&plant, &grid, &settings).unwrap());
+    // grid order: h outermost
+    assert_eq!(streamed[8999].h.to_bits(), 0.006f64.to_bits());
+    assert_eq!(streamed[9000].h.to_bits(), 0.012f64.to_bits());
+    // a sink that breaks ends the map after its first batch
+    let mut calls = 0;
+    let end = map_streamed(&plant, &grid, &settings, |_| {
+        calls += 1;
+        ControlFlow::Break(())
+    })
+    .unwrap();
+    assert_eq!((end, calls), (Streamed::Stopped, 1));
+}
+
+#[test]
+fn map_sizes_and_values_are_checked_before_any_point() {
+    let plant = table_one();
+    let settings = MapSettings::default();
+    // 1001 x 1000 points: more than a map holds in memory, refused at once
+    let big = MapGrid {
+        h: vec![0.012; 1001],
+        zeta_bar: vec![0.5; 1000],
+        wd: vec![13.823],
+    };
+    let e = map(&plant, &big, &settings).unwrap_err().to_string();
+    assert!(
+        e.contains("map points held in memory = 1001000") && e.contains("1000000"),
+        "{e}"
+    );
+    // a bad value at the end of an axis is found before the first point is evaluated
+    let bad = MapGrid {
+        h: vec![0.012, 0.012, f64::NAN],
+        zeta_bar: vec![0.5],
+        wd: vec![13.823],
+    };
+    let mut called = false;
+    let e = analysis::admissible::map_streamed(&plant, &bad, &settings, |_| {
+        called = true;
+        std::ops::ControlFlow::Continue(())
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(!called && e.contains("h = NaN"), "{e}");
+    // an implementation that fits no design is refused, not 1e308 rows of "invalid"
+    let spec = analysis::simulate::SampledSpec {
+        fs: 1000.0,
+        velocity: analysis::simulate::VelocityEstimate::Filtered { cutoff_hz: 1e308 },
+        latency: 0,
+    };
+    let e = analysis::admissible::sampled_map(&plant, &[], &spec)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("cutoff_hz = 1e308"), "{e}");
+}

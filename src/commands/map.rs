@@ -1,13 +1,20 @@
 //! `drtk map`: the admissible design space over a grid of (h, zeta_bar, wd).
 
-use analysis::admissible::{MapGrid, MapPoint, MapSettings, map, sampled_map};
+use analysis::admissible::{
+    MAX_MAP_POINTS, MapGrid, MapPoint, MapSettings, Streamed, map_streamed, sampled_map,
+};
 use analysis::plant::Plant;
 use analysis::simulate::{SampledPoint, SampledSpec, VelocityEstimate};
 use anyhow::{Context, anyhow, bail};
 use clap::Args;
 use serde::Serialize;
+use std::ops::ControlFlow;
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::Duration;
 use sweeps::axis::Axis;
+use sweeps::run::{Progress, spawn_progress};
+use sweeps::write::AtomicWriter;
 
 /// `drtk map` flags.
 #[derive(Debug, Clone, Args)]
@@ -99,17 +106,19 @@ fn axis(name: &str, text: &str) -> anyhow::Result<Axis> {
     Axis::parse(text).with_context(|| format!("--{name}"))
 }
 
-/// The hard limit on `--max-points`: a map holds every point in memory (a few hundred bytes
-/// each), so larger studies belong to `drtk sweep`, which streams them to disk in chunks.
-const MAX_POINTS_LIMIT: usize = 100_000_000;
-
-/// Runs `drtk map`; returns false if some point could not be verified.
+/// Runs `drtk map`; returns false if some point could not be verified or every point (or,
+/// with `--sampled`, every sampled verdict) is invalid. Rows stream to the output as batches
+/// finish (memory does not grow with the grid); a map of more than 1e5 points shows its
+/// progress on standard error.
 pub fn run(cmd: &MapCommand) -> anyhow::Result<bool> {
     let plant = Plant::new(cmd.m, cmd.c, cmd.k)?;
     let sampled = cmd.sampled.as_deref().map(parse_sampled).transpose()?;
-    if cmd.max_points > MAX_POINTS_LIMIT {
+    if let Some(spec) = &sampled {
+        spec.validate().context("--sampled")?;
+    }
+    if cmd.max_points > MAX_MAP_POINTS {
         bail!(
-            "--max-points = {}: must be <= {MAX_POINTS_LIMIT}",
+            "--max-points = {}: must be <= {MAX_MAP_POINTS}",
             cmd.max_points
         );
     }
@@ -161,56 +170,94 @@ pub fn run(cmd: &MapCommand) -> anyhow::Result<bool> {
         max_g2: cmd.max_g2,
         ..MapSettings::default()
     };
-    let start = std::time::Instant::now();
-    let points = map(&plant, &grid, &settings)?;
-    let seconds = start.elapsed().as_secs_f64();
-    let mut s = Summary {
-        points: points.len(),
-        seconds,
-        ..Summary::default()
-    };
-    for p in &points {
-        s.verified += usize::from(p.status == "verified");
-        s.delayed_resonators += usize::from(p.is_dr);
-        s.theorem_applies += usize::from(p.theorem_applies);
-        s.contradicts_theorem += usize::from(p.contradicts_theorem);
-        s.dr_below_theorem += usize::from(p.is_dr && p.zeta_bar < 0.5);
-        s.invalid += usize::from(p.status.starts_with("invalid"));
-    }
+    // every input is checked before the output file is opened
+    settings.validate()?;
+    grid.validate()?;
     if let Some(dir) = cmd.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }
-    let sampled_points = match &sampled {
-        Some(spec) => {
-            let start = std::time::Instant::now();
-            let sp = sampled_map(&plant, &points, spec);
-            let ok: Vec<&SampledPoint> = sp.iter().filter(|p| p.sampled_status == "ok").collect();
-            println!(
-                "sampled at {} Hz ({:?}, latency {}): {} points in {:.2} s, {} resonators with the nominal gains, {} compensable, {} invalid",
-                spec.fs,
-                spec.velocity,
-                spec.latency,
-                sp.len(),
-                start.elapsed().as_secs_f64(),
-                ok.iter().filter(|p| p.sampled_is_dr).count(),
-                ok.iter().filter(|p| p.compensable).count(),
-                sp.len() - ok.len()
+    let start = std::time::Instant::now();
+    let mut s = Summary::default();
+    let mut sampled_count = SampledCount::default();
+    let file = AtomicWriter::create(&cmd.out)
+        .map_err(anyhow::Error::new)
+        .with_context(|| format!("cannot write {}", cmd.out.display()))?;
+    let mut csv = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(file);
+    let mut failure: Option<anyhow::Error> = None;
+    let done = AtomicUsize::new(0);
+    let stop = AtomicBool::new(false);
+    let label = format!("map {}", cmd.out.display());
+    let ended = std::thread::scope(|scope| {
+        let reporter = (points > PROGRESS_POINTS).then(|| {
+            spawn_progress(
+                scope,
+                Progress::Auto,
+                Duration::from_secs(10),
+                &label,
+                points,
+                &done,
+                &stop,
+            )
+        });
+        let ended = map_streamed(&plant, &grid, &settings, |batch| {
+            let written = write_batch(
+                &mut csv,
+                &plant,
+                batch,
+                sampled.as_ref(),
+                done.load(Ordering::Relaxed) == 0,
+                &mut sampled_count,
             );
-            Some(sp)
+            if let Err(e) = written {
+                failure = Some(e);
+                return ControlFlow::Break(());
+            }
+            for p in batch {
+                s.count(p);
+            }
+            done.fetch_add(batch.len(), Ordering::Relaxed);
+            ControlFlow::Continue(())
+        });
+        stop.store(true, Ordering::Relaxed);
+        if let Some(Some(r)) = reporter {
+            r.join().ok();
         }
-        None => None,
-    };
-    match &sampled_points {
-        Some(sp) => write_sampled_points(&cmd.out, &points, sp)?,
-        None => write_points(&cmd.out, &points)?,
+        ended
+    })?;
+    if let Some(e) = failure {
+        return Err(e.context(format!("cannot write {}", cmd.out.display())));
+    }
+    debug_assert_eq!(ended, Streamed::Complete);
+    let file = csv
+        .into_inner()
+        .map_err(|e| anyhow!("cannot write {}: {}", cmd.out.display(), e.error()))?;
+    file.commit()
+        .map_err(anyhow::Error::new)
+        .with_context(|| format!("cannot write {}", cmd.out.display()))?;
+    s.seconds = start.elapsed().as_secs_f64();
+    if let Some(spec) = &sampled {
+        println!(
+            "sampled at {} Hz ({:?}, latency {}): {} points, {} resonators with the nominal gains, {} compensable, {} invalid",
+            spec.fs,
+            spec.velocity,
+            spec.latency,
+            sampled_count.points,
+            sampled_count.resonators,
+            sampled_count.compensable,
+            sampled_count.invalid
+        );
     }
     let sidecar_path = cmd.out.with_extension("json");
-    let all_verified = s.verified + s.invalid == s.points;
+    let all_verified = s.verified + s.invalid == s.points
+        && s.invalid < s.points
+        && sampled_count.invalid < sampled_count.points.max(1);
     println!(
         "{} points in {:.2} s ({:.0} points/s): {} verified, {} delayed resonators ({} with zeta_bar < 0.5), Theorem 1 applies at {}, contradicted at {}, {} invalid",
         s.points,
-        seconds,
-        s.points as f64 / seconds.max(1e-9),
+        s.seconds,
+        s.points as f64 / s.seconds.max(1e-9),
         s.verified,
         s.delayed_resonators,
         s.dr_below_theorem,
@@ -218,6 +265,11 @@ pub fn run(cmd: &MapCommand) -> anyhow::Result<bool> {
         s.contradicts_theorem,
         s.invalid
     );
+    if s.invalid == s.points {
+        println!("every point is invalid: no design to map");
+    } else if sampled_count.points > 0 && sampled_count.invalid == sampled_count.points {
+        println!("every sampled verdict is invalid: the implementation fits no design of the grid");
+    }
     let sidecar = Sidecar {
         tool: "drtk map",
         tool_version: env!("CARGO_PKG_VERSION"),
@@ -240,25 +292,68 @@ pub fn run(cmd: &MapCommand) -> anyhow::Result<bool> {
     Ok(all_verified)
 }
 
-/// The map's CSV with the sampled columns appended to every row.
-fn write_sampled_points(
-    path: &std::path::Path,
-    points: &[MapPoint],
-    sampled: &[SampledPoint],
+/// Maps larger than this show their progress.
+const PROGRESS_POINTS: usize = 100_000;
+
+/// Counts of the sampled verdicts.
+#[derive(Debug, Default)]
+struct SampledCount {
+    points: usize,
+    resonators: usize,
+    compensable: usize,
+    invalid: usize,
+}
+
+impl Summary {
+    fn count(&mut self, p: &MapPoint) {
+        self.points += 1;
+        self.verified += usize::from(p.status == "verified");
+        self.delayed_resonators += usize::from(p.is_dr);
+        self.theorem_applies += usize::from(p.theorem_applies);
+        self.contradicts_theorem += usize::from(p.contradicts_theorem);
+        self.dr_below_theorem += usize::from(p.is_dr && p.zeta_bar < 0.5);
+        self.invalid += usize::from(p.status.starts_with("invalid"));
+    }
+}
+
+/// Writes one batch of rows (with the header before the first), the sampled columns appended
+/// when `sampled` is given.
+fn write_batch(
+    csv: &mut csv::Writer<AtomicWriter>,
+    plant: &Plant,
+    batch: &[MapPoint],
+    sampled: Option<&SampledSpec>,
+    first: bool,
+    count: &mut SampledCount,
 ) -> anyhow::Result<()> {
-    // the map's own columns as serde writes them, then the sampled ones
+    // the map's own columns as serde writes them (header included), then the sampled ones
     let mut base = csv::Writer::from_writer(Vec::new());
-    for p in points {
+    for p in batch {
         base.serialize(p)?;
     }
-    let bytes = base.into_inner().map_err(|e| anyhow!("{e}"))?;
+    let bytes = base.into_inner().map_err(|e| anyhow!("{}", e.error()))?;
     let mut reader = csv::Reader::from_reader(bytes.as_slice());
-    let mut w = crate::output::csv_writer();
     let mut header: Vec<String> = reader.headers()?.iter().map(String::from).collect();
-    header.extend(SampledPoint::COLUMNS.map(String::from));
-    w.write_record(&header)?;
+    let Some(spec) = sampled else {
+        if first {
+            csv.write_record(&header)?;
+        }
+        for record in reader.records() {
+            csv.write_record(&record?)?;
+        }
+        return Ok(());
+    };
+    if first {
+        header.extend(SampledPoint::COLUMNS.map(String::from));
+        csv.write_record(&header)?;
+    }
+    let sp = sampled_map(plant, batch, spec)?;
     let opt = |x: Option<f64>| x.map_or(String::new(), |v| v.to_string());
-    for (record, s) in reader.records().zip(sampled) {
+    for (record, s) in reader.records().zip(&sp) {
+        count.points += 1;
+        count.resonators += usize::from(s.sampled_is_dr && s.sampled_status == "ok");
+        count.compensable += usize::from(s.compensable && s.sampled_status == "ok");
+        count.invalid += usize::from(s.sampled_status.starts_with("invalid"));
         let mut row: Vec<String> = record?.iter().map(String::from).collect();
         row.extend([
             opt(s.sampled_growth_rate),
@@ -270,16 +365,7 @@ fn write_sampled_points(
             s.compensable.to_string(),
             s.sampled_status.clone(),
         ]);
-        w.write_record(&row)?;
+        csv.write_record(&row)?;
     }
-    crate::output::finish_csv(path, w)
-}
-
-/// Writes map points as CSV, one row per point, in grid order.
-pub fn write_points(path: &std::path::Path, points: &[MapPoint]) -> anyhow::Result<()> {
-    let mut w = crate::output::csv_writer();
-    for p in points {
-        w.serialize(p)?;
-    }
-    crate::output::finish_csv(path, w)
+    Ok(())
 }

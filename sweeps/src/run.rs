@@ -357,7 +357,15 @@ pub fn run(spec: &Spec, text: &str, options: &RunOptions) -> Result<ShardStats, 
     let start = Instant::now();
     let label = format!("shard {}", options.shard);
     let results: Vec<Result<usize, RunError>> = std::thread::scope(|scope| {
-        let reporter = spawn_progress(scope, options, &label, todo_points, &done, &stop);
+        let reporter = spawn_progress(
+            scope,
+            options.progress,
+            options.log_interval,
+            &label,
+            todo_points,
+            &done,
+            &stop,
+        );
         let results = pool.install(|| {
             use rayon::prelude::*;
             todo.par_iter()
@@ -407,20 +415,23 @@ pub fn run(spec: &Spec, text: &str, options: &RunOptions) -> Result<ShardStats, 
     Ok(stats)
 }
 
-fn spawn_progress<'s>(
+/// Shows the progress of `done` out of `total` points on standard error until `stop` is set
+/// (a bar on a terminal, a log line every `interval` otherwise, and a last line at the end), on
+/// a thread of `scope`; `None` for [`Progress::Quiet`]. Shared by sweeps and `drtk map`.
+pub fn spawn_progress<'s>(
     scope: &'s std::thread::Scope<'s, '_>,
-    options: &RunOptions,
+    progress: Progress,
+    interval: Duration,
     label: &'s str,
     total: usize,
     done: &'s AtomicUsize,
     stop: &'s AtomicBool,
 ) -> Option<std::thread::ScopedJoinHandle<'s, ()>> {
-    let bar = match options.progress {
+    let bar = match progress {
         Progress::Quiet => return None,
         Progress::Auto => std::io::stderr().is_terminal(),
         Progress::Log => false,
     };
-    let interval = options.log_interval;
     Some(scope.spawn(move || {
         let start = Instant::now();
         if bar {

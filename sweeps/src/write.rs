@@ -127,32 +127,96 @@ fn libc_enxio() -> i32 {
 /// sweep's own work on small chunks; after a power loss, check with `drtk sweep merge`, which
 /// verifies every chunk's rows.)
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RunError> {
-    let (path, target) = target(path)?;
-    let path = path.as_path();
-    let permissions = match target {
-        Target::Stream { fifo } => {
-            return open_stream(path, fifo)
-                .and_then(|mut f| f.write_all(bytes).and_then(|()| f.flush()))
-                .map_err(io(path));
-        }
-        Target::Regular(permissions) => permissions,
-    };
-    let tmp = path.with_extension(format!("tmp.{}", std::process::id()));
-    let written = std::fs::File::create(&tmp)
-        .and_then(|mut f| {
-            f.write_all(bytes)?;
-            match permissions {
-                Some(p) => f.set_permissions(p),
-                None => Ok(()),
+    let mut w = AtomicWriter::create(path)?;
+    w.write_all(bytes).map_err(io(&w.written))?;
+    w.commit()
+}
+
+/// A file written in pieces and made visible whole ([`AtomicWriter::commit`]), with the rules
+/// of [`write_atomic`]: a regular target is written to a temporary sibling (buffered) that
+/// `commit` renames over it with the target's permissions, and that is removed if the writer is
+/// dropped uncommitted (an error, a panic, an interrupted run); a character device or FIFO is
+/// written through as the pieces come. Memory is the buffer's, whatever the file's size, which
+/// is what lets a map of 1e8 rows stream to disk.
+pub struct AtomicWriter {
+    /// The open file: the temporary sibling, or the stream itself.
+    file: std::io::BufWriter<std::fs::File>,
+    /// The path the bytes go to now (the temporary, or the stream).
+    written: PathBuf,
+    /// For a regular target: the final path and the permissions to keep.
+    regular: Option<(PathBuf, Option<std::fs::Permissions>)>,
+}
+
+impl AtomicWriter {
+    /// Opens `path` for writing (see the type's docs); nothing is visible at `path` until
+    /// [`Self::commit`] for a regular file.
+    pub fn create(path: &Path) -> Result<Self, RunError> {
+        let (path, target) = target(path)?;
+        match target {
+            Target::Stream { fifo } => {
+                let file = open_stream(&path, fifo).map_err(io(&path))?;
+                Ok(Self {
+                    file: std::io::BufWriter::new(file),
+                    written: path,
+                    regular: None,
+                })
             }
-        })
-        .map_err(io(&tmp))
-        .and_then(|()| std::fs::rename(&tmp, path).map_err(io(path)));
-    if written.is_err() {
-        // a full disk must not leave the temporary behind
-        std::fs::remove_file(&tmp).ok();
+            Target::Regular(permissions) => {
+                let tmp = path.with_extension(format!("tmp.{}", std::process::id()));
+                let file = std::fs::File::create(&tmp).map_err(io(&tmp))?;
+                Ok(Self {
+                    file: std::io::BufWriter::with_capacity(1 << 16, file),
+                    written: tmp,
+                    regular: Some((path, permissions)),
+                })
+            }
+        }
     }
-    written
+
+    /// The path of the file being written (for messages).
+    pub fn path(&self) -> &Path {
+        self.regular.as_ref().map_or(&self.written, |(p, _)| p)
+    }
+
+    /// Flushes the pieces and, for a regular file, renames the temporary over the target with
+    /// its permissions; on failure the temporary is removed and the error names the file.
+    pub fn commit(mut self) -> Result<(), RunError> {
+        let flushed = self.file.flush().map_err(io(&self.written));
+        let Some((path, permissions)) = self.regular.take() else {
+            return flushed;
+        };
+        let tmp = self.written.clone();
+        let done = flushed
+            .and_then(|()| match permissions {
+                Some(p) => self.file.get_ref().set_permissions(p).map_err(io(&tmp)),
+                None => Ok(()),
+            })
+            .and_then(|()| std::fs::rename(&tmp, &path).map_err(io(&path)));
+        if done.is_err() {
+            // a full disk must not leave the temporary behind
+            std::fs::remove_file(&tmp).ok();
+        }
+        done
+    }
+}
+
+impl Write for AtomicWriter {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.file.write(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.flush()
+    }
+}
+
+impl Drop for AtomicWriter {
+    fn drop(&mut self) {
+        // not committed: the temporary is not the file, and must not stay behind
+        if self.regular.is_some() {
+            std::fs::remove_file(&self.written).ok();
+        }
+    }
 }
 
 #[cfg(all(test, unix))]
@@ -183,6 +247,32 @@ mod tests {
                 libc::makedev(major, minor),
             ) == 0
         }
+    }
+
+    #[test]
+    fn a_streamed_file_appears_whole_on_commit_and_not_at_all_when_dropped() {
+        let d = dir("stream");
+        let f = d.join("rows.csv");
+        let mut w = AtomicWriter::create(&f).unwrap();
+        for i in 0..1000 {
+            writeln!(w, "{i}").unwrap();
+        }
+        // nothing at the target until the commit
+        assert!(!f.exists());
+        w.commit().unwrap();
+        let text = std::fs::read_to_string(&f).unwrap();
+        assert_eq!(text.lines().count(), 1000);
+        // an uncommitted writer (an error halfway) leaves the old file and no temporary
+        let mut w = AtomicWriter::create(&f).unwrap();
+        w.write_all(b"half").unwrap();
+        drop(w);
+        assert_eq!(std::fs::read_to_string(&f).unwrap(), text);
+        let names: Vec<_> = std::fs::read_dir(&d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names.len(), 1, "{names:?}");
+        std::fs::remove_dir_all(&d).ok();
     }
 
     #[test]

@@ -21,6 +21,27 @@ pub struct SampledSpec {
     pub latency: usize,
 }
 
+impl SampledSpec {
+    /// Checks what holds for every design: `fs` in `[1, 1e7]` Hz (the period's bounds, as
+    /// [`SampledLoop::validate`]), a filter cut-off in `[1e-3, 1e9]` Hz, latency at most
+    /// [`super::sampled::MAX_LOOP_DIMENSION`] samples. Whether `h` is a whole number of samples
+    /// depends on the design and is each point's own verdict.
+    pub fn validate(&self) -> Result<(), super::SimulateError> {
+        use crate::check::{Range, at_most, within};
+        within("fs", self.fs, Range { lo: 1.0, hi: 1e7 })?;
+        if let VelocityEstimate::Filtered { cutoff_hz } = self.velocity {
+            within("cutoff_hz", cutoff_hz, Range { lo: 1e-3, hi: 1e9 })?;
+        }
+        at_most(
+            "latency",
+            self.latency,
+            super::sampled::MAX_LOOP_DIMENSION,
+            "samples of computation latency",
+        )?;
+        Ok(())
+    }
+}
+
 /// The sampled implementation's verdict on one design.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SampledPoint {
