@@ -28,6 +28,7 @@
 //! - [`simulate`]: time-domain simulation of the delay equations (method of steps, RK4 with
 //!   Hermite interpolation), with the paper's experiments as models.
 //! - [`tolerance`]: the one tolerance type used by every iterative routine.
+//! - [`interrupt`]: a request from outside (the Python package's Ctrl-C) to stop a long run.
 //!
 //! No printing and no file I/O happen here: inputs and results are plain `serde` types.
 
@@ -38,6 +39,7 @@ pub mod check;
 pub mod design;
 mod error;
 pub mod identify;
+pub mod interrupt;
 pub mod linalg;
 pub mod model;
 pub mod parameter;

@@ -135,6 +135,17 @@ fn unknown_parameters_are_errors() {
     );
     let err = monte_carlo(&paper_design(), &twice).unwrap_err();
     assert!(err.to_string().contains("'m' is listed twice"), "{err}");
+    // sizes and values are the library's limits, checked before a sample is drawn
+    let m_error = |percent| vec![("m".parse().unwrap(), ErrorDistribution::Uniform { percent })];
+    let huge = MonteCarloSettings::new(1_000_000_000, m_error(1.0));
+    let err = monte_carlo(&paper_design(), &huge).unwrap_err().to_string();
+    assert!(
+        err.contains("samples = 1000000000") && err.contains("<= 1000000"),
+        "{err}"
+    );
+    let inf = MonteCarloSettings::new(10, m_error(f64::INFINITY));
+    let err = monte_carlo(&paper_design(), &inf).unwrap_err().to_string();
+    assert!(err.contains("percent = inf"), "{err}");
 }
 
 fn paper_primary() -> Plant {

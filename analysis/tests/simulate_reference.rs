@@ -194,3 +194,33 @@ fn exponential_scheme_at_larger_steps_keeps_the_reference_accuracy() {
 fn table_two() -> Plant {
     Plant::new(2.793, 4.325, 763.8).unwrap()
 }
+
+#[test]
+fn inputs_that_would_give_nan_or_exhaust_memory_are_refused() {
+    use analysis::simulate::{Phase, Signal, SimSettings, simulate};
+    let plant = Plant::new(1.861, 2.495, 355.6).unwrap();
+    let d = design(&plant, &DesignInput::new(0.012, 13.823)).unwrap();
+    // an infinite step force would be a NaN trajectory
+    let phases = analysis::simulate::sdof_experiment(&d.closed_loop(), f64::INFINITY, 3.0, 4.0);
+    let e = simulate(&phases, &SimSettings::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("force = inf"), "{e}");
+    // a 1e6 s delay at dt = 1e-4 would need 1e10 steps of history (16 TB in three buffers)
+    let tds = analysis::model::Tds {
+        a0: ndarray::array![[-1.0]],
+        delayed: vec![(1e6, ndarray::array![[0.5]])],
+        neutral: Vec::new(),
+        b: ndarray::array![0.0],
+    };
+    let e = simulate(
+        &[Phase::of(tds, 1.0, Signal::Zero)],
+        &SimSettings::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("history values") && e.contains("50000000"),
+        "{e}"
+    );
+}

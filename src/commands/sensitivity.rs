@@ -11,8 +11,9 @@ use analysis::sensitivity::implementation::{
     ImplementationEffect, ImplementationGrid, implementation_effects,
 };
 use analysis::sensitivity::{
-    AbsorberForcing, ErrorDistribution, MonteCarlo, MonteCarloSettings, Quantiles, RootSensitivity,
-    WorstCase, WorstCaseSettings, check_parameter, monte_carlo, root_sensitivities, worst_case,
+    AbsorberForcing, ErrorDistribution, MAX_SAMPLES, MonteCarlo, MonteCarloSettings, Quantiles,
+    RootSensitivity, WorstCase, WorstCaseSettings, check_parameter, monte_carlo,
+    root_sensitivities, worst_case,
 };
 use analysis::simulate::VelocityEstimate;
 use anyhow::{anyhow, bail};
@@ -62,10 +63,6 @@ pub struct SensitivityCommand {
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
 }
-
-/// The most Monte Carlo samples of one run (each sample is kept for monte_carlo.csv: about
-/// 200 bytes; 10^6 samples take some 10 s on 2 cores). Larger studies belong to `drtk sweep`.
-const MAX_SAMPLES: usize = 1_000_000;
 
 /// Parses `--errors`: `name=P%` with `default` distribution, or `name=uniform:P%` /
 /// `name=normal:P%`.
@@ -196,7 +193,9 @@ pub fn run(cmd: &SensitivityCommand) -> anyhow::Result<bool> {
     };
     let mc = match cmd.monte_carlo {
         Some(n) if !(1..=MAX_SAMPLES).contains(&n) => {
-            bail!("--monte-carlo = {n}: must be in [1, {MAX_SAMPLES}]")
+            bail!(
+                "--monte-carlo = {n}: must be in [1, {MAX_SAMPLES}] (every sample is kept; larger studies belong to `drtk sweep`)"
+            )
         }
         Some(n) => {
             let mut settings = MonteCarloSettings::new(n, errors.clone());

@@ -484,14 +484,14 @@ impl Analysis {
                         )));
                     }
                 };
-                Analysis::SampledAdmissible {
-                    map: s.map,
-                    spec: SampledSpec {
-                        fs: s.fs,
-                        velocity,
-                        latency: s.latency,
-                    },
-                }
+                let spec = SampledSpec {
+                    fs: s.fs,
+                    velocity,
+                    latency: s.latency,
+                };
+                spec.validate()
+                    .map_err(|e| AnalysisError::Settings(e.to_string()))?;
+                Analysis::SampledAdmissible { map: s.map, spec }
             }
             AnalysisKind::Roots => {
                 let s: RootsSettings = settings(t)?;
@@ -531,6 +531,9 @@ impl Analysis {
                 );
                 mc.seed = s.seed;
                 mc.roots.parallel = false;
+                // the library's limits, checked when the spec is read rather than per point
+                mc.validate()
+                    .map_err(|e| AnalysisError::Settings(e.to_string()))?;
                 Analysis::MonteCarlo(mc)
             }
             AnalysisKind::Structure => {

@@ -17,6 +17,16 @@ pub enum AxisError {
         /// The text given.
         text: String,
     },
+    /// More values than [`MAX_AXIS_VALUES`].
+    #[error(
+        "axis '{text}': {count} values, more than the limit {MAX_AXIS_VALUES} (an axis is held in memory; split the study)"
+    )]
+    TooLong {
+        /// The text given.
+        text: String,
+        /// The count asked for.
+        count: usize,
+    },
     /// A value is not finite, or a logarithmic bound is not positive.
     #[error("axis '{text}': {why}")]
     BadValue {
@@ -26,6 +36,9 @@ pub enum AxisError {
         why: &'static str,
     },
 }
+
+/// The most values of one axis: its values are expanded in memory (8 bytes each, 80 MB here).
+pub const MAX_AXIS_VALUES: usize = 10_000_000;
 
 /// The values of one swept parameter.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -118,6 +131,12 @@ impl Axis {
             Axis::Linear { start, stop, count } | Axis::Log { start, stop, count } => {
                 if *count == 0 {
                     return Err(AxisError::Empty { text: text.into() });
+                }
+                if *count > MAX_AXIS_VALUES {
+                    return Err(AxisError::TooLong {
+                        text: text.into(),
+                        count: *count,
+                    });
                 }
                 if !start.is_finite() || !stop.is_finite() {
                     return Err(bad("bounds must be finite"));

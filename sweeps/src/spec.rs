@@ -95,6 +95,10 @@ pub enum Mode {
     Zip,
 }
 
+/// The largest `max_points` a spec may set: 10^10 points are 10^7 chunks of the default size,
+/// whose plan and manifest stay within memory; at 10^5 points/s that is a day on 1000 cores.
+pub const MAX_SWEEP_POINTS: usize = 10_000_000_000;
+
 /// Output format of the chunk and merged files.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -272,8 +276,12 @@ impl Spec {
             axes.push(AxisSpec { name, axis });
         }
         let max_points = match &raw.max_points {
-            Some(m) if *m.get_ref() < 1 => {
-                return Err(invalid(m.span(), "max_points", "must be >= 1".into()));
+            Some(m) if *m.get_ref() < 1 || *m.get_ref() as u64 > MAX_SWEEP_POINTS as u64 => {
+                return Err(invalid(
+                    m.span(),
+                    "max_points",
+                    format!("must be in [1, {MAX_SWEEP_POINTS}]"),
+                ));
             }
             Some(m) => *m.get_ref() as usize,
             None => 10_000_000,

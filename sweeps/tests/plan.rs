@@ -177,6 +177,19 @@ fn bad_specs_name_the_field_and_line() {
         "{HEAD}{axes}[output]\ndir = \"x\"\nformat = \"parquet\"\n"
     ));
     assert!(e.contains("parquet"), "{e}");
+    // sizes: an axis is expanded in memory, so its length is bounded, as is max_points
+    let e = error(&format!(
+        "{HEAD}[[axis]]\nname = \"h\"\nvalues = \"0.01:0.02:1000000000000\"\n{OUT}"
+    ));
+    assert!(
+        e.contains("line 8") && e.contains("more than the limit 10000000"),
+        "{e}"
+    );
+    let e = error(&format!("max_points = 100000000000\n{HEAD}{axes}{OUT}"));
+    assert!(
+        e.contains("line 1") && e.contains("max_points") && e.contains("10000000000"),
+        "{e}"
+    );
     assert!(matches!(
         Spec::load(std::path::Path::new("/nonexistent/spec.toml")),
         Err(SpecError::Syntax { .. })

@@ -479,6 +479,14 @@ pub fn find_roots_near<F: Characteristic + ?Sized>(
             }
         }
     }
+    let interrupted = || {
+        if crate::interrupt::requested() {
+            Err(RootError::Interrupted)
+        } else {
+            Ok(())
+        }
+    };
+    interrupted()?;
     let neutral_strip = q.neutral_strip();
     let Some((vrect, winding)) = verified else {
         let reason = match failure {
@@ -564,6 +572,7 @@ pub fn find_roots_near<F: Characteristic + ?Sized>(
         }];
         let mut first = true;
         while let Some(cell) = queue.pop() {
+            interrupted()?;
             if !first {
                 finder.counters.refinements += 1;
             }
@@ -593,6 +602,7 @@ pub fn find_roots_near<F: Characteristic + ?Sized>(
     // after it was mapped: recount those against the final list.
     unresolved.retain(|c| finder.found_in(&c.rect, c.mirrored) != c.count);
 
+    interrupted()?;
     let found_total = finder.found_in(&vrect, mirrored);
     let kept: Vec<Found> = finder
         .found
@@ -613,6 +623,7 @@ pub fn find_roots_near<F: Characteristic + ?Sized>(
     } else {
         kept.iter().map(enclose).collect()
     };
+    interrupted()?;
     let unenclosed = radii.iter().filter(|r| r.is_none()).count();
     let status = if !(unresolved.is_empty() && found_total == winding) {
         Status::CountMismatch {

@@ -88,6 +88,9 @@ pub enum RootError {
         /// `RootSettings::max_grid_nodes`.
         limit: usize,
     },
+    /// Stopped by [`crate::interrupt::request`] before it finished: no result.
+    #[error("interrupted")]
+    Interrupted,
     /// No region can hold every root with `Re s >= sigma`.
     #[error("no finite region holds every root with Re s >= {sigma}: {why}", sigma = crate::check::Short(*sigma))]
     Unbounded {

@@ -16,8 +16,8 @@ mod worst_case;
 pub mod implementation;
 
 pub use monte_carlo::{
-    AbsorberForcing, ErrorDistribution, MonteCarlo, MonteCarloSettings, Quantiles, Sample,
-    SampleStatus, monte_carlo,
+    AbsorberForcing, ErrorDistribution, MAX_SAMPLES, MonteCarlo, MonteCarloSettings, Quantiles,
+    Sample, SampleStatus, monte_carlo,
 };
 pub use worst_case::{Extreme, WorstCase, WorstCaseSettings, worst_case};
 

@@ -1,7 +1,6 @@
 //! Monte Carlo of the true loop under random parameter errors.
 
 use super::{Reference, Response, check_parameters, response, with_errors};
-use crate::check::{nonnegative, positive};
 use crate::design::Design;
 use crate::model::ClosedLoop;
 use crate::parameter::Parameter;
@@ -101,7 +100,46 @@ impl MonteCarloSettings {
             absorber: None,
         }
     }
+
+    /// Checks the settings before any sample is drawn: `samples` in `[1, MAX_SAMPLES]`, the
+    /// parameters loop parameters listed once, percentages finite in `[0, 1e3]`, the absorber's
+    /// primary, force and frequency, and the root settings. [`monte_carlo`] calls it; sweeps
+    /// call it when a spec is read.
+    pub fn validate(&self) -> Result<(), super::SensitivityError> {
+        if self.samples == 0 {
+            return Err(crate::check::ParameterError::NotPositive {
+                name: "samples",
+                value: 0.0,
+            }
+            .into());
+        }
+        crate::check::at_most(
+            "samples",
+            self.samples,
+            MAX_SAMPLES,
+            "every sample is kept in memory; larger studies belong to `drtk sweep`",
+        )?;
+        check_parameters(self.errors.iter().map(|(n, _)| *n))?;
+        for (_, dist) in &self.errors {
+            crate::check::within(
+                "percent",
+                dist.percent(),
+                crate::check::Range { lo: 0.0, hi: 1e3 },
+            )?;
+        }
+        if let Some(a) = &self.absorber {
+            a.primary.validate()?;
+            crate::check::within("force", a.force, crate::check::FORCE)?;
+            crate::check::within("omega", a.omega, crate::check::FREQUENCY)?;
+        }
+        self.roots.validate()?;
+        Ok(())
+    }
 }
+
+/// The most samples of one Monte Carlo run: every sample is kept (about 200 bytes, and a row
+/// of `monte_carlo.csv`); 10^6 samples take some 10 s on two cores.
+pub const MAX_SAMPLES: usize = 1_000_000;
 
 /// Quantiles of a sample (sorted order statistics, nearest rank).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -236,22 +274,7 @@ pub fn monte_carlo(
     use rand::{Rng, SeedableRng};
     use rand_distr::{Distribution, StandardNormal};
     use rayon::prelude::*;
-    check_parameters(settings.errors.iter().map(|(n, _)| *n))?;
-    if settings.samples == 0 {
-        return Err(crate::check::ParameterError::NotPositive {
-            name: "samples",
-            value: 0.0,
-        }
-        .into());
-    }
-    for (_, dist) in &settings.errors {
-        nonnegative("percent", dist.percent())?;
-    }
-    if let Some(a) = &settings.absorber {
-        a.primary.validate()?;
-        nonnegative("force", a.force)?;
-        positive("omega", a.omega)?;
-    }
+    settings.validate()?;
     let reference = Reference::of(design, &settings.roots)?;
     let roots = RootSettings {
         parallel: false,
@@ -283,8 +306,14 @@ pub fn monte_carlo(
                     .zip(&errors)
                     .map(|((n, _), &e)| (*n, e)),
             );
-            // invalid perturbed plants (an error beyond -100 %) count as failed samples
-            let (response, status) = match response(&plant, &law, &reference, &roots) {
+            // invalid perturbed plants (an error beyond -100 %) count as failed samples; after
+            // an interrupt the rest are skipped (the run then returns no result)
+            let solved = if crate::interrupt::requested() {
+                Err(crate::roots::RootError::Interrupted.into())
+            } else {
+                response(&plant, &law, &reference, &roots)
+            };
+            let (response, status) = match solved {
                 Err(_) => (None, SampleStatus::InvalidLoop),
                 Ok(None) => (None, SampleStatus::NoRootNearPrediction),
                 Ok(Some(r)) if r.status == crate::roots::Status::Verified.name() => {
@@ -309,6 +338,9 @@ pub fn monte_carlo(
             }
         })
         .collect();
+    if crate::interrupt::requested() {
+        return Err(crate::roots::RootError::Interrupted.into());
+    }
     let ok: Vec<&Response> = sample
         .iter()
         .filter(|s| s.verified())

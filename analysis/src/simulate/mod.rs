@@ -44,6 +44,9 @@ use serde::{Deserialize, Serialize};
 /// Why a simulation cannot start.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimulateError {
+    /// Stopped by [`crate::interrupt::request`] before it finished: no trajectory.
+    #[error("interrupted")]
+    Interrupted,
     /// A setting or parameter broke its bound.
     #[error(transparent)]
     Parameter(#[from] ParameterError),
@@ -109,6 +112,10 @@ pub const MAX_STEPS: usize = 100_000_000;
 /// The most rows a trajectory may hold (`steps / stride`): 1e7 (a few hundred MB as CSV).
 pub const MAX_OUTPUT_ROWS: usize = 10_000_000;
 
+/// The most history values a simulation keeps (states and both one-sided derivatives over the
+/// longest delay): 400 MB.
+pub const MAX_HISTORY_VALUES: usize = 50_000_000;
+
 /// The integration scheme.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -141,6 +148,26 @@ pub struct Phase {
 }
 
 impl Phase {
+    /// Checks that every matrix and input entry is finite and the input signal in its bounds
+    /// ([`Signal::validate`]): a NaN here would come back as a NaN trajectory.
+    pub fn validate(&self) -> Result<(), SimulateError> {
+        fn finite<'a>(
+            name: &'static str,
+            mut values: impl Iterator<Item = &'a f64>,
+        ) -> Result<(), ParameterError> {
+            values.find(|v| !v.is_finite()).map_or(Ok(()), |&value| {
+                Err(ParameterError::NotFinite { name, value })
+            })
+        }
+        finite("A0 entry", self.a0.iter())?;
+        for (_, a) in &self.delayed {
+            finite("delayed matrix entry", a.iter())?;
+        }
+        finite("input vector entry", self.b.iter())?;
+        self.input.validate()?;
+        Ok(())
+    }
+
     /// The phase that runs `tds` (its delayed terms and input vector) with the input `input`
     /// until `until`.
     pub fn of(tds: crate::model::Tds, until: f64, input: Signal) -> Self {
@@ -268,6 +295,7 @@ pub fn simulate_from(
     let mut prev = 0usize;
     let mut prev_t = 0.0;
     for p in phases {
+        p.validate()?;
         crate::check::finite("phase end", p.until)?;
         if p.until < prev_t {
             return Err(SimulateError::OutOfOrder {
@@ -310,6 +338,24 @@ pub fn simulate_from(
             value: total / settings.stride,
             limit: MAX_OUTPUT_ROWS,
             hint: "enlarge the stride, or shorten t_end",
+        });
+    }
+    // the history the longest delay needs, checked before it is allocated
+    let lag = phases
+        .iter()
+        .flat_map(|p| p.delayed.iter().filter_map(|(tau, _)| steps_in(*tau, dt)))
+        .max()
+        .unwrap_or(0);
+    let values = (lag + 2)
+        .checked_next_power_of_two()
+        .and_then(|r| r.checked_mul(3 * n.max(1)))
+        .unwrap_or(usize::MAX);
+    if values > MAX_HISTORY_VALUES {
+        return Err(SimulateError::TooLarge {
+            what: "history values (3 n x the longest delay / dt, rounded up to a power of two)",
+            value: values,
+            limit: MAX_HISTORY_VALUES,
+            hint: "enlarge dt or shorten the delay",
         });
     }
     if settings.method == Method::Exponential {
@@ -417,6 +463,9 @@ pub fn simulate_from(
             }
         }
         while k < end {
+            if k % 65_536 == 0 && crate::interrupt::requested() {
+                return Err(SimulateError::Interrupted);
+            }
             let t = k as f64 * dt;
             let (lo, hi) = (slot(k), slot(k + 1));
             // the delayed states at t + dt/2: midpoints of [node - lag, node - lag + 1] by

@@ -63,6 +63,66 @@ fn chirp(amplitude: f64, f0: f64, f1: f64, d: f64, ramp: f64, t: f64) -> (f64, f
 }
 
 impl Signal {
+    /// Checks the signal's numbers: amplitudes (and a constant) within `+-1e9`
+    /// ([`crate::check::FORCE`]), frequencies in [`crate::check::FREQUENCY`] (Hz for a chirp,
+    /// which may start at 0), a chirp's duration in `(0, 1e6]` s and its ramp in
+    /// `[0, duration / 2]`.
+    pub fn validate(&self) -> Result<(), crate::check::ParameterError> {
+        use crate::check::{FORCE, FREQUENCY, Range, magnitude_within, within};
+        match *self {
+            Signal::Zero => {}
+            Signal::Constant { value } => {
+                magnitude_within("force", value, FORCE)?;
+            }
+            Signal::Sine { amplitude, omega } => {
+                magnitude_within("amplitude", amplitude, FORCE)?;
+                magnitude_within(
+                    "omega",
+                    omega,
+                    Range {
+                        lo: 0.0,
+                        ..FREQUENCY
+                    },
+                )?;
+            }
+            Signal::Chirp {
+                amplitude,
+                f0_hz,
+                f1_hz,
+                duration,
+                ramp,
+            } => {
+                magnitude_within("amplitude", amplitude, FORCE)?;
+                within(
+                    "f0_hz",
+                    f0_hz,
+                    Range {
+                        lo: 0.0,
+                        ..FREQUENCY
+                    },
+                )?;
+                within(
+                    "f1_hz",
+                    f1_hz,
+                    Range {
+                        lo: 0.0,
+                        ..FREQUENCY
+                    },
+                )?;
+                within("duration", duration, Range { lo: 1e-9, hi: 1e6 })?;
+                within(
+                    "ramp",
+                    ramp,
+                    Range {
+                        lo: 0.0,
+                        hi: duration / 2.0,
+                    },
+                )?;
+            }
+        }
+        Ok(())
+    }
+
     /// `f(t)`.
     pub fn at(&self, t: f64) -> f64 {
         match *self {
