@@ -4,9 +4,10 @@
 //! arrays) and returns the result as JSON text in the schema of the command line's `--json`
 //! output, which `drtk/__init__.py` turns into numpy arrays: serde writes each `f64` in its
 //! shortest exact form and Python's `json` reads it back bit for bit, so a root here is the
-//! same number as in `drtk roots --json`. Long computations run with the GIL released; the
-//! admissible map runs in chunks and checks for Ctrl-C between them. Errors raise `ValueError`
-//! with the library's one-line message.
+//! same number as in `drtk roots --json`. Computations run with the GIL released, on a worker
+//! thread, and a Ctrl-C stops them within a tenth of a second ([`interruptible`]). Limits and
+//! checks are the library's own (`validate()` in each analysis), so a value the command line
+//! refuses is refused here with the same message, raised as `ValueError` on one line.
 
 use analysis::admissible::{MapGrid, MapSettings, map};
 use analysis::design::{Design, DesignInput, VirtualDamping, design};
@@ -86,6 +87,48 @@ fn err(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(line.join(" "))
 }
 
+/// Runs `work` with the GIL released and answers Ctrl-C within about 50 ms: the work runs on a
+/// worker thread while this thread waits for it in 50 ms slices and runs Python's signal
+/// handlers between them. An exception from a handler (`KeyboardInterrupt`) asks the library to
+/// stop ([`analysis::interrupt`]), waits for the worker (its checks are milliseconds apart),
+/// discards its unfinished result and is raised.
+fn interruptible<T: Send>(py: Python<'_>, work: impl FnOnce() -> T + Send) -> PyResult<T> {
+    use std::sync::{Condvar, Mutex};
+    analysis::interrupt::clear();
+    let finished = (Mutex::new(false), Condvar::new());
+    std::thread::scope(|scope| {
+        let worker = scope.spawn(|| {
+            let out = work();
+            *finished.0.lock().unwrap_or_else(|e| e.into_inner()) = true;
+            finished.1.notify_all();
+            out
+        });
+        loop {
+            let done = py.detach(|| {
+                let guard = finished.0.lock().unwrap_or_else(|e| e.into_inner());
+                let (guard, _) = finished
+                    .1
+                    .wait_timeout_while(guard, std::time::Duration::from_millis(50), |d| !*d)
+                    .unwrap_or_else(|e| e.into_inner());
+                *guard
+            });
+            // finished, or the worker panicked (it never sets the flag)
+            if done || worker.is_finished() {
+                break;
+            }
+            if let Err(e) = py.check_signals() {
+                analysis::interrupt::request();
+                let _ = worker.join();
+                analysis::interrupt::clear();
+                return Err(e);
+            }
+        }
+        worker.join().map_err(|_| {
+            pyo3::exceptions::PyRuntimeError::new_err("drtk: the computation panicked")
+        })
+    })
+}
+
 fn to_json(v: &impl serde::Serialize) -> PyResult<String> {
     serde_json::to_string(v).map_err(err)
 }
@@ -159,7 +202,7 @@ fn roots_json(
     let q = QuasipolySpec { delays, coefs }
         .to_quasipolynomial(Layout::Ascending)
         .map_err(err)?;
-    let solved = py.detach(|| solve(&q, region, above)).map_err(err)?;
+    let solved = interruptible(py, || solve(&q, region, above))?.map_err(err)?;
     roots_out(&solved, None)
 }
 
@@ -185,7 +228,7 @@ fn roots_tds_json(
     };
     let tds = spec.to_tds().map_err(err)?;
     let det = Determinant::new(&tds);
-    let solved = py.detach(|| solve(&det, region, above)).map_err(err)?;
+    let solved = interruptible(py, || solve(&det, region, above))?.map_err(err)?;
     roots_out(&solved, Some(&det))
 }
 
@@ -210,8 +253,8 @@ fn design_from_json(text: &str) -> PyResult<Design> {
 }
 
 /// The admissible map over the grid `h x zeta_bar x wd`: one object per point, the columns of
-/// `drtk map`'s CSV. Runs in chunks of `h` values with the GIL released, checking for a
-/// KeyboardInterrupt between chunks.
+/// `drtk map`'s CSV (at most `analysis::admissible::MAX_COLLECTED_POINTS` points; larger maps
+/// stream to disk with `drtk map`).
 #[pyfunction]
 #[pyo3(signature = (m, c, k, h, zeta_bar, wd, floor_factor=5.0, band=None, max_g1=None, max_g2=None))]
 #[allow(clippy::too_many_arguments)]
@@ -229,12 +272,6 @@ fn admissible_map_json(
     max_g2: Option<f64>,
 ) -> PyResult<String> {
     let plant = Plant::new(m, c, k).map_err(err)?;
-    let points = h
-        .len()
-        .checked_mul(zeta_bar.len())
-        .and_then(|n| n.checked_mul(wd.len()))
-        .filter(|&n| n <= 100_000_000)
-        .ok_or_else(|| err("the grid has more than 1e8 points"))?;
     let settings = MapSettings {
         floor_factor,
         band,
@@ -242,24 +279,9 @@ fn admissible_map_json(
         max_g2,
         ..MapSettings::default()
     };
-    // about 20000 points per chunk, whole h values (the map continues along wd only)
-    let per_h = (zeta_bar.len() * wd.len()).max(1);
-    let chunk = (20_000 / per_h).max(1);
-    let mut out = Vec::with_capacity(points);
-    for hs in h.chunks(chunk.max(1)) {
-        let grid = MapGrid {
-            h: hs.to_vec(),
-            zeta_bar: zeta_bar.clone(),
-            wd: wd.clone(),
-        };
-        let part = py.detach(|| map(&plant, &grid, &settings)).map_err(err)?;
-        out.extend(part);
-        py.check_signals()?;
-    }
-    if h.is_empty() {
-        // an empty axis is the library's error to report
-        map(&plant, &MapGrid { h, zeta_bar, wd }, &settings).map_err(err)?;
-    }
+    // the library checks the grid (values, at most 1e6 points held in memory) before any work
+    let grid = MapGrid { h, zeta_bar, wd };
+    let out = interruptible(py, || map(&plant, &grid, &settings))?.map_err(err)?;
     to_json(&out)
 }
 
@@ -297,7 +319,7 @@ fn monte_carlo_json(
         .collect::<PyResult<Vec<_>>>()?;
     let mut settings = MonteCarloSettings::new(n, errors);
     settings.seed = seed;
-    let r = py.detach(|| monte_carlo(&d, &settings)).map_err(err)?;
+    let r = interruptible(py, || monte_carlo(&d, &settings))?.map_err(err)?;
     to_json(&r)
 }
 
@@ -345,7 +367,7 @@ fn simulate_json(
         stride: 1,
         ..SimSettings::default()
     };
-    let traj = py.detach(|| simulate(&phases, &settings)).map_err(err)?;
+    let traj = interruptible(py, || simulate(&phases, &settings))?.map_err(err)?;
     to_json(&traj)
 }
 
