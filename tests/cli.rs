@@ -235,6 +235,69 @@ fn hostile_values_get_messages_that_name_them() {
 }
 
 #[test]
+fn the_simulation_summary_reads_after_the_switch_and_a_mirrored_force_mirrors_it() {
+    let d = common::tmp("sim-window");
+    let run = |force: &str, t_end: &str| {
+        let out = d.join("s.csv");
+        let arg = format!("--force={force}");
+        ok_json(&drtk(&[
+            "simulate",
+            "sdof",
+            &arg,
+            "--t-end",
+            t_end,
+            "--json",
+            "--out",
+            out.to_str().unwrap(),
+        ]))
+    };
+    let (up, down) = (run("5", "6"), run("-5", "6"));
+    let window = |v: &serde_json::Value| {
+        [
+            v["window"][0].as_f64().unwrap(),
+            v["window"][1].as_f64().unwrap(),
+        ]
+    };
+    let [from, to] = window(&up);
+    assert!(
+        (from - 3.6).abs() < 1e-12 && (to - 6.0).abs() < 1e-12,
+        "{from} {to}"
+    );
+    for v in [&up, &down] {
+        assert_eq!(v["status"], "oscillating");
+        // experiment 1's undamped oscillation at wd (the step phase is not in the window)
+        assert!(
+            (v["frequency"].as_f64().unwrap() - 13.823).abs() < 1e-5,
+            "{v}"
+        );
+        assert!(
+            v["envelope_growth_rate"].as_f64().unwrap().abs() < 1e-6,
+            "{v}"
+        );
+    }
+    let rel = (up["peak_amplitude"].as_f64().unwrap() - down["peak_amplitude"].as_f64().unwrap())
+        .abs()
+        / up["peak_amplitude"].as_f64().unwrap();
+    assert!(rel < 1e-3, "{up} {down}");
+    // a run that ends 1 s after the switch: the window starts at the switch, and one second
+    // holds fewer than three peaks, for either sign
+    for f in ["5", "-5"] {
+        let v = run(f, "4");
+        assert!(
+            window(&v) == [3.0, 4.0] || (window(&v)[0] - 3.0).abs() < 1e-12,
+            "{v}"
+        );
+        assert_eq!(v["status"], "no_oscillation", "{v}");
+    }
+    // a stride that does not divide h / dt is refused up front, saying so
+    assert_usage_error(
+        &["simulate", "sdof", "--stride", "100"],
+        &["--stride 100", "divides h / dt"],
+    );
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
 fn a_map_with_an_impossible_implementation_or_no_valid_row_fails() {
     let d = common::tmp("map-invalid");
     let out = d.join("m.csv");

@@ -164,6 +164,36 @@ fn bad_structure_input_is_one_line_naming_the_bound() {
     assert_eq!(out.status.code(), Some(2));
 }
 
+/// The DR's cart decoupled from the carts it should still (no spring or damper between carts
+/// 1 and 2): the identity's gain exists in floating point, but the target keeps its passive
+/// amplitude. That is `unreachable`, exit 1, and the loop's root at `s = 0` (the free cart,
+/// `Re s ~ 1e-14`) makes no branch `stable`.
+#[test]
+fn a_target_the_actuator_cannot_reach_is_unreachable_not_verified() {
+    let dir = tmp("structure-unreachable");
+    let path = dir.join("decoupled.toml");
+    std::fs::write(
+        &path,
+        "[structure]\nmasses = [1.4, 1.2, 1.0]\nsprings = [600.0, 500.0, 0.0]\ndampers = [1.5, 1.2, 0.0]\n\
+         absorber = { m = 0.5, c = 0.3, k = 150.0, host = 2 }\ndisturbance = 0\ntarget = 1\n\
+         [design]\nw = 28.0\nlaw = \"position\"\nbranches = 1\n",
+    )
+    .unwrap();
+    let out = drtk(&["design", "--structure", path.to_str().unwrap(), "--json"]);
+    assert_eq!(out.status.code(), Some(1));
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["status"], "unreachable");
+    let (rest, passive) = (
+        v["residual_amplitudes"][1].as_f64().unwrap(),
+        v["passive_amplitudes"][1].as_f64().unwrap(),
+    );
+    assert!((rest / passive - 1.0).abs() < 1e-9, "{rest} vs {passive}");
+    for b in v["branches"].as_array().unwrap() {
+        assert_eq!(b["stable"], false, "{b}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// The chain's absorber written as a table with `m, c, k, host`, with `ma, ca, ka, on`, or flat
 /// in `[structure]`: one structure, the same design.
 #[test]

@@ -2,8 +2,8 @@
 
 use crate::report::sig;
 use analysis::identify::{
-    FitSettings, FrfSettings, IdentifyError, InputHold, Record, TimeDomainSettings, fit,
-    frequency_response_of, measured, peak_pick, static_stiffness, synthetic_held,
+    FitSettings, FrfSettings, IdentifyError, InputHold, MAX_FRF_POINTS, Record, TimeDomainSettings,
+    fit, frequency_response_of, measured, peak_pick, static_stiffness, synthetic_held,
     time_domain_fit_of, validate, validate_held,
 };
 use analysis::plant::Plant;
@@ -151,9 +151,6 @@ fn write_record(path: &Path, r: &Record) -> anyhow::Result<()> {
     crate::output::finish_csv(path, w)
 }
 
-/// The most frequencies of an estimated response (each costs a pass over the record).
-const MAX_POINTS: usize = 100_000;
-
 fn write_synthetic(dir: &Path, cmd: &IdentifyCommand) -> anyhow::Result<()> {
     use analysis::check::{Range, within};
     within("noise", cmd.noise, Range { lo: 0.0, hi: 1.0 })?;
@@ -237,8 +234,11 @@ pub fn run(cmd: &IdentifyCommand) -> anyhow::Result<()> {
     let mut plant = None;
     let mut coherence_summary = None;
     if !cmd.sweep.is_empty() {
-        if !(2..=MAX_POINTS).contains(&cmd.points) {
-            bail!("--points = {}: must be in [2, {MAX_POINTS}]", cmd.points);
+        if !(3..=MAX_FRF_POINTS).contains(&cmd.points) {
+            bail!(
+                "--points = {}: must be in [3, {MAX_FRF_POINTS}] (each frequency transforms every sample)",
+                cmd.points
+            );
         }
         let records: Vec<Record> = cmd
             .sweep

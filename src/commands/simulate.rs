@@ -133,8 +133,23 @@ pub struct Run {
     pub columns: Vec<&'static str>,
     /// Rows.
     pub rows: Vec<Vec<f64>>,
-    /// The oscillation of the main displacement over the last 40 % of the run.
+    /// The oscillation of the main displacement over `window`.
     pub oscillation: Option<Oscillation>,
+    /// The time window the oscillation is measured over, s ([`summary_window`]).
+    pub window: [f64; 2],
+}
+
+/// The window a run's oscillation is measured over: the last 40 % of the run, but never
+/// before the switch-on of a law (`t_on`, when the run switches), so that a step's static
+/// phase is not read as part of the oscillation (a mirrored force gives the mirrored answer).
+pub fn summary_window(switches: bool, t_on: f64, t_end: f64) -> [f64; 2] {
+    let last = 0.6 * t_end;
+    let start = if switches && t_on < t_end {
+        last.max(t_on)
+    } else {
+        last
+    };
+    [start, t_end]
 }
 
 /// The inputs of a scenario after defaults: the design itself, never re-derived.
@@ -265,10 +280,20 @@ pub fn run_scenario(
         ),
         Scenario::Primary => primary_alone(&inp.primary()?, inp.force, d.wd, inp.t_end),
     };
-    let traj = simulate(&phases, settings)?;
     let step = settings.dt * settings.stride as f64;
     let lag = (d.h / step).round() as usize;
-    let exact_lag = ((d.h / step) - lag as f64).abs() < 1e-9;
+    let exact_lag = ((d.h / step) - lag as f64).abs() < 1e-9 * (lag as f64).max(1.0);
+    // the control column reads the stored rows h earlier: h must be a whole number of them
+    if matches!(scenario, Scenario::Sdof | Scenario::Absorber) && !exact_lag {
+        anyhow::bail!(
+            "--stride {}: the control column needs the delay h = {} s to be a whole number of output steps (dt x stride = {} s); choose a stride that divides h / dt = {}",
+            settings.stride,
+            d.h,
+            step,
+            sig(d.h / settings.dt, 6)
+        );
+    }
+    let traj = simulate(&phases, settings)?;
     // the control force from the stored samples (the law acts on the DR's own displacement)
     let (xi, vi) = match scenario {
         Scenario::Sdof | Scenario::Primary => (0, 1),
@@ -326,11 +351,17 @@ pub fn run_scenario(
         ),
     };
     let x0 = traj.component(0);
-    let oscillation = oscillation(&traj.t, &x0, 0.6 * inp.t_end, inp.t_end);
+    let window = summary_window(
+        matches!(scenario, Scenario::Sdof | Scenario::Absorber),
+        inp.t_on,
+        inp.t_end,
+    );
+    let oscillation = oscillation(&traj.t, &x0, window[0], window[1]);
     Ok(Run {
         columns,
         rows,
         oscillation,
+        window,
     })
 }
 
@@ -359,9 +390,9 @@ pub fn write_run(path: &Path, run: &Run) -> anyhow::Result<()> {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RunStatus {
-    /// The main displacement oscillates over the last 40 % (three peaks or more).
+    /// The main displacement oscillates over the summary window (three peaks or more).
     Oscillating,
-    /// Fewer than three peaks over the last 40 %: no oscillation to measure.
+    /// Fewer than three peaks over the summary window: no oscillation to measure.
     NoOscillation,
 }
 
@@ -385,7 +416,10 @@ struct Summary<'a> {
     /// The encoder study (`--seeds`): the amplitude over the last `window` s per offset.
     encoder: Option<analysis::simulate::EncoderSpread>,
     samples: usize,
-    /// Peak of the main displacement over the last 40 %, m.
+    /// The window `[from, to]` (s) of the numbers below: the last 40 % of the run, starting
+    /// no earlier than the switch-on ([`summary_window`]).
+    window: [f64; 2],
+    /// Peak of the main displacement over `window`, m.
     peak_amplitude: Option<f64>,
     /// Its frequency, rad/s.
     frequency: Option<f64>,
@@ -414,6 +448,7 @@ impl<'a> Summary<'a> {
             sampled_pair: None,
             encoder: None,
             samples: run.rows.len(),
+            window: run.window,
             peak_amplitude: o.map(|o| o.amplitude),
             frequency: o.map(|o| o.omega),
             envelope_growth_rate: o.map(|o| o.growth_rate),
@@ -452,6 +487,7 @@ fn run_sampled(cmd: &SimulateCommand, config: &Config, inp: &Inputs) -> anyhow::
     lp.latency = cmd.latency;
     let pair = sampled_pair(d, &lp)?;
     let traj = simulate_sampled(d, &lp, inp.force, inp.t_on, inp.t_end)?;
+    let window = summary_window(true, inp.t_on, inp.t_end);
     let run = Run {
         columns: vec!["t", "x", "v", "u"],
         rows: traj
@@ -460,7 +496,8 @@ fn run_sampled(cmd: &SimulateCommand, config: &Config, inp: &Inputs) -> anyhow::
             .zip(&traj.y)
             .map(|(t, y)| vec![*t, y[0], y[1], y[2]])
             .collect(),
-        oscillation: oscillation(&traj.t, &traj.component(0), 0.6 * inp.t_end, inp.t_end),
+        oscillation: oscillation(&traj.t, &traj.component(0), window[0], window[1]),
+        window,
     };
     let encoder = match (cmd.seeds, cmd.quantum) {
         (Some(seeds), Some(quantum)) => {
@@ -512,7 +549,9 @@ fn run_sampled(cmd: &SimulateCommand, config: &Config, inp: &Inputs) -> anyhow::
     );
     if let Some(o) = run.oscillation {
         println!(
-            "simulated over the last 40 %: peak {} m, frequency {} rad/s, envelope growth {} per s",
+            "simulated over [{}, {}] s (the last 40 %, after the switch-on): peak {} m, frequency {} rad/s, envelope growth {} per s",
+            sig(run.window[0], 6),
+            sig(run.window[1], 6),
             sig(o.amplitude, 8),
             sig(o.omega, 8),
             sig(o.growth_rate, 4)
@@ -638,15 +677,19 @@ pub fn run(cmd: &SimulateCommand) -> anyhow::Result<()> {
     }
     match r.oscillation {
         Some(o) => println!(
-            "{name}: {} samples; over the last 40 %: peak {} m, frequency {} rad/s, envelope growth {} per s",
+            "{name}: {} samples; over [{}, {}] s (the last 40 %, after any switch-on): peak {} m, frequency {} rad/s, envelope growth {} per s",
             r.rows.len(),
+            sig(r.window[0], 6),
+            sig(r.window[1], 6),
             sig(o.amplitude, 10),
             sig(o.omega, 10),
             sig(o.growth_rate, 3)
         ),
         None => println!(
-            "{name}: {} samples; no oscillation in the last 40 %",
-            r.rows.len()
+            "{name}: {} samples; no oscillation over [{}, {}] s (the last 40 %, after any switch-on)",
+            r.rows.len(),
+            sig(r.window[0], 6),
+            sig(r.window[1], 6)
         ),
     }
     println!("written: {}", path.display());

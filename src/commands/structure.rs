@@ -437,6 +437,16 @@ pub fn render(st: &MdofStructure, d: &StructureDesign, time: Option<&TimeSummary
                 }
             ),
             DesignStatus::NotCertified => "NOT CERTIFIED: no branch is certified stable and some root computation was not verified".into(),
+            DesignStatus::Unreachable => format!(
+                "UNREACHABLE: the actuator cannot still coordinate {} at {} rad/s (its residual {} m is {} of its passive amplitude)",
+                d.target,
+                sig(d.w, 8),
+                sig(d.residual_amplitudes[d.target], 4),
+                sig(
+                    d.residual_amplitudes[d.target] / d.passive_amplitudes[d.target].max(f64::MIN_POSITIVE),
+                    4
+                )
+            ),
         }
     ));
     let mut bt = Table::new(&[

@@ -166,6 +166,9 @@ pub enum DesignStatus {
     NoStableBranch,
     /// No branch is certified stable and some root computation was not verified.
     NotCertified,
+    /// The feedback the identity asks for does not still the target: the actuator cannot
+    /// reach it at this frequency (its residual is not below `1e-6` of its passive amplitude).
+    Unreachable,
 }
 
 /// A DR design on a structure.
@@ -228,6 +231,7 @@ impl DesignStatus {
             Self::Verified => "verified",
             Self::NoStableBranch => "no_stable_branch",
             Self::NotCertified => "not_certified",
+            Self::Unreachable => "unreachable",
         }
     }
 }
@@ -332,7 +336,12 @@ fn certify(
     b.spectral_abscissa = r.abscissa;
     b.decay_margin = r.abscissa.map(|a| -a);
     b.sigma = r.sigma;
-    b.stable = r.report.status == Status::Verified && r.abscissa.is_none_or(|a| a < 0.0);
+    // a root within ON_AXIS of the axis is on it (as the right-half-plane counts take it):
+    // such a loop oscillates undamped and is not stable
+    b.stable = r.report.status == Status::Verified
+        && r.roots
+            .iter()
+            .all(|x| x.re < -crate::roots::ON_AXIS * x.s().norm().max(1.0));
     b.status = r.report.status.name().to_string();
     b.rightmost = r.roots;
     Ok(b)
@@ -412,6 +421,16 @@ pub fn design_structure(
     };
     let residual_amplitudes = amplitudes(b.feedback(s))?;
     let passive_amplitudes = amplitudes(Complex64::new(0.0, 0.0))?;
+    // the identity's promise, checked: the target at rest (to rounding, ~cond(Z) eps)
+    let (rest, passive) = (
+        residual_amplitudes[st.target],
+        passive_amplitudes[st.target],
+    );
+    let status = if rest > 1e-6 * passive {
+        DesignStatus::Unreachable
+    } else {
+        status
+    };
     let pv = matches!(law, LawChoice::PositionVelocity { .. });
     Ok(StructureDesign {
         w,

@@ -15,6 +15,10 @@ pub struct FrfSettings {
     pub points: usize,
 }
 
+/// The most frequencies of one response: each transforms every sample of every record, so a
+/// 90 s sweep at 1 kHz takes about 2 s per 1000 frequencies on two cores (1e5 took 186 s).
+pub const MAX_FRF_POINTS: usize = 10_000;
+
 impl Default for FrfSettings {
     fn default() -> Self {
         Self {
@@ -117,6 +121,13 @@ pub fn frequency_response_of(
             got: settings.points,
         });
     }
+    // each frequency is a transform of every sample: bound the work, not only the count
+    crate::check::at_most(
+        "points",
+        settings.points,
+        MAX_FRF_POINTS,
+        "frequencies of the response; each one transforms every sample",
+    )?;
     use rayon::prelude::*;
     Ok((0..settings.points)
         .into_par_iter()

@@ -12,7 +12,8 @@ mod validate;
 
 pub use fit::{Fit, FitSettings, fit};
 pub use frf::{
-    FrfPoint, FrfSettings, PeakPick, frequency_response, frequency_response_of, peak_pick,
+    FrfPoint, FrfSettings, MAX_FRF_POINTS, PeakPick, frequency_response, frequency_response_of,
+    peak_pick,
 };
 pub use stiffness::{StepLevel, Stiffness, static_stiffness};
 pub use synthetic::{measured, synthetic, synthetic_held};
