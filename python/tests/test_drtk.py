@@ -141,6 +141,28 @@ def test_map_simulation_sensitivity_monte_carlo():
         (lambda: drtk.design(1.861, 2.495, 355.6, 0.5, 13.823), "h"),
         (lambda: drtk.monte_carlo(drtk.design(1.861, 2.495, 355.6, 0.012, 13.823), {"q": 1.0}), "q"),
         (lambda: drtk.simulate(drtk.design(1.861, 2.495, 355.6, 0.012, 13.823), "nope"), "scenario"),
+        # the library's limits, before any allocation: the same messages as the command line
+        (
+            lambda: drtk.monte_carlo(drtk.design(1.861, 2.495, 355.6, 0.012, 13.823), {"m": 1.0}, n=10**9),
+            "samples = 1000000000: must be <= 1000000",
+        ),
+        (
+            lambda: drtk.admissible_map(1.861, 2.495, 355.6, np.full(1000, 0.012), np.full(100, 0.5), np.full(1000, 13.823)),
+            "map points held in memory = 100000000",
+        ),
+        (lambda: drtk.admissible_map(1.861, 2.495, 355.6, [0.012, np.nan], 0.5, 13.823), "h = NaN"),
+        (
+            lambda: drtk.simulate(drtk.design(1.861, 2.495, 355.6, 0.012, 13.823), "sdof", force=np.inf),
+            "force = inf",
+        ),
+        (
+            lambda: drtk.simulate(drtk.design(1.861, 2.495, 355.6, 0.012, 13.823), "absorber", force=np.nan),
+            "amplitude = NaN",
+        ),
+        (
+            lambda: drtk.monte_carlo(drtk.design(1.861, 2.495, 355.6, 0.012, 13.823), {"m": np.inf}, n=10),
+            "percent = inf",
+        ),
     ],
 )
 def test_bad_inputs_raise_value_error(call, message):
@@ -151,24 +173,39 @@ def test_bad_inputs_raise_value_error(call, message):
     assert "\n" not in text
 
 
-def test_a_long_map_is_interrupted_by_ctrl_c():
+LONG_CALLS = {
+    # each takes tens of seconds to minutes when left alone
+    "admissible_map": "drtk.admissible_map(1.861, 2.495, 355.6, np.linspace(0.004, 0.012, 1000), 0.5,"
+    " np.linspace(5.0, 30.0, 1000))",
+    "monte_carlo": "drtk.monte_carlo(d, {'m': 1.0, 'k': 1.0}, n=1000000)",
+    "simulate": "drtk.simulate(d, 'sdof', t_end=9000.0, dt=1e-3)",
+    # 64 states, two dense delays: about 5 s to verify 304 roots
+    "roots_tds": "r = np.random.default_rng(1); r.normal(size=(48, 48)); r.normal(size=(48, 48)); "
+    "n = 64; drtk.roots_tds([r.normal(size=(n, n)) / 8 - 2 * np.eye(n), r.normal(size=(n, n)) / 8],"
+    " [0.0, 1.0], region=(-3, 1, -20, 20))",
+}
+
+
+@pytest.mark.parametrize("name", sorted(LONG_CALLS))
+def test_every_long_call_stops_on_ctrl_c_within_a_second(name):
     import signal
     import sys
     import time
 
     code = (
         "import numpy as np, drtk\n"
+        "d = drtk.design(1.861, 2.495, 355.6, 0.012, 13.823)\n"
         "print('start', flush=True)\n"
-        "drtk.admissible_map(1.861, 2.495, 355.6, np.linspace(0.004, 0.012, 1000), 0.5,"
-        " np.linspace(5.0, 30.0, 1000))\n"
+        f"{LONG_CALLS[name]}\n"
+        "print('finished', flush=True)\n"
     )
     p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     assert p.stdout.readline().strip() == "start"
     time.sleep(1.0)
     t = time.perf_counter()
     p.send_signal(signal.SIGINT)
-    _, err = p.communicate(timeout=60)
-    # a 10^6-point map takes minutes; interrupted, it stops within a chunk (well under 10 s)
-    assert time.perf_counter() - t < 10.0
-    assert p.returncode != 0
+    out, err = p.communicate(timeout=60)
+    # the library stops at its next check (milliseconds apart) and the result is discarded
+    assert time.perf_counter() - t < 1.0, f"{name}: {time.perf_counter() - t} s"
+    assert p.returncode != 0 and "finished" not in out
     assert "KeyboardInterrupt" in err, err

@@ -243,7 +243,7 @@ fn piece_arg_change<F: Characteristic + ?Sized>(
         let h = h.min(remaining);
         // an interrupt ends the contour as a spent budget would; the finder then reports
         // `RootError::Interrupted`, never this count
-        let stop = evaluations % 1024 == 0 && crate::interrupt::requested();
+        let stop = crate::interrupt::requested();
         if h <= 1e-13 * length || evaluations >= budget || stop {
             return Err(TooClose {
                 at: s,

@@ -49,7 +49,13 @@ pub(crate) fn map_by<V: Fn(Complex64) -> Complex64 + Sync>(
     v: V,
 ) -> (Array2<f64>, Array2<f64>) {
     let Nodes { nx, ny, .. } = *nodes;
-    let row = |r: usize| -> Vec<Complex64> { (0..nx).map(|c| v(nodes.at(r, c))).collect() };
+    let row = |r: usize| -> Vec<Complex64> {
+        // an interrupted map is left unfinished: the finder returns no result after it
+        if crate::interrupt::requested() {
+            return vec![Complex64::new(0.0, 0.0); nx];
+        }
+        (0..nx).map(|c| v(nodes.at(r, c))).collect()
+    };
     let rows: Vec<Vec<Complex64>> = if parallel && nx * ny >= 1024 {
         (0..ny).into_par_iter().map(row).collect()
     } else {

@@ -36,6 +36,10 @@ pub(crate) fn newton<F: Characteristic + ?Sized>(
 ) -> NewtonRun {
     let mut s = s0;
     for k in 1..=max_iterations {
+        // an interrupted run stops here too (the finder then returns no result)
+        if crate::interrupt::requested() {
+            break;
+        }
         let Some(ds) = q.newton_step(s) else {
             break;
         };

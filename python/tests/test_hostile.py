@@ -1,0 +1,162 @@
+"""Every public call of the package under hostile arguments (hypothesis): NaN, infinities, zero,
+negatives, 1e308, subnormals, huge counts, mixed with sane values.
+
+Invariants: a call returns or raises ``ValueError`` with one line (never another exception, a
+crash or a hang: each call ends within 20 s); what it returns holds only finite numbers where
+numbers are promised (roots, trajectories, design gains, Monte Carlo quantiles). Derandomised
+(the same corpus every run) and bounded so that it runs in CI in well under a minute.
+"""
+
+import math
+import time
+
+import numpy as np
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import drtk
+
+HOSTILE = [math.nan, math.inf, -math.inf, 0.0, -0.0, -1.0, 1e308, -1e308, 1e-320, 1e5, 2.0**64]
+
+SETTINGS = settings(
+    max_examples=40,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+
+
+def value(*sane):
+    """A hostile value or one of the sane ones (about half each)."""
+    return st.one_of(st.sampled_from(HOSTILE), st.sampled_from(list(sane)))
+
+
+def finite(x, path="result"):
+    """Every float reachable from ``x`` is finite (``None`` is a missing value, not a number)."""
+    if isinstance(x, float):
+        assert math.isfinite(x), f"{path} = {x}"
+    elif isinstance(x, np.ndarray):
+        if x.dtype.kind in "fc":
+            assert np.all(np.isfinite(x)), f"{path} has non-finite entries"
+    elif isinstance(x, dict):
+        for k, v in x.items():
+            finite(v, f"{path}.{k}")
+    elif isinstance(x, (list, tuple)):
+        for i, v in enumerate(x):
+            finite(v, f"{path}[{i}]")
+
+
+def call(f):
+    """Runs ``f``: its result, or ``None`` after a one-line ``ValueError``; bounded in time."""
+    t = time.perf_counter()
+    try:
+        out = f()
+    except ValueError as e:
+        assert "\n" not in str(e) and str(e), repr(e)
+        out = None
+    assert time.perf_counter() - t < 20.0
+    return out
+
+
+DESIGN = drtk.design(1.861, 2.495, 355.6, 0.012, 13.823)
+
+
+@SETTINGS
+@given(
+    a=value(191.1, 1.0),
+    b=value(13.8, -1.0),
+    tau=value(0.012, 1.0),
+    region=st.one_of(
+        st.none(),
+        st.tuples(value(-50.0), value(1.0), value(0.0, -30.0), value(30.0)),
+    ),
+    above=st.one_of(st.none(), value(-5.0, -100.0)),
+)
+def test_roots(a, b, tau, region, above):
+    r = call(lambda: drtk.roots([[a, b, 1.0], [b, 0.5, 0.0]], [0.0, tau], region=region, above=above))
+    if r is not None:
+        finite([r.roots.real, r.roots.imag, r.radius])
+
+
+@SETTINGS
+@given(
+    x=value(-1.0, 0.5),
+    y=value(0.3, -2.0),
+    tau=value(1.0, 0.1),
+    region=st.one_of(st.none(), st.tuples(value(-3.0), value(1.0), value(-5.0), value(5.0))),
+)
+def test_roots_tds(x, y, tau, region):
+    a0 = [[x, 1.0], [-1.0, y]]
+    a1 = [[0.2, 0.0], [0.1, y]]
+    r = call(lambda: drtk.roots_tds([a0, a1], [0.0, tau], region=region))
+    if r is not None:
+        finite([r.roots.real, r.roots.imag])
+
+
+@SETTINGS
+@given(
+    m=value(1.861),
+    c=value(2.495),
+    k=value(355.6),
+    h=value(0.012, 0.02),
+    wd=value(13.823, 20.0),
+    kd=st.one_of(st.none(), value(23.23, 0.0)),
+)
+def test_design(m, c, k, h, wd, kd):
+    d = call(lambda: drtk.design(m, c, k, h, wd, kd))
+    if d is not None:
+        for name in ["g1", "g2", "kd", "h", "wd", "b1", "b2"]:
+            finite(d.raw[name], name)
+
+
+@SETTINGS
+@given(
+    h=value(0.012),
+    zeta=value(0.5, 0.3),
+    wd=value(13.823, 5.0),
+    floor=value(5.0),
+    # small grids are evaluated; the large ones (1e9 and 1e6 + 1000 points) refused before work
+    shape=st.sampled_from([(1, 1, 1), (2, 1, 3), (1000, 1000, 1000), (1001, 1000, 1)]),
+)
+def test_admissible_map(h, zeta, wd, floor, shape):
+    nh, nz, nw = shape
+    out = call(
+        lambda: drtk.admissible_map(
+            1.861, 2.495, 355.6, np.full(nh, h), np.full(nz, zeta), np.full(nw, wd),
+            floor_factor=floor, as_frame=False,
+        )
+    )
+    if out is not None:
+        assert nh * nz * nw <= 10**6
+        for name in ["h", "zeta_bar", "wd", "b1", "b2", "g1", "g2"]:
+            finite(out[name], name)
+
+
+@SETTINGS
+@given(
+    scenario=st.sampled_from(["sdof", "absorber", "nope"]),
+    t_end=value(4.0, 0.5),
+    t_on=value(3.0, 0.2),
+    force=value(5.0, -5.0),
+    dt=value(1e-4, 1e-3),
+)
+def test_simulate(scenario, t_end, t_on, force, dt):
+    out = call(lambda: drtk.simulate(DESIGN, scenario, t_end=t_end, t_on=t_on, force=force, dt=dt))
+    if out is not None:
+        finite(out)
+
+
+@SETTINGS
+@given(
+    errors=st.dictionaries(
+        st.sampled_from(["m", "c", "k", "h", "g1", "g2", "kd", "wd", "mass"]),
+        value(1.0, 5.0),
+        max_size=3,
+    ),
+    n=st.sampled_from([0, 1, 20, 10**7, 2**63]),
+    seed=st.sampled_from([0, 1, 2**63]),
+)
+def test_monte_carlo(errors, n, seed):
+    r = call(lambda: drtk.monte_carlo(DESIGN, errors, n=n, seed=seed))
+    if r is not None:
+        finite({k: v for k, v in r.items() if k != "sample"})
