@@ -57,8 +57,7 @@ impl OneOrMany {
 }
 
 /// `virtual_damping = "minimal"` or a number.
-#[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(untagged)]
+#[derive(Debug, Clone, Copy)]
 pub enum KdConfig {
     /// `"minimal"`.
     Named(KdName),
@@ -72,6 +71,30 @@ pub enum KdConfig {
 pub enum KdName {
     /// `kd = max(0, (1 - 2 zeta) m wn)`.
     Minimal,
+}
+
+impl<'de> Deserialize<'de> for KdConfig {
+    /// `"minimal"` or a number; anything else is one message naming the key and both forms
+    /// (serde's own for an untagged enum names the Rust type instead).
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw {
+            Text(String),
+            Number(f64),
+        }
+        let expected = "expected \"minimal\" or a number (kd in N s/m)";
+        match Raw::deserialize(d)
+            .map_err(|_| D::Error::custom(format!("virtual_damping: {expected}")))?
+        {
+            Raw::Text(t) if t == "minimal" => Ok(KdConfig::Named(KdName::Minimal)),
+            Raw::Text(t) => Err(D::Error::custom(format!(
+                "virtual_damping = \"{t}\": {expected}"
+            ))),
+            Raw::Number(v) => Ok(KdConfig::Value(v)),
+        }
+    }
 }
 
 impl From<KdConfig> for VirtualDamping {

@@ -1,6 +1,6 @@
 //! Every file drtk writes, and its standard output: written whole or not at all.
 //!
-//! A file is written to a temporary file in its own directory (`NAME.tmp.PID`) and renamed over
+//! A file is written to a temporary file in its own directory (`NAME.tmp.HOST.PID`) and renamed over
 //! the target when complete, so a reader never sees half a file and a failed write (a full disk,
 //! a missing directory) leaves nothing behind but an error naming the file; the target's mode is
 //! kept, and what is not a regular file is never replaced by one (a symbolic link is followed, a

@@ -219,6 +219,21 @@ fn hostile_values_get_messages_that_name_them() {
         &["qp", "--qp", q_path, "--at=-1e5,0"],
         &["--at -100000,0", "floating-point range"],
     );
+    // a config value of the wrong form names the key and both forms, not serde's Rust type
+    let config = d.join("kd.toml");
+    std::fs::write(
+        &config,
+        "[plant]\nm = 1.861\nc = 2.495\nk = 355.6\n[design]\nh = 0.012\nwd = 13.823\nvirtual_damping = \"abc\"\n",
+    )
+    .unwrap();
+    assert_usage_error(
+        &["design", "--config", config.to_str().unwrap()],
+        &[
+            "line 8",
+            "virtual_damping = \"abc\"",
+            "\"minimal\" or a number",
+        ],
+    );
     let empty = d.join("empty.json");
     std::fs::write(&empty, r#"{"A": [[]], "hA": [0]}"#).unwrap();
     assert_usage_error(
@@ -284,7 +299,7 @@ fn the_simulation_summary_reads_after_the_switch_and_a_mirrored_force_mirrors_it
     for f in ["5", "-5"] {
         let v = run(f, "4");
         assert!(
-            window(&v) == [3.0, 4.0] || (window(&v)[0] - 3.0).abs() < 1e-12,
+            (window(&v)[0] - 3.0).abs() < 1e-12 && (window(&v)[1] - 4.0).abs() < 1e-12,
             "{v}"
         );
         assert_eq!(v["status"], "no_oscillation", "{v}");

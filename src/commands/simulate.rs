@@ -284,7 +284,12 @@ pub fn run_scenario(
     let lag = (d.h / step).round() as usize;
     let exact_lag = ((d.h / step) - lag as f64).abs() < 1e-9 * (lag as f64).max(1.0);
     // the control column reads the stored rows h earlier: h must be a whole number of them
-    if matches!(scenario, Scenario::Sdof | Scenario::Absorber) && !exact_lag {
+    // (a delay that is no whole number of steps dt is the simulation's own error, below)
+    let whole = |x: f64| (x - x.round()).abs() < 1e-9 * x.abs().max(1.0);
+    if matches!(scenario, Scenario::Sdof | Scenario::Absorber)
+        && whole(d.h / settings.dt)
+        && !exact_lag
+    {
         anyhow::bail!(
             "--stride {}: the control column needs the delay h = {} s to be a whole number of output steps (dt x stride = {} s); choose a stride that divides h / dt = {}",
             settings.stride,

@@ -167,9 +167,10 @@ pub fn verify_sweep_file(dir: &Path, file: &SweepFile) -> Result<(), RunError> {
     Ok(())
 }
 
-/// Removes temporary files (`*.tmp.PID`) older than a minute from the sweep's directories: a
-/// chunk is written in one go, so a temporary file that old belongs to a process that died
-/// (a full disk, a kill); a younger one may be another shard's, being renamed.
+/// Removes temporary files (`*.tmp.HOST.PID`) from the sweep's directories that belong to a
+/// process of this machine that has died (a kill, a full disk), and any older than a minute: a
+/// chunk is written in one go, so a temporary that old is dead wherever its process ran, while
+/// a younger one of another machine may be its shard's, being renamed.
 pub fn remove_stale_temporaries(layout: &Layout) {
     let cutoff = std::time::Duration::from_secs(60);
     for dir in [layout.dir.clone(), layout.chunk_dir(), layout.shard_dir()] {
@@ -178,12 +179,14 @@ pub fn remove_stale_temporaries(layout: &Layout) {
         };
         for e in entries.flatten() {
             let name = e.file_name();
-            let stale = name.to_string_lossy().contains(".tmp.")
-                && e.metadata()
-                    .and_then(|m| m.modified())
-                    .ok()
-                    .and_then(|t| t.elapsed().ok())
-                    .is_some_and(|age| age > cutoff);
+            let name = name.to_string_lossy();
+            let stale = name.contains(".tmp.")
+                && (crate::write::temporary_of_a_dead_process(&name)
+                    || e.metadata()
+                        .and_then(|m| m.modified())
+                        .ok()
+                        .and_then(|t| t.elapsed().ok())
+                        .is_some_and(|age| age > cutoff));
             if stale {
                 std::fs::remove_file(e.path()).ok();
             }

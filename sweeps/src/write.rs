@@ -1,6 +1,6 @@
 //! Writing a file whole, and only over what may be replaced.
 //!
-//! A regular file (or a missing one) is written to a temporary sibling (`NAME.tmp.PID`) and
+//! A regular file (or a missing one) is written to a temporary sibling (`NAME.tmp.HOST.PID`) and
 //! renamed over the target when complete, so a reader or a killed process sees the whole file or
 //! none; the target's permissions are kept. What is not a regular file is never replaced by one:
 //! a symbolic link is followed (the link stays, its target is written as above), a character
@@ -121,6 +121,65 @@ fn libc_enxio() -> i32 {
     -1
 }
 
+/// This machine's name (for temporaries: a sweep's directory may be shared by the nodes of a
+/// cluster, whose process ids are not comparable), `unknown` if it cannot be read.
+fn host() -> String {
+    #[cfg(unix)]
+    {
+        let mut buf = [0u8; 256];
+        // SAFETY: gethostname writes at most `buf.len()` bytes into the buffer it is given
+        if unsafe { libc::gethostname(buf.as_mut_ptr().cast(), buf.len()) } == 0 {
+            let end = buf.iter().position(|&b| b == 0).unwrap_or(buf.len());
+            let name: String = String::from_utf8_lossy(&buf[..end])
+                .chars()
+                .map(|c| {
+                    if c.is_ascii_alphanumeric() || c == '-' {
+                        c
+                    } else {
+                        '_'
+                    }
+                })
+                .collect();
+            if !name.is_empty() {
+                return name;
+            }
+        }
+    }
+    "unknown".into()
+}
+
+/// The extension of this process's temporaries: `tmp.HOST.PID`.
+pub fn temporary_extension() -> String {
+    format!("tmp.{}.{}", host(), std::process::id())
+}
+
+/// Whether a file named like a temporary (`NAME.tmp.HOST.PID`) belongs to a process of this
+/// machine that no longer exists: such a file can never be completed and may go at once.
+pub fn temporary_of_a_dead_process(name: &str) -> bool {
+    let Some((_, owner)) = name.rsplit_once(".tmp.") else {
+        return false;
+    };
+    let Some((h, pid)) = owner.rsplit_once('.') else {
+        return false;
+    };
+    let Ok(pid) = pid.parse::<i32>() else {
+        return false;
+    };
+    if h != host() || pid <= 0 {
+        return false;
+    }
+    #[cfg(unix)]
+    {
+        // SAFETY: signal 0 only checks that the process exists; nothing is sent
+        (unsafe { libc::kill(pid, 0) }) != 0
+            && std::io::Error::last_os_error().raw_os_error() == Some(libc::ESRCH)
+    }
+    #[cfg(not(unix))]
+    {
+        false
+    }
+}
+
 /// Writes `bytes` to `path` (see the module docs): atomically for a regular file, keeping its
 /// permissions; through to a character device or FIFO; through a symbolic link to its target.
 /// (No fsync: a chunk is cheap to recompute, and syncing every chunk costs more than the
@@ -162,7 +221,7 @@ impl AtomicWriter {
                 })
             }
             Target::Regular(permissions) => {
-                let tmp = path.with_extension(format!("tmp.{}", std::process::id()));
+                let tmp = path.with_extension(temporary_extension());
                 let file = std::fs::File::create(&tmp).map_err(io(&tmp))?;
                 Ok(Self {
                     file: std::io::BufWriter::with_capacity(1 << 16, file),
@@ -273,6 +332,24 @@ mod tests {
             .collect();
         assert_eq!(names.len(), 1, "{names:?}");
         std::fs::remove_dir_all(&d).ok();
+    }
+
+    #[test]
+    fn a_dead_process_temporary_is_known_as_such_and_a_live_one_is_not() {
+        let mut child = std::process::Command::new("true").spawn().unwrap();
+        let dead = child.id();
+        child.wait().unwrap();
+        let host = host();
+        assert!(temporary_of_a_dead_process(&format!(
+            "chunk-000001.tmp.{host}.{dead}"
+        )));
+        let mine = format!("chunk-000001.{}", temporary_extension());
+        assert!(!temporary_of_a_dead_process(&mine));
+        // another machine's process cannot be checked from here
+        assert!(!temporary_of_a_dead_process(&format!(
+            "chunk-000001.tmp.other-node.{dead}"
+        )));
+        assert!(!temporary_of_a_dead_process("chunk-000001.csv"));
     }
 
     #[test]

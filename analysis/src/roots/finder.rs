@@ -190,6 +190,9 @@ impl<F: Characteristic + ?Sized> Finder<'_, F> {
         };
         let mut deferred = Vec::new();
         for (e, run) in estimates.into_iter().zip(runs) {
+            if crate::interrupt::requested() {
+                return;
+            }
             if run.end == NewtonEnd::Converged {
                 self.refine_from(e, run, step, 0);
             } else {
@@ -197,7 +200,7 @@ impl<F: Characteristic + ?Sized> Finder<'_, F> {
             }
         }
         for (e, run) in deferred {
-            if self.found_in(rect, mirrored) >= count {
+            if self.found_in(rect, mirrored) >= count || crate::interrupt::requested() {
                 break;
             }
             self.refine_from(e, run, step, 0);
@@ -494,7 +497,9 @@ pub fn find_roots_near<F: Characteristic + ?Sized>(
                 "argument principle: the step budget ran out near {at} (a very long contour or a multiple root's rounding noise on it)"
             ),
             Some(TooClose { at, .. }) => {
-                format!("argument principle: the contour cannot be kept off a root near {at}")
+                format!(
+                    "argument principle: the certified steps collapsed near {at} (a root on or beside the contour, or the function's own rounding there, e.g. far left where the delayed terms dwarf the rest); move or shrink the region"
+                )
             }
             None => "argument principle: no contour was tried".to_string(),
         };
