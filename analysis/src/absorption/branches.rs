@@ -332,7 +332,24 @@ fn certify(
     let tds = st.tds(b.terms(st))?;
     let det = Determinant::new(&tds);
     let sigma_min = floor.max(-1000.0 / b.tau.max(1e-3));
-    let r = roots_above(&det, -1.0, sigma_min, settings, |roots| roots.len() >= 3)?;
+    let r = match roots_above(&det, -1.0, sigma_min, settings, |roots| roots.len() >= 3) {
+        Ok(r) => r,
+        // a long delay's region right of -1 can need more grid nodes than allowed, or bounds
+        // beyond the representable range (its chains crowd the axis, and the bound on |s|
+        // grows like e^{tau}): that branch is not certified, the others still are (the
+        // settings were checked before; these regions are derived, not given)
+        Err(
+            e @ (RootError::GridTooLarge { .. }
+            | RootError::Parameter(_)
+            | RootError::Unbounded { .. }),
+        ) => {
+            b.stable = false;
+            b.status = format!("not_certified: {e}");
+            b.sigma = -1.0; // the floor it could not reach
+            return Ok(b);
+        }
+        Err(e) => return Err(e.into()),
+    };
     b.spectral_abscissa = r.abscissa;
     b.decay_margin = r.abscissa.map(|a| -a);
     b.sigma = r.sigma;

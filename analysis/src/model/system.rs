@@ -253,10 +253,12 @@ impl SystemSpec {
         if a.is_empty() {
             return Err(SystemError::Layout("an empty A"));
         }
-        if a.len() + h.len() > MAX_TERMS {
+        // the delay-free A_i (hA_i = 0) merge into A0: what is limited is the delayed terms
+        let delayed = ha.iter().filter(|&&d| d != 0.0).count() + h.len();
+        if delayed > MAX_TERMS {
             return Err(SystemError::TooLarge {
-                what: "terms",
-                got: a.len() + h.len(),
+                what: "delayed terms (A_i with hA_i != 0, and H_k)",
+                got: delayed,
                 limit: MAX_TERMS,
             });
         }
@@ -305,7 +307,7 @@ impl SystemSpec {
         };
         if self.feedback.len() > MAX_TERMS {
             return Err(SystemError::TooLarge {
-                what: "terms",
+                what: "feedback terms",
                 got: self.feedback.len(),
                 limit: MAX_TERMS,
             });
