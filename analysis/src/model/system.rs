@@ -475,6 +475,23 @@ mod tests {
         assert!(e.to_string().starts_with("hH[0] = 0"), "{e}");
     }
 
+    /// `MAX_TERMS` delayed terms besides `A0` are accepted (the documented maximum), one more
+    /// is refused naming the delayed terms.
+    #[test]
+    fn the_delayed_terms_are_counted_without_a0() {
+        let terms = |k: usize| SystemSpec {
+            a: Some(vec![vec![vec![-5.0]]; k + 1]),
+            ha: Some((0..=k).map(|i| 0.01 * i as f64).collect()),
+            ..SystemSpec::default()
+        };
+        assert!(terms(MAX_TERMS).to_tds().is_ok());
+        let e = terms(MAX_TERMS + 1).to_tds().unwrap_err().to_string();
+        assert!(
+            e.starts_with("delayed terms (A_i with hA_i != 0, and H_k) = 101"),
+            "{e}"
+        );
+    }
+
     /// Dense delayed terms are refused beyond `MAX_DELAYED_ROWS` rows, naming the bound; a
     /// structure of `MAX_STATES` states with one delayed actuator row is accepted.
     #[test]
