@@ -6,7 +6,7 @@
 //! Invariants: the exit code is 0, 1 or 2; standard error never says "panicked"; the run ends
 //! within 20 s; a run that exits 0 prints and writes only finite numbers (no `NaN` or `inf`
 //! token in its output or files; the input file `q.json` it writes itself is not counted).
-//! Bounded (96 cases, a few seconds each at most) so that it runs in CI.
+//! Bounded (120 cases, a few seconds each at most) so that it runs in CI.
 
 mod common;
 
@@ -39,7 +39,7 @@ struct Template {
     sane: &'static [&'static str],
 }
 
-const TEMPLATES: [Template; 11] = [
+const TEMPLATES: [Template; 14] = [
     Template {
         args: &[
             "design", "--m", "{}", "--c", "{}", "--k", "{}", "--h", "{}", "--wd", "{}", "--kd",
@@ -121,6 +121,55 @@ const TEMPLATES: [Template; 11] = [
             "OUT/map.csv",
         ],
         sane: &["0.012", "0.5", "5:20:3", "1000"],
+    },
+    Template {
+        args: &[
+            "map",
+            "--m",
+            "1.861",
+            "--c",
+            "2.495",
+            "--k",
+            "355.6",
+            "--h",
+            "{}",
+            "--wd",
+            "10,20",
+            "--sampled",
+            "fs={},fc={},latency={}",
+            "--out",
+            "OUT/sampled.csv",
+        ],
+        sane: &["0.012", "1000", "100", "0"],
+    },
+    Template {
+        args: &[
+            "design",
+            "--structure",
+            "data/structures/three_carts.toml",
+            "--w",
+            "{}",
+            "--branches",
+            "{}",
+            "--json",
+        ],
+        sane: &["28", "2"],
+    },
+    Template {
+        args: &[
+            "simulate",
+            "sdof",
+            "--stride",
+            "{}",
+            "--dt",
+            "{}",
+            "--t-end",
+            "{}",
+            "--json",
+            "--out",
+            "OUT/stride.csv",
+        ],
+        sane: &["10", "0.0001", "4"],
     },
     Template {
         args: &[
@@ -314,7 +363,7 @@ fn run_case(
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 96, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 120, failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn no_panic_no_hang_no_non_finite_success(
