@@ -316,42 +316,27 @@ fn the_simulation_summary_reads_after_the_switch_and_a_mirrored_force_mirrors_it
 fn a_map_with_an_impossible_implementation_or_no_valid_row_fails() {
     let d = common::tmp("map-invalid");
     let out = d.join("m.csv");
+    let args = |extra: &[&str]| -> Vec<String> {
+        let mut args: Vec<String> = [
+            "map", "--m", "1.861", "--c", "2.495", "--k", "355.6", "--wd", "10:20:3", "--out",
+        ]
+        .map(String::from)
+        .to_vec();
+        args.push(out.to_str().unwrap().into());
+        args.extend(extra.iter().map(|s| s.to_string()));
+        args
+    };
     let map = |extra: &[&str]| {
-        let mut args = vec![
-            "map",
-            "--m",
-            "1.861",
-            "--c",
-            "2.495",
-            "--k",
-            "355.6",
-            "--wd",
-            "10:20:3",
-            "--out",
-            out.to_str().unwrap(),
-        ];
-        args.extend_from_slice(extra);
-        drtk(&args)
+        let a = args(extra);
+        drtk(&a.iter().map(String::as_str).collect::<Vec<_>>())
     };
     // a cut-off beyond its bound is the implementation's error, before any output
+    let bad = args(&["--h", "0.01", "--sampled", "fs=1000,fc=1e308"]);
     assert_usage_error(
-        &[
-            "map",
-            "--m",
-            "1.861",
-            "--c",
-            "2.495",
-            "--k",
-            "355.6",
-            "--h",
-            "0.01",
-            "--wd",
-            "10",
-            "--sampled",
-            "fs=1000,fc=1e308",
-        ],
+        &bad.iter().map(String::as_str).collect::<Vec<_>>(),
         &["--sampled", "cutoff_hz = 1e308", "[0.001, 1e9]"],
     );
+    assert!(!out.exists(), "nothing is written for a refused map");
     // delays that are no whole number of 1 ms samples: every sampled verdict invalid, exit 1
     let r = map(&["--h", "0.0101,0.0203", "--sampled", "fs=1000"]);
     let text = String::from_utf8_lossy(&r.stdout);
