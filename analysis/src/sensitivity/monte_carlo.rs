@@ -117,7 +117,7 @@ impl MonteCarloSettings {
             "samples",
             self.samples,
             MAX_SAMPLES,
-            "every sample is kept in memory; larger studies belong to `drtk sweep`",
+            "every sample is kept in memory; split a larger study over seeds or sweep points",
         )?;
         check_parameters(self.errors.iter().map(|(n, _)| *n))?;
         for (_, dist) in &self.errors {
