@@ -143,6 +143,16 @@ fn unknown_parameters_are_errors() {
         err.contains("samples = 1000000000") && err.contains("<= 1000000"),
         "{err}"
     );
+    // the worst case's counts too: each start and iteration re-solves the root
+    let mut wc = analysis::sensitivity::WorstCaseSettings::new(vec![("m".parse().unwrap(), 1.0)]);
+    wc.starts = 1_000_000_000;
+    let err = analysis::sensitivity::worst_case(&paper_design(), &wc)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("starts = 1000000000") && err.contains("<= 1000"),
+        "{err}"
+    );
     let inf = MonteCarloSettings::new(10, m_error(f64::INFINITY));
     let err = monte_carlo(&paper_design(), &inf).unwrap_err().to_string();
     assert!(err.contains("percent = inf"), "{err}");

@@ -3,7 +3,6 @@
 use super::{
     Reference, Response, check_parameters, nominal, response, root_gradient, root_near, with_errors,
 };
-use crate::check::nonnegative;
 use crate::design::Design;
 use crate::parameter::Parameter;
 use crate::roots::RootSettings;
@@ -24,6 +23,29 @@ pub struct WorstCaseSettings {
 }
 
 impl WorstCaseSettings {
+    /// Checks the settings before any root is computed: the parameters loop parameters listed
+    /// once, percentages finite in `[0, 1e3]`, `starts` in `[1, 1000]`, `max_iterations` in
+    /// `[1, 1e4]` (each iteration re-solves the root), and the root settings. [`worst_case`]
+    /// calls it.
+    pub fn validate(&self) -> Result<(), super::SensitivityError> {
+        use crate::check::{ParameterError, Range, at_most, within};
+        check_parameters(self.bounds.iter().map(|(n, _)| *n))?;
+        for (_, w) in &self.bounds {
+            within("percent", *w, Range { lo: 0.0, hi: 1e3 })?;
+        }
+        for (name, value, limit) in [
+            ("starts", self.starts, 1000),
+            ("max_iterations", self.max_iterations, 10_000),
+        ] {
+            if value == 0 {
+                return Err(ParameterError::NotPositive { name, value: 0.0 }.into());
+            }
+            at_most(name, value, limit, "each one re-solves the designed root")?;
+        }
+        self.roots.validate()?;
+        Ok(())
+    }
+
     /// The box `bounds` with 3 starts of at most 100 iterations, default root settings.
     pub fn new(bounds: Vec<(Parameter, f64)>) -> Self {
         Self {
@@ -102,10 +124,7 @@ pub fn worst_case(
     design: &Design,
     settings: &WorstCaseSettings,
 ) -> Result<WorstCase, super::SensitivityError> {
-    check_parameters(settings.bounds.iter().map(|(n, _)| *n))?;
-    for (_, w) in &settings.bounds {
-        nonnegative("percent", *w)?;
-    }
+    settings.validate()?;
     let n = settings.bounds.len();
     let names: Vec<Parameter> = settings.bounds.iter().map(|(n, _)| *n).collect();
     let widths: Vec<f64> = settings.bounds.iter().map(|(_, w)| *w).collect();
