@@ -362,6 +362,54 @@ fn a_map_with_an_impossible_implementation_or_no_valid_row_fails() {
     std::fs::remove_dir_all(&d).ok();
 }
 
+/// Ctrl-C during a long map: the process stops at the library's next check and the
+/// unfinished CSV's temporary goes with it (the target is left as it was).
+#[cfg(unix)]
+#[test]
+fn an_interrupted_map_leaves_nothing_behind() {
+    let d = common::tmp("map-interrupt");
+    let out = d.join("big.csv");
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_drtk"))
+        .args([
+            "map",
+            "--m",
+            "1.861",
+            "--c",
+            "2.495",
+            "--k",
+            "355.6",
+            "--h",
+            "0.001:0.05:100",
+            "--zeta-bar",
+            "0.1:0.9:100",
+            "--wd",
+            "5:40:100",
+            "--out",
+        ])
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // a million points take about 16 s; the signal comes after the first batches
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let killed = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let done = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&done.stderr);
+    assert_eq!(done.status.code(), Some(2), "{err}");
+    assert!(err.contains("interrupted: nothing written"), "{err}");
+    let left: Vec<_> = std::fs::read_dir(&d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
+    std::fs::remove_dir_all(&d).ok();
+}
+
 #[test]
 fn outside_theorem_on_request_is_reported() {
     let mut args: Vec<String> = with("--h", "0.02");

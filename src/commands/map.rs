@@ -176,6 +176,7 @@ pub fn run(cmd: &MapCommand) -> anyhow::Result<bool> {
     if let Some(dir) = cmd.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }
+    stop_on_interrupt();
     let start = std::time::Instant::now();
     let mut s = Summary::default();
     let mut sampled_count = SampledCount::default();
@@ -202,6 +203,9 @@ pub fn run(cmd: &MapCommand) -> anyhow::Result<bool> {
             )
         });
         let ended = map_streamed(&plant, &grid, &settings, |batch| {
+            if analysis::interrupt::requested() {
+                return ControlFlow::Break(());
+            }
             let written = write_batch(
                 &mut csv,
                 &plant,
@@ -225,7 +229,15 @@ pub fn run(cmd: &MapCommand) -> anyhow::Result<bool> {
             r.join().ok();
         }
         ended
-    })?;
+    });
+    // an interrupt stops the map at its next check; the writer goes with its temporary
+    if analysis::interrupt::requested() {
+        bail!(
+            "interrupted: nothing written ({} is left as it was)",
+            cmd.out.display()
+        );
+    }
+    let ended = ended?;
     if let Some(e) = failure {
         return Err(e.context(format!("cannot write {}", cmd.out.display())));
     }
@@ -290,6 +302,26 @@ pub fn run(cmd: &MapCommand) -> anyhow::Result<bool> {
         sidecar_path.display()
     );
     Ok(all_verified)
+}
+
+/// Ctrl-C (SIGINT) or SIGTERM during a map asks the library to stop
+/// ([`analysis::interrupt`]) instead of killing the process, so that the unfinished CSV's
+/// temporary is removed and the target is left as it was. Only `drtk map` does this: a sweep
+/// must not record interrupted points as results (it resumes instead).
+fn stop_on_interrupt() {
+    #[cfg(unix)]
+    {
+        extern "C" fn on_signal(_: libc::c_int) {
+            // a relaxed atomic store: async-signal-safe
+            analysis::interrupt::request();
+        }
+        let handler = on_signal as extern "C" fn(libc::c_int);
+        // SAFETY: installs a handler that only stores to an atomic
+        unsafe {
+            libc::signal(libc::SIGINT, handler as libc::sighandler_t);
+            libc::signal(libc::SIGTERM, handler as libc::sighandler_t);
+        }
+    }
 }
 
 /// Maps larger than this show their progress.
