@@ -375,18 +375,14 @@ impl MapGrid {
     /// [`FREQUENCY`], `zeta_bar` in [`RATIO`]) and at most [`MAX_MAP_POINTS`] points, so that
     /// a map that starts also finishes (no bad value halfway through a streamed file).
     pub fn validate(&self) -> Result<(), AdmissibleError> {
-        for (name, axis, range) in [
-            ("h", &self.h, DELAY),
-            ("zeta_bar", &self.zeta_bar, RATIO),
-            ("wd", &self.wd, FREQUENCY),
+        for (name, length, axis, range) in [
+            ("h", "h axis length", &self.h, DELAY),
+            ("zeta_bar", "zeta_bar axis length", &self.zeta_bar, RATIO),
+            ("wd", "wd axis length", &self.wd, FREQUENCY),
         ] {
             if axis.is_empty() {
                 return Err(ParameterError::NotPositive {
-                    name: match name {
-                        "h" => "h axis length",
-                        "zeta_bar" => "zeta_bar axis length",
-                        _ => "wd axis length",
-                    },
+                    name: length,
                     value: 0.0,
                 }
                 .into());

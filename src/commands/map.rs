@@ -183,8 +183,10 @@ pub fn run(cmd: &MapCommand) -> anyhow::Result<bool> {
     let file = AtomicWriter::create(&cmd.out)
         .map_err(anyhow::Error::new)
         .with_context(|| format!("cannot write {}", cmd.out.display()))?;
+    // without sampled columns serde writes the header with the first row; with them the
+    // header is extended by hand (`write_batch`)
     let mut csv = csv::WriterBuilder::new()
-        .has_headers(false)
+        .has_headers(sampled.is_none())
         .from_writer(file);
     let mut failure: Option<anyhow::Error> = None;
     let done = AtomicUsize::new(0);
@@ -348,8 +350,8 @@ impl Summary {
     }
 }
 
-/// Writes one batch of rows (with the header before the first), the sampled columns appended
-/// when `sampled` is given.
+/// Writes one batch of rows, the sampled columns appended (and the header extended before the
+/// first batch) when `sampled` is given.
 fn write_batch(
     csv: &mut csv::Writer<AtomicWriter>,
     plant: &Plant,
@@ -358,6 +360,12 @@ fn write_batch(
     first: bool,
     count: &mut SampledCount,
 ) -> anyhow::Result<()> {
+    let Some(spec) = sampled else {
+        for p in batch {
+            csv.serialize(p)?;
+        }
+        return Ok(());
+    };
     // the map's own columns as serde writes them (header included), then the sampled ones
     let mut base = csv::Writer::from_writer(Vec::new());
     for p in batch {
@@ -366,15 +374,6 @@ fn write_batch(
     let bytes = base.into_inner().map_err(|e| anyhow!("{}", e.error()))?;
     let mut reader = csv::Reader::from_reader(bytes.as_slice());
     let mut header: Vec<String> = reader.headers()?.iter().map(String::from).collect();
-    let Some(spec) = sampled else {
-        if first {
-            csv.write_record(&header)?;
-        }
-        for record in reader.records() {
-            csv.write_record(&record?)?;
-        }
-        return Ok(());
-    };
     if first {
         header.extend(SampledPoint::COLUMNS.map(String::from));
         csv.write_record(&header)?;

@@ -122,8 +122,13 @@ fn libc_enxio() -> i32 {
 }
 
 /// This machine's name (for temporaries: a sweep's directory may be shared by the nodes of a
-/// cluster, whose process ids are not comparable), `unknown` if it cannot be read.
-fn host() -> String {
+/// cluster, whose process ids are not comparable), `unknown` if it cannot be read; read once.
+fn host() -> &'static str {
+    static HOST: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    HOST.get_or_init(read_host)
+}
+
+fn read_host() -> String {
     #[cfg(unix)]
     {
         let mut buf = [0u8; 256];
@@ -230,11 +235,6 @@ impl AtomicWriter {
                 })
             }
         }
-    }
-
-    /// The path of the file being written (for messages).
-    pub fn path(&self) -> &Path {
-        self.regular.as_ref().map_or(&self.written, |(p, _)| p)
     }
 
     /// Flushes the pieces and, for a regular file, renames the temporary over the target with

@@ -1,7 +1,7 @@
 //! The exponential scheme (`docs/theory.md` (19)): exact propagation of the undelayed part over
 //! a step, the delayed states and the input as cubic Hermite interpolants.
 
-use super::{History, Phase, Trajectory, ring_buffers, steps_in};
+use super::{History, Phase, Trajectory, ring_buffers, ring_len, steps_in};
 use crate::linalg::expm;
 use ndarray::Array2;
 
@@ -23,7 +23,8 @@ pub(super) fn exponential<const N: usize>(
     stride: usize,
 ) -> Trajectory {
     type Mat<const N: usize> = [[f64; N]; N]; // column-major: m[c][r]
-    let (slots, mut y, mut fl, mut fr) = ring_buffers(phases, dt, N);
+    let ring = ring_len(phases, dt).expect("bounded by simulate_from");
+    let (slots, mut y, mut fl, mut fr) = ring_buffers(ring, N);
     let get = |v: &[f64], k: usize| -> [f64; N] {
         let i = slots.at(k);
         std::array::from_fn(|c| v[i + c])

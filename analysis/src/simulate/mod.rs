@@ -241,10 +241,17 @@ impl Slots {
     }
 }
 
-/// Ring buffers of the last `max_lag + 2` nodes (a power of two, so that the slot is a mask):
+/// Ring buffers of `ring` nodes ([`ring_len`]: a power of two, so that the slot is a mask):
 /// the states, and the derivatives from the left (ending the interval before a node) and from
 /// the right (starting the interval after it), which differ at a switch.
-fn ring_buffers(phases: &[Phase], dt: f64, n: usize) -> (Slots, Vec<f64>, Vec<f64>, Vec<f64>) {
+fn ring_buffers(ring: usize, n: usize) -> (Slots, Vec<f64>, Vec<f64>, Vec<f64>) {
+    let buffer = || vec![0.0; ring * n];
+    (Slots { mask: ring - 1, n }, buffer(), buffer(), buffer())
+}
+
+/// The nodes the ring buffers hold: the longest delay in steps plus two, rounded up to a
+/// power of two (`None` if that overflows). The delays must be whole numbers of steps.
+fn ring_len(phases: &[Phase], dt: f64) -> Option<usize> {
     let max_lag = phases
         .iter()
         .flat_map(|p| {
@@ -254,9 +261,7 @@ fn ring_buffers(phases: &[Phase], dt: f64, n: usize) -> (Slots, Vec<f64>, Vec<f6
         })
         .max()
         .unwrap_or(0);
-    let ring = (max_lag + 2).next_power_of_two();
-    let buffer = || vec![0.0; ring * n];
-    (Slots { mask: ring - 1, n }, buffer(), buffer(), buffer())
+    (max_lag + 2).checked_next_power_of_two()
 }
 
 /// The history `t -> (y(t), y'(t))` for `t <= 0`.
@@ -341,13 +346,8 @@ pub fn simulate_from(
         });
     }
     // the history the longest delay needs, checked before it is allocated
-    let lag = phases
-        .iter()
-        .flat_map(|p| p.delayed.iter().filter_map(|(tau, _)| steps_in(*tau, dt)))
-        .max()
-        .unwrap_or(0);
-    let values = (lag + 2)
-        .checked_next_power_of_two()
+    let ring = ring_len(phases, dt);
+    let values = ring
         .and_then(|r| r.checked_mul(3 * n.max(1)))
         .unwrap_or(usize::MAX);
     if values > MAX_HISTORY_VALUES {
@@ -388,7 +388,8 @@ pub fn simulate_from(
             _ => Err(SimulateError::Dimension { n }),
         };
     }
-    let (slots, mut y, mut fl, mut fr) = ring_buffers(phases, dt, n);
+    let ring = ring.expect("bounded by MAX_HISTORY_VALUES above");
+    let (slots, mut y, mut fl, mut fr) = ring_buffers(ring, n);
     let slot = |k: usize| slots.at(k);
     let y0 = history(0.0).0;
     if y0.len() != n {

@@ -69,6 +69,11 @@ impl Signal {
     /// `[0, duration / 2]`.
     pub fn validate(&self) -> Result<(), crate::check::ParameterError> {
         use crate::check::{FORCE, FREQUENCY, Range, magnitude_within, within};
+        // frequencies may be 0 (a chirp from rest, a constant as a sine)
+        let frequency = Range {
+            lo: 0.0,
+            ..FREQUENCY
+        };
         match *self {
             Signal::Zero => {}
             Signal::Constant { value } => {
@@ -76,14 +81,7 @@ impl Signal {
             }
             Signal::Sine { amplitude, omega } => {
                 magnitude_within("amplitude", amplitude, FORCE)?;
-                magnitude_within(
-                    "omega",
-                    omega,
-                    Range {
-                        lo: 0.0,
-                        ..FREQUENCY
-                    },
-                )?;
+                magnitude_within("omega", omega, frequency)?;
             }
             Signal::Chirp {
                 amplitude,
@@ -93,22 +91,8 @@ impl Signal {
                 ramp,
             } => {
                 magnitude_within("amplitude", amplitude, FORCE)?;
-                within(
-                    "f0_hz",
-                    f0_hz,
-                    Range {
-                        lo: 0.0,
-                        ..FREQUENCY
-                    },
-                )?;
-                within(
-                    "f1_hz",
-                    f1_hz,
-                    Range {
-                        lo: 0.0,
-                        ..FREQUENCY
-                    },
-                )?;
+                within("f0_hz", f0_hz, frequency)?;
+                within("f1_hz", f1_hz, frequency)?;
                 within("duration", duration, Range { lo: 1e-9, hi: 1e6 })?;
                 within(
                     "ramp",
