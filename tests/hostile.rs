@@ -39,7 +39,7 @@ struct Template {
     sane: &'static [&'static str],
 }
 
-const TEMPLATES: [Template; 14] = [
+const TEMPLATES: [Template; 19] = [
     Template {
         args: &[
             "design", "--m", "{}", "--c", "{}", "--k", "{}", "--h", "{}", "--wd", "{}", "--kd",
@@ -243,6 +243,71 @@ const TEMPLATES: [Template; 14] = [
         ],
         sane: &["2", "1", "debug"],
     },
+    Template {
+        args: &[
+            "boundary",
+            "--config",
+            "data/paper.toml",
+            "--point",
+            "{},{}",
+            "--h",
+            "{}",
+            "--json",
+        ],
+        sane: &["-50", "10", "0.012"],
+    },
+    Template {
+        args: &[
+            "roots",
+            "--tds",
+            "data/systems/michiels3.json",
+            "--region",
+            "{},{},{},{}",
+            "--json",
+        ],
+        sane: &["-3", "2", "-10", "10"],
+    },
+    Template {
+        args: &[
+            "roots",
+            "--tds",
+            "data/systems/neutral2.json",
+            "--above",
+            "{}",
+            "--json",
+        ],
+        sane: &["-0.5"],
+    },
+    Template {
+        args: &[
+            "simulate",
+            "--tds",
+            "data/systems/michiels3.json",
+            "--history",
+            "const:{},{},{}",
+            "--t-end",
+            "{}",
+            "--dt",
+            "{}",
+            "--json",
+            "--out",
+            "OUT/tds.csv",
+        ],
+        sane: &["1", "0", "0", "2", "0.001"],
+    },
+    Template {
+        args: &[
+            "design",
+            "--structure",
+            "data/structures/three_carts.toml",
+            "--w",
+            "{}",
+            "--response",
+            "OUT/response.csv",
+            "--json",
+        ],
+        sane: &["28"],
+    },
 ];
 
 /// `NaN` or an infinity among the tokens of `text`.
@@ -362,8 +427,17 @@ fn run_case(
     Ok(code)
 }
 
+/// The number of cases: 120, or `DRTK_HOSTILE_CASES`.
+fn hostile_cases() -> u32 {
+    std::env::var("DRTK_HOSTILE_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(120)
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 120, failure_persistence: None, ..ProptestConfig::default() })]
+    // 120 cases in CI; DRTK_HOSTILE_CASES=800 for the full corpus of issue 27
+    #![proptest_config(ProptestConfig { cases: hostile_cases(), failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn no_panic_no_hang_no_non_finite_success(

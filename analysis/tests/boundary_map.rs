@@ -209,6 +209,37 @@ fn the_vertex_cap_is_reported_not_hidden() {
 }
 
 #[test]
+fn trace_settings_out_of_bounds_are_refused_before_tracing() {
+    let fam = paper_family();
+    let refused = |s: TraceSettings| fam.trace(&s).unwrap_err().to_string();
+    let e = refused(TraceSettings {
+        branches: 1001,
+        ..TraceSettings::default()
+    });
+    assert!(e.starts_with("branches = 1001: must be <= 1000"), "{e}");
+    let e = refused(TraceSettings {
+        max_turn: f64::NAN,
+        ..TraceSettings::default()
+    });
+    assert!(e.contains("max_turn"), "{e}");
+    let e = refused(TraceSettings {
+        max_chord: 0.0,
+        ..TraceSettings::default()
+    });
+    assert!(e.contains("max_chord"), "{e}");
+    let e = refused(TraceSettings {
+        max_vertices: usize::MAX,
+        ..TraceSettings::default()
+    });
+    assert!(e.contains("max_vertices"), "{e}");
+    let e = refused(TraceSettings {
+        initial_samples: 1,
+        ..TraceSettings::default()
+    });
+    assert!(e.contains("initial_samples"), "{e}");
+}
+
+#[test]
 fn a_streamed_map_is_the_collected_map_in_batches_and_stops_when_asked() {
     use analysis::admissible::{Streamed, map_streamed};
     use std::ops::ControlFlow;

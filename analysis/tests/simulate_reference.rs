@@ -224,3 +224,39 @@ fn inputs_that_would_give_nan_or_exhaust_memory_are_refused() {
         "{e}"
     );
 }
+
+#[test]
+fn an_overflowing_solution_stops_at_the_first_non_finite_sample() {
+    use analysis::simulate::{Method, Phase, SimulateError, Signal, simulate_from};
+    // y' = y + 0.5 y(t - 1) grows like e^{r t}, r = 1 + 0.5 e^{-r} = 1.157 (its real root);
+    // from y = 1e300 it passes the largest double (1.8e308) near t = ln(1.8e8) / r = 16.4 s,
+    // long before the 1e8 steps asked for
+    let tds = analysis::model::Tds {
+        a0: ndarray::array![[1.0]],
+        delayed: vec![(1.0, ndarray::array![[0.5]])],
+        neutral: Vec::new(),
+        b: ndarray::array![0.0],
+    };
+    let history = |_t: f64| (vec![1e300], vec![0.0]);
+    for method in [Method::Rk4, Method::Exponential] {
+        let settings = SimSettings {
+            dt: 1e-3,
+            stride: 10,
+            method,
+        };
+        let e = simulate_from(
+            &[Phase::of(tds.clone(), 1e5, Signal::Zero)],
+            &history,
+            &settings,
+        )
+        .unwrap_err();
+        match e {
+            SimulateError::Diverged { state, value, t } => {
+                assert_eq!(state, 1);
+                assert!(!value.is_finite());
+                assert!((14.0..19.0).contains(&t), "{method:?}: t = {t}");
+            }
+            other => panic!("{method:?}: {other}"),
+        }
+    }
+}

@@ -35,9 +35,6 @@ pub struct BoundaryCommand {
     json: bool,
 }
 
-/// The most further branches traced (each up to the vertex cap).
-const MAX_BRANCHES: usize = 1000;
-
 /// A CSV row of a traced boundary.
 #[derive(Debug, Serialize)]
 struct CsvRow {
@@ -113,9 +110,6 @@ struct Membership {
 /// Runs `drtk boundary`; returns false if the two membership answers disagree or the vertex
 /// cap stopped the refinement.
 pub fn run(cmd: &BoundaryCommand) -> anyhow::Result<bool> {
-    if cmd.branches > MAX_BRANCHES {
-        bail!("--branches = {}: must be <= {MAX_BRANCHES}", cmd.branches);
-    }
     let fam = family(cmd)?;
     let settings = TraceSettings {
         branches: cmd.branches,

@@ -635,14 +635,8 @@ fn run_tds(cmd: &SimulateCommand, path: &Path) -> anyhow::Result<()> {
         .collect();
     let mut w = crate::output::csv_writer();
     w.write_record(&columns)?;
+    // every sample is finite: simulate_from stops at the first that is not (Diverged)
     for (t, y) in traj.t.iter().zip(&traj.y) {
-        if let Some(j) = y.iter().position(|v| !v.is_finite()) {
-            anyhow::bail!(
-                "the simulation left the floating-point range: x{} = {} at t = {t} s (reduce --t-end or the history)",
-                j + 1,
-                y[j]
-            );
-        }
         w.write_record(std::iter::once(t).chain(y.iter()).map(|v| v.to_string()))?;
     }
     let out = cmd

@@ -1,6 +1,7 @@
 //! Tracing dGamma and the further D-subdivision curves as polygons, and membership in Gamma.
 
 use super::{BoundaryError, BoundaryPoint, DrFamily, sinc};
+use crate::check::{ParameterError, Range, at_most, positive, within};
 use crate::quasipoly::modulus;
 use num_complex::Complex64;
 use rayon::prelude::*;
@@ -22,6 +23,46 @@ pub struct TraceSettings {
     /// Further D-subdivision branches beyond w_hat, each over an interval of `2 pi / h`
     /// (default: 0).
     pub branches: usize,
+}
+
+/// The most further branches traced (each up to the vertex cap): a full chart of a stiff
+/// family needs tens; 1000 branches at the default cap are 2e8 vertices, about 6 GB.
+pub const MAX_BRANCHES: usize = 1000;
+
+/// The most vertices per branch.
+pub const MAX_VERTICES: usize = 10_000_000;
+
+impl TraceSettings {
+    /// Checks the refinement criteria (`max_turn` in (0, pi], `max_chord` in (0, 1]) and the
+    /// sizes (`initial_samples` in [2, `MAX_VERTICES`], `max_vertices <=` [`MAX_VERTICES`],
+    /// `branches <=` [`MAX_BRANCHES`]) before anything is allocated.
+    pub fn validate(&self) -> Result<(), ParameterError> {
+        positive("max_turn", self.max_turn)?;
+        within("max_turn", self.max_turn, Range { lo: 0.0, hi: PI })?;
+        positive("max_chord", self.max_chord)?;
+        within("max_chord", self.max_chord, Range { lo: 0.0, hi: 1.0 })?;
+        within(
+            "initial_samples",
+            self.initial_samples as f64,
+            Range {
+                lo: 2.0,
+                hi: MAX_VERTICES as f64,
+            },
+        )?;
+        at_most(
+            "max_vertices",
+            self.max_vertices,
+            MAX_VERTICES,
+            "vertices per branch",
+        )?;
+        at_most(
+            "branches",
+            self.branches,
+            MAX_BRANCHES,
+            "each branch is traced to the vertex cap",
+        )?;
+        Ok(())
+    }
 }
 
 impl Default for TraceSettings {
@@ -180,6 +221,7 @@ impl DrFamily {
     /// half-plane, from the first-order motion of the root, `ds = -(db1 + s db2) e^{-h s} / q'(s)`
     /// for a step `db` along the left normal.
     pub fn trace(&self, settings: &TraceSettings) -> Result<Boundary, BoundaryError> {
+        settings.validate()?;
         let w_hat = self.end_frequency()?.w_hat;
         let period = 2.0 * PI / self.h;
         let curve = self.trace_branch(0, [0.0, w_hat], settings);
@@ -208,7 +250,7 @@ impl DrFamily {
 
     fn trace_branch(&self, index: usize, w_range: [f64; 2], settings: &TraceSettings) -> Branch {
         let [w0, w1] = w_range;
-        let n0 = settings.initial_samples.max(2);
+        let n0 = settings.initial_samples;
         let ws: Vec<f64> = (0..=n0)
             .map(|i| w0 + (w1 - w0) * i as f64 / n0 as f64)
             .collect();

@@ -1,7 +1,9 @@
 //! The exponential scheme (`docs/theory.md` (19)): exact propagation of the undelayed part over
 //! a step, the delayed states and the input as cubic Hermite interpolants.
 
-use super::{History, Phase, Trajectory, ring_buffers, ring_len, steps_in};
+use super::{
+    History, Phase, SimulateError, Trajectory, finite_sample, ring_buffers, ring_len, steps_in,
+};
 use crate::linalg::expm;
 use ndarray::Array2;
 
@@ -21,7 +23,7 @@ pub(super) fn exponential<const N: usize>(
     total: usize,
     dt: f64,
     stride: usize,
-) -> Trajectory {
+) -> Result<Trajectory, SimulateError> {
     type Mat<const N: usize> = [[f64; N]; N]; // column-major: m[c][r]
     let ring = ring_len(phases, dt).expect("bounded by simulate_from");
     let (slots, mut y, mut fl, mut fr) = ring_buffers(ring, N);
@@ -131,6 +133,9 @@ pub(super) fn exponential<const N: usize>(
             }
         }
         while k < end {
+            if k % 65_536 == 0 && crate::interrupt::requested() {
+                return Err(SimulateError::Interrupted);
+            }
             let f_next = input(k + 1);
             let (g0, dg0) = g_at(&y, &fl, &fr, k, true, f_here);
             let (g1, dg1) = g_at(&y, &fl, &fr, k + 1, false, f_next);
@@ -155,10 +160,11 @@ pub(super) fn exponential<const N: usize>(
             f_here = f_next;
             k += 1;
             if k % stride == 0 || k == total {
+                finite_sample(k as f64 * dt, &next)?;
                 out.t.push(k as f64 * dt);
                 out.y.push(next.to_vec());
             }
         }
     }
-    out
+    Ok(out)
 }

@@ -92,6 +92,20 @@ pub enum SimulateError {
         /// What to change.
         hint: &'static str,
     },
+    /// The solution overflowed (an unstable loop run for long, or a huge input): stopped at the
+    /// first stored sample that is not finite, never returned as a trajectory.
+    #[error(
+        "the simulation left the floating-point range: state {state} = {value} at t = {t} s (an unstable loop or a large input: shorten the run or reduce the input)",
+        t = crate::check::Short(*t)
+    )]
+    Diverged {
+        /// The first non-finite state component, from 1.
+        state: usize,
+        /// Its value (NaN or an infinity).
+        value: f64,
+        /// The sample's time, s.
+        t: f64,
+    },
     /// The eigenvalue solver failed.
     #[error("the eigenvalues of the sampled loop could not be computed")]
     Eigenvalues,
@@ -219,6 +233,18 @@ impl Default for SimSettings {
             stride: 10,
             method: Method::Rk4,
         }
+    }
+}
+
+/// `Err(Diverged)` at the first non-finite component of the sample `y` at `t`.
+fn finite_sample(t: f64, y: &[f64]) -> Result<(), SimulateError> {
+    match y.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(SimulateError::Diverged {
+            state: i + 1,
+            value: y[i],
+            t,
+        }),
     }
 }
 
@@ -361,30 +387,14 @@ pub fn simulate_from(
     if settings.method == Method::Exponential {
         let stride = settings.stride;
         return match n {
-            1 => Ok(exponential::exponential::<1>(
-                phases, history, &ends, total, dt, stride,
-            )),
-            2 => Ok(exponential::exponential::<2>(
-                phases, history, &ends, total, dt, stride,
-            )),
-            3 => Ok(exponential::exponential::<3>(
-                phases, history, &ends, total, dt, stride,
-            )),
-            4 => Ok(exponential::exponential::<4>(
-                phases, history, &ends, total, dt, stride,
-            )),
-            5 => Ok(exponential::exponential::<5>(
-                phases, history, &ends, total, dt, stride,
-            )),
-            6 => Ok(exponential::exponential::<6>(
-                phases, history, &ends, total, dt, stride,
-            )),
-            7 => Ok(exponential::exponential::<7>(
-                phases, history, &ends, total, dt, stride,
-            )),
-            8 => Ok(exponential::exponential::<8>(
-                phases, history, &ends, total, dt, stride,
-            )),
+            1 => exponential::exponential::<1>(phases, history, &ends, total, dt, stride),
+            2 => exponential::exponential::<2>(phases, history, &ends, total, dt, stride),
+            3 => exponential::exponential::<3>(phases, history, &ends, total, dt, stride),
+            4 => exponential::exponential::<4>(phases, history, &ends, total, dt, stride),
+            5 => exponential::exponential::<5>(phases, history, &ends, total, dt, stride),
+            6 => exponential::exponential::<6>(phases, history, &ends, total, dt, stride),
+            7 => exponential::exponential::<7>(phases, history, &ends, total, dt, stride),
+            8 => exponential::exponential::<8>(phases, history, &ends, total, dt, stride),
             _ => Err(SimulateError::Dimension { n }),
         };
     }
@@ -507,6 +517,8 @@ pub fn simulate_from(
             fr[hi..hi + n].copy_from_slice(&d);
             k += 1;
             if k % settings.stride == 0 || k == total {
+                // a stored sample that overflowed ends the run (every later one would too)
+                finite_sample(k as f64 * dt, &stage)?;
                 out.t.push(k as f64 * dt);
                 out.y.push(stage.clone());
             }
