@@ -168,3 +168,34 @@ fn bad_records_are_errors_naming_the_sample() {
     let e = peak_pick(&frf, 355.6).unwrap_err();
     assert!(e.to_string().contains("band's edge"), "{e}");
 }
+
+#[test]
+fn settings_out_of_bounds_are_refused_before_any_transform_or_iteration() {
+    use analysis::identify::{TimeDomainSettings, time_domain_fit};
+    let r = sweep();
+    let frf = |band_hz: [f64; 2], points: usize| {
+        frequency_response(&r, &FrfSettings { band_hz, points })
+            .unwrap_err()
+            .to_string()
+    };
+    assert!(frf([0.1, 6.0], 100_000).contains("points = 100000: must be <= 10000"));
+    assert!(frf([0.1, 6.0], 2).contains("at least 3"));
+    assert!(frf([f64::NAN, 6.0], 100).contains("band_hz[0]"));
+    assert!(frf([6.0, 0.1], 100).contains("band_hz[1] - band_hz[0]"));
+    let fit = |tolerance: f64, max_iterations: usize| {
+        time_domain_fit(
+            &r,
+            &table_one(),
+            &TimeDomainSettings {
+                tolerance,
+                max_iterations,
+                ..TimeDomainSettings::default()
+            },
+        )
+        .unwrap_err()
+        .to_string()
+    };
+    assert!(fit(f64::NAN, 100).contains("tolerance"));
+    assert!(fit(1e-12, usize::MAX).contains("max_iterations"));
+    assert!(fit(1e-12, 0).contains("max_iterations"));
+}

@@ -322,7 +322,7 @@ fn implementation_growth_is_explained_by_equivalent_delays() {
         latencies: vec![0, 1],
         compensate: false,
     };
-    let rows = implementation_effects(&d, &grid);
+    let rows = implementation_effects(&d, &grid).unwrap();
     assert_eq!(rows.len(), 12);
     let mut previous: Option<f64> = None;
     for r in &rows {
@@ -349,12 +349,30 @@ fn implementation_growth_is_explained_by_equivalent_delays() {
         &d,
         &ImplementationGrid {
             sample_rates_hz: vec![700.0],
-            ..grid
+            ..grid.clone()
         },
-    );
+    )
+    .unwrap();
     assert!(
         odd.iter()
             .all(|r| r.status.contains("not a whole number of steps")),
         "{odd:?}"
     );
+    // sizes and rates are refused before any loop is built
+    let refused = |g: ImplementationGrid| implementation_effects(&d, &g).unwrap_err().to_string();
+    let e = refused(ImplementationGrid {
+        sample_rates_hz: (1..=2600).map(f64::from).collect(),
+        ..grid.clone()
+    });
+    assert!(e.contains("10400") && e.contains("10000"), "{e}");
+    let e = refused(ImplementationGrid {
+        sample_rates_hz: vec![f64::NAN],
+        ..grid.clone()
+    });
+    assert!(e.contains("fs"), "{e}");
+    let e = refused(ImplementationGrid {
+        latencies: vec![usize::MAX],
+        ..grid
+    });
+    assert!(e.contains("latency"), "{e}");
 }

@@ -227,7 +227,7 @@ fn inputs_that_would_give_nan_or_exhaust_memory_are_refused() {
 
 #[test]
 fn an_overflowing_solution_stops_at_the_first_non_finite_sample() {
-    use analysis::simulate::{Method, Phase, SimulateError, Signal, simulate_from};
+    use analysis::simulate::{Method, Phase, Signal, SimulateError, simulate_from};
     // y' = y + 0.5 y(t - 1) grows like e^{r t}, r = 1 + 0.5 e^{-r} = 1.157 (its real root);
     // from y = 1e300 it passes the largest double (1.8e308) near t = ln(1.8e8) / r = 16.4 s,
     // long before the 1e8 steps asked for

@@ -229,7 +229,7 @@ pub fn run(cmd: &SensitivityCommand) -> anyhow::Result<bool> {
     };
     let mut sampled = Vec::new();
     for text in &cmd.sampled {
-        sampled.extend(implementation_effects(d, &parse_sampled(text)?));
+        sampled.extend(implementation_effects(d, &parse_sampled(text)?)?);
     }
     if let Some(dir) = &cmd.out {
         write_files(dir, &rows, mc.as_ref(), wc.as_ref(), &sampled)?;

@@ -19,6 +19,32 @@ pub struct FrfSettings {
 /// 90 s sweep at 1 kHz takes about 2 s per 1000 frequencies on two cores (1e5 took 186 s).
 pub const MAX_FRF_POINTS: usize = 10_000;
 
+impl FrfSettings {
+    /// Checks the band (`0 < band_hz[0] < band_hz[1]`, finite) and `points` in
+    /// [3, [`MAX_FRF_POINTS`]]; the band's top against each record's Nyquist frequency is
+    /// checked with the records.
+    pub fn validate(&self) -> Result<(), IdentifyError> {
+        let [lo, hi] = self.band_hz;
+        positive("band_hz[0]", lo)?;
+        positive("band_hz[1] - band_hz[0]", hi - lo)?;
+        if self.points < 3 {
+            return Err(IdentifyError::TooFew {
+                what: "frequencies",
+                need: 3,
+                got: self.points,
+            });
+        }
+        // each frequency is a transform of every sample: bound the work, not only the count
+        crate::check::at_most(
+            "points",
+            self.points,
+            MAX_FRF_POINTS,
+            "frequencies of the response; each one transforms every sample",
+        )?;
+        Ok(())
+    }
+}
+
 impl Default for FrfSettings {
     fn default() -> Self {
         Self {
@@ -94,9 +120,8 @@ pub fn frequency_response_of(
     records: &[Record],
     settings: &FrfSettings,
 ) -> Result<Vec<FrfPoint>, IdentifyError> {
+    settings.validate()?;
     let [lo, hi] = settings.band_hz;
-    positive("band_hz[0]", lo)?;
-    positive("band_hz[1] - band_hz[0]", hi - lo)?;
     if records.is_empty() {
         return Err(IdentifyError::TooFew {
             what: "sweep records",
@@ -114,20 +139,6 @@ pub fn frequency_response_of(
             crate::check::Range { lo, hi: nyquist },
         )?;
     }
-    if settings.points < 3 {
-        return Err(IdentifyError::TooFew {
-            what: "frequencies",
-            need: 3,
-            got: settings.points,
-        });
-    }
-    // each frequency is a transform of every sample: bound the work, not only the count
-    crate::check::at_most(
-        "points",
-        settings.points,
-        MAX_FRF_POINTS,
-        "frequencies of the response; each one transforms every sample",
-    )?;
     use rayon::prelude::*;
     Ok((0..settings.points)
         .into_par_iter()

@@ -117,6 +117,24 @@ impl Default for TimeDomainSettings {
     }
 }
 
+/// The most Gauss-Newton iterations (each simulates every record once per parameter).
+pub const MAX_ITERATIONS: usize = 10_000;
+
+impl TimeDomainSettings {
+    /// Checks `tolerance` finite and > 0 and `max_iterations` in [1, [`MAX_ITERATIONS`]].
+    pub fn validate(&self) -> Result<(), crate::check::ParameterError> {
+        positive("tolerance", self.tolerance)?;
+        positive("max_iterations", self.max_iterations as f64)?;
+        crate::check::at_most(
+            "max_iterations",
+            self.max_iterations,
+            MAX_ITERATIONS,
+            "Gauss-Newton iterations; the fit converges in tens",
+        )?;
+        Ok(())
+    }
+}
+
 /// How the time-domain fit ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -196,7 +214,7 @@ pub fn time_domain_fit_of(
     settings: &TimeDomainSettings,
 ) -> Result<TimeDomainFit, IdentifyError> {
     start.validate()?;
-    positive("tolerance", settings.tolerance)?;
+    settings.validate()?;
     if records.is_empty() {
         return Err(IdentifyError::TooFew {
             what: "records for the time-domain fit",

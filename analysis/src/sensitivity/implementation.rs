@@ -19,7 +19,28 @@ pub struct ImplementationGrid {
     pub compensate: bool,
 }
 
+/// The most implementations compared in one study (each is an eigenvalue problem of the
+/// sampled loop, and with `compensate` a Newton solve).
+pub const MAX_IMPLEMENTATIONS: usize = 10_000;
+
 impl ImplementationGrid {
+    /// Checks the number of combinations (at most [`MAX_IMPLEMENTATIONS`], before any is
+    /// built) and every rate, cut-off and latency ([`crate::simulate::SampledSpec::validate`]).
+    pub fn validate(&self) -> Result<(), crate::simulate::SimulateError> {
+        let count = self
+            .sample_rates_hz
+            .len()
+            .saturating_mul(self.velocity.len())
+            .saturating_mul(self.latencies.len());
+        crate::check::at_most(
+            "implementations (rates x velocity estimates x latencies)",
+            count,
+            MAX_IMPLEMENTATIONS,
+            "compare fewer combinations per study",
+        )?;
+        self.specs().iter().try_for_each(|s| s.validate())
+    }
+
     /// Every combination of rate, velocity estimate and latency, rate first.
     pub fn specs(&self) -> Vec<crate::simulate::SampledSpec> {
         self.sample_rates_hz
@@ -80,9 +101,11 @@ pub struct ImplementationEffect {
 pub fn implementation_effects(
     design: &Design,
     grid: &ImplementationGrid,
-) -> Vec<ImplementationEffect> {
+) -> Result<Vec<ImplementationEffect>, crate::simulate::SimulateError> {
     use rayon::prelude::*;
-    grid.specs()
+    grid.validate()?;
+    Ok(grid
+        .specs()
         .into_par_iter()
         .map(
             |crate::simulate::SampledSpec {
@@ -150,5 +173,5 @@ pub fn implementation_effects(
                 row
             },
         )
-        .collect()
+        .collect())
 }

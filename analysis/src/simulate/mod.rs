@@ -248,6 +248,17 @@ fn finite_sample(t: f64, y: &[f64]) -> Result<(), SimulateError> {
     }
 }
 
+impl SimSettings {
+    /// Checks `dt` in [1e-9, 1] s and `stride >= 1` (the step counts they imply are checked
+    /// against the phases by [`simulate_from`]).
+    pub fn validate(&self) -> Result<(), SimulateError> {
+        positive("dt", self.dt)?;
+        crate::check::within("dt", self.dt, crate::check::Range { lo: 1e-9, hi: 1.0 })?;
+        positive("stride", self.stride as f64)?;
+        Ok(())
+    }
+}
+
 /// Whole number of steps in `x` (within 1e-9 relative), if it is one.
 fn steps_in(x: f64, dt: f64) -> Option<usize> {
     let n = (x / dt).round();
@@ -318,9 +329,8 @@ pub fn simulate_from(
     history: History,
     settings: &SimSettings,
 ) -> Result<Trajectory, SimulateError> {
-    let dt = positive("dt", settings.dt)?;
-    crate::check::within("dt", dt, crate::check::Range { lo: 1e-9, hi: 1.0 })?;
-    positive("stride", settings.stride as f64)?;
+    settings.validate()?;
+    let dt = settings.dt;
     let n = phases.first().map_or(0, |p| p.b.len());
     let mut ends = Vec::with_capacity(phases.len());
     let mut prev = 0usize;
