@@ -4,10 +4,12 @@ negatives, 1e308, subnormals, huge counts, mixed with sane values.
 Invariants: a call returns or raises ``ValueError`` with one line (never another exception, a
 crash or a hang: each call ends within 20 s); what it returns holds only finite numbers where
 numbers are promised (roots, trajectories, design gains, Monte Carlo quantiles). Derandomised
-(the same corpus every run) and bounded so that it runs in CI in well under a minute.
+(the same corpus every run) and bounded so that it runs in CI in well under a minute:
+40 examples per call, ``DRTK_HOSTILE_EXAMPLES=800`` for the full corpus.
 """
 
 import math
+import os
 import time
 
 import numpy as np
@@ -19,7 +21,7 @@ import drtk
 HOSTILE = [math.nan, math.inf, -math.inf, 0.0, -0.0, -1.0, 1e308, -1e308, 1e-320, 1e5, 2.0**64]
 
 SETTINGS = settings(
-    max_examples=40,
+    max_examples=int(os.environ.get("DRTK_HOSTILE_EXAMPLES", "40")),
     deadline=None,
     derandomize=True,
     suppress_health_check=[HealthCheck.too_slow],
