@@ -18,6 +18,8 @@
 //! - [`boundary`]: the boundary curve of the stability region Gamma, `(b1(w), b2(w))` (9), and
 //!   its end frequency `w_hat` (7).
 //! - [`design`]: Theorem 1 admissibility (6)/(8) and the paper's tuning algorithm (section 4).
+//! - [`laws`]: the acceleration and distributed-delay resonators, tuned and certified branch by
+//!   branch (section 15).
 //! - [`absorption`]: a DR on a multi-DOF structure, collocated or not: the absorption
 //!   identity, every gain and delay branch, certified stability, frequency responses.
 //! - [`admissible`]: maps of the admissible design space: Theorem 1 against the computed
@@ -40,6 +42,7 @@ pub mod design;
 mod error;
 pub mod identify;
 pub mod interrupt;
+pub mod laws;
 pub mod linalg;
 pub mod model;
 pub mod parameter;

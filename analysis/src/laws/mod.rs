@@ -1,0 +1,180 @@
+//! The delayed resonator's other laws (`docs/theory.md` section 15): Olgac's acceleration
+//! feedback `u = g x''(t - tau)`, whose closed loop is neutral, and the distributed-delay law
+//! `u = (g / T) (x'(t - tau) - x'(t - tau - T))` of Vyhlidal and Pilbauer, the acceleration
+//! averaged over a window `T`, whose loop is retarded.
+//!
+//! Both are `u = g K(s) e^{-s tau} x` with a kernel `K` (`s^2`, or `s (1 - e^{-s T}) / T`), so
+//! one closed form tunes both ([`tune`]) and one certification ([`design_law`]) checks every
+//! delay branch `tau + 2 pi l / wd`. The paper's position-velocity law is [`crate::design`].
+
+mod certify;
+mod tuning;
+
+pub use certify::{BranchVerdict, LawBranch, LawDesign, LawDesignStatus, design_law};
+pub use tuning::{MAX_LAW_BRANCHES, tune};
+
+use crate::Complex64;
+use crate::check::{DELAY, GAIN, ParameterError, Range, positive, within};
+use crate::plant::Plant;
+use crate::quasipoly::{QuasipolyError, Quasipolynomial};
+use serde::{Deserialize, Serialize};
+
+/// Which law, with what it needs besides `g` and `tau` (the distributed law's window).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "law", rename_all = "kebab-case")]
+pub enum LawSpec {
+    /// `u = g x''(t - tau)`.
+    Acceleration,
+    /// `u = (g / T) (x'(t - tau) - x'(t - tau - T))`.
+    Distributed {
+        /// The averaging window `T`, s (1e-6 to 1e3).
+        window: f64,
+    },
+}
+
+impl LawSpec {
+    /// Checks the window of the distributed law (finite, in `[1e-6, 1e3]` s).
+    pub fn validate(&self) -> Result<(), ParameterError> {
+        if let Self::Distributed { window } = *self {
+            positive("window", window)?;
+            within("window", window, DELAY)?;
+        }
+        Ok(())
+    }
+
+    /// `K(s)`: `s^2` or `s (1 - e^{-s T}) / T`.
+    pub fn kernel(&self, s: Complex64) -> Complex64 {
+        match *self {
+            Self::Acceleration => s * s,
+            Self::Distributed { window } => {
+                // (1 - e^{-sT}) / T = -expm1(-sT) / T, kept accurate for |s T| small
+                let x = -s * window;
+                let one_minus = if x.norm() < 1e-3 {
+                    // -(x + x^2/2 + x^3/6 + x^4/24), error below |x|^5 / 100
+                    -(x * (1.0 + x * (0.5 + x * (1.0 / 6.0 + x / 24.0))))
+                } else {
+                    1.0 - x.exp()
+                };
+                s * one_minus / window
+            }
+        }
+    }
+
+    /// The law's name as written in files and flags.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Acceleration => "acceleration",
+            Self::Distributed { .. } => "distributed",
+        }
+    }
+}
+
+/// A tuned law: the spec with its gain and delay.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Law {
+    /// Which law (and the window).
+    #[serde(flatten)]
+    pub spec: LawSpec,
+    /// The gain `g`: kg for the acceleration law (N per m/s^2), and for the distributed law
+    /// (N per m/s^2 of averaged acceleration).
+    pub g: f64,
+    /// The delay `tau`, s.
+    pub tau: f64,
+}
+
+impl Law {
+    /// Checks the spec, `|g| <= 1e12` finite and `tau` in `[0, 1e3]` s.
+    pub fn validate(&self) -> Result<(), ParameterError> {
+        self.spec.validate()?;
+        within("g", self.g.abs(), GAIN)?;
+        within("tau", self.tau, Range { lo: 0.0, hi: 1e3 })?;
+        Ok(())
+    }
+
+    /// The feedback `G(s) = g K(s) e^{-s tau}`: `u = G(s) x`.
+    pub fn transfer(&self, s: Complex64) -> Complex64 {
+        self.g * self.spec.kernel(s) * (-s * self.tau).exp()
+    }
+
+    /// The closed loop's characteristic quasipolynomial `(m s^2 + c s + k - G(s)) / m`
+    /// (`docs/theory.md` (40)): neutral for the acceleration law, retarded for the distributed
+    /// one.
+    pub fn characteristic(&self, plant: &Plant) -> Result<Quasipolynomial, QuasipolyError> {
+        let Plant { m, c, k } = *plant;
+        let own = vec![k / m, c / m, 1.0];
+        match self.spec {
+            LawSpec::Acceleration => {
+                Quasipolynomial::new(vec![0.0, self.tau], vec![own, vec![0.0, 0.0, -self.g / m]])
+            }
+            LawSpec::Distributed { window } => {
+                let b = self.g / (m * window);
+                Quasipolynomial::new(
+                    vec![0.0, self.tau, self.tau + window],
+                    vec![own, vec![0.0, -b], vec![0.0, b]],
+                )
+            }
+        }
+    }
+
+    /// The acceleration law's difference operator `1 - (g / m) e^{-s tau}`: its roots, and the
+    /// chain of the loop's roots they attract, have the real part `ln(|g| / m) / tau`
+    /// (`docs/theory.md` (42)). `None` for the retarded distributed law.
+    pub fn chain_abscissa(&self, plant: &Plant) -> Option<f64> {
+        match self.spec {
+            LawSpec::Acceleration if self.tau > 0.0 => {
+                Some((self.g.abs() / plant.m).ln() / self.tau)
+            }
+            _ => None,
+        }
+    }
+
+    /// Strongly stable: the difference operator's roots are in the open left half-plane, so
+    /// arbitrarily small delay changes cannot push infinitely many roots right (`|g| < m` for
+    /// the acceleration law; always for the retarded distributed law).
+    pub fn strongly_stable(&self, plant: &Plant) -> bool {
+        match self.spec {
+            LawSpec::Acceleration => self.g.abs() < plant.m,
+            LawSpec::Distributed { .. } => true,
+        }
+    }
+}
+
+/// The lowest frequency at which the acceleration law is strongly stable:
+/// `|g| = |m w^2 - k - i c w| / w^2 < m` holds exactly for `w > k / sqrt(2 m k - c^2)`
+/// (`docs/theory.md` (43)); `None` where `c^2 >= 2 m k` (never).
+pub fn acceleration_min_frequency(plant: &Plant) -> Option<f64> {
+    let Plant { m, c, k } = *plant;
+    let d = 2.0 * m * k - c * c;
+    (d > 0.0).then(|| k / d.sqrt())
+}
+
+/// Why a law cannot be tuned or certified.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LawError {
+    /// A plant, frequency or law parameter broke its bound.
+    #[error(transparent)]
+    Parameter(#[from] ParameterError),
+    /// The law's kernel vanishes at `i wd` (the window holds whole periods: `wd T = 2 pi j`),
+    /// so no gain puts a root there.
+    #[error(
+        "the distributed law cannot act at wd = {wd} rad/s: its window T = {window} s holds a whole number of periods (wd T = 2 pi j), where the averaged acceleration vanishes; choose another window"
+    )]
+    KernelVanishes {
+        /// The frequency.
+        wd: f64,
+        /// The window.
+        window: f64,
+    },
+    /// `m s^2 + c s + k` vanishes at `i wd` (an undamped plant at its own frequency): the pair
+    /// is already there and the gain would be 0.
+    #[error(
+        "the plant alone has the pair +-i wd (c = 0 and wd = sqrt(k/m)): no feedback is needed"
+    )]
+    AlreadyResonant,
+    /// A closed loop's quasipolynomial could not be built.
+    #[error(transparent)]
+    Quasipoly(#[from] QuasipolyError),
+    /// A root computation could not start.
+    #[error(transparent)]
+    Roots(#[from] crate::roots::RootError),
+}

@@ -1,0 +1,202 @@
+//! The acceleration and distributed-delay resonators on Table I's plant against
+//! data/reference/laws.json (scripts/reference_laws.py: the closed form at 40 digits, the roots
+//! by grid minima and mpmath.findroot, counted by mpmath.quad), and the laws' closed forms.
+
+mod common;
+
+use analysis::laws::{
+    BranchVerdict, Law, LawDesignStatus, LawError, LawSpec, acceleration_min_frequency, design_law,
+    tune,
+};
+use analysis::roots::{Region, RootSettings, Status, find_roots};
+use common::*;
+use serde_json::Value;
+
+fn spec(case: &Value) -> LawSpec {
+    match case["law"].as_str().unwrap() {
+        "acceleration" => LawSpec::Acceleration,
+        _ => LawSpec::Distributed {
+            window: num(&case["window"]),
+        },
+    }
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1.0)
+}
+
+fn cases() -> Vec<Value> {
+    reference_json("laws.json")["cases"]
+        .as_array()
+        .unwrap()
+        .clone()
+}
+
+#[test]
+fn tuning_and_the_chain_match_the_40_digit_reference() {
+    let plant = table_one();
+    for case in cases() {
+        let wd = num(&case["wd"]);
+        let laws = tune(&plant, spec(&case), wd, 3).unwrap();
+        let name = format!("{} at {wd}", case["law"]);
+        assert!(
+            rel(laws[0].g, num(&case["g"])) < 1e-12,
+            "{name}: g {}",
+            laws[0].g
+        );
+        assert!(
+            rel(laws[0].tau, num(&case["tau"])) < 1e-12,
+            "{name}: tau {}",
+            laws[0].tau
+        );
+        // the branches: the same gain, delays 2 pi / wd apart
+        for (l, law) in laws.iter().enumerate() {
+            assert_eq!(law.g.to_bits(), laws[0].g.to_bits());
+            let want = num(&case["tau"]) + 2.0 * std::f64::consts::PI * l as f64 / wd;
+            assert!(rel(law.tau, want) < 1e-12, "{name}: branch {l}");
+        }
+        if let Some(chain) = case.get("chain_abscissa") {
+            let got = laws[0].chain_abscissa(&plant).unwrap();
+            assert!(rel(got, num(chain)) < 1e-12, "{name}: chain {got}");
+        }
+    }
+    let reference = reference_json("laws.json");
+    let w_min = acceleration_min_frequency(&plant).unwrap();
+    assert!(rel(w_min, num(&reference["min_frequency"])) < 1e-12);
+}
+
+#[test]
+fn designs_are_certified_resonators_with_the_reference_roots() {
+    let plant = table_one();
+    let settings = RootSettings::default();
+    for case in cases() {
+        let wd = num(&case["wd"]);
+        let name = format!("{} at {wd}", case["law"]);
+        let d = design_law(&plant, spec(&case), wd, 3, &settings).unwrap();
+        assert_eq!(d.status, LawDesignStatus::Verified, "{name}");
+        // the smallest delay is a resonator here: branch 0
+        assert_eq!(d.chosen, 0, "{name}");
+        assert!(rel(d.law.tau, num(&case["tau"])) < 1e-12, "{name}");
+        assert!(d.strongly_stable);
+        let b = d.design();
+        assert_eq!(b.verdict, BranchVerdict::Resonator);
+        assert_eq!(b.status, Some(Status::Verified));
+        // the designed pair on the axis to 1e-12 relative, inside its enclosure
+        let pair = b.pair.unwrap();
+        assert!(pair.re.abs() <= 1e-12 * wd, "{name}: Re {}", pair.re);
+        assert!((pair.im - wd).abs() <= 1e-12 * wd, "{name}: Im {}", pair.im);
+        assert!(pair.radius > 0.0 && pair.radius < 1e-9);
+        // the reference's roots of the rectangle, to 1e-9 relative, and their number
+        let q = d.law.characteristic(&plant).unwrap();
+        let r = case["region"].as_array().unwrap();
+        let region = Region::new(num(&r[0]), num(&r[1]), num(&r[2]), num(&r[3])).unwrap();
+        let report = find_roots(&q, &region, &settings).unwrap();
+        assert_eq!(report.status, Status::Verified, "{name}");
+        let mirrored: usize = report
+            .roots
+            .iter()
+            .filter(|x| !x.conjugate)
+            .map(|x| if x.im > 0.0 { 2 } else { 1 } * x.multiplicity)
+            .sum();
+        assert_eq!(
+            mirrored,
+            case["count_mirrored"].as_u64().unwrap() as usize,
+            "{name}"
+        );
+        for want in case["roots"].as_array().unwrap() {
+            let w = analysis::Complex64::new(num(&want[0]), num(&want[1]));
+            let nearest = report
+                .roots
+                .iter()
+                .map(|x| (x.s() - w).norm() / w.norm().max(1.0))
+                .fold(f64::INFINITY, f64::min);
+            assert!(nearest < 1e-9, "{name}: root {w} off by {nearest}");
+        }
+        // the decay margin is the rightmost other root of the reference (when above sigma)
+        let others: Vec<f64> = case["roots"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| num(&x[0]))
+            .filter(|&re| re < -1e-9)
+            .collect();
+        let rightmost_other = others.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        match d.decay_margin {
+            Some(m) => assert!(rel(-m, rightmost_other) < 1e-9, "{name}: {m}"),
+            // none above the floor: the reference's are all below it
+            None => assert!(rightmost_other < b.sigma, "{name}: {rightmost_other}"),
+        }
+    }
+}
+
+#[test]
+fn the_acceleration_law_below_its_minimum_frequency_is_not_strongly_stable() {
+    let plant = table_one();
+    let w_min = acceleration_min_frequency(&plant).unwrap();
+    // |g| = m exactly at the minimum frequency (docs/theory.md (43))
+    let at = tune(&plant, LawSpec::Acceleration, w_min, 1).unwrap()[0];
+    assert!(rel(at.g, plant.m) < 1e-12, "{}", at.g);
+    for (wd, strong) in [(0.99 * w_min, false), (1.01 * w_min, true)] {
+        let law = tune(&plant, LawSpec::Acceleration, wd, 1).unwrap()[0];
+        assert_eq!(law.strongly_stable(&plant), strong, "wd = {wd}");
+    }
+    let d = design_law(
+        &plant,
+        LawSpec::Acceleration,
+        5.0,
+        4,
+        &RootSettings::default(),
+    )
+    .unwrap();
+    assert_eq!(d.status, LawDesignStatus::NotStronglyStable);
+    assert_eq!(d.status.name(), "not_strongly_stable");
+    assert!(!d.strongly_stable);
+    assert!(rel(d.min_frequency.unwrap(), w_min) < 1e-15);
+    // the chain is right of the axis: ln(|g| / m) > 0
+    assert!(d.chain_abscissa.unwrap() > 0.0);
+    assert!(
+        d.branches
+            .iter()
+            .all(|b| b.verdict == BranchVerdict::NotStronglyStable && b.status.is_none())
+    );
+}
+
+#[test]
+fn the_window_holding_whole_periods_and_bad_inputs_are_refused() {
+    let plant = table_one();
+    let wd = 13.823;
+    let whole = LawSpec::Distributed {
+        window: 2.0 * std::f64::consts::PI / wd,
+    };
+    assert!(matches!(
+        tune(&plant, whole, wd, 1),
+        Err(LawError::KernelVanishes { .. })
+    ));
+    let e = |spec: LawSpec, wd: f64, branches: usize| {
+        tune(&plant, spec, wd, branches).unwrap_err().to_string()
+    };
+    assert!(e(LawSpec::Distributed { window: f64::NAN }, wd, 1).contains("window"));
+    assert!(e(LawSpec::Distributed { window: 0.0 }, wd, 1).contains("window"));
+    assert!(e(LawSpec::Acceleration, f64::INFINITY, 1).contains("wd"));
+    assert!(e(LawSpec::Acceleration, -1.0, 1).contains("wd"));
+    assert!(e(LawSpec::Acceleration, wd, 0).contains("branches"));
+    assert!(e(LawSpec::Acceleration, wd, 101).contains("branches = 101: must be <= 100"));
+}
+
+#[test]
+fn the_window_tends_to_the_acceleration_law() {
+    // (g / T)(x'(t - tau) - x'(t - tau - T)) -> g x''(t - tau - T/2) as T -> 0: the tuned
+    // gain tends to the acceleration law's, and tau + T/2 to its delay, with an O(T^2) error
+    let plant = table_one();
+    let wd = 16.537;
+    let acc = tune(&plant, LawSpec::Acceleration, wd, 1).unwrap()[0];
+    let mut previous = f64::INFINITY;
+    for window in [1e-2, 1e-3, 1e-4] {
+        let d: Law = tune(&plant, LawSpec::Distributed { window }, wd, 1).unwrap()[0];
+        let err = rel(d.g, acc.g).max(rel(d.tau + window / 2.0, acc.tau));
+        // sinc(wd T / 2) = 1 - (wd T)^2 / 24: the gain's error is that, to first order
+        assert!(err < (wd * window).powi(2) / 10.0, "T = {window}: {err}");
+        assert!(err < previous / 50.0);
+        previous = err;
+    }
+}
