@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Independent 40-digit reference for the acceleration and distributed-delay resonators
-(docs/theory.md section 15) on the paper's Table I plant.
+(docs/theory.md section 14) on the paper's Table I plant.
 
 For each law and frequency: the tuned gain and smallest delay from the closed form at 40 digits,
 the acceleration law's neutral chain ln(g/m)/tau and its minimum frequency k/sqrt(2mk - c^2),
@@ -99,7 +99,7 @@ CASES = [
 ]
 
 out = {
-    "what": "the acceleration and distributed-delay resonators on Table I's plant (docs/theory.md section 15), from scripts/reference_laws.py (mpmath at 40 digits, independent of drtk)",
+    "what": "the acceleration and distributed-delay resonators on Table I's plant (docs/theory.md section 14), from scripts/reference_laws.py (mpmath at 40 digits, independent of drtk)",
     "plant": {"m": "1.861", "c": "2.495", "k": "355.6"},
     "min_frequency": mp.nstr(K / mp.sqrt(2 * M * K - C * C), 30),
     "cases": [],

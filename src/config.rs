@@ -34,6 +34,13 @@ pub struct DesignConfig {
     pub wd: Option<OneOrMany>,
     /// `"minimal"` or kd in N s/m.
     pub virtual_damping: Option<KdConfig>,
+    /// The law: `position-velocity` (the paper's, default), `acceleration` or `distributed`
+    /// (docs/theory.md section 14).
+    pub law: Option<crate::inputs::LawArg>,
+    /// The distributed law's averaging window, s.
+    pub window: Option<f64>,
+    /// Delay branches certified for the acceleration and distributed laws (default 5).
+    pub branches: Option<usize>,
 }
 
 /// A number or a list of numbers.

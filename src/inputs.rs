@@ -9,6 +9,37 @@ use anyhow::{Context, anyhow};
 use clap::Args;
 use std::path::PathBuf;
 
+/// The law flag and `[design] law`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LawArg {
+    /// `u = g y(t - tau)` (structures).
+    Position,
+    /// `u = -(g1 y(t - h) + g2 y'(t - h)) - kd y'(t)`, the paper's.
+    PositionVelocity,
+    /// `u = g x''(t - tau)`.
+    Acceleration,
+    /// `u = (g / T) (x'(t - tau) - x'(t - tau - T))`.
+    Distributed,
+}
+
+impl LawArg {
+    /// The name as written in flags and files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Position => "position",
+            Self::PositionVelocity => "position-velocity",
+            Self::Acceleration => "acceleration",
+            Self::Distributed => "distributed",
+        }
+    }
+}
+
+/// `flag`, else `file`, else the error "missing WHAT".
+fn pick(flag: Option<f64>, file: Option<f64>, what: &str) -> anyhow::Result<f64> {
+    flag.or(file).ok_or_else(|| anyhow!("missing {what}"))
+}
+
 /// Flags shared by every command that designs a DR (`design`, and later `roots --design`,
 /// `sensitivity`).
 #[derive(Debug, Clone, Default, Args)]
@@ -51,12 +82,21 @@ impl DesignArgs {
     /// The plant, delay and virtual damping, flags over `config`: everything of a design but
     /// its frequency (what the boundary of Gamma depends on).
     pub fn loop_in(&self, config: &Config) -> anyhow::Result<(Plant, f64, VirtualDamping)> {
-        let plant_cfg = config.plant;
+        let plant = self.plant_in(config)?;
         let design_cfg = config.design.clone().unwrap_or_default();
-        let pick = |flag: Option<f64>, file: Option<f64>, what: &str| {
-            flag.or(file).ok_or_else(|| anyhow!("missing {what}"))
+        let h = pick(self.h, design_cfg.h, "--h (or [design] h in --config)")?;
+        let virtual_damping = match (self.kd, design_cfg.virtual_damping) {
+            (Some(kd), _) => VirtualDamping::Given(kd),
+            (None, Some(k)) => k.into(),
+            (None, None) => VirtualDamping::Minimal,
         };
-        let plant = Plant {
+        Ok((plant, h, virtual_damping))
+    }
+
+    /// The plant, flags over `config` (validated by the analysis that takes it).
+    pub fn plant_in(&self, config: &Config) -> anyhow::Result<Plant> {
+        let plant_cfg = config.plant;
+        Ok(Plant {
             m: pick(
                 self.m,
                 plant_cfg.map(|p| p.m),
@@ -72,19 +112,11 @@ impl DesignArgs {
                 plant_cfg.map(|p| p.k),
                 "--k (or [plant] k in --config)",
             )?,
-        };
-        let h = pick(self.h, design_cfg.h, "--h (or [design] h in --config)")?;
-        let virtual_damping = match (self.kd, design_cfg.virtual_damping) {
-            (Some(kd), _) => VirtualDamping::Given(kd),
-            (None, Some(k)) => k.into(),
-            (None, None) => VirtualDamping::Minimal,
-        };
-        Ok((plant, h, virtual_damping))
+        })
     }
 
-    /// The plant and the design inputs (one per frequency), flags over `config`.
-    pub fn resolve_in(&self, config: &Config) -> anyhow::Result<(Plant, Vec<DesignInput>)> {
-        let (plant, h, virtual_damping) = self.loop_in(config)?;
+    /// The design frequencies: `--wd`, or `[design] wd` (one or a list).
+    pub fn frequencies_in(&self, config: &Config) -> anyhow::Result<Vec<f64>> {
         let wds = match (self.wd, config.design.as_ref().and_then(|d| d.wd.as_ref())) {
             (Some(wd), _) => vec![wd],
             (None, Some(list)) => list.values(),
@@ -95,6 +127,13 @@ impl DesignArgs {
                 "[design] wd is an empty list: give at least one frequency"
             ));
         }
+        Ok(wds)
+    }
+
+    /// The plant and the design inputs (one per frequency), flags over `config`.
+    pub fn resolve_in(&self, config: &Config) -> anyhow::Result<(Plant, Vec<DesignInput>)> {
+        let (plant, h, virtual_damping) = self.loop_in(config)?;
+        let wds = self.frequencies_in(config)?;
         let inputs = wds
             .into_iter()
             .map(|wd| DesignInput {

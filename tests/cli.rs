@@ -1222,3 +1222,123 @@ fn map_sampled_adds_the_implemented_loops_columns() {
         );
     }
 }
+
+/// `[plant]` of data/reference/laws.json's case `law` at `wd`.
+fn laws_case(law: &str, wd: &str) -> Value {
+    let text = std::fs::read_to_string(common::repo_path("data/reference/laws.json")).unwrap();
+    let all: Value = serde_json::from_str(&text).unwrap();
+    all["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["law"] == law && c["wd"] == wd)
+        .unwrap()
+        .clone()
+}
+
+#[test]
+fn design_with_the_other_laws_matches_the_reference_and_says_where_they_fail() {
+    let num = |v: &Value| -> f64 { v.as_str().unwrap().parse().unwrap() };
+    let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+    for (law, extra, wd) in [
+        ("acceleration", None, "13.823"),
+        ("acceleration", None, "16.537"),
+        ("distributed", Some("0.05"), "13.823"),
+    ] {
+        let mut args = table_one("design", &["--law", law, "--wd", wd, "--json"]);
+        if let Some(w) = extra {
+            args.extend(["--window", w]);
+        }
+        let v = ok_json(&drtk(&args));
+        let want = laws_case(law, wd);
+        assert_eq!(v["status"], "verified", "{law} {wd}");
+        assert!(rel(v["law"]["g"].as_f64().unwrap(), num(&want["g"])) < 1e-12);
+        assert!(rel(v["law"]["tau"].as_f64().unwrap(), num(&want["tau"])) < 1e-12);
+        assert_eq!(v["law"]["law"], law);
+        let b = &v["branches"][0];
+        assert_eq!(b["verdict"], "resonator");
+        assert!(b["pair"]["re"].as_f64().unwrap().abs() < 1e-12);
+    }
+    // from the parameter file's [design] law and window, both frequencies, the table
+    let dir = common::tmp("laws-config");
+    let cfg = dir.join("laws.toml");
+    std::fs::write(
+        &cfg,
+        "[plant]\nm = 1.861\nc = 2.495\nk = 355.6\n[design]\nwd = [13.823, 16.537]\nlaw = \"distributed\"\nwindow = 0.05\nbranches = 2\n",
+    )
+    .unwrap();
+    let text = common::ok(&drtk(&["design", "--config", cfg.to_str().unwrap()]));
+    assert_eq!(text.matches("status: verified").count(), 2, "{text}");
+    assert!(text.contains("averaging window"), "{text}");
+    // below the minimum frequency: not strongly stable, exit 1, never verified
+    let out = drtk(&table_one(
+        "design",
+        &["--law", "acceleration", "--wd", "5", "--json"],
+    ));
+    assert_eq!(out.status.code(), Some(1));
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["status"], "not_strongly_stable");
+    assert!((v["min_frequency"].as_f64().unwrap() - 9.797525678).abs() < 1e-8);
+    // what each law does not take
+    let base = table_one("design", &["--wd", "13.823"]);
+    let args = |rest: &[&'static str]| -> Vec<&str> {
+        let mut a = base.clone();
+        a.extend_from_slice(rest);
+        a
+    };
+    assert_usage_error(&args(&["--law", "distributed"]), &["missing --window"]);
+    assert_usage_error(
+        &args(&["--law", "acceleration", "--h", "0.012"]),
+        &["--h", "position-velocity"],
+    );
+    assert_usage_error(
+        &args(&["--law", "acceleration", "--window", "0.1"]),
+        &["--window", "distributed"],
+    );
+    assert_usage_error(
+        &args(&["--h", "0.012", "--window", "0.1"]),
+        &["--window", "acceleration and distributed"],
+    );
+    assert_usage_error(
+        &args(&["--law", "distributed", "--window", "nan"]),
+        &["window"],
+    );
+    assert_usage_error(
+        &args(&["--law", "acceleration", "--branches", "101"]),
+        &["branches = 101"],
+    );
+    assert_usage_error(&args(&["--law", "position"]), &["--structure"]);
+    // a window of whole periods cannot act at wd: 2 pi / 13.823
+    assert_usage_error(
+        &args(&["--law", "distributed", "--window", "0.45454570695070434"]),
+        &["whole number of periods"],
+    );
+    // a window just off whole periods asks for a huge gain: its branches are not certified
+    let out = drtk(&args(&[
+        "--law",
+        "distributed",
+        "--window",
+        "0.4545",
+        "--json",
+    ]));
+    assert_eq!(out.status.code(), Some(1));
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["status"], "not_certified");
+    assert_eq!(v["branches"][0]["verdict"], "unstable");
+    assert!(
+        v["branches"][1]["reason"]
+            .as_str()
+            .unwrap()
+            .contains("grid")
+    );
+    assert_usage_error(
+        &[
+            "design",
+            "--structure",
+            "data/structures/three_carts.toml",
+            "--law",
+            "acceleration",
+        ],
+        &["single mass"],
+    );
+}

@@ -39,7 +39,7 @@ struct Template {
     sane: &'static [&'static str],
 }
 
-const TEMPLATES: [Template; 19] = [
+const TEMPLATES: [Template; 21] = [
     Template {
         args: &[
             "design", "--m", "{}", "--c", "{}", "--k", "{}", "--h", "{}", "--wd", "{}", "--kd",
@@ -307,6 +307,42 @@ const TEMPLATES: [Template; 19] = [
             "--json",
         ],
         sane: &["28"],
+    },
+    Template {
+        args: &[
+            "design",
+            "--m",
+            "{}",
+            "--c",
+            "{}",
+            "--k",
+            "{}",
+            "--wd",
+            "{}",
+            "--law",
+            "acceleration",
+            "--branches",
+            "{}",
+            "--json",
+        ],
+        sane: &["1.861", "2.495", "355.6", "13.823", "3"],
+    },
+    Template {
+        args: &[
+            "design",
+            "--config",
+            "data/paper.toml",
+            "--wd",
+            "{}",
+            "--law",
+            "distributed",
+            "--window",
+            "{}",
+            "--branches",
+            "{}",
+            "--json",
+        ],
+        sane: &["16.537", "0.05", "2"],
     },
 ];
 

@@ -19,7 +19,7 @@
 //!   its end frequency `w_hat` (7).
 //! - [`design`]: Theorem 1 admissibility (6)/(8) and the paper's tuning algorithm (section 4).
 //! - [`laws`]: the acceleration and distributed-delay resonators, tuned and certified branch by
-//!   branch (section 15).
+//!   branch (section 14).
 //! - [`absorption`]: a DR on a multi-DOF structure, collocated or not: the absorption
 //!   identity, every gain and delay branch, certified stability, frequency responses.
 //! - [`admissible`]: maps of the admissible design space: Theorem 1 against the computed

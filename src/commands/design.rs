@@ -1,9 +1,11 @@
 //! `drtk design`: the tuning algorithm for one plant, one delay and one or more frequencies.
 
-use crate::inputs::DesignArgs;
+use crate::inputs::{DesignArgs, LawArg};
 use crate::report::{Table, sig};
 use analysis::design::Design;
-use anyhow::anyhow;
+use analysis::laws::{LawDesign, LawDesignStatus, LawSpec, design_law};
+use analysis::roots::RootSettings;
+use anyhow::{Context, anyhow};
 use clap::Args;
 use std::path::PathBuf;
 
@@ -40,7 +42,31 @@ pub fn run(cmd: &DesignCommand) -> anyhow::Result<bool> {
         }
         return crate::commands::structure::run(path, &cmd.structure, a.h, a.kd, cmd.json);
     }
-    let designs = cmd.design.designs()?;
+    let config = cmd.design.config_or(crate::config::Config::default)?;
+    let file_law = config.design.as_ref().and_then(|d| d.law);
+    match cmd.structure.law.or(file_law) {
+        Some(law @ (LawArg::Acceleration | LawArg::Distributed)) => {
+            return run_law(cmd, &config, law);
+        }
+        Some(LawArg::Position) => {
+            return Err(anyhow!(
+                "--law position designs on a structure: give --structure FILE"
+            ));
+        }
+        _ => {}
+    }
+    if let Some(flag) = [
+        ("--branches", cmd.structure.branches.is_some()),
+        ("--window", cmd.structure.window.is_some()),
+    ]
+    .iter()
+    .find_map(|(f, given)| given.then_some(f))
+    {
+        return Err(anyhow!(
+            "{flag} belongs to the acceleration and distributed laws (--law acceleration or distributed)"
+        ));
+    }
+    let designs = cmd.design.designs_in(&config)?;
     for d in &designs {
         if cmd.json {
             println!("{}", serde_json::to_string(d)?);
@@ -57,6 +83,146 @@ pub fn run(cmd: &DesignCommand) -> anyhow::Result<bool> {
         crate::io::write_quasipolynomial(path, &d.quasipolynomial())?;
     }
     Ok(true)
+}
+
+/// `drtk design --law acceleration|distributed`: every frequency's design (docs/theory.md
+/// section 14); true when every one is a verified resonator.
+fn run_law(
+    cmd: &DesignCommand,
+    config: &crate::config::Config,
+    law: LawArg,
+) -> anyhow::Result<bool> {
+    let a = &cmd.design;
+    if a.h.is_some() || a.kd.is_some() || a.outside_theorem {
+        return Err(anyhow!(
+            "--h, --kd and --outside-theorem belong to the position-velocity law: the {} law's delay comes from the tuning",
+            law.name()
+        ));
+    }
+    let file = config.design.clone().unwrap_or_default();
+    let spec = match law {
+        LawArg::Distributed => LawSpec::Distributed {
+            window: cmd.structure.window.or(file.window).ok_or_else(|| {
+                anyhow!("missing --window (or [design] window in --config): the distributed law's averaging window, s")
+            })?,
+        },
+        _ => {
+            if cmd.structure.window.is_some() {
+                return Err(anyhow!("--window belongs to the distributed law"));
+            }
+            LawSpec::Acceleration
+        }
+    };
+    let plant = a.plant_in(config)?;
+    let branches = cmd
+        .structure
+        .branches
+        .or(file.branches)
+        .unwrap_or(analysis::absorption::DEFAULT_BRANCHES);
+    let designs = a
+        .frequencies_in(config)?
+        .into_iter()
+        .map(|wd| {
+            design_law(&plant, spec, wd, branches, &RootSettings::default())
+                .with_context(|| format!("{} law for wd = {wd}", law.name()))
+        })
+        .collect::<anyhow::Result<Vec<LawDesign>>>()?;
+    for d in &designs {
+        if cmd.json {
+            println!("{}", serde_json::to_string(d)?);
+        } else {
+            print!("{}", render_law(d));
+        }
+    }
+    if let Some(path) = &cmd.qp_out {
+        let [d] = designs.as_slice() else {
+            return Err(anyhow!(
+                "--qp-out writes one quasipolynomial: give a single --wd"
+            ));
+        };
+        crate::io::write_quasipolynomial(path, &d.law.characteristic(&plant)?)?;
+    }
+    Ok(designs
+        .iter()
+        .all(|d| d.status == LawDesignStatus::Verified))
+}
+
+/// A law design as readable tables: the chosen law, then every branch.
+pub fn render_law(d: &LawDesign) -> String {
+    let mut t = Table::new(&["quantity", "value", "unit", "meaning"]).right(&[1]);
+    let mut row = |q: &str, v: f64, unit: &str, meaning: &str| {
+        t.row(vec![q.into(), sig(v, 10), unit.into(), meaning.into()]);
+    };
+    let p = d.plant;
+    row("m", p.m, "kg", "mass");
+    row("c", p.c, "N s/m", "damping");
+    row("k", p.k, "N/m", "stiffness");
+    row("wd", d.wd, "rad/s", "designed frequency");
+    if let LawSpec::Distributed { window } = d.law.spec {
+        row("T", window, "s", "averaging window");
+    }
+    row("g", d.law.g, "kg", "gain, (41)");
+    row("tau", d.law.tau, "s", "delay of the chosen branch, (41)");
+    if let Some(c) = d.chain_abscissa {
+        row("chain", c, "1/s", "neutral chain ln(|g|/m)/tau, (42)");
+    }
+    if let Some(w) = d.min_frequency {
+        row("w_min", w, "rad/s", "strongly stable above, (43)");
+    }
+    let law = d.law.spec.name();
+    let mut out = format!(
+        "DR with the {law} law for wd = {} rad/s (docs/theory.md section 14)\n\n{}",
+        d.wd,
+        t.render()
+    );
+    let mut b = Table::new(&[
+        "branch",
+        "tau (s)",
+        "Re of the pair",
+        "decay margin (1/s)",
+        "roots",
+        "verdict",
+    ])
+    .right(&[0, 1, 2, 3]);
+    for br in &d.branches {
+        b.row(vec![
+            br.l.to_string(),
+            sig(br.law.tau, 8),
+            br.pair.map_or("-".into(), |r| sig(r.re, 3)),
+            match (br.decay_margin, &br.status) {
+                (Some(m), _) => sig(m, 6),
+                (None, Some(_)) => format!("> {}", sig(-br.sigma, 4)),
+                (None, None) => "-".into(),
+            },
+            br.status
+                .as_ref()
+                .map_or("not computed".into(), |s| s.name().to_string()),
+            br.verdict.name().into(),
+        ]);
+    }
+    out.push('\n');
+    out.push_str(&b.render());
+    let why = match d.status {
+        LawDesignStatus::Verified => format!(
+            "branch {} chosen: the smallest delay that is a certified resonator",
+            d.chosen
+        ),
+        LawDesignStatus::NotStronglyStable => format!(
+            "|g| >= m: the neutral chain is not left of the axis{}; not a delayed resonator",
+            d.min_frequency.map_or(String::new(), |w| format!(
+                " (wd is below w_min = {})",
+                sig(w, 8)
+            ))
+        ),
+        LawDesignStatus::NoStableBranch => {
+            "no branch is a resonator: every one has another root on or right of the axis".into()
+        }
+        LawDesignStatus::NotCertified => {
+            "no branch is a certified resonator, and some roots could not be certified".into()
+        }
+    };
+    out.push_str(&format!("\nstatus: {} ({why})\n\n", d.status.name()));
+    out
 }
 
 /// A design as a readable table.

@@ -1,6 +1,7 @@
 //! `drtk design --structure FILE`: a DR on a multi-DOF structure, collocated or not
 //! (`docs/theory.md` section 13).
 
+use crate::inputs::LawArg;
 use crate::report::{Table, sig};
 use analysis::absorption::{
     DesignSpec, DesignStatus, LawChoice, LawKind, MdofStructure, ParameterEffect, ResidualSpread,
@@ -25,12 +26,18 @@ pub struct StructureArgs {
     /// Coordinate to hold still (0-based; overrides [structure] target).
     #[arg(long, requires = "structure")]
     pub target: Option<usize>,
-    /// Law: position (u = g y(t - tau)) or position-velocity (the paper's, with --h, --kd).
-    #[arg(long, value_enum, requires = "structure")]
+    /// Law: position (u = g y(t - tau), structures), position-velocity (the paper's, with --h,
+    /// --kd), acceleration (u = g x''(t - tau)) or distributed (with --window; these two on a
+    /// single mass, docs/theory.md section 14).
+    #[arg(long, value_enum)]
     pub law: Option<LawArg>,
-    /// Delay branches per sign of the gain (position law; default 5, at most 100).
-    #[arg(long, requires = "structure")]
+    /// Delay branches: per sign of the gain for the position law (default 5), and of the
+    /// acceleration and distributed laws (default 5); at most 100.
+    #[arg(long)]
     pub branches: Option<usize>,
+    /// The distributed law's averaging window T, s (overrides [design] window).
+    #[arg(long, allow_negative_numbers = true)]
+    pub window: Option<f64>,
     /// Write the frequency response (passive and with the DR, every coordinate) to FILE (CSV).
     #[arg(long, value_name = "FILE", requires = "structure")]
     pub response: Option<PathBuf>,
@@ -95,15 +102,6 @@ fn robustness(
             args.seed.unwrap_or(1),
         ),
     })
-}
-
-/// The law flag.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum LawArg {
-    /// `u = g y(t - tau)`.
-    Position,
-    /// `u = -(g1 y(t - h) + g2 y'(t - h)) - kd y'(t)`.
-    PositionVelocity,
 }
 
 /// Everything `drtk design --structure` computes.
@@ -184,10 +182,21 @@ fn law_choice(
     h: Option<f64>,
     kd: Option<f64>,
 ) -> anyhow::Result<LawChoice> {
-    let law = args.law.map(|l| match l {
-        LawArg::Position => LawKind::Position,
-        LawArg::PositionVelocity => LawKind::PositionVelocity,
-    });
+    let law = match args.law {
+        None => None,
+        Some(LawArg::Position) => Some(LawKind::Position),
+        Some(LawArg::PositionVelocity) => Some(LawKind::PositionVelocity),
+        Some(other @ (LawArg::Acceleration | LawArg::Distributed)) => bail!(
+            "--law {}: design --structure takes the position and position-velocity laws; the acceleration and distributed laws design a single mass (drtk design --law {} without --structure)",
+            other.name(),
+            other.name()
+        ),
+    };
+    if args.window.is_some() {
+        bail!(
+            "--window belongs to the distributed law of a single-mass design, not to --structure"
+        );
+    }
     if law.unwrap_or(spec.law) == LawKind::Position && (h.is_some() || kd.is_some()) {
         bail!("--h and --kd belong to --law position-velocity");
     }

@@ -1,10 +1,10 @@
 //! Every delay branch of a tuned law certified by its roots, and the choice of the smallest
-//! stable delay (`docs/theory.md` section 15.3).
+//! stable delay (`docs/theory.md` section 14.3).
 
 use super::{Law, LawError, LawSpec, acceleration_min_frequency, tune};
 use crate::Complex64;
 use crate::plant::Plant;
-use crate::roots::{ON_AXIS, Root, RootSettings, Status, roots_above};
+use crate::roots::{ON_AXIS, Root, RootError, RootSettings, Status, roots_above};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -21,6 +21,18 @@ pub enum BranchVerdict {
     NotStronglyStable,
     /// The roots above the floor could not be certified (their status says why).
     NotCertified,
+}
+
+impl BranchVerdict {
+    /// The name written in the output.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Resonator => "resonator",
+            Self::Unstable => "unstable",
+            Self::NotStronglyStable => "not_strongly_stable",
+            Self::NotCertified => "not_certified",
+        }
+    }
 }
 
 /// One delay branch `tau_l = tau_0 + 2 pi l / wd` and its certified roots.
@@ -47,6 +59,9 @@ pub struct LawBranch {
     pub status: Option<Status>,
     /// What the branch is.
     pub verdict: BranchVerdict,
+    /// Why the roots were not computed, when a derived region could not be mapped.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
 }
 
 /// The outcome of a law design.
@@ -145,6 +160,7 @@ fn certify(
         others: Vec::new(),
         status: None,
         verdict: BranchVerdict::NotStronglyStable,
+        reason: None,
     };
     if !law.strongly_stable(plant) {
         return Ok(b);
@@ -155,9 +171,24 @@ fn certify(
     // starts at -1, or at the floor where a neutral chain lies right of -1
     let target = Complex64::new(0.0, wd);
     let near = move |r: &Root| (r.s() - target).norm() <= 1e-6 * wd.max(1.0);
-    let r = roots_above(&q, sigma_min.max(-1.0), sigma_min, settings, |roots| {
+    let r = match roots_above(&q, sigma_min.max(-1.0), sigma_min, settings, |roots| {
         roots.iter().any(|r| !near(r))
-    })?;
+    }) {
+        Ok(r) => r,
+        // a huge gain or a long delay can ask for a region beyond the grid or the floating-point
+        // range: that branch is not certified, the others still are (the settings were checked
+        // before; these regions are derived, not given)
+        Err(
+            e @ (RootError::GridTooLarge { .. }
+            | RootError::Parameter(_)
+            | RootError::Unbounded { .. }),
+        ) => {
+            b.verdict = BranchVerdict::NotCertified;
+            b.reason = Some(e.to_string());
+            return Ok(b);
+        }
+        Err(e) => return Err(e.into()),
+    };
     let verified = r.report.status == Status::Verified;
     let off_axis = |r: &Root| r.re < -ON_AXIS * r.s().norm().max(1.0);
     let (pairs, others): (Vec<Root>, Vec<Root>) = r.roots.iter().partition(|r| near(r));

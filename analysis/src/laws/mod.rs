@@ -1,4 +1,4 @@
-//! The delayed resonator's other laws (`docs/theory.md` section 15): Olgac's acceleration
+//! The delayed resonator's other laws (`docs/theory.md` section 14): Olgac's acceleration
 //! feedback `u = g x''(t - tau)`, whose closed loop is neutral, and the distributed-delay law
 //! `u = (g / T) (x'(t - tau) - x'(t - tau - T))` of Vyhlidal and Pilbauer, the acceleration
 //! averaged over a window `T`, whose loop is retarded.
