@@ -194,6 +194,53 @@ fn the_delayed_resonator_chain_is_simulated_at_its_spectral_abscissa() {
 }
 
 #[test]
+fn a_neutral_system_is_simulated_at_its_rightmost_root() {
+    // neutral2's rightmost root is real (-0.3738...); its chains are left of -0.99, so after
+    // 30 s their share of x1 is below e^-18 and ln|x1| falls at that root's rate
+    let dir = tmp("tds-neutral");
+    let csv = dir.join("neutral.csv");
+    let roots = ok_json(&drtk(&[
+        "roots",
+        "--tds",
+        "data/systems/neutral2.json",
+        "--above",
+        "-0.6",
+        "--json",
+    ]));
+    let abscissa = roots["spectral_abscissa"].as_f64().unwrap();
+    ok(&drtk(&[
+        "simulate",
+        "--tds",
+        "data/systems/neutral2.json",
+        "--history",
+        "const:1,0",
+        "--t-end",
+        "40",
+        "--dt",
+        "0.001",
+        "--out",
+        csv.to_str().unwrap(),
+    ]));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let at = |t: f64| {
+        rows.iter()
+            .min_by(|a, b| (a[0] - t).abs().total_cmp(&(b[0] - t).abs()))
+            .unwrap()[1]
+    };
+    let rate = (at(40.0) / at(30.0)).abs().ln() / 10.0;
+    assert!(
+        (rate - abscissa).abs() < 1e-6,
+        "simulated {rate}, abscissa {abscissa}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn bad_system_files_name_the_field() {
     let dir = tmp("tds-bad");
     let cases = [

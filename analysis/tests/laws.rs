@@ -200,3 +200,72 @@ fn the_window_tends_to_the_acceleration_law() {
         previous = err;
     }
 }
+
+/// The simulated experiment 1 with each law (RK4; the acceleration law's neutral delay on the
+/// grid, the distributed law's delays interpolated): after the fast roots have died out the
+/// oscillation grows at the real part of the root near `i wd` (designed: sustained, detuned
+/// gains by 2 %: growing or decaying) and turns at its imaginary part.
+#[test]
+fn the_simulated_envelope_grows_at_the_pair_s_real_part() {
+    use analysis::simulate::{SimSettings, oscillation, simulate};
+    let plant = table_one();
+    for case in cases() {
+        let wd = num(&case["wd"]);
+        for detune in [0.0, -0.02, 0.02] {
+            let mut law = tune(&plant, spec(&case), wd, 1).unwrap()[0];
+            law.g *= 1.0 + detune;
+            let q = law.characteristic(&plant).unwrap();
+            let region = Region::new(-5.0, 5.0, 0.5 * wd, 1.5 * wd).unwrap();
+            let roots = find_roots(&q, &region, &RootSettings::default()).unwrap();
+            assert_eq!(roots.status, Status::Verified);
+            // the root near i wd (the distributed law at 16.537 has another at -2.59 + 10.2i)
+            let r = *roots
+                .roots
+                .iter()
+                .min_by(|a, b| {
+                    let d = |x: &analysis::roots::Root| {
+                        (x.s() - analysis::Complex64::new(0.0, wd)).norm()
+                    };
+                    d(a).total_cmp(&d(b))
+                })
+                .unwrap();
+            let dt = law.simulation_step(1e-4);
+            // switch and end on the step grid
+            let (t_on, t_end) = ((1.0 / dt).round() * dt, (22.0 / dt).round() * dt);
+            let settings = SimSettings {
+                dt,
+                stride: 1,
+                ..SimSettings::default()
+            };
+            let traj = simulate(&law.sdof_experiment(&plant, 1.0, t_on, t_end), &settings).unwrap();
+            // the other roots decay at 2.59 1/s or faster: e^{-23} of them left after 10 s
+            let osc = oscillation(&traj.t, &traj.component(0), 10.0, t_end).unwrap();
+            let name = format!("{} at {wd}, detuned {detune}", case["law"]);
+            assert!(
+                // measured: within 7e-13 per s of the root on every case
+                (osc.growth_rate - r.re).abs() <= 1e-10,
+                "{name}: simulated growth {:e}, root {:e}",
+                osc.growth_rate,
+                r.re
+            );
+            assert!(
+                (osc.omega - r.im).abs() <= 1e-6 * r.im,
+                "{name}: omega {} vs {}",
+                osc.omega,
+                r.im
+            );
+            if detune == 0.0 {
+                assert!(
+                    osc.growth_rate.abs() < 1e-6,
+                    "{name}: {:e}",
+                    osc.growth_rate
+                );
+            } else {
+                assert!(
+                    r.re.abs() > 1e-3,
+                    "{name}: the detuned pair moved off the axis"
+                );
+            }
+        }
+    }
+}

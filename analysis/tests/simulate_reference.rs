@@ -260,3 +260,95 @@ fn an_overflowing_solution_stops_at_the_first_non_finite_sample() {
         }
     }
 }
+
+/// A neutral loop through its jumps, by the method of steps by hand: `y'(t) = 2 y'(t - 1)`
+/// (`H = -2`) from the history `y = t^2 / 2`: `y' = 2 (t - 1)` on `[0, 1]` (a jump from 0 to
+/// -2 at 0), `y' = 4 t - 8` on `[1, 2]` (the jump carried to 1), so `y(1) = -1`, `y(2) = -3`.
+/// Piecewise quadratic: RK4 with the Hermite slopes is exact to rounding.
+#[test]
+fn a_neutral_loop_carries_its_derivative_jumps_exactly() {
+    use analysis::simulate::{Phase, Signal, simulate_from};
+    use ndarray::array;
+    let p = Phase {
+        until: 2.0,
+        a0: array![[0.0]],
+        delayed: vec![],
+        neutral: vec![(1.0, array![[-2.0]])],
+        b: array![0.0],
+        input: Signal::Zero,
+    };
+    let settings = SimSettings {
+        dt: 0.01,
+        stride: 100,
+        ..SimSettings::default()
+    };
+    let traj = simulate_from(
+        std::slice::from_ref(&p),
+        &|t| (vec![t * t / 2.0], vec![t]),
+        &settings,
+    )
+    .unwrap();
+    assert_eq!(traj.t.len(), 3);
+    assert!((traj.y[1][0] + 1.0).abs() < 1e-12, "{:?}", traj.y);
+    assert!((traj.y[2][0] + 3.0).abs() < 1e-12, "{:?}", traj.y);
+    // the exponential scheme does not take it
+    let exp = SimSettings {
+        method: analysis::simulate::Method::Exponential,
+        ..settings
+    };
+    let e = simulate_from(&[p], &|t| (vec![t * t / 2.0], vec![t]), &exp).unwrap_err();
+    assert!(e.to_string().contains("rk4"), "{e}");
+}
+
+/// Exponential solutions `y = e^{lambda t}` (history and all): a retarded loop whose delay is
+/// not a whole number of steps, and a neutral one, follow them to the scheme's order.
+#[test]
+fn delays_off_the_grid_and_neutral_terms_follow_exponential_solutions() {
+    use analysis::simulate::{Phase, Signal, simulate_from};
+    use ndarray::array;
+    // y' = -y(t - 0.3): lambda = -e^{-0.3 lambda}, the real root by Newton
+    let mut lambda: f64 = -1.0;
+    for _ in 0..50 {
+        let f = lambda + (-0.3 * lambda).exp();
+        let df = 1.0 - 0.3 * (-0.3 * lambda).exp();
+        lambda -= f / df;
+    }
+    let retarded = Phase {
+        until: 4.2,
+        a0: array![[0.0]],
+        delayed: vec![(0.3, array![[-1.0]])],
+        neutral: vec![],
+        b: array![0.0],
+        input: Signal::Zero,
+    };
+    // dt = 0.007: the delay is 42.857 steps, interpolated
+    let settings = SimSettings {
+        dt: 0.007,
+        stride: 600,
+        ..SimSettings::default()
+    };
+    let history = move |t: f64| (vec![(lambda * t).exp()], vec![lambda * (lambda * t).exp()]);
+    let traj = simulate_from(&[retarded], &history, &settings).unwrap();
+    let want = (lambda * 4.2).exp();
+    let err = (traj.y.last().unwrap()[0] - want).abs() / want;
+    assert!(err < 1e-9, "retarded off the grid: relative error {err:e}");
+    // y' + 0.3 y'(t - 1) = a y with y = e^{-t}: a = -1 - 0.3 e
+    let a = -1.0 - 0.3 * std::f64::consts::E;
+    let neutral = Phase {
+        until: 5.0,
+        a0: array![[a]],
+        delayed: vec![],
+        neutral: vec![(1.0, array![[0.3]])],
+        b: array![0.0],
+        input: Signal::Zero,
+    };
+    let settings = SimSettings {
+        dt: 1e-3,
+        stride: 1000,
+        ..SimSettings::default()
+    };
+    let history = |t: f64| (vec![(-t).exp()], vec![-(-t).exp()]);
+    let traj = simulate_from(&[neutral], &history, &settings).unwrap();
+    let err = (traj.y.last().unwrap()[0] - (-5.0f64).exp()).abs() / (-5.0f64).exp();
+    assert!(err < 1e-9, "neutral: relative error {err:e}");
+}

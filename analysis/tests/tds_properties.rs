@@ -122,7 +122,7 @@ proptest! {
             .map(|x| abscissa - x.re).fold(f64::INFINITY, f64::min);
         prop_assume!(lead.im > 1.0 && gap > 1.0);
         let t_end = (12.0 / a.max(0.5) / 1e-3).round() * 1e-3;
-        let phase = Phase { until: t_end, a0, delayed: vec![(tau, a1)], b: Array1::zeros(2), input: Signal::Zero };
+        let phase = Phase { until: t_end, a0, delayed: vec![(tau, a1)], neutral: vec![], b: Array1::zeros(2), input: Signal::Zero };
         let traj = simulate_from(&[phase], &|_| (vec![1.0, 0.0], vec![0.0, 0.0]),
             &SimSettings { dt: 1e-3, stride: 1, ..SimSettings::default() }).unwrap();
         let osc = oscillation(&traj.t, &traj.component(0), 0.4 * t_end, t_end).unwrap();

@@ -34,8 +34,9 @@ pub struct SimulateCommand {
     /// Which experiment (not with --tds).
     #[arg(value_enum, required_unless_present = "tds")]
     scenario: Option<Scenario>,
-    /// Simulate a retarded matrix time-delay system file (as for `drtk roots --tds`) from a
-    /// constant history instead of an experiment (columns t, x1, ..., xn).
+    /// Simulate a matrix time-delay system file, retarded or neutral (as for `drtk roots
+    /// --tds`), from a constant history instead of an experiment (columns t, x1, ..., xn; a
+    /// neutral delay must be a whole number of --dt steps, the others need only be one step).
     #[arg(long, value_name = "FILE", conflicts_with_all = ["scenario", "sampled"], requires_all = ["history", "t_end"])]
     tds: Option<PathBuf>,
     /// The history of --tds: `const:x1,x2,...` (the state for t <= 0).
@@ -606,28 +607,17 @@ fn parse_history(text: &str, n: usize) -> anyhow::Result<Vec<f64>> {
     Ok(x)
 }
 
-/// `drtk simulate --tds`: a retarded matrix system from a constant history.
+/// `drtk simulate --tds`: a retarded or neutral matrix system from a constant history (its
+/// derivative zero before t = 0).
 fn run_tds(cmd: &SimulateCommand, path: &Path) -> anyhow::Result<()> {
     use analysis::simulate::{Phase, Signal, simulate_from};
     let tds = crate::io::read_system(path)?;
-    if !tds.neutral.is_empty() {
-        anyhow::bail!(
-            "{}: drtk simulate --tds takes retarded systems (no H terms)",
-            path.display()
-        );
-    }
     let n = tds.dimension();
     let x0 = parse_history(cmd.history.as_deref().unwrap_or_default(), n)?;
     let t_end = cmd.t_end.unwrap_or_default();
     analysis::check::within("t-end", t_end, analysis::check::Range { lo: 0.0, hi: 1e9 })?;
     let settings = cmd.integration();
-    let phase = Phase {
-        until: t_end,
-        a0: tds.a0,
-        delayed: tds.delayed,
-        b: tds.b,
-        input: Signal::Zero,
-    };
+    let phase = Phase::of(tds, t_end, Signal::Zero);
     let history = |_t: f64| (x0.clone(), vec![0.0; n]);
     let traj = simulate_from(&[phase], &history, &settings)?;
     let columns: Vec<String> = std::iter::once("t".to_string())

@@ -14,13 +14,7 @@ pub fn synthetic(
     use crate::simulate::{Phase, SimSettings, simulate};
     plant.validate()?;
     let tds = crate::model::Tds::plant(plant);
-    let phases = [Phase {
-        until: t_end,
-        a0: tds.a0,
-        delayed: tds.delayed,
-        b: tds.b,
-        input,
-    }];
+    let phases = [Phase::of(tds, t_end, input)];
     let settings = SimSettings {
         dt: period / 10.0,
         stride: 10,

@@ -178,3 +178,64 @@ pub enum LawError {
     #[error(transparent)]
     Roots(#[from] crate::roots::RootError),
 }
+
+impl Law {
+    /// The loop in state space, state `(x, v)`, force input (`docs/theory.md` (39)): the
+    /// acceleration law as the neutral term `H = [[0, 0], [0, -g/m]]` at `tau`, the
+    /// distributed law as `+-g / (m T)` on the velocity at `tau` and `tau + T` (at `tau = 0` the
+    /// first is undelayed).
+    pub fn tds(&self, plant: &Plant) -> crate::model::Tds {
+        use ndarray::Array2;
+        let mut t = crate::model::Tds::plant(plant);
+        let on_velocity = |x: f64| {
+            let mut a = Array2::zeros((2, 2));
+            a[[1, 1]] = x;
+            a
+        };
+        match self.spec {
+            LawSpec::Acceleration => t.neutral.push((self.tau, on_velocity(-self.g / plant.m))),
+            LawSpec::Distributed { window } => {
+                let b = self.g / (plant.m * window);
+                if self.tau > 0.0 {
+                    t.delayed.push((self.tau, on_velocity(b)));
+                } else {
+                    t.a0[[1, 1]] += b;
+                }
+                t.delayed.push((self.tau + window, on_velocity(-b)));
+            }
+        }
+        t
+    }
+
+    /// A simulation step for this law: `tau / N <= max_step` with `N` whole, so the neutral
+    /// delay of the acceleration law falls on the grid (the distributed law's delays are
+    /// interpolated by the RK4 scheme when they do not; it takes `max_step` unless `tau` is
+    /// shorter).
+    pub fn simulation_step(&self, max_step: f64) -> f64 {
+        match self.spec {
+            LawSpec::Acceleration if self.tau > 0.0 => self.tau / (self.tau / max_step).ceil(),
+            _ => max_step,
+        }
+    }
+
+    /// Experiment 1 with this law: a step force `step_force` from rest with the loop open, the
+    /// law on from `t_on` (the force removed, the delay line holding the real trajectory) to
+    /// `t_end`.
+    pub fn sdof_experiment(
+        &self,
+        plant: &Plant,
+        step_force: f64,
+        t_on: f64,
+        t_end: f64,
+    ) -> Vec<crate::simulate::Phase> {
+        use crate::simulate::{Phase, Signal};
+        vec![
+            Phase::of(
+                crate::model::Tds::plant(plant),
+                t_on,
+                Signal::Constant { value: step_force },
+            ),
+            Phase::of(self.tds(plant), t_end, Signal::Zero),
+        ]
+    }
+}

@@ -52,7 +52,7 @@ pub enum SimulateError {
     Parameter(#[from] ParameterError),
     /// A delay is not a whole number of steps.
     #[error(
-        "delay {tau} s is not a whole number of steps dt = {dt} s: choose dt dividing every delay"
+        "delay {tau} s is not a whole number of steps dt = {dt} s: choose dt dividing every delay (rk4 also takes any delay of at least one step, except a neutral one)"
     )]
     StepDoesNotDivideDelay {
         /// The delay.
@@ -60,6 +60,9 @@ pub enum SimulateError {
         /// The step.
         dt: f64,
     },
+    /// The exponential scheme was asked for a neutral loop.
+    #[error("the exponential scheme takes retarded loops only: simulate a neutral one with rk4")]
+    NeutralNotExponential,
     /// A switch time is not on the step grid, or phases are out of order.
     #[error("phase end {t} s is not a multiple of dt = {dt} s after the previous one")]
     SwitchOffGrid {
@@ -146,7 +149,8 @@ pub enum Method {
     Exponential,
 }
 
-/// One phase: `y' = A0 y + sum_j A_j y(t - tau_j) + b f(t)` until `until`.
+/// One phase: `y' + sum_k H_k y'(t - g_k) = A0 y + sum_j A_j y(t - tau_j) + b f(t)` until
+/// `until` (retarded when `neutral` is empty; TDS-CONTROL's sign, as [`crate::model::Tds`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Phase {
     /// End of the phase, s.
@@ -155,6 +159,9 @@ pub struct Phase {
     pub a0: Array2<f64>,
     /// `(tau_j, A_j)`.
     pub delayed: Vec<(f64, Array2<f64>)>,
+    /// `(g_k, H_k)`: the delayed derivative terms of a neutral loop (each delay a whole number
+    /// of steps).
+    pub neutral: Vec<(f64, Array2<f64>)>,
     /// Input vector `b`.
     pub b: Array1<f64>,
     /// Input signal `f`.
@@ -177,6 +184,9 @@ impl Phase {
         for (_, a) in &self.delayed {
             finite("delayed matrix entry", a.iter())?;
         }
+        for (_, h) in &self.neutral {
+            finite("neutral matrix entry", h.iter())?;
+        }
         finite("input vector entry", self.b.iter())?;
         self.input.validate()?;
         Ok(())
@@ -189,6 +199,7 @@ impl Phase {
             until,
             a0: tds.a0,
             delayed: tds.delayed,
+            neutral: tds.neutral,
             b: tds.b,
             input,
         }
@@ -259,6 +270,23 @@ impl SimSettings {
     }
 }
 
+/// A delay in steps: a whole number (the delayed state is a stored node), or a fraction of
+/// at least one step (the delayed state interpolated in its interval).
+#[derive(Clone, Copy)]
+enum Lag {
+    Whole(usize),
+    Fraction(f64),
+}
+
+impl Lag {
+    fn of(tau: f64, dt: f64) -> Self {
+        match steps_in(tau, dt) {
+            Some(l) => Self::Whole(l),
+            None => Self::Fraction(tau / dt),
+        }
+    }
+}
+
 /// Whole number of steps in `x` (within 1e-9 relative), if it is one.
 fn steps_in(x: f64, dt: f64) -> Option<usize> {
     let n = (x / dt).round();
@@ -286,18 +314,18 @@ fn ring_buffers(ring: usize, n: usize) -> (Slots, Vec<f64>, Vec<f64>, Vec<f64>) 
     (Slots { mask: ring - 1, n }, buffer(), buffer(), buffer())
 }
 
-/// The nodes the ring buffers hold: the longest delay in steps plus two, rounded up to a
-/// power of two (`None` if that overflows). The delays must be whole numbers of steps.
+/// The nodes the ring buffers hold: the longest delay in steps (rounded up) plus two, rounded
+/// up to a power of two (`None` if that overflows).
 fn ring_len(phases: &[Phase], dt: f64) -> Option<usize> {
     let max_lag = phases
         .iter()
-        .flat_map(|p| {
-            p.delayed
-                .iter()
-                .map(|(tau, _)| steps_in(*tau, dt).expect("checked"))
-        })
-        .max()
-        .unwrap_or(0);
+        .flat_map(|p| p.delayed.iter().chain(&p.neutral))
+        .map(|(tau, _)| (tau / dt).ceil())
+        .fold(0.0, f64::max);
+    if max_lag >= usize::MAX as f64 / 2.0 {
+        return None;
+    }
+    let max_lag = max_lag as usize;
     (max_lag + 2).checked_next_power_of_two()
 }
 
@@ -320,7 +348,7 @@ pub fn simulate(phases: &[Phase], settings: &SimSettings) -> Result<Trajectory, 
 /// use analysis::simulate::{Phase, SimSettings, Signal, simulate_from};
 /// use ndarray::array;
 /// // y'(t) = -y(t - 1), y = 1 for t <= 0: y(t) = 1 - t on [0, 1]
-/// let p = Phase { until: 1.0, a0: array![[0.0]], delayed: vec![(1.0, array![[-1.0]])], b: array![0.0], input: Signal::Zero };
+/// let p = Phase { until: 1.0, a0: array![[0.0]], delayed: vec![(1.0, array![[-1.0]])], neutral: vec![], b: array![0.0], input: Signal::Zero };
 /// let traj = simulate_from(&[p], &|_| (vec![1.0], vec![0.0]), &SimSettings::default()).unwrap();
 /// assert!((traj.y.last().unwrap()[0] - 0.0).abs() < 1e-12);
 /// ```
@@ -358,7 +386,10 @@ pub fn simulate_from(
         }
         if p.a0.dim() != (n, n)
             || p.b.len() != n
-            || p.delayed.iter().any(|(_, a)| a.dim() != (n, n))
+            || p.delayed
+                .iter()
+                .chain(&p.neutral)
+                .any(|(_, a)| a.dim() != (n, n))
         {
             return Err(SimulateError::Dimension { n });
         }
@@ -367,6 +398,18 @@ pub fn simulate_from(
             .ok_or(SimulateError::SwitchOffGrid { t: p.until, dt })?;
         for (tau, _) in &p.delayed {
             positive("tau", *tau)?;
+            // RK4 interpolates a delay of at least one step that is not a whole number of
+            // steps; the exponential scheme's affine step needs whole ones
+            let whole = steps_in(*tau, dt);
+            if whole.is_none() && (settings.method == Method::Exponential || *tau < dt) {
+                return Err(SimulateError::StepDoesNotDivideDelay { tau: *tau, dt });
+            }
+        }
+        for (tau, _) in &p.neutral {
+            positive("neutral delay", *tau)?;
+            if settings.method == Method::Exponential {
+                return Err(SimulateError::NeutralNotExponential);
+            }
             steps_in(*tau, dt).ok_or(SimulateError::StepDoesNotDivideDelay { tau: *tau, dt })?;
         }
         ends.push(end);
@@ -423,8 +466,12 @@ pub fn simulate_from(
     };
     let mut k = 0usize;
     let mut stage = vec![0.0; n];
-    let mut mid = vec![0.0; n * phases.iter().map(|p| p.delayed.len()).max().unwrap_or(0)];
+    let width = |p: &Phase| p.delayed.len().max(p.neutral.len());
+    let mut mid = vec![0.0; n * phases.iter().map(width).max().unwrap_or(0)];
+    let mut mid_d = mid.clone();
+    let mut at_node_d = mid.clone();
     let (mut k2, mut k3, mut k4, mut d) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut d_right = vec![0.0; n];
     for (phase, &end) in phases.iter().zip(&ends) {
         // sparse rows (the models' matrices are mostly zeros), summed in registers
         let rows = |a: &Array2<f64>| -> Vec<Vec<(usize, f64)>> {
@@ -438,15 +485,22 @@ pub fn simulate_from(
                 .collect()
         };
         let a0 = rows(&phase.a0);
-        let lags: Vec<usize> = phase
+        let lags: Vec<Lag> = phase
             .delayed
+            .iter()
+            .map(|(tau, _)| Lag::of(*tau, dt))
+            .collect();
+        let ad: Vec<Vec<Vec<(usize, f64)>>> = phase.delayed.iter().map(|(_, a)| rows(a)).collect();
+        let neutral_lags: Vec<usize> = phase
+            .neutral
             .iter()
             .map(|(tau, _)| steps_in(*tau, dt).expect("checked"))
             .collect();
-        let ad: Vec<Vec<Vec<(usize, f64)>>> = phase.delayed.iter().map(|(_, a)| rows(a)).collect();
+        let hn: Vec<Vec<Vec<(usize, f64)>>> = phase.neutral.iter().map(|(_, h)| rows(h)).collect();
         let bv = phase.b.to_vec();
-        // d = A0 s + sum_j A_j yd[j] + b f, with yd[j n .. (j + 1) n] the state delayed by lag j
-        let rhs = |s: &[f64], yd: &[f64], f: f64, d: &mut [f64]| {
+        // d = A0 s + sum_j A_j yd[j] - sum_k H_k dd[k] + b f, with yd[j n .. (j + 1) n] the
+        // state delayed by lag j and dd[k n ..] the derivative delayed by neutral lag k
+        let rhs = |s: &[f64], yd: &[f64], dd: &[f64], f: f64, d: &mut [f64]| {
             for r in 0..n {
                 let mut acc = bv[r] * f;
                 for &(c, v) in &a0[r] {
@@ -457,27 +511,77 @@ pub fn simulate_from(
                         acc += v * yd[j * n + c];
                     }
                 }
+                for (j, hj) in hn.iter().enumerate() {
+                    for &(c, v) in &hj[r] {
+                        acc -= v * dd[j * n + c];
+                    }
+                }
                 d[r] = acc;
             }
         };
+        // the state at `steps` (a node count, possibly fractional) before the present: the
+        // history before t = 0, a node, or the cubic Hermite interpolant of its interval
+        let state_at = |y: &[f64], fl: &[f64], fr: &[f64], position: f64, out: &mut [f64]| {
+            if position < 0.0 {
+                out.copy_from_slice(&history(position * dt).0);
+                return;
+            }
+            let i = position.floor();
+            let phi = position - i;
+            let i = i as usize;
+            let (a, b) = (slot(i), slot(i + 1));
+            if phi == 0.0 {
+                out.copy_from_slice(&y[a..a + n]);
+                return;
+            }
+            let (p2, p3) = (phi * phi, phi * phi * phi);
+            let (h00, h10) = (2.0 * p3 - 3.0 * p2 + 1.0, p3 - 2.0 * p2 + phi);
+            let (h01, h11) = (-2.0 * p3 + 3.0 * p2, p3 - p2);
+            for c in 0..n {
+                out[c] =
+                    h00 * y[a + c] + h10 * dt * fr[a + c] + h01 * y[b + c] + h11 * dt * fl[b + c];
+            }
+        };
         // y(t_node - lag) for every lag, from the history before t = 0
-        let node_values = |y: &[f64], node: usize, out: &mut [f64]| {
-            for (j, &lag) in lags.iter().enumerate() {
-                if node < lag {
-                    let past = history((node as f64 - lag as f64) * dt).0;
-                    out[j * n..(j + 1) * n].copy_from_slice(&past);
-                } else {
-                    out[j * n..(j + 1) * n]
-                        .copy_from_slice(&y[slot(node - lag)..slot(node - lag) + n]);
+        let node_values = |y: &[f64], fl: &[f64], fr: &[f64], node: usize, out: &mut [f64]| {
+            for (j, lag) in lags.iter().enumerate() {
+                let block = &mut out[j * n..(j + 1) * n];
+                match *lag {
+                    Lag::Whole(l) if node < l => {
+                        block.copy_from_slice(&history((node as f64 - l as f64) * dt).0)
+                    }
+                    Lag::Whole(l) => block.copy_from_slice(&y[slot(node - l)..slot(node - l) + n]),
+                    Lag::Fraction(x) => state_at(y, fl, fr, node as f64 - x, block),
                 }
             }
         };
+        // y'(t_node - lag) for every neutral lag: from the left or the right of a node (they
+        // differ where a switch put a jump, and a neutral loop carries the jump on)
+        let node_derivatives =
+            |fl: &[f64], fr: &[f64], node: usize, right: bool, out: &mut [f64]| {
+                for (j, &l) in neutral_lags.iter().enumerate() {
+                    let block = &mut out[j * n..(j + 1) * n];
+                    if node < l || (node == l && !right) {
+                        block.copy_from_slice(&history((node as f64 - l as f64) * dt).1);
+                    } else {
+                        let from = if right { fr } else { fl };
+                        block.copy_from_slice(&from[slot(node - l)..slot(node - l) + n]);
+                    }
+                }
+            };
         let mut at_node = vec![0.0; n * lags.len()];
         // the derivative from the right at the phase's first node (a switch)
         {
             let s0 = y[slot(k)..slot(k) + n].to_vec();
-            node_values(&y, k, &mut at_node);
-            rhs(&s0, &at_node, phase.input.at(k as f64 * dt), &mut d);
+            node_values(&y, &fl, &fr, k, &mut at_node);
+            node_derivatives(&fl, &fr, k, true, &mut at_node_d);
+            rhs(
+                &s0,
+                &at_node,
+                &at_node_d,
+                phase.input.at(k as f64 * dt),
+                &mut d,
+            );
             fr[slot(k)..slot(k) + n].copy_from_slice(&d);
             if k == 0 {
                 fl[..n].copy_from_slice(&d);
@@ -491,40 +595,71 @@ pub fn simulate_from(
             let (lo, hi) = (slot(k), slot(k + 1));
             // the delayed states at t + dt/2: midpoints of [node - lag, node - lag + 1] by
             // cubic Hermite interpolation (from the history itself before t = 0)
-            for (j, &lag) in lags.iter().enumerate() {
-                if k < lag {
-                    let past = history(t + 0.5 * dt - lag as f64 * dt).0;
-                    mid[j * n..(j + 1) * n].copy_from_slice(&past);
-                    continue;
-                }
-                for c in 0..n {
-                    let (i0, i1) = (slot(k - lag), slot(k + 1 - lag));
-                    mid[j * n + c] =
-                        0.5 * (y[i0 + c] + y[i1 + c]) + dt * (fr[i0 + c] - fl[i1 + c]) / 8.0;
+            for (j, lag) in lags.iter().enumerate() {
+                match *lag {
+                    Lag::Whole(l) if k < l => {
+                        let past = history(t + 0.5 * dt - l as f64 * dt).0;
+                        mid[j * n..(j + 1) * n].copy_from_slice(&past);
+                    }
+                    Lag::Whole(l) => {
+                        for c in 0..n {
+                            let (i0, i1) = (slot(k - l), slot(k + 1 - l));
+                            mid[j * n + c] = 0.5 * (y[i0 + c] + y[i1 + c])
+                                + dt * (fr[i0 + c] - fl[i1 + c]) / 8.0;
+                        }
+                    }
+                    Lag::Fraction(x) => state_at(
+                        &y,
+                        &fl,
+                        &fr,
+                        k as f64 + 0.5 - x,
+                        &mut mid[j * n..(j + 1) * n],
+                    ),
                 }
             }
-            node_values(&y, k + 1, &mut at_node);
+            // the delayed derivatives at t + dt/2: the Hermite interpolant's slope there
+            for (j, &l) in neutral_lags.iter().enumerate() {
+                if k < l {
+                    let past = history(t + 0.5 * dt - l as f64 * dt).1;
+                    mid_d[j * n..(j + 1) * n].copy_from_slice(&past);
+                } else {
+                    let (i0, i1) = (slot(k - l), slot(k + 1 - l));
+                    for c in 0..n {
+                        mid_d[j * n + c] =
+                            1.5 * (y[i1 + c] - y[i0 + c]) / dt - 0.25 * (fr[i0 + c] + fl[i1 + c]);
+                    }
+                }
+            }
+            node_values(&y, &fl, &fr, k + 1, &mut at_node);
+            node_derivatives(&fl, &fr, k + 1, false, &mut at_node_d);
             let (f_mid, f_end) = (phase.input.at(t + 0.5 * dt), phase.input.at(t + dt));
             for c in 0..n {
                 stage[c] = y[lo + c] + 0.5 * dt * fr[lo + c];
             }
-            rhs(&stage, &mid, f_mid, &mut k2);
+            rhs(&stage, &mid, &mid_d, f_mid, &mut k2);
             for c in 0..n {
                 stage[c] = y[lo + c] + 0.5 * dt * k2[c];
             }
-            rhs(&stage, &mid, f_mid, &mut k3);
+            rhs(&stage, &mid, &mid_d, f_mid, &mut k3);
             for c in 0..n {
                 stage[c] = y[lo + c] + dt * k3[c];
             }
-            rhs(&stage, &at_node, f_end, &mut k4);
+            rhs(&stage, &at_node, &at_node_d, f_end, &mut k4);
             for c in 0..n {
                 stage[c] = y[lo + c] + dt / 6.0 * (fr[lo + c] + 2.0 * k2[c] + 2.0 * k3[c] + k4[c]);
             }
-            // the derivative at the new node (from both sides, until a switch overrides)
-            rhs(&stage, &at_node, f_end, &mut d);
+            // the derivative at the new node from the left, and from the right (until a
+            // switch overrides it): they differ only where a neutral term sees a jump
+            rhs(&stage, &at_node, &at_node_d, f_end, &mut d);
+            if neutral_lags.is_empty() {
+                d_right.copy_from_slice(&d);
+            } else {
+                node_derivatives(&fl, &fr, k + 1, true, &mut at_node_d);
+                rhs(&stage, &at_node, &at_node_d, f_end, &mut d_right);
+            }
             y[hi..hi + n].copy_from_slice(&stage);
             fl[hi..hi + n].copy_from_slice(&d);
-            fr[hi..hi + n].copy_from_slice(&d);
+            fr[hi..hi + n].copy_from_slice(&d_right);
             k += 1;
             if k % settings.stride == 0 || k == total {
                 // a stored sample that overflowed ends the run (every later one would too)
@@ -573,6 +708,7 @@ mod tests {
             until: 2.0,
             a0: array![[0.0]],
             delayed: vec![(1.0, array![[-1.0]])],
+            neutral: vec![],
             b: array![0.0],
             input: Signal::Zero,
         };
@@ -609,6 +745,7 @@ mod tests {
             until: 1.0,
             a0: array![[0.0]],
             delayed: vec![(0.25, array![[-1.0]])],
+            neutral: vec![],
             b: array![0.0],
             input: Signal::Zero,
         };
