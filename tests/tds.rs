@@ -207,7 +207,8 @@ fn a_neutral_system_is_simulated_at_its_rightmost_root() {
         "-0.6",
         "--json",
     ]));
-    let abscissa = roots["spectral_abscissa"].as_f64().unwrap();
+    assert_eq!(roots["status"], "verified");
+    let abscissa = roots["roots"][0]["re"].as_f64().unwrap();
     ok(&drtk(&[
         "simulate",
         "--tds",
