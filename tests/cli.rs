@@ -1342,3 +1342,62 @@ fn design_with_the_other_laws_matches_the_reference_and_says_where_they_fail() {
         &["single mass"],
     );
 }
+
+#[test]
+fn simulate_with_the_other_laws_sustains_the_designed_oscillation() {
+    let dir = common::tmp("laws-simulate");
+    for (law, window, wd) in [
+        ("acceleration", None, "13.823"),
+        ("distributed", Some("0.05"), "16.537"),
+    ] {
+        let out = dir.join(format!("{law}.csv"));
+        let mut args = vec![
+            "simulate",
+            "sdof",
+            "--law",
+            law,
+            "--wd",
+            wd,
+            "--t-end",
+            "20",
+            "--json",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        if let Some(w) = window {
+            args.extend(["--window", w]);
+        }
+        let v = ok_json(&drtk(&args));
+        assert_eq!(v["design"]["status"], "verified", "{law}");
+        assert_eq!(v["status"], "oscillating");
+        let wd: f64 = wd.parse().unwrap();
+        let growth = v["envelope_growth_rate"].as_f64().unwrap();
+        assert!(growth.abs() < 1e-8, "{law}: growth {growth:e}");
+        let w = v["frequency"].as_f64().unwrap();
+        assert!((w - wd).abs() < 1e-6 * wd, "{law}: frequency {w}");
+        // the acceleration law's neutral delay is a whole number of steps of at most 1e-4 s
+        let dt = v["integration"]["dt"].as_f64().unwrap();
+        let tau = v["design"]["law"]["tau"].as_f64().unwrap();
+        assert!(dt <= 1e-4);
+        if law == "acceleration" {
+            let steps = tau / dt;
+            assert!((steps - steps.round()).abs() < 1e-9, "{steps}");
+        }
+        let text = std::fs::read_to_string(&out).unwrap();
+        assert!(text.starts_with("t,x,v,f\n"));
+    }
+    assert_usage_error(
+        &["simulate", "absorber", "--law", "acceleration"],
+        &["sdof"],
+    );
+    assert_usage_error(
+        &["simulate", "sdof", "--law", "acceleration", "--sampled"],
+        &["sampled"],
+    );
+    assert_usage_error(&["simulate", "sdof", "--window", "0.1"], &["--window"]);
+    assert_usage_error(
+        &["simulate", "sdof", "--law", "distributed"],
+        &["missing --window"],
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

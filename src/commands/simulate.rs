@@ -2,8 +2,10 @@
 
 use crate::config::Config;
 use crate::inputs::DesignArgs;
+use crate::inputs::LawArg;
 use crate::report::sig;
 use analysis::design::Design;
+use analysis::laws::LawDesign;
 use analysis::plant::Plant;
 use analysis::simulate::{
     AbsorberSetup, Oscillation, SimSettings, absorber_experiment, oscillation, primary_alone,
@@ -106,6 +108,14 @@ pub struct SimulateCommand {
     /// oscillation, the status) instead of text.
     #[arg(long)]
     json: bool,
+    /// The DR law (sdof): position-velocity (the paper's, default), acceleration or
+    /// distributed (with --window), designed at wd as `drtk design --law` does (overrides
+    /// [design] law).
+    #[arg(long, value_enum)]
+    law: Option<crate::inputs::LawArg>,
+    /// The distributed law's averaging window T, s (overrides [design] window).
+    #[arg(long, allow_negative_numbers = true)]
+    window: Option<f64>,
 }
 
 /// Integration schemes.
@@ -371,7 +381,6 @@ pub fn run_scenario(
     })
 }
 
-/// Writes a run as CSV.
 /// Writes a run as CSV (atomically); a non-finite value is an error, never a row.
 pub fn write_run(path: &Path, run: &Run) -> anyhow::Result<()> {
     for r in &run.rows {
@@ -607,6 +616,156 @@ fn parse_history(text: &str, n: usize) -> anyhow::Result<Vec<f64>> {
     Ok(x)
 }
 
+/// What `drtk simulate sdof --law acceleration|distributed --json` prints.
+#[derive(Debug, Serialize)]
+struct LawSummary<'a> {
+    /// The design simulated (the chosen branch's law, every branch's verdict).
+    design: &'a LawDesign,
+    force: f64,
+    /// Switch-on and end, on the step grid, s.
+    t_on: f64,
+    t_end: f64,
+    integration: SimSettings,
+    samples: usize,
+    /// As [`Summary::window`].
+    window: [f64; 2],
+    peak_amplitude: Option<f64>,
+    frequency: Option<f64>,
+    envelope_growth_rate: Option<f64>,
+    status: RunStatus,
+    written: String,
+}
+
+/// `drtk simulate sdof --law acceleration|distributed`: experiment 1 with that law, designed
+/// at the first wd (docs/theory.md section 14), columns t, x, v, f. The step is `--dt`, or
+/// for the acceleration law the nearest below it that divides its (neutral) delay; the switch
+/// and the end are put on that step grid.
+fn run_law(cmd: &SimulateCommand, config: &Config, law: LawArg) -> anyhow::Result<()> {
+    use analysis::laws::{LawSpec, design_law};
+    use analysis::roots::RootSettings;
+    if cmd.scenario() != Scenario::Sdof || cmd.sampled {
+        anyhow::bail!(
+            "--law {} simulates experiment 1 (sdof), ideal: the absorber scenarios and --sampled take the position-velocity law",
+            law.name()
+        );
+    }
+    let a = &cmd.design;
+    if a.h.is_some() || a.kd.is_some() || a.outside_theorem {
+        anyhow::bail!(
+            "--h, --kd and --outside-theorem belong to the position-velocity law: the {} law's delay comes from the tuning",
+            law.name()
+        );
+    }
+    let file = config.design.clone().unwrap_or_default();
+    let spec = match law {
+        LawArg::Distributed => LawSpec::Distributed {
+            window: cmd.window.or(file.window).ok_or_else(|| {
+                anyhow!("missing --window (or [design] window in --config): the distributed law's averaging window, s")
+            })?,
+        },
+        _ if cmd.window.is_some() => anyhow::bail!("--window belongs to --law distributed"),
+        _ => LawSpec::Acceleration,
+    };
+    let plant = a.plant_in(config)?;
+    let wd = a.frequencies_in(config)?[0];
+    let branches = file
+        .branches
+        .unwrap_or(analysis::absorption::DEFAULT_BRANCHES);
+    let d = design_law(&plant, spec, wd, branches, &RootSettings::default())?;
+    let e = config
+        .experiment
+        .as_ref()
+        .ok_or_else(|| anyhow!("missing [experiment]"))?;
+    use analysis::check::{FORCE, Range, magnitude_within, within};
+    let force = magnitude_within("force", cmd.force.unwrap_or(e.sdof.step_force), FORCE)?;
+    let t_on = within(
+        "t-on",
+        cmd.t_on.unwrap_or(e.sdof.switch_on),
+        Range { lo: 0.0, hi: 1e9 },
+    )?;
+    let t_end = within(
+        "t-end",
+        cmd.t_end.unwrap_or(e.sdof.duration),
+        Range { lo: 0.0, hi: 1e9 },
+    )?;
+    let mut settings = cmd.integration();
+    settings.dt = d.law.simulation_step(settings.dt);
+    let on_grid = |t: f64| (t / settings.dt).round() * settings.dt;
+    let (t_on, t_end) = (on_grid(t_on), on_grid(t_end));
+    let traj = simulate(
+        &d.law.sdof_experiment(&plant, force, t_on, t_end),
+        &settings,
+    )?;
+    let rows: Vec<Vec<f64>> = traj
+        .t
+        .iter()
+        .zip(&traj.y)
+        .map(|(&t, y)| vec![t, y[0], y[1], if t < t_on { force } else { 0.0 }])
+        .collect();
+    let window = summary_window(true, t_on, t_end);
+    let run = Run {
+        columns: vec!["t", "x", "v", "f"],
+        rows,
+        oscillation: oscillation(&traj.t, &traj.component(0), window[0], window[1]),
+        window,
+    };
+    let path = cmd
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("out/sdof_{}.csv", law.name())));
+    write_run(&path, &run)?;
+    let o = run.oscillation;
+    if cmd.json {
+        let summary = LawSummary {
+            design: &d,
+            force,
+            t_on,
+            t_end,
+            integration: settings,
+            samples: run.rows.len(),
+            window,
+            peak_amplitude: o.map(|o| o.amplitude),
+            frequency: o.map(|o| o.omega),
+            envelope_growth_rate: o.map(|o| o.growth_rate),
+            status: if o.is_some() {
+                RunStatus::Oscillating
+            } else {
+                RunStatus::NoOscillation
+            },
+            written: path.display().to_string(),
+        };
+        println!("{}", serde_json::to_string(&summary)?);
+        return Ok(());
+    }
+    println!(
+        "sdof with the {} law (g = {}, tau = {} s, design {}), dt = {} s",
+        law.name(),
+        sig(d.law.g, 10),
+        sig(d.law.tau, 10),
+        d.status.name(),
+        sig(settings.dt, 8)
+    );
+    match o {
+        Some(o) => println!(
+            "{} samples; over [{}, {}] s: peak {} m, frequency {} rad/s, envelope growth {} per s",
+            run.rows.len(),
+            sig(window[0], 6),
+            sig(window[1], 6),
+            sig(o.amplitude, 10),
+            sig(o.omega, 10),
+            sig(o.growth_rate, 3)
+        ),
+        None => println!(
+            "{} samples; no oscillation over [{}, {}] s",
+            run.rows.len(),
+            sig(window[0], 6),
+            sig(window[1], 6)
+        ),
+    }
+    println!("written: {}", path.display());
+    Ok(())
+}
+
 /// `drtk simulate --tds`: a retarded or neutral matrix system from a constant history (its
 /// derivative zero before t = 0).
 fn run_tds(cmd: &SimulateCommand, path: &Path) -> anyhow::Result<()> {
@@ -643,6 +802,20 @@ fn run_tds(cmd: &SimulateCommand, path: &Path) -> anyhow::Result<()> {
 pub fn run(cmd: &SimulateCommand) -> anyhow::Result<()> {
     if let Some(path) = &cmd.tds {
         return run_tds(cmd, path);
+    }
+    let config = cmd.design.config_or(Config::paper)?;
+    let file_law = config.design.as_ref().and_then(|d| d.law);
+    match cmd.law.or(file_law) {
+        Some(law @ (LawArg::Acceleration | LawArg::Distributed)) => {
+            return run_law(cmd, &config, law);
+        }
+        Some(LawArg::Position) => {
+            anyhow::bail!("--law position is a structure law: drtk design --structure")
+        }
+        _ if cmd.window.is_some() => {
+            anyhow::bail!("--window belongs to --law distributed")
+        }
+        _ => {}
     }
     let (config, inp) = cmd.inputs()?;
     if cmd.sampled {
