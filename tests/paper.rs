@@ -55,6 +55,24 @@ fn drtk_paper_reproduces_every_printed_number() {
     }
     assert!(compared >= 40, "only {compared} comparisons");
     assert_eq!(json["designs"].as_array().unwrap().len(), 2);
+    // beyond the paper: the acceleration and distributed laws at both wd, every one a verified
+    // resonator on this plant, with the 40-digit reference's gains (data/reference/laws.json)
+    let laws = json["laws"].as_array().unwrap();
+    assert_eq!(laws.len(), 4);
+    let reference: Value = serde_json::from_str(
+        &std::fs::read_to_string(repo_path("data/reference/laws.json")).unwrap(),
+    )
+    .unwrap();
+    for want in reference["cases"].as_array().unwrap() {
+        let wd: f64 = want["wd"].as_str().unwrap().parse().unwrap();
+        let got = laws
+            .iter()
+            .find(|l| l["law"]["law"] == want["law"] && l["wd"].as_f64() == Some(wd))
+            .unwrap();
+        assert_eq!(got["status"], "verified");
+        let g: f64 = want["g"].as_str().unwrap().parse().unwrap();
+        assert!((got["law"]["g"].as_f64().unwrap() - g).abs() < 1e-12 * g);
+    }
     // the identification step on held, noisy, quantised synthetic records: the time-domain
     // fit recovers Table I to 1e-4 and its designs leave the root within 1e-4 per s of the
     // axis on the true plant; peak picking misses c by a few tenths of a percent, which moves

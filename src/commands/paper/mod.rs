@@ -3,6 +3,7 @@
 
 mod experiments;
 mod identification;
+mod laws;
 mod table;
 
 use experiments::paper_experiments;
@@ -48,6 +49,9 @@ struct PaperOutput {
     /// The paper's Gamma (Fig. 1) and where the designs sit on it.
     gamma: Gamma,
     table: Vec<Row>,
+    /// Beyond the paper: the acceleration and distributed laws at each `wd` (acceleration,
+    /// then distributed).
+    laws: Vec<analysis::laws::LawDesign>,
 }
 
 /// The paper's stability region, as written to `gamma.csv`, and the designs on its boundary.
@@ -240,6 +244,7 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
             sig(g.distance_to_polygon, 2)
         );
     }
+    let (laws, laws_ok) = laws::laws_table(&config, &designs, &margins)?;
     let structure_ok = paper_structure(&dir.join("structure"), cmd.size.unwrap_or_default())?;
     let output = PaperOutput {
         tool_version: env!("CARGO_PKG_VERSION"),
@@ -249,6 +254,7 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
         identification: identified,
         gamma,
         table,
+        laws,
     };
     crate::output::write_file(
         &path,
@@ -275,7 +281,7 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
             path.display()
         );
     }
-    Ok(all_agree && platform_ok && roots_ok && structure_ok)
+    Ok(all_agree && platform_ok && roots_ok && structure_ok && laws_ok)
 }
 
 /// Draws `figures` at `size` into `dir` (SVG, PNG and the data CSV); the file names written,
