@@ -269,3 +269,90 @@ fn the_simulated_envelope_grows_at_the_pair_s_real_part() {
         }
     }
 }
+
+/// The implemented loop (zero-order hold, delays in whole samples, the accelerometer read
+/// before each update, the paper's velocity filter for the distributed law): the envelope of
+/// its simulated recursion grows at the eigenvalue's rate, `ln|z| / T` (two codings of one
+/// loop: the signals' recursion against the transition matrix).
+#[test]
+fn the_sampled_loop_s_envelope_grows_at_its_eigenvalue_s_rate() {
+    use analysis::laws::{LawSampling, sampled_law_pair, simulate_sampled_law};
+    use analysis::simulate::{VelocityEstimate, oscillation};
+    let plant = table_one();
+    for case in cases() {
+        let wd = num(&case["wd"]);
+        let law = tune(&plant, spec(&case), wd, 1).unwrap()[0];
+        for latency in [0, 2] {
+            let sampling = LawSampling {
+                period: 1e-3,
+                velocity: VelocityEstimate::Filtered { cutoff_hz: 100.0 },
+                latency,
+            };
+            let p = sampled_law_pair(&plant, &law, wd, &sampling).unwrap();
+            let traj = simulate_sampled_law(&plant, &law, &sampling, 1.0, 1.0, 40.0).unwrap();
+            let x: Vec<f64> = traj.y.iter().map(|y| y[0]).collect();
+            let osc = oscillation(&traj.t, &x, 20.0, 40.0).unwrap();
+            let name = format!("{} at {wd}, latency {latency}", case["law"]);
+            // the other eigenvalues decay at 1 / s or faster here: e^-19 of them after 19 s
+            assert!(
+                (osc.growth_rate - p.growth_rate).abs() < 1e-6,
+                "{name}: simulated {:e}, eigenvalue {:e}",
+                osc.growth_rate,
+                p.growth_rate
+            );
+            assert!((osc.omega - p.omega).abs() < 1e-5 * wd, "{name}");
+            assert!(p.max_growth_rate >= p.growth_rate);
+        }
+    }
+}
+
+/// As the period shrinks the implemented loop tends to the designed one: the pair's growth
+/// falls with `T` (exact velocity, no latency: by more than half from 1 to 0.25 ms). For the distributed law the hold and the
+/// rounded delays act as the lagged continuous law `tau -> N T + T/2`, window `M T`, whose
+/// root near `i wd` predicts the growth to 2e-2 relative at 1 kHz.
+#[test]
+fn the_sampled_loop_tends_to_the_designed_one() {
+    use analysis::laws::{LawSampling, sampled_law_pair};
+    use analysis::simulate::VelocityEstimate;
+    let plant = table_one();
+    for case in cases() {
+        let wd = num(&case["wd"]);
+        let law = tune(&plant, spec(&case), wd, 1).unwrap()[0];
+        let growth = |period: f64| {
+            let s = LawSampling {
+                period,
+                velocity: VelocityEstimate::Exact,
+                latency: 0,
+            };
+            sampled_law_pair(&plant, &law, wd, &s).unwrap()
+        };
+        let name = format!("{} at {wd}", case["law"]);
+        let (coarse, fine) = (growth(1e-3), growth(2.5e-4));
+        assert!(
+            fine.growth_rate.abs() < 0.5 * coarse.growth_rate.abs() + 1e-4,
+            "{name}: {:e} at 1 ms, {:e} at 0.25 ms",
+            coarse.growth_rate,
+            fine.growth_rate
+        );
+        if let LawSpec::Distributed { window } = law.spec {
+            let t = 1e-3;
+            let mw = coarse.window_samples.unwrap() as f64 * t;
+            let lagged = Law {
+                spec: LawSpec::Distributed { window: mw },
+                g: law.g * mw / window,
+                tau: coarse.delay_samples as f64 * t + 0.5 * t,
+            };
+            let q = lagged.characteristic(&plant).unwrap();
+            let region = Region::new(-1.0, 1.0, 0.8 * wd, 1.2 * wd).unwrap();
+            let r = find_roots(&q, &region, &RootSettings::default()).unwrap();
+            assert_eq!(r.roots.len(), 1);
+            let predicted = r.roots[0].re;
+            assert!(
+                (coarse.growth_rate - predicted).abs() < 2e-2 * coarse.growth_rate.abs(),
+                "{name}: sampled {:e}, lagged loop {:e}",
+                coarse.growth_rate,
+                predicted
+            );
+        }
+    }
+}

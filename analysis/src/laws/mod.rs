@@ -8,9 +8,13 @@
 //! delay branch `tau + 2 pi l / wd`. The paper's position-velocity law is [`crate::design`].
 
 mod certify;
+mod sampled;
 mod tuning;
 
 pub use certify::{BranchVerdict, LawBranch, LawDesign, LawDesignStatus, design_law};
+pub use sampled::{
+    LawSampledPair, LawSampling, law_transition_matrix, sampled_law_pair, simulate_sampled_law,
+};
 pub use tuning::{MAX_LAW_BRANCHES, tune};
 
 use crate::Complex64;
@@ -177,6 +181,9 @@ pub enum LawError {
     /// A root computation could not start.
     #[error(transparent)]
     Roots(#[from] crate::roots::RootError),
+    /// The sampled loop's eigenvalues could not be computed.
+    #[error(transparent)]
+    Sampled(crate::simulate::SimulateError),
 }
 
 impl Law {

@@ -29,9 +29,9 @@ pub use encoder::{EncoderSpread, EncoderStudy, MAX_ENCODER_SAMPLES, encoder_spre
 pub use envelope::{Oscillation, amplitude, oscillation};
 pub use models::{AbsorberSetup, absorber_experiment, primary_alone, sdof_experiment};
 pub use sampled::{
-    Compensated, CompensationStatus, EquivalentDelay, EquivalentLoop, SampledLoop, SampledPair,
-    VelocityEstimate, compensate, equivalent_loop, sampled_pair, simulate_sampled,
-    transition_matrix,
+    Compensated, CompensationStatus, EquivalentDelay, EquivalentLoop, MAX_LOOP_DIMENSION,
+    SampledLoop, SampledPair, VelocityEstimate, compensate, equivalent_loop, sampled_pair,
+    simulate_sampled, transition_matrix,
 };
 pub use sampled_map::{SampledLimits, SampledPoint, SampledSpec, evaluate_sampled, sampled_limits};
 pub use sampled_polynomial::{Factored, characteristic_z, compensate_z, newton_z};
@@ -248,7 +248,7 @@ impl Default for SimSettings {
 }
 
 /// `Err(Diverged)` at the first non-finite component of the sample `y` at `t`.
-fn finite_sample(t: f64, y: &[f64]) -> Result<(), SimulateError> {
+pub(crate) fn finite_sample(t: f64, y: &[f64]) -> Result<(), SimulateError> {
     match y.iter().position(|v| !v.is_finite()) {
         None => Ok(()),
         Some(i) => Err(SimulateError::Diverged {
