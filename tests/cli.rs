@@ -1390,9 +1390,49 @@ fn simulate_with_the_other_laws_sustains_the_designed_oscillation() {
         &["simulate", "absorber", "--law", "acceleration"],
         &["sdof"],
     );
+    // as implemented at 1 kHz: the run's envelope grows at the implemented eigenvalue's rate
+    for (law, window) in [("acceleration", None), ("distributed", Some("0.05"))] {
+        let out = dir.join(format!("{law}-sampled.csv"));
+        let mut args = vec![
+            "simulate",
+            "sdof",
+            "--law",
+            law,
+            "--wd",
+            "16.537",
+            "--sampled",
+            "--t-end",
+            "30",
+            "--json",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        if let Some(w) = window {
+            args.extend(["--window", w]);
+        }
+        let v = ok_json(&drtk(&args));
+        let eig = v["sampled_pair"]["growth_rate"].as_f64().unwrap();
+        let run = v["envelope_growth_rate"].as_f64().unwrap();
+        assert!(
+            (run - eig).abs() < 1e-6,
+            "{law}: run {run:e}, eigenvalue {eig:e}"
+        );
+        // the implementation moves the pair: off the axis by more than 1e-3 per s here
+        assert!(eig.abs() > 1e-3, "{law}: {eig:e}");
+        let text = std::fs::read_to_string(&out).unwrap();
+        assert!(text.starts_with("t,x,v,u\n"));
+    }
     assert_usage_error(
-        &["simulate", "sdof", "--law", "acceleration", "--sampled"],
-        &["sampled"],
+        &[
+            "simulate",
+            "sdof",
+            "--law",
+            "acceleration",
+            "--sampled",
+            "--quantum",
+            "1e-5",
+        ],
+        &["--quantum"],
     );
     assert_usage_error(&["simulate", "sdof", "--window", "0.1"], &["--window"]);
     assert_usage_error(

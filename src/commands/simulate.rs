@@ -625,7 +625,12 @@ struct LawSummary<'a> {
     /// Switch-on and end, on the step grid, s.
     t_on: f64,
     t_end: f64,
-    integration: SimSettings,
+    /// Integration settings (ideal runs).
+    integration: Option<SimSettings>,
+    /// The implementation (`--sampled` runs).
+    sampled: Option<analysis::laws::LawSampling>,
+    /// The implemented loop's designed eigenvalue (`--sampled` runs).
+    sampled_pair: Option<analysis::laws::LawSampledPair>,
     samples: usize,
     /// As [`Summary::window`].
     window: [f64; 2],
@@ -641,13 +646,18 @@ struct LawSummary<'a> {
 /// for the acceleration law the nearest below it that divides its (neutral) delay; the switch
 /// and the end are put on that step grid.
 fn run_law(cmd: &SimulateCommand, config: &Config, law: LawArg) -> anyhow::Result<()> {
-    use analysis::laws::{LawSpec, design_law};
+    use analysis::laws::{
+        LawSampling, LawSpec, design_law, sampled_law_pair, simulate_sampled_law,
+    };
     use analysis::roots::RootSettings;
-    if cmd.scenario() != Scenario::Sdof || cmd.sampled {
+    if cmd.scenario() != Scenario::Sdof {
         anyhow::bail!(
-            "--law {} simulates experiment 1 (sdof), ideal: the absorber scenarios and --sampled take the position-velocity law",
+            "--law {} simulates experiment 1 (sdof): the absorber scenarios take the position-velocity law",
             law.name()
         );
+    }
+    if cmd.quantum.is_some() {
+        anyhow::bail!("--quantum (the encoder) belongs to the position-velocity law's sampled run");
     }
     let a = &cmd.design;
     if a.h.is_some() || a.kd.is_some() || a.outside_theorem {
@@ -689,22 +699,56 @@ fn run_law(cmd: &SimulateCommand, config: &Config, law: LawArg) -> anyhow::Resul
         Range { lo: 0.0, hi: 1e9 },
     )?;
     let mut settings = cmd.integration();
-    settings.dt = d.law.simulation_step(settings.dt);
-    let on_grid = |t: f64| (t / settings.dt).round() * settings.dt;
-    let (t_on, t_end) = (on_grid(t_on), on_grid(t_end));
-    let traj = simulate(
-        &d.law.sdof_experiment(&plant, force, t_on, t_end),
-        &settings,
-    )?;
+    let (traj, columns, sampled) = if cmd.sampled {
+        // the controller's period and velocity estimate, as for the paper's law
+        let period = cmd
+            .period
+            .or(config.experiment.as_ref().map(|e| e.sampling_period))
+            .ok_or_else(|| anyhow!("missing --period"))?;
+        let cutoff_hz = cmd
+            .cutoff_hz
+            .or(config.experiment.as_ref().map(|e| e.velocity_cutoff_hz))
+            .ok_or_else(|| anyhow!("missing --cutoff-hz"))?;
+        let velocity = match cmd.velocity {
+            Velocity::Filtered => analysis::simulate::VelocityEstimate::Filtered { cutoff_hz },
+            Velocity::Difference => analysis::simulate::VelocityEstimate::Difference,
+            Velocity::Exact => analysis::simulate::VelocityEstimate::Exact,
+        };
+        let sampling = LawSampling {
+            period,
+            velocity,
+            latency: cmd.latency,
+        };
+        let pair = sampled_law_pair(&plant, &d.law, wd, &sampling)?;
+        let traj = simulate_sampled_law(&plant, &d.law, &sampling, force, t_on, t_end)?;
+        (traj, vec!["t", "x", "v", "u"], Some((sampling, pair)))
+    } else {
+        settings.dt = d.law.simulation_step(settings.dt);
+        let on_grid = |t: f64| (t / settings.dt).round() * settings.dt;
+        let (t_on, t_end) = (on_grid(t_on), on_grid(t_end));
+        let traj = simulate(
+            &d.law.sdof_experiment(&plant, force, t_on, t_end),
+            &settings,
+        )?;
+        (traj, vec!["t", "x", "v", "f"], None)
+    };
+    // the switch and the end as run: on the step (or sample) grid
+    let (t_on, t_end) = (
+        (t_on / traj.dt).round() * traj.dt,
+        (t_end / traj.dt).round() * traj.dt,
+    );
     let rows: Vec<Vec<f64>> = traj
         .t
         .iter()
         .zip(&traj.y)
-        .map(|(&t, y)| vec![t, y[0], y[1], if t < t_on { force } else { 0.0 }])
+        .map(|(&t, y)| match sampled {
+            Some(_) => vec![t, y[0], y[1], y[2]],
+            None => vec![t, y[0], y[1], if t < t_on { force } else { 0.0 }],
+        })
         .collect();
     let window = summary_window(true, t_on, t_end);
     let run = Run {
-        columns: vec!["t", "x", "v", "f"],
+        columns,
         rows,
         oscillation: oscillation(&traj.t, &traj.component(0), window[0], window[1]),
         window,
@@ -721,7 +765,9 @@ fn run_law(cmd: &SimulateCommand, config: &Config, law: LawArg) -> anyhow::Resul
             force,
             t_on,
             t_end,
-            integration: settings,
+            integration: sampled.is_none().then_some(settings),
+            sampled: sampled.map(|(s, _)| s),
+            sampled_pair: sampled.map(|(_, p)| p),
             samples: run.rows.len(),
             window,
             peak_amplitude: o.map(|o| o.amplitude),
@@ -738,12 +784,20 @@ fn run_law(cmd: &SimulateCommand, config: &Config, law: LawArg) -> anyhow::Resul
         return Ok(());
     }
     println!(
-        "sdof with the {} law (g = {}, tau = {} s, design {}), dt = {} s",
+        "sdof with the {} law (g = {}, tau = {} s, design {}), {}",
         law.name(),
         sig(d.law.g, 10),
         sig(d.law.tau, 10),
         d.status.name(),
-        sig(settings.dt, 8)
+        match sampled {
+            Some((s, p)) => format!(
+                "sampled at {} Hz ({} samples of delay): the implemented pair grows at {} per s",
+                sig(1.0 / s.period, 6),
+                p.delay_samples,
+                sig(p.growth_rate, 3)
+            ),
+            None => format!("dt = {} s", sig(settings.dt, 8)),
+        }
     );
     match o {
         Some(o) => println!(

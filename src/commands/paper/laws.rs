@@ -4,7 +4,9 @@
 use crate::config::Config;
 use crate::report::{Table, sig};
 use analysis::design::Design;
-use analysis::laws::{LawDesign, LawDesignStatus, LawSpec, design_law};
+use analysis::laws::{
+    LawDesign, LawDesignStatus, LawSampling, LawSpec, design_law, sampled_law_pair,
+};
 use analysis::roots::{DecayMargin, RootSettings};
 use analysis::simulate::{SampledLoop, VelocityEstimate, sampled_pair};
 
@@ -73,6 +75,20 @@ pub fn laws_table(
                 LawDesignStatus::Verified | LawDesignStatus::NotStronglyStable
             );
             let b = l.design();
+            // at the platform's rate: the accelerometer, or the paper's velocity filter
+            let sampled = match &config.experiment {
+                Some(e) => {
+                    let s = LawSampling {
+                        period: e.sampling_period,
+                        velocity: VelocityEstimate::Filtered {
+                            cutoff_hz: e.velocity_cutoff_hz,
+                        },
+                        latency: 0,
+                    };
+                    sig(sampled_law_pair(&d.plant, &l.law, d.wd, &s)?.growth_rate, 3)
+                }
+                None => "-".into(),
+            };
             t.row(vec![
                 sig(d.wd, 6),
                 match spec {
@@ -94,7 +110,7 @@ pub fn laws_table(
                     ),
                     LawSpec::Distributed { .. } => "yes (retarded)".into(),
                 },
-                "not built".into(),
+                sampled,
                 l.status.name().into(),
             ]);
             out.push(l);
