@@ -1441,3 +1441,64 @@ fn simulate_with_the_other_laws_sustains_the_designed_oscillation() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn map_with_the_other_laws_writes_every_point_s_design() {
+    let dir = common::tmp("laws-map");
+    let out = dir.join("acc.csv");
+    let text = common::ok(&drtk(&table_one(
+        "map",
+        &[
+            "--law",
+            "acceleration",
+            "--wd",
+            "5,13.823,16.537",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    )));
+    assert!(
+        text.contains("3 points, 2 verified resonators, 1 not strongly stable"),
+        "{text}"
+    );
+    let csv = std::fs::read_to_string(&out).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some("wd,window,g,tau,branch,decay_margin,strongly_stable,chain_abscissa,status")
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows[0][8], "not_strongly_stable");
+    assert_eq!(rows[1][8], "verified");
+    let g: f64 = rows[1][2].parse().unwrap();
+    assert!((g - 0.180496280218089).abs() < 1e-12);
+    let out = dir.join("dist.csv");
+    common::ok(&drtk(&table_one(
+        "map",
+        &[
+            "--law",
+            "distributed",
+            "--wd",
+            "13.823",
+            "--window",
+            "0.02:0.1:3",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    )));
+    let csv = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(csv.lines().count(), 4, "{csv}");
+    let base = table_one("map", &["--wd", "13.823", "--out", "/dev/null"]);
+    let args = |rest: &[&'static str]| -> Vec<&str> {
+        let mut a = base.clone();
+        a.extend_from_slice(rest);
+        a
+    };
+    assert_usage_error(&args(&["--law", "distributed"]), &["missing --window"]);
+    assert_usage_error(
+        &args(&["--law", "acceleration", "--window", "0.1"]),
+        &["--window"],
+    );
+    assert_usage_error(&args(&["--law", "acceleration", "--h", "0.012"]), &["--h"]);
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -356,3 +356,75 @@ fn the_sampled_loop_tends_to_the_designed_one() {
         }
     }
 }
+
+/// The law map is each point's design, in grid order; the acceleration law's rows switch from
+/// not strongly stable to strongly stable at the minimum frequency (43).
+#[test]
+fn a_law_map_is_each_point_s_design_and_finds_the_minimum_frequency() {
+    use analysis::laws::{LawMapGrid, MAX_LAW_MAP_POINTS, law_map};
+    let plant = table_one();
+    let settings = RootSettings::default();
+    let w_min = acceleration_min_frequency(&plant).unwrap();
+    let wd: Vec<f64> = (1..=24).map(|i| 1.5 * f64::from(i)).collect();
+    let grid = LawMapGrid {
+        distributed: false,
+        wd: wd.clone(),
+        windows: vec![],
+        branches: 2,
+    };
+    let rows = law_map(&plant, &grid, &settings).unwrap();
+    assert_eq!(rows.len(), wd.len());
+    for (r, &w) in rows.iter().zip(&wd) {
+        assert_eq!(r.wd.to_bits(), w.to_bits());
+        assert_eq!(r.strongly_stable, Some(w > w_min), "wd = {w}");
+        if w < w_min {
+            assert_eq!(r.status, "not_strongly_stable");
+        }
+        let d = design_law(&plant, LawSpec::Acceleration, w, 2, &settings).unwrap();
+        assert_eq!(r.status, d.status.name());
+        assert_eq!(r.tau.map(f64::to_bits), Some(d.law.tau.to_bits()));
+    }
+    // the distributed law: window inner; a window of whole periods is an invalid row
+    let whole = 2.0 * std::f64::consts::PI / 13.823;
+    let grid = LawMapGrid {
+        distributed: true,
+        wd: vec![13.823, 16.537],
+        windows: vec![0.05, whole],
+        branches: 2,
+    };
+    let rows = law_map(&plant, &grid, &settings).unwrap();
+    let order: Vec<(f64, f64)> = rows.iter().map(|r| (r.wd, r.window.unwrap())).collect();
+    assert_eq!(
+        order,
+        vec![
+            (13.823, 0.05),
+            (13.823, whole),
+            (16.537, 0.05),
+            (16.537, whole)
+        ]
+    );
+    assert_eq!(rows[0].status, "verified");
+    assert!(
+        rows[1]
+            .status
+            .starts_with("invalid: the distributed law cannot act")
+    );
+    assert!(rows[1].g.is_none());
+    // sizes and empty axes before any point
+    let big = LawMapGrid {
+        distributed: true,
+        wd: vec![13.823; 1001],
+        windows: vec![0.05; 1000],
+        branches: 1,
+    };
+    let e = law_map(&plant, &big, &settings).unwrap_err().to_string();
+    assert!(e.contains(&MAX_LAW_MAP_POINTS.to_string()), "{e}");
+    let empty = LawMapGrid {
+        distributed: true,
+        wd: vec![13.823],
+        windows: vec![],
+        branches: 1,
+    };
+    let e = law_map(&plant, &empty, &settings).unwrap_err().to_string();
+    assert!(e.contains("window"), "{e}");
+}

@@ -28,9 +28,14 @@ pub struct MapCommand {
     /// Stiffness k in N/m.
     #[arg(long, allow_negative_numbers = true)]
     k: f64,
-    /// Delays h in s: start:stop:count, log:start:stop:count or a list.
-    #[arg(long, value_name = "AXIS", allow_hyphen_values = true)]
-    h: String,
+    /// Delays h in s: start:stop:count, log:start:stop:count or a list (the paper's law).
+    #[arg(
+        long,
+        value_name = "AXIS",
+        allow_hyphen_values = true,
+        required_unless_present = "law"
+    )]
+    h: Option<String>,
     /// Closed-loop damping ratios zeta_bar (kd = 2 (zeta_bar - zeta) m wn); default 0.5.
     #[arg(
         long,
@@ -67,6 +72,98 @@ pub struct MapCommand {
     /// compensable, sampled_status.
     #[arg(long, value_name = "SPEC")]
     sampled: Option<String>,
+    /// Map another DR law instead of the paper's: acceleration or distributed (with
+    /// --window), designed and certified at every wd as `drtk design --law` does (columns wd,
+    /// window, g, tau, branch, decay_margin, strongly_stable, chain_abscissa, status).
+    #[arg(long, value_enum, conflicts_with_all = ["h", "sampled"])]
+    law: Option<crate::inputs::LawArg>,
+    /// The distributed law's windows T in s (an axis, as --wd).
+    #[arg(
+        long,
+        value_name = "AXIS",
+        allow_hyphen_values = true,
+        requires = "law"
+    )]
+    window: Option<String>,
+    /// Delay branches certified per point (--law; default 5, at most 100).
+    #[arg(long, requires = "law")]
+    branches: Option<usize>,
+}
+
+/// `drtk map --law acceleration|distributed`: every point's design as CSV (in memory: at
+/// most [`analysis::laws::MAX_LAW_MAP_POINTS`] rows); false if some point is not a verified
+/// resonator or could not be tuned.
+fn run_law(cmd: &MapCommand, plant: &Plant, law: crate::inputs::LawArg) -> anyhow::Result<bool> {
+    use crate::inputs::LawArg;
+    use analysis::laws::{LawMapGrid, law_map};
+    let distributed = match law {
+        LawArg::Acceleration => {
+            if cmd.window.is_some() {
+                bail!("--window belongs to --law distributed");
+            }
+            false
+        }
+        LawArg::Distributed => true,
+        other => bail!(
+            "--law {}: drtk map maps the paper's law with --h, or --law acceleration or distributed",
+            other.name()
+        ),
+    };
+    let wd = axis("wd", &cmd.wd)?;
+    let windows = match (&cmd.window, distributed) {
+        (Some(text), _) => axis("window", text)?,
+        (None, true) => bail!("missing --window: the distributed law's averaging windows, s"),
+        (None, false) => axis("window", "0")?,
+    };
+    let points = if distributed {
+        wd.len().checked_mul(windows.len())
+    } else {
+        Some(wd.len())
+    }
+    .filter(|&n| n <= cmd.max_points)
+    .ok_or_else(|| {
+        anyhow!(
+            "the grid has more points than --max-points {}",
+            cmd.max_points
+        )
+    })?;
+    let grid = LawMapGrid {
+        distributed,
+        wd: wd.values(),
+        windows: if distributed {
+            windows.values()
+        } else {
+            Vec::new()
+        },
+        branches: cmd
+            .branches
+            .unwrap_or(analysis::absorption::DEFAULT_BRANCHES),
+    };
+    grid.validate()?;
+    debug_assert_eq!(grid.len(), points);
+    let rows = law_map(plant, &grid, &analysis::roots::RootSettings::default())?;
+    if let Some(dir) = cmd.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    }
+    let mut csv = csv::Writer::from_writer(Vec::new());
+    for r in &rows {
+        csv.serialize(r)?;
+    }
+    let bytes = csv.into_inner().map_err(|e| anyhow!("{e}"))?;
+    crate::output::write_file(&cmd.out, &bytes)?;
+    let verified = rows.iter().filter(|r| r.status == "verified").count();
+    let weak = rows
+        .iter()
+        .filter(|r| r.status == "not_strongly_stable")
+        .count();
+    println!(
+        "{} law: {} points, {verified} verified resonators, {weak} not strongly stable, {} otherwise; written: {}",
+        law.name(),
+        rows.len(),
+        rows.len() - verified - weak,
+        cmd.out.display()
+    );
+    Ok(rows.iter().all(|r| !r.status.starts_with("invalid")) && verified > 0)
 }
 
 /// The sidecar: everything needed to reproduce the CSV.
@@ -112,6 +209,9 @@ fn axis(name: &str, text: &str) -> anyhow::Result<Axis> {
 /// progress on standard error.
 pub fn run(cmd: &MapCommand) -> anyhow::Result<bool> {
     let plant = Plant::new(cmd.m, cmd.c, cmd.k)?;
+    if let Some(law) = cmd.law {
+        return run_law(cmd, &plant, law);
+    }
     let sampled = cmd.sampled.as_deref().map(parse_sampled).transpose()?;
     if let Some(spec) = &sampled {
         spec.validate().context("--sampled")?;
@@ -123,7 +223,7 @@ pub fn run(cmd: &MapCommand) -> anyhow::Result<bool> {
         );
     }
     let (h, zeta_bar, wd) = (
-        axis("h", &cmd.h)?,
+        axis("h", cmd.h.as_deref().unwrap_or_default())?,
         axis("zeta-bar", &cmd.zeta_bar)?,
         axis("wd", &cmd.wd)?,
     );
@@ -288,7 +388,11 @@ pub fn run(cmd: &MapCommand) -> anyhow::Result<bool> {
         tool: "drtk map",
         tool_version: env!("CARGO_PKG_VERSION"),
         plant,
-        axes: [("h", &cmd.h), ("zeta_bar", &cmd.zeta_bar), ("wd", &cmd.wd)],
+        axes: [
+            ("h", cmd.h.as_deref().unwrap_or_default()),
+            ("zeta_bar", &cmd.zeta_bar),
+            ("wd", &cmd.wd),
+        ],
         grid_points: grid.len(),
         settings: &settings,
         columns: "see analysis::admissible::MapPoint",

@@ -297,10 +297,8 @@ pub fn run_scenario(
     // the control column reads the stored rows h earlier: h must be a whole number of them
     // (a delay that is no whole number of steps dt is the simulation's own error, below)
     let whole = |x: f64| (x - x.round()).abs() < 1e-9 * x.abs().max(1.0);
-    if matches!(scenario, Scenario::Sdof | Scenario::Absorber)
-        && whole(d.h / settings.dt)
-        && !exact_lag
-    {
+    let switched = matches!(scenario, Scenario::Sdof | Scenario::Absorber);
+    if switched && whole(d.h / settings.dt) && !exact_lag {
         anyhow::bail!(
             "--stride {}: the control column needs the delay h = {} s to be a whole number of output steps (dt x stride = {} s); choose a stride that divides h / dt = {}",
             settings.stride,
@@ -310,6 +308,16 @@ pub fn run_scenario(
         );
     }
     let traj = simulate(&phases, settings)?;
+    if switched && !whole(d.h / settings.dt) {
+        // the library interpolates such a delay, but the control column could not be read
+        // (checked after the run so that the library's own checks, e.g. of the switch time,
+        // speak first)
+        anyhow::bail!(
+            "delay h = {} s is not a whole number of steps dt = {} s: choose --dt dividing h (the control column reads the samples h earlier)",
+            d.h,
+            settings.dt
+        );
+    }
     // the control force from the stored samples (the law acts on the DR's own displacement)
     let (xi, vi) = match scenario {
         Scenario::Sdof | Scenario::Primary => (0, 1),

@@ -8,10 +8,12 @@
 //! delay branch `tau + 2 pi l / wd`. The paper's position-velocity law is [`crate::design`].
 
 mod certify;
+mod map;
 mod sampled;
 mod tuning;
 
 pub use certify::{BranchVerdict, LawBranch, LawDesign, LawDesignStatus, design_law};
+pub use map::{LawMapGrid, LawMapRow, MAX_LAW_MAP_POINTS, law_map};
 pub use sampled::{
     LawSampledPair, LawSampling, law_transition_matrix, sampled_law_pair, simulate_sampled_law,
 };
@@ -181,6 +183,12 @@ pub enum LawError {
     /// A root computation could not start.
     #[error(transparent)]
     Roots(#[from] crate::roots::RootError),
+    /// A map axis without values.
+    #[error("the map needs at least one {what}")]
+    EmptyGrid {
+        /// The empty axis.
+        what: &'static str,
+    },
     /// The sampled loop's eigenvalues could not be computed.
     #[error(transparent)]
     Sampled(crate::simulate::SimulateError),
