@@ -428,3 +428,109 @@ fn a_law_map_is_each_point_s_design_and_finds_the_minimum_frequency() {
     let e = law_map(&plant, &empty, &settings).unwrap_err().to_string();
     assert!(e.contains("window"), "{e}");
 }
+
+/// First-order sensitivities against re-solved roots: each parameter raised by 1e-6 of its
+/// value moves the certified root by the predicted amount, to 1e-3 of it (second order).
+#[test]
+fn law_sensitivities_agree_with_re_solved_roots() {
+    use analysis::laws::{LawParameter, law_sensitivities, root_near_pair};
+    let plant = table_one();
+    let settings = RootSettings::default();
+    for case in cases() {
+        let wd = num(&case["wd"]);
+        let law = tune(&plant, spec(&case), wd, 1).unwrap()[0];
+        let s0 = root_near_pair(&plant, &law, wd, &settings)
+            .unwrap()
+            .unwrap()
+            .s();
+        let sens = law_sensitivities(&plant, &law, s0).unwrap();
+        assert_eq!(sens.len(), LawParameter::of(&law).len());
+        for x in &sens {
+            let h = 1e-6;
+            let (mut p, mut l) = (plant, law);
+            match x.parameter {
+                LawParameter::M => p.m *= 1.0 + h,
+                LawParameter::C => p.c *= 1.0 + h,
+                LawParameter::K => p.k *= 1.0 + h,
+                LawParameter::G => l.g *= 1.0 + h,
+                LawParameter::Tau => l.tau *= 1.0 + h,
+                LawParameter::Window => {
+                    if let LawSpec::Distributed { window } = l.spec {
+                        l.spec = LawSpec::Distributed {
+                            window: window * (1.0 + h),
+                        }
+                    }
+                }
+            }
+            let s1 = root_near_pair(&p, &l, wd, &settings).unwrap().unwrap().s();
+            let moved = (s1 - s0) / (h * x.value);
+            let predicted = analysis::Complex64::new(x.derivative[0], x.derivative[1]);
+            let name = format!("{} at {wd}: {}", case["law"], x.parameter.name());
+            assert!(
+                (moved - predicted).norm() <= 1e-3 * predicted.norm() + 1e-9,
+                "{name}: re-solved {moved}, predicted {predicted}"
+            );
+            assert!((x.growth_per_percent - 0.01 * x.value * x.derivative[0]).abs() < 1e-15);
+        }
+    }
+}
+
+/// Monte Carlo: without errors every sample is the nominal design; with small errors the
+/// growth stays within the first-order bound `sum |d Re s / d p| p e` (plus 10 % for the
+/// second order), and the same seed gives the same study.
+#[test]
+fn law_monte_carlo_follows_the_first_order_bound() {
+    use analysis::laws::{LawMonteCarloSettings, law_monte_carlo, law_sensitivities};
+    let plant = table_one();
+    for case in cases() {
+        let wd = num(&case["wd"]);
+        let law = tune(&plant, spec(&case), wd, 1).unwrap()[0];
+        let settings = |percent: f64| LawMonteCarloSettings {
+            samples: 64,
+            percent,
+            seed: 7,
+            roots: RootSettings::default(),
+        };
+        let none = law_monte_carlo(&plant, &law, wd, &settings(0.0)).unwrap();
+        assert_eq!((none.failed, none.not_strongly_stable), (0, 0));
+        let g = none.growth_rate.unwrap();
+        assert!(g.max.abs() < 1e-12 && g.min.abs() < 1e-12, "{g:?}");
+        let percent = 0.1;
+        let mc = law_monte_carlo(&plant, &law, wd, &settings(percent)).unwrap();
+        assert_eq!(mc.failed, 0);
+        let bound: f64 = law_sensitivities(&plant, &law, analysis::Complex64::new(0.0, wd))
+            .unwrap()
+            .iter()
+            .map(|x| x.growth_per_percent.abs() * percent)
+            .sum();
+        let g = mc.growth_rate.unwrap();
+        let name = format!("{} at {wd}", case["law"]);
+        assert!(
+            g.max <= 1.1 * bound && g.min >= -1.1 * bound,
+            "{name}: {g:?}, bound {bound}"
+        );
+        // errors of 0.1 % move the pair by a good part of the bound, both ways
+        assert!(
+            g.max > 0.05 * bound && g.min < -0.05 * bound,
+            "{name}: {g:?}, bound {bound}"
+        );
+        assert!(mc.probability_of_growth > 0.0 && mc.probability_of_growth < 1.0);
+        let again = law_monte_carlo(&plant, &law, wd, &settings(percent)).unwrap();
+        assert_eq!(mc, again);
+    }
+    let law = tune(&plant, LawSpec::Acceleration, 13.823, 1).unwrap()[0];
+    let e = law_monte_carlo(
+        &plant,
+        &law,
+        13.823,
+        &LawMonteCarloSettings {
+            samples: 2_000_000,
+            percent: 1.0,
+            seed: 1,
+            roots: RootSettings::default(),
+        },
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("samples = 2000000: must be <= 1000000"), "{e}");
+}

@@ -9,11 +9,16 @@
 
 mod certify;
 mod map;
+mod robustness;
 mod sampled;
 mod tuning;
 
 pub use certify::{BranchVerdict, LawBranch, LawDesign, LawDesignStatus, design_law};
 pub use map::{LawMapGrid, LawMapRow, MAX_LAW_MAP_POINTS, law_map};
+pub use robustness::{
+    LawMonteCarlo, LawMonteCarloSettings, LawParameter, LawSensitivity, law_monte_carlo,
+    law_sensitivities, root_near_pair,
+};
 pub use sampled::{
     LawSampledPair, LawSampling, law_transition_matrix, sampled_law_pair, simulate_sampled_law,
 };
