@@ -1502,3 +1502,76 @@ fn map_with_the_other_laws_writes_every_point_s_design() {
     assert_usage_error(&args(&["--law", "acceleration", "--h", "0.012"]), &["--h"]);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn sensitivity_with_the_other_laws_gives_derivatives_and_a_monte_carlo() {
+    let args = [
+        "sensitivity",
+        "--config",
+        "data/paper.toml",
+        "--wd",
+        "16.537",
+        "--law",
+        "distributed",
+        "--window",
+        "0.05",
+        "--monte-carlo",
+        "50",
+        "--percent",
+        "0.5",
+        "--json",
+    ];
+    let v = ok_json(&drtk(&args));
+    let names: Vec<&str> = v["sensitivities"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x["parameter"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["m", "c", "k", "g", "tau", "window"]);
+    // more gain pushes the pair right, more damping left (the law feeds energy in)
+    let per = |name: &str| {
+        v["sensitivities"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|x| x["parameter"] == name)
+            .unwrap()["growth_per_percent"]
+            .as_f64()
+            .unwrap()
+    };
+    assert!(per("g") > 0.0 && per("c") < 0.0);
+    let mc = &v["monte_carlo"];
+    assert_eq!(mc["samples"], 50);
+    assert_eq!(mc["failed"], 0);
+    // the same seed, the same study
+    assert_eq!(ok_json(&drtk(&args)), v);
+    let base = [
+        "sensitivity",
+        "--config",
+        "data/paper.toml",
+        "--wd",
+        "13.823",
+    ];
+    let with = |rest: &[&'static str]| -> Vec<&str> {
+        let mut a = base.to_vec();
+        a.extend_from_slice(rest);
+        a
+    };
+    assert_usage_error(
+        &with(&["--law", "acceleration", "--worst-case"]),
+        &["--worst-case"],
+    );
+    assert_usage_error(
+        &with(&[
+            "--law",
+            "acceleration",
+            "--monte-carlo",
+            "10",
+            "--percent",
+            "nan",
+        ]),
+        &["percent"],
+    );
+    assert_usage_error(&with(&["--law", "distributed"]), &["missing --window"]);
+}

@@ -39,7 +39,7 @@ struct Template {
     sane: &'static [&'static str],
 }
 
-const TEMPLATES: [Template; 21] = [
+const TEMPLATES: [Template; 24] = [
     Template {
         args: &[
             "design", "--m", "{}", "--c", "{}", "--k", "{}", "--h", "{}", "--wd", "{}", "--kd",
@@ -343,6 +343,62 @@ const TEMPLATES: [Template; 21] = [
             "--json",
         ],
         sane: &["16.537", "0.05", "2"],
+    },
+    Template {
+        args: &[
+            "sensitivity",
+            "--config",
+            "data/paper.toml",
+            "--wd",
+            "{}",
+            "--law",
+            "acceleration",
+            "--monte-carlo",
+            "{}",
+            "--percent",
+            "{}",
+            "--json",
+        ],
+        sane: &["13.823", "20", "1"],
+    },
+    Template {
+        args: &[
+            "map",
+            "--m",
+            "1.861",
+            "--c",
+            "2.495",
+            "--k",
+            "355.6",
+            "--law",
+            "distributed",
+            "--wd",
+            "{}",
+            "--window",
+            "{}",
+            "--out",
+            "OUT/law_map.csv",
+        ],
+        sane: &["10:20:3", "0.05"],
+    },
+    Template {
+        args: &[
+            "simulate",
+            "sdof",
+            "--law",
+            "acceleration",
+            "--wd",
+            "{}",
+            "--t-end",
+            "{}",
+            "--sampled",
+            "--period",
+            "{}",
+            "--json",
+            "--out",
+            "OUT/law_sim.csv",
+        ],
+        sane: &["16.537", "5", "0.001"],
     },
 ];
 

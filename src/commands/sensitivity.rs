@@ -2,11 +2,12 @@
 //! exactly (Monte Carlo, worst case), and how the sampled implementation detunes it.
 
 use crate::config::Config;
-use crate::inputs::DesignArgs;
+use crate::inputs::{DesignArgs, LawArg};
 use crate::report::{Table, sig};
 use analysis::design::Design;
 use analysis::parameter::Parameter;
 use analysis::plant::Plant;
+use analysis::roots::RootSettings;
 use analysis::sensitivity::implementation::{
     ImplementationEffect, ImplementationGrid, implementation_effects,
 };
@@ -18,6 +19,7 @@ use analysis::sensitivity::{
 use analysis::simulate::VelocityEstimate;
 use anyhow::{anyhow, bail};
 use clap::Args;
+use serde::Serialize;
 use std::path::{Path, PathBuf};
 
 /// `drtk sensitivity` flags.
@@ -25,6 +27,17 @@ use std::path::{Path, PathBuf};
 pub struct SensitivityCommand {
     #[command(flatten)]
     design: DesignArgs,
+    /// Study another DR law: acceleration or distributed (with --window), designed at wd as
+    /// `drtk design --law` does: the pair's sensitivities to m, c, k, g, tau (and the window)
+    /// and, with --monte-carlo N, uniform errors of --percent on all of them at once.
+    #[arg(long, value_enum)]
+    law: Option<crate::inputs::LawArg>,
+    /// The distributed law's averaging window T, s.
+    #[arg(long, allow_negative_numbers = true, requires = "law")]
+    window: Option<f64>,
+    /// Half-width of the uniform errors of a law's Monte Carlo, percent (default 1).
+    #[arg(long, allow_negative_numbers = true, requires = "law")]
+    percent: Option<f64>,
     /// Monte Carlo of N perturbed designs (errors from --errors), each re-solved exactly.
     #[arg(long, value_name = "N")]
     monte_carlo: Option<usize>,
@@ -174,7 +187,18 @@ impl<'a> MonteCarloSummary<'a> {
 /// Runs `drtk sensitivity`; returns false when every Monte Carlo sample failed (nothing to
 /// report but the reason).
 pub fn run(cmd: &SensitivityCommand) -> anyhow::Result<bool> {
-    let designs = cmd.design.designs()?;
+    let config = cmd.design.config_or(Config::default)?;
+    let file_law = config.design.as_ref().and_then(|d| d.law);
+    match cmd.law.or(file_law) {
+        Some(law @ (LawArg::Acceleration | LawArg::Distributed)) => {
+            return run_law(cmd, &config, law);
+        }
+        Some(LawArg::Position) => {
+            bail!("--law position is a structure law: drtk design --structure")
+        }
+        _ => {}
+    }
+    let designs = cmd.design.designs_in(&config)?;
     let [d] = designs.as_slice() else {
         bail!("drtk sensitivity takes a single design: give one --wd");
     };
@@ -518,4 +542,132 @@ fn write_files(
         finish_csv(&dir.join("sampled.csv"), w)?;
     }
     Ok(())
+}
+
+/// What `drtk sensitivity --law ... --json` prints.
+#[derive(Serialize)]
+struct LawOutput<'a> {
+    design: &'a analysis::laws::LawDesign,
+    /// The certified root the sensitivities are taken at (the designed pair).
+    root: [f64; 2],
+    sensitivities: Vec<analysis::laws::LawSensitivity>,
+    monte_carlo: Option<analysis::laws::LawMonteCarlo>,
+}
+
+/// `drtk sensitivity --law acceleration|distributed`: the law's design, its pair's first-order
+/// sensitivities and, with `--monte-carlo N`, uniform errors on every parameter at once.
+fn run_law(
+    cmd: &SensitivityCommand,
+    config: &crate::config::Config,
+    law: LawArg,
+) -> anyhow::Result<bool> {
+    use analysis::laws::{
+        LawMonteCarloSettings, LawSpec, design_law, law_monte_carlo, law_sensitivities,
+        root_near_pair,
+    };
+    let a = &cmd.design;
+    if a.h.is_some() || a.kd.is_some() || a.outside_theorem {
+        bail!(
+            "--h, --kd and --outside-theorem belong to the position-velocity law: the {} law's delay comes from the tuning",
+            law.name()
+        );
+    }
+    if cmd.errors.is_some() || cmd.worst_case || cmd.absorber || !cmd.sampled.is_empty() {
+        bail!(
+            "--errors, --worst-case, --absorber and --sampled belong to the position-velocity law; with --law give --monte-carlo N and --percent P"
+        );
+    }
+    let file = config.design.clone().unwrap_or_default();
+    let spec = match law {
+        LawArg::Distributed => LawSpec::Distributed {
+            window: cmd.window.or(file.window).ok_or_else(|| {
+                anyhow::anyhow!("missing --window (or [design] window in --config): the distributed law's averaging window, s")
+            })?,
+        },
+        _ if cmd.window.is_some() => bail!("--window belongs to --law distributed"),
+        _ => LawSpec::Acceleration,
+    };
+    let plant = a.plant_in(config)?;
+    let wds = a.frequencies_in(config)?;
+    let [wd] = wds.as_slice() else {
+        bail!("drtk sensitivity takes a single design: give one --wd");
+    };
+    let settings = RootSettings::default();
+    let branches = file
+        .branches
+        .unwrap_or(analysis::absorption::DEFAULT_BRANCHES);
+    let d = design_law(&plant, spec, *wd, branches, &settings)?;
+    let root = root_near_pair(&plant, &d.law, *wd, &settings)?
+        .ok_or_else(|| anyhow::anyhow!("the designed pair could not be certified"))?;
+    let sensitivities = law_sensitivities(&plant, &d.law, root.s())?;
+    let mc = cmd
+        .monte_carlo
+        .map(|samples| {
+            law_monte_carlo(
+                &plant,
+                &d.law,
+                *wd,
+                &LawMonteCarloSettings {
+                    samples,
+                    percent: cmd.percent.unwrap_or(1.0),
+                    seed: cmd.seed,
+                    roots: settings.clone(),
+                },
+            )
+        })
+        .transpose()?;
+    if cmd.json {
+        let out = LawOutput {
+            design: &d,
+            root: [root.re, root.im],
+            sensitivities,
+            monte_carlo: mc.clone(),
+        };
+        println!("{}", serde_json::to_string(&out)?);
+    } else {
+        println!(
+            "The {} law at wd = {} rad/s: g = {}, tau = {} s (design {}); the pair at {} + {}i",
+            law.name(),
+            wd,
+            sig(d.law.g, 10),
+            sig(d.law.tau, 10),
+            d.status.name(),
+            sig(root.re, 3),
+            sig(root.im, 10)
+        );
+        let mut t = Table::new(&[
+            "parameter",
+            "value",
+            "d Re s per 1 % (1/s)",
+            "d Im s per 1 % (rad/s)",
+        ])
+        .right(&[1, 2, 3]);
+        for x in &sensitivities {
+            t.row(vec![
+                x.parameter.name().into(),
+                sig(x.value, 8),
+                sig(x.growth_per_percent, 4),
+                sig(x.frequency_per_percent, 4),
+            ]);
+        }
+        print!("\n{}", t.render());
+        if let Some(mc) = &mc {
+            println!(
+                "\nMonte Carlo, {} samples, every parameter uniform within {} %: {} failed, {} not strongly stable; growth {}; probability of growth {}",
+                mc.samples,
+                cmd.percent.unwrap_or(1.0),
+                mc.failed,
+                mc.not_strongly_stable,
+                mc.growth_rate.map_or("-".into(), |q| format!(
+                    "5 % {} / median {} / 95 % {} per s",
+                    sig(q.p05, 3),
+                    sig(q.p50, 3),
+                    sig(q.p95, 3)
+                )),
+                sig(mc.probability_of_growth, 3)
+            );
+        }
+    }
+    Ok(d.status == analysis::laws::LawDesignStatus::Verified
+        && mc.is_none_or(|m| m.failed == 0 && m.growth_rate.is_some()))
 }
