@@ -26,6 +26,7 @@ __all__ = [
     "roots",
     "roots_tds",
     "design",
+    "design_law",
     "admissible_map",
     "simulate",
     "sensitivity",
@@ -176,6 +177,23 @@ def design(m: float, c: float, k: float, h: float, wd: float, kd: Optional[float
     """The paper's tuning algorithm for the plant ``(m, c, k)``, delay ``h`` and frequency ``wd``;
     ``kd`` the virtual damping (default: the minimal ``(1 - 2 zeta) m wn``)."""
     return Design(json.loads(_drtk.design_json(m, c, k, h, wd, kd)))
+
+
+def design_law(
+    m: float,
+    c: float,
+    k: float,
+    wd: float,
+    law: str,
+    window: Optional[float] = None,
+    branches: int = 5,
+) -> dict:
+    """A DR with the acceleration law (``law="acceleration"``, ``u = g x''(t - tau)``) or the
+    distributed-delay law (``law="distributed"``, averaging ``window`` seconds), tuned on every
+    delay branch and certified by its roots (``docs/theory.md`` section 14): the object of
+    ``drtk design --law ... --json`` (``law``, ``status``, ``strongly_stable``,
+    ``min_frequency``, ``branches``, ...)."""
+    return json.loads(_drtk.design_law_json(m, c, k, wd, law, window, branches))
 
 
 def _axis(name: str, v: Any) -> list:

@@ -248,6 +248,41 @@ fn design_json(m: f64, c: f64, k: f64, h: f64, wd: f64, kd: Option<f64>) -> PyRe
     to_json(&designed(m, c, k, h, wd, kd)?)
 }
 
+/// A DR with the acceleration or the distributed law (`docs/theory.md` section 14): the same
+/// object as `drtk design --law ... --json`.
+#[pyfunction]
+#[pyo3(signature = (m, c, k, wd, law, window=None, branches=5))]
+#[allow(clippy::too_many_arguments)]
+fn design_law_json(
+    py: Python<'_>,
+    m: f64,
+    c: f64,
+    k: f64,
+    wd: f64,
+    law: &str,
+    window: Option<f64>,
+    branches: usize,
+) -> PyResult<String> {
+    use analysis::laws::{LawSpec, design_law};
+    let plant = Plant::new(m, c, k).map_err(err)?;
+    let spec = match (law, window) {
+        ("acceleration", None) => LawSpec::Acceleration,
+        ("distributed", Some(window)) => LawSpec::Distributed { window },
+        ("distributed", None) => return Err(err("the distributed law needs its window")),
+        ("acceleration", Some(_)) => return Err(err("window belongs to the distributed law")),
+        (other, _) => {
+            return Err(err(format!(
+                "law = '{other}': must be 'acceleration' or 'distributed'"
+            )));
+        }
+    };
+    let d = interruptible(py, || {
+        design_law(&plant, spec, wd, branches, &RootSettings::default())
+    })?
+    .map_err(err)?;
+    to_json(&d)
+}
+
 fn design_from_json(text: &str) -> PyResult<Design> {
     serde_json::from_str(text).map_err(|e| err(format!("design: {e}")))
 }
@@ -377,6 +412,7 @@ fn _drtk(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(roots_json, m)?)?;
     m.add_function(wrap_pyfunction!(roots_tds_json, m)?)?;
     m.add_function(wrap_pyfunction!(design_json, m)?)?;
+    m.add_function(wrap_pyfunction!(design_law_json, m)?)?;
     m.add_function(wrap_pyfunction!(admissible_map_json, m)?)?;
     m.add_function(wrap_pyfunction!(sensitivity_json, m)?)?;
     m.add_function(wrap_pyfunction!(monte_carlo_json, m)?)?;

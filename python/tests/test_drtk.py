@@ -91,6 +91,33 @@ def test_the_papers_design_table():
     assert abs(r.roots[0] - 13.823j) < 1e-9
 
 
+def test_the_other_laws_match_the_40_digit_reference_and_the_command_line():
+    cases = json.loads((REF / "laws.json").read_text())["cases"]
+    for case in cases:
+        wd = float(case["wd"])
+        window = float(case["window"]) if case["window"] else None
+        d = drtk.design_law(1.861, 2.495, 355.6, wd, case["law"], window)
+        assert d["status"] == "verified"
+        g, tau = float(case["g"]), float(case["tau"])
+        assert abs(d["law"]["g"] - g) <= 1e-12 * g
+        assert abs(d["law"]["tau"] - tau) <= 1e-12 * tau
+        exe = cli()
+        if exe is not None:
+            args = [str(exe), "design", "--m", "1.861", "--c", "2.495", "--k", "355.6"]
+            args += ["--wd", case["wd"], "--law", case["law"], "--json"]
+            if window is not None:
+                args += ["--window", case["window"]]
+            out = subprocess.run(args, capture_output=True, text=True, check=True)
+            assert json.loads(out.stdout) == d
+    # below the minimum frequency the acceleration law is not strongly stable
+    d = drtk.design_law(1.861, 2.495, 355.6, 5.0, "acceleration")
+    assert d["status"] == "not_strongly_stable"
+    with pytest.raises(ValueError, match="window"):
+        drtk.design_law(1.861, 2.495, 355.6, 13.823, "distributed")
+    with pytest.raises(ValueError, match="law"):
+        drtk.design_law(1.861, 2.495, 355.6, 13.823, "position")
+
+
 def test_matrix_system_in_tdcpys_layout():
     ref = json.loads((REF / "tds_roots.json").read_text())["cases"][0]
     spec = json.loads((ROOT / ref["system"]).read_text())

@@ -113,6 +113,28 @@ def test_design(m, c, k, h, wd, kd):
 
 @SETTINGS
 @given(
+    m=value(1.861),
+    wd=value(13.823, 16.537, 5.0),
+    law=st.sampled_from(["acceleration", "distributed", "nonsense"]),
+    window=st.one_of(st.none(), value(0.05, 0.45454570695070434)),
+    branches=st.sampled_from([1, 3, 0, 101, 2**64 - 1]),
+)
+def test_design_law(m, wd, law, window, branches):
+    try:
+        d = call(lambda: drtk.design_law(m, 2.495, 355.6, wd, law, window, branches))
+    except OverflowError:
+        # an integer beyond usize is refused by the binding's conversion
+        return
+    if d is not None:
+        finite(d["law"], "law")
+        for b in d["branches"]:
+            finite(b["law"], "branch law")
+            if b["pair"] is not None:
+                finite(b["pair"], "pair")
+
+
+@SETTINGS
+@given(
     h=value(0.012),
     zeta=value(0.5, 0.3),
     wd=value(13.823, 5.0),
