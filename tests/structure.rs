@@ -224,3 +224,56 @@ fn the_absorber_can_be_written_three_ways() {
     assert!(designs.windows(2).all(|w| w[0] == w[1]), "{designs:?}");
     assert!((designs[0].0 - 94.558_613_442_387).abs() < 1e-9);
 }
+
+#[test]
+fn the_distributed_law_on_a_structure_from_flags_or_the_file() {
+    let v = ok_json(&drtk(&[
+        "design",
+        "--structure",
+        "data/structures/three_carts.toml",
+        "--law",
+        "distributed",
+        "--window",
+        "0.05",
+        "--branches",
+        "2",
+        "--json",
+    ]));
+    assert_eq!(v["status"], "verified");
+    assert_eq!(v["law"], "distributed");
+    assert_eq!(v["window"].as_f64(), Some(0.05));
+    let ratio = v["residual_amplitudes"][1].as_f64().unwrap()
+        / v["passive_amplitudes"][1].as_f64().unwrap();
+    assert!(ratio < 1e-12, "{ratio}");
+    assert!(v["decay_margin"].as_f64().unwrap() > 0.0);
+    // [design] law and window in the structure file do the same
+    let dir = tmp("structure-distributed");
+    let text = std::fs::read_to_string("data/structures/three_carts.toml")
+        .unwrap()
+        .replace("law = \"position\"", "law = \"distributed\"\nwindow = 0.05")
+        .replace("branches = 5", "branches = 2");
+    let file = dir.join("carts.toml");
+    std::fs::write(&file, text).unwrap();
+    let w = ok_json(&drtk(&[
+        "design",
+        "--structure",
+        file.to_str().unwrap(),
+        "--json",
+    ]));
+    assert_eq!(w["tau"], v["tau"]);
+    assert_eq!(w["branches"], v["branches"]);
+    // without its window, or with the acceleration law: one line naming what is missing
+    for (args, needle) in [
+        (vec!["--law", "distributed"], "window"),
+        (vec!["--law", "acceleration"], "single mass"),
+        (vec!["--law", "position", "--window", "0.1"], "--window"),
+    ] {
+        let mut all = vec!["design", "--structure", "data/structures/three_carts.toml"];
+        all.extend(args);
+        let out = drtk(&all);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{all:?}: {err}");
+        assert!(err.contains(needle), "{all:?}: {err}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

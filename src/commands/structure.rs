@@ -186,19 +186,21 @@ fn law_choice(
         None => None,
         Some(LawArg::Position) => Some(LawKind::Position),
         Some(LawArg::PositionVelocity) => Some(LawKind::PositionVelocity),
-        Some(other @ (LawArg::Acceleration | LawArg::Distributed)) => bail!(
-            "--law {}: design --structure takes the position and position-velocity laws; the acceleration and distributed laws design a single mass (drtk design --law {} without --structure)",
-            other.name(),
-            other.name()
+        Some(LawArg::Distributed) => Some(LawKind::Distributed),
+        Some(LawArg::Acceleration) => bail!(
+            "--law acceleration: design --structure takes the position, position-velocity and distributed laws; the acceleration law (a neutral loop) designs a single mass (drtk design --law acceleration without --structure)"
         ),
     };
-    if args.window.is_some() {
-        bail!(
-            "--window belongs to the distributed law of a single-mass design, not to --structure"
-        );
+    let kind = law.unwrap_or(spec.law);
+    if args.window.is_some() && kind != LawKind::Distributed {
+        bail!("--window belongs to --law distributed");
     }
-    if law.unwrap_or(spec.law) == LawKind::Position && (h.is_some() || kd.is_some()) {
+    if kind != LawKind::PositionVelocity && (h.is_some() || kd.is_some()) {
         bail!("--h and --kd belong to --law position-velocity");
+    }
+    let mut spec = *spec;
+    if let Some(w) = args.window {
+        spec.window = Some(w);
     }
     Ok(spec.law_choice(st, law, h, kd, args.branches)?)
 }
@@ -418,7 +420,9 @@ pub fn render(st: &MdofStructure, d: &StructureDesign, time: Option<&TimeSummary
             t.row(vec![q.into(), sig(v, 12), unit.into()]);
         }
     };
-    row("g", d.g, "N/m");
+    // the distributed law's gain multiplies an averaged acceleration: N per m/s^2
+    row("g", d.g, if d.window.is_some() { "kg" } else { "N/m" });
+    row("window", d.window, "s");
     row("tau", d.tau, "s");
     row("g1", d.g1, "N/m");
     row("g2", d.g2, "N s/m");

@@ -32,6 +32,13 @@ pub enum LawChoice {
         /// Virtual damping, N s/m (0 to 1e9).
         kd: f64,
     },
+    /// `u = (g / T)(y'(t - tau) - y'(t - tau - T))`, `branches` delays per sign of `g`.
+    Distributed {
+        /// Branches per sign (1 to [`MAX_BRANCHES`]).
+        branches: usize,
+        /// The window `T`, s (1e-6 to 1e3).
+        window: f64,
+    },
 }
 
 impl LawChoice {
@@ -40,6 +47,7 @@ impl LawChoice {
         match self {
             Self::Position { .. } => LawKind::Position,
             Self::PositionVelocity { .. } => LawKind::PositionVelocity,
+            Self::Distributed { .. } => LawKind::Distributed,
         }
     }
 }
@@ -105,6 +113,9 @@ pub struct Branch {
     /// Virtual damping, N s/m.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub kd: Option<f64>,
+    /// The distributed law's window, s (its gain is `g`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub window: Option<f64>,
     /// Every root of the closed loop in the open left half-plane, certified (status verified).
     pub stable: bool,
     /// The largest real part of a root (`None`: none found above the floor `sigma`).
@@ -121,9 +132,13 @@ pub struct Branch {
 }
 
 impl Branch {
-    /// The law `u = G(s) y` at `s`: `g e^{-s tau}` or `-(g1 + g2 s) e^{-s h} - kd s`.
+    /// The law `u = G(s) y` at `s`: `g e^{-s tau}`, `-(g1 + g2 s) e^{-s h} - kd s`, or
+    /// `g s (1 - e^{-s T}) / T e^{-s tau}`.
     pub fn feedback(&self, s: Complex64) -> Complex64 {
         let e = (-s * self.tau).exp();
+        if let (Some(window), Some(g)) = (self.window, self.g) {
+            return g * crate::laws::LawSpec::Distributed { window }.kernel(s) * e;
+        }
         match (self.g, self.g1, self.g2, self.kd) {
             (Some(g), ..) => g * e,
             (None, Some(g1), Some(g2), Some(kd)) => -(g1 + g2 * s) * e - kd * s,
@@ -133,6 +148,21 @@ impl Branch {
 
     /// The feedback terms of the law in the mechanical form `-(P q(t - tau) + V q'(t - tau))`.
     pub fn terms(&self, st: &MdofStructure) -> Vec<Feedback> {
+        if let (Some(window), Some(g)) = (self.window, self.g) {
+            // u = (g/T) y'(t - tau) - (g/T) y'(t - tau - T) = -(V1 q'(t - tau) + V2 q'(..))
+            return vec![
+                Feedback {
+                    delay: self.tau,
+                    position: None,
+                    velocity: Some(st.loop_matrix(-g / window)),
+                },
+                Feedback {
+                    delay: self.tau + window,
+                    position: None,
+                    velocity: Some(st.loop_matrix(g / window)),
+                },
+            ];
+        }
         match (self.g, self.g1, self.g2, self.kd) {
             (Some(g), ..) => vec![Feedback {
                 delay: self.tau,
@@ -203,6 +233,9 @@ pub struct StructureDesign {
     /// Position-velocity law: delay, s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub h: Option<f64>,
+    /// Distributed law: the window, s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub window: Option<f64>,
     /// Index of the chosen branch in `branches` (the smallest stable delay; without one, the
     /// smallest delay, reported with the status `no_stable_branch`).
     pub chosen: usize,
@@ -273,6 +306,7 @@ pub fn realisations(g_req: Complex64, w: f64, law: LawChoice) -> Vec<Branch> {
         g1: None,
         g2: None,
         kd: None,
+        window: None,
         stable: false,
         spectral_abscissa: None,
         decay_margin: None,
@@ -295,6 +329,16 @@ pub fn realisations(g_req: Complex64, w: f64, law: LawChoice) -> Vec<Branch> {
                 }
             }
             out.sort_by(|a, b| a.tau.total_cmp(&b.tau));
+            out
+        }
+        LawChoice::Distributed { branches, window } => {
+            // g K(i w) e^{-i w tau} = G: the position law's branches for G / K(i w)
+            let s = Complex64::new(0.0, w);
+            let kernel = crate::laws::LawSpec::Distributed { window }.kernel(s);
+            let mut out = realisations(g_req / kernel, w, LawChoice::Position { branches });
+            for b in &mut out {
+                b.window = Some(window);
+            }
             out
         }
         LawChoice::PositionVelocity { h, kd } => {
@@ -404,6 +448,31 @@ pub fn design_structure(
             bounded("h", h, 1e-6, 1e3, "must be finite, 1e-6 <= h <= 1e3 s")?;
             bounded("kd", kd, 0.0, 1e9, "must be finite, 0 <= kd <= 1e9 N s/m")?;
         }
+        LawChoice::Distributed { branches, window } => {
+            if !(1..=MAX_BRANCHES).contains(&branches) {
+                return Err(AbsorptionError::Parameter {
+                    name: "branches",
+                    value: branches as f64,
+                    bound: "must be 1 to 100",
+                });
+            }
+            bounded(
+                "window",
+                window,
+                1e-6,
+                1e3,
+                "must be finite, 1e-6 <= window <= 1e3 s",
+            )?;
+            // the kernel vanishes where the window holds whole periods: no gain acts there
+            let k = crate::laws::LawSpec::Distributed { window }.kernel(Complex64::new(0.0, w));
+            if k.norm() <= 4.0 * f64::EPSILON * w * w {
+                return Err(AbsorptionError::Parameter {
+                    name: "window",
+                    value: window,
+                    bound: "holds a whole number of periods of w (w T = 2 pi j): the distributed law cannot act there",
+                });
+            }
+        }
     }
     settings.validate()?;
     let no_feedback = AbsorptionError::NoFeedback {
@@ -460,6 +529,7 @@ pub fn design_structure(
         g1: b.g1,
         g2: b.g2,
         kd: b.kd,
+        window: b.window,
         h: pv.then_some(b.tau),
         chosen,
         spectral_abscissa: b.spectral_abscissa,

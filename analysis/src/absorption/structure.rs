@@ -113,6 +113,9 @@ pub enum LawKind {
     Position,
     /// The paper's law `u = -(g1 y(t - h) + g2 y'(t - h)) - kd y'(t)` with `h` and `kd` given.
     PositionVelocity,
+    /// The distributed-delay law `u = (g / T)(y'(t - tau) - y'(t - tau - T))` with the window
+    /// `T` given: gain and delay from the design, every branch (`docs/theory.md` section 14).
+    Distributed,
 }
 
 /// `[design]`: what to absorb and with which law.
@@ -132,9 +135,12 @@ pub struct DesignSpec {
     /// the paper's `max(0, (1 - 2 zeta) m wn)` of the absorber; else 0).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub kd: Option<f64>,
-    /// Delay branches per sign of the gain for the position law (default 5).
+    /// Delay branches per sign of the gain for the position and distributed laws (default 5).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub branches: Option<usize>,
+    /// The distributed law's averaging window, s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub window: Option<f64>,
     /// The disturbance's amplitude, N (default 1), for the residual amplitudes.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub amplitude: Option<f64>,
@@ -173,6 +179,14 @@ impl DesignSpec {
                     kd: kd.or(self.kd).unwrap_or(minimal),
                 }
             }
+            LawKind::Distributed => LawChoice::Distributed {
+                branches: branches
+                    .or(self.branches)
+                    .unwrap_or(super::DEFAULT_BRANCHES),
+                window: self.window.ok_or(StructureError::Missing(
+                    "window ([design] window or --window): the distributed law needs its averaging window",
+                ))?,
+            },
         })
     }
 }
