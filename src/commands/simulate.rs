@@ -438,6 +438,13 @@ struct Summary<'a> {
     sampled_pair: Option<analysis::simulate::SampledPair>,
     /// The encoder study (`--seeds`): the amplitude over the last `window` s per offset.
     encoder: Option<analysis::simulate::EncoderSpread>,
+    #[serde(flatten)]
+    outcome: Outcome,
+}
+
+/// What a run gave, in every summary: its size, the oscillation over the window, the file.
+#[derive(Debug, Serialize)]
+struct Outcome {
     samples: usize,
     /// The window `[from, to]` (s) of the numbers below: the last 40 % of the run, starting
     /// no earlier than the switch-on ([`summary_window`]).
@@ -452,9 +459,27 @@ struct Summary<'a> {
     written: String,
 }
 
+impl Outcome {
+    fn of(run: &Run, path: &Path) -> Self {
+        let o = run.oscillation;
+        Self {
+            samples: run.rows.len(),
+            window: run.window,
+            peak_amplitude: o.map(|o| o.amplitude),
+            frequency: o.map(|o| o.omega),
+            envelope_growth_rate: o.map(|o| o.growth_rate),
+            status: if o.is_some() {
+                RunStatus::Oscillating
+            } else {
+                RunStatus::NoOscillation
+            },
+            written: path.display().to_string(),
+        }
+    }
+}
+
 impl<'a> Summary<'a> {
     fn new(cmd: &SimulateCommand, inp: &'a Inputs, run: &Run, path: &Path) -> Self {
-        let o = run.oscillation;
         Self {
             scenario: cmd.scenario(),
             design: &inp.design,
@@ -470,17 +495,7 @@ impl<'a> Summary<'a> {
             sampled: None,
             sampled_pair: None,
             encoder: None,
-            samples: run.rows.len(),
-            window: run.window,
-            peak_amplitude: o.map(|o| o.amplitude),
-            frequency: o.map(|o| o.omega),
-            envelope_growth_rate: o.map(|o| o.growth_rate),
-            status: if o.is_some() {
-                RunStatus::Oscillating
-            } else {
-                RunStatus::NoOscillation
-            },
-            written: path.display().to_string(),
+            outcome: Outcome::of(run, path),
         }
     }
 }
@@ -639,14 +654,8 @@ struct LawSummary<'a> {
     sampled: Option<analysis::laws::LawSampling>,
     /// The implemented loop's designed eigenvalue (`--sampled` runs).
     sampled_pair: Option<analysis::laws::LawSampledPair>,
-    samples: usize,
-    /// As [`Summary::window`].
-    window: [f64; 2],
-    peak_amplitude: Option<f64>,
-    frequency: Option<f64>,
-    envelope_growth_rate: Option<f64>,
-    status: RunStatus,
-    written: String,
+    #[serde(flatten)]
+    outcome: Outcome,
 }
 
 /// `drtk simulate sdof --law acceleration|distributed`: experiment 1 with that law, designed
@@ -776,17 +785,7 @@ fn run_law(cmd: &SimulateCommand, config: &Config, law: LawArg) -> anyhow::Resul
             integration: sampled.is_none().then_some(settings),
             sampled: sampled.map(|(s, _)| s),
             sampled_pair: sampled.map(|(_, p)| p),
-            samples: run.rows.len(),
-            window,
-            peak_amplitude: o.map(|o| o.amplitude),
-            frequency: o.map(|o| o.omega),
-            envelope_growth_rate: o.map(|o| o.growth_rate),
-            status: if o.is_some() {
-                RunStatus::Oscillating
-            } else {
-                RunStatus::NoOscillation
-            },
-            written: path.display().to_string(),
+            outcome: Outcome::of(&run, &path),
         };
         println!("{}", serde_json::to_string(&summary)?);
         return Ok(());

@@ -44,6 +44,18 @@ pub struct LawSampledPair {
     pub dimension: usize,
 }
 
+/// The force applied over the coming period as a row over the state: `u_k` itself, or the
+/// register holding `u_{k-L}` (at index `iu(L)`).
+fn applied_row(u: &Array1<f64>, lat: usize, iu: impl Fn(usize) -> usize) -> Array1<f64> {
+    if lat == 0 {
+        u.clone()
+    } else {
+        let mut e = Array1::zeros(u.len());
+        e[iu(lat)] = 1.0;
+        e
+    }
+}
+
 /// Samples of `x` periods, rounded (at least `min`).
 fn samples(x: f64, period: f64, min: usize) -> usize {
     ((x / period).round() as usize).max(min)
@@ -99,13 +111,7 @@ pub fn law_transition_matrix(
             a[iu(lat + 1)] = 1.0 / m;
             let mut u = Array1::<f64>::zeros(dim);
             u[ia(n)] = law.g;
-            let applied = if lat == 0 {
-                u.clone()
-            } else {
-                let mut e = Array1::zeros(dim);
-                e[iu(lat)] = 1.0;
-                e
-            };
+            let applied = applied_row(&u, lat, iu);
             let mut mat = Array2::<f64>::zeros((dim, dim));
             advance(&mut mat, &applied);
             mat.row_mut(ia(1)).assign(&a);
@@ -144,13 +150,7 @@ pub fn law_transition_matrix(
             let mut u = Array1::<f64>::zeros(dim);
             u[ivf(n)] += scale;
             u[ivf(n + w)] -= scale;
-            let applied = if lat == 0 {
-                u.clone()
-            } else {
-                let mut e = Array1::zeros(dim);
-                e[iu(lat)] = 1.0;
-                e
-            };
+            let applied = applied_row(&u, lat, iu);
             let mut mat = Array2::<f64>::zeros((dim, dim));
             advance(&mut mat, &applied);
             mat[[2, 0]] = 1.0;
