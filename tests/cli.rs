@@ -1338,8 +1338,10 @@ fn design_with_the_other_laws_matches_the_reference_and_says_where_they_fail() {
             "data/structures/three_carts.toml",
             "--law",
             "acceleration",
+            "--window",
+            "0.1",
         ],
-        &["single mass"],
+        &["--window"],
     );
 }
 

@@ -262,10 +262,24 @@ fn the_distributed_law_on_a_structure_from_flags_or_the_file() {
     ]));
     assert_eq!(w["tau"], v["tau"]);
     assert_eq!(w["branches"], v["branches"]);
-    // without its window, or with the acceleration law: one line naming what is missing
+    // the acceleration law too (a neutral loop), its gain in kg
+    let a = ok_json(&drtk(&[
+        "design",
+        "--structure",
+        "data/structures/three_carts.toml",
+        "--law",
+        "acceleration",
+        "--branches",
+        "2",
+        "--json",
+    ]));
+    assert_eq!(a["status"], "verified");
+    assert_eq!(a["law"], "acceleration");
+    assert!(a["branches"][0]["acceleration"].as_bool().unwrap());
+    // without its window, or a window for another law: one line naming what is wrong
     for (args, needle) in [
         (vec!["--law", "distributed"], "window"),
-        (vec!["--law", "acceleration"], "single mass"),
+        (vec!["--law", "acceleration", "--window", "0.1"], "--window"),
         (vec!["--law", "position", "--window", "0.1"], "--window"),
     ] {
         let mut all = vec!["design", "--structure", "data/structures/three_carts.toml"];

@@ -505,3 +505,66 @@ fn the_distributed_law_holds_the_non_collocated_target_still() {
         .to_string();
     assert!(e.contains("whole number of periods"), "{e}");
 }
+
+/// The acceleration law on the three carts (a neutral matrix loop, `H = M^-1 A` on the
+/// velocities): every branch realises `G`, the chosen loop is strongly stable and its certified
+/// abscissa is the rightmost root of an independent rectangle count, and simulated (the neutral
+/// method of steps) the target comes to rest.
+#[test]
+fn the_acceleration_law_holds_the_non_collocated_target_still() {
+    let file = structure_file("three_carts.toml");
+    let st = file.structure.build().unwrap();
+    let w = file.design.w.unwrap();
+    let d = design_structure(
+        &st,
+        w,
+        LawChoice::Acceleration { branches: 2 },
+        1.0,
+        &RootSettings::default(),
+    )
+    .unwrap();
+    assert_eq!(d.status.name(), "verified");
+    let g_req = required_feedback(&st, w).unwrap();
+    let s = Complex64::new(0.0, w);
+    for b in &d.branches {
+        assert!(b.acceleration);
+        assert!(
+            (b.feedback(s) - g_req).norm() < 1e-12 * g_req.norm(),
+            "{b:?}"
+        );
+    }
+    let target = d.residual_amplitudes[st.target] / d.passive_amplitudes[st.target];
+    assert!(target < 1e-12, "{target}");
+    let b = d.design();
+    let tds = st.tds(b.terms(&st)).unwrap();
+    assert_eq!(tds.neutral.len(), 1);
+    let det = Determinant::new(&tds);
+    // strongly stable: |g c^T M^-1 b| = |g| / m_DR < 1 for the DR's own sensor and actuator
+    assert!(det.strong_abscissa_bound().unwrap() < 0.0);
+    let region = Region::new(-1.0, 1.0, 0.0, 60.0).unwrap();
+    let r = find_roots(&det, &region, &RootSettings::default()).unwrap();
+    assert_eq!(r.status, Status::Verified);
+    let right = r
+        .roots
+        .iter()
+        .map(|x| x.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        (right - b.spectral_abscissa.unwrap()).abs() < 1e-9,
+        "{right}"
+    );
+    // transients decay as e^{-0.081 t}: after 200 s by 1e-7
+    let setup = TimeSetup {
+        amplitude: 1.0,
+        w,
+        t_on: 5.0,
+        t_end: 205.0,
+        max_dt: 1e-4,
+    };
+    let sim = time_response(&st, b, &setup).unwrap();
+    assert!(
+        sim.ratio < 1e-5,
+        "target at {} of its passive amplitude",
+        sim.ratio
+    );
+}

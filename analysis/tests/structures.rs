@@ -48,6 +48,7 @@ fn chain(n: usize) -> Tds {
             delay: TAU,
             position: Some(p),
             velocity: Some(v),
+            acceleration: None,
         }],
         ..SystemSpec::default()
     };

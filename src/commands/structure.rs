@@ -187,9 +187,7 @@ fn law_choice(
         Some(LawArg::Position) => Some(LawKind::Position),
         Some(LawArg::PositionVelocity) => Some(LawKind::PositionVelocity),
         Some(LawArg::Distributed) => Some(LawKind::Distributed),
-        Some(LawArg::Acceleration) => bail!(
-            "--law acceleration: design --structure takes the position, position-velocity and distributed laws; the acceleration law (a neutral loop) designs a single mass (drtk design --law acceleration without --structure)"
-        ),
+        Some(LawArg::Acceleration) => Some(LawKind::Acceleration),
     };
     let kind = law.unwrap_or(spec.law);
     if args.window.is_some() && kind != LawKind::Distributed {
@@ -421,7 +419,14 @@ pub fn render(st: &MdofStructure, d: &StructureDesign, time: Option<&TimeSummary
         }
     };
     // the distributed law's gain multiplies an averaged acceleration: N per m/s^2
-    row("g", d.g, if d.window.is_some() { "kg" } else { "N/m" });
+    row(
+        "g",
+        d.g,
+        match d.law {
+            LawKind::Distributed | LawKind::Acceleration => "kg",
+            _ => "N/m",
+        },
+    );
     row("window", d.window, "s");
     row("tau", d.tau, "s");
     row("g1", d.g1, "N/m");

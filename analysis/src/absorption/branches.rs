@@ -32,6 +32,11 @@ pub enum LawChoice {
         /// Virtual damping, N s/m (0 to 1e9).
         kd: f64,
     },
+    /// `u = g y''(t - tau)`, `branches` delays per sign of `g` (a neutral loop).
+    Acceleration {
+        /// Branches per sign (1 to [`MAX_BRANCHES`]).
+        branches: usize,
+    },
     /// `u = (g / T)(y'(t - tau) - y'(t - tau - T))`, `branches` delays per sign of `g`.
     Distributed {
         /// Branches per sign (1 to [`MAX_BRANCHES`]).
@@ -48,6 +53,7 @@ impl LawChoice {
             Self::Position { .. } => LawKind::Position,
             Self::PositionVelocity { .. } => LawKind::PositionVelocity,
             Self::Distributed { .. } => LawKind::Distributed,
+            Self::Acceleration { .. } => LawKind::Acceleration,
         }
     }
 }
@@ -116,6 +122,9 @@ pub struct Branch {
     /// The distributed law's window, s (its gain is `g`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub window: Option<f64>,
+    /// The acceleration law's branch (its gain `g` in kg, a neutral loop).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub acceleration: bool,
     /// Every root of the closed loop in the open left half-plane, certified (status verified).
     pub stable: bool,
     /// The largest real part of a root (`None`: none found above the floor `sigma`).
@@ -139,6 +148,9 @@ impl Branch {
         if let (Some(window), Some(g)) = (self.window, self.g) {
             return g * crate::laws::LawSpec::Distributed { window }.kernel(s) * e;
         }
+        if let (true, Some(g)) = (self.acceleration, self.g) {
+            return g * s * s * e;
+        }
         match (self.g, self.g1, self.g2, self.kd) {
             (Some(g), ..) => g * e,
             (None, Some(g1), Some(g2), Some(kd)) => -(g1 + g2 * s) * e - kd * s,
@@ -148,6 +160,15 @@ impl Branch {
 
     /// The feedback terms of the law in the mechanical form `-(P q(t - tau) + V q'(t - tau))`.
     pub fn terms(&self, st: &MdofStructure) -> Vec<Feedback> {
+        if let (true, Some(g)) = (self.acceleration, self.g) {
+            // u = g y''(t - tau) = -(A q''(t - tau)), A = -g b c^T
+            return vec![Feedback {
+                delay: self.tau,
+                position: None,
+                velocity: None,
+                acceleration: Some(st.loop_matrix(-g)),
+            }];
+        }
         if let (Some(window), Some(g)) = (self.window, self.g) {
             // u = (g/T) y'(t - tau) - (g/T) y'(t - tau - T) = -(V1 q'(t - tau) + V2 q'(..))
             return vec![
@@ -155,11 +176,13 @@ impl Branch {
                     delay: self.tau,
                     position: None,
                     velocity: Some(st.loop_matrix(-g / window)),
+                    acceleration: None,
                 },
                 Feedback {
                     delay: self.tau + window,
                     position: None,
                     velocity: Some(st.loop_matrix(g / window)),
+                    acceleration: None,
                 },
             ];
         }
@@ -168,17 +191,20 @@ impl Branch {
                 delay: self.tau,
                 position: Some(st.loop_matrix(-g)),
                 velocity: None,
+                acceleration: None,
             }],
             (None, Some(g1), Some(g2), Some(kd)) => vec![
                 Feedback {
                     delay: 0.0,
                     position: None,
                     velocity: Some(st.loop_matrix(kd)),
+                    acceleration: None,
                 },
                 Feedback {
                     delay: self.tau,
                     position: Some(st.loop_matrix(g1)),
                     velocity: Some(st.loop_matrix(g2)),
+                    acceleration: None,
                 },
             ],
             _ => unreachable!("a branch has one law's gains"),
@@ -307,6 +333,7 @@ pub fn realisations(g_req: Complex64, w: f64, law: LawChoice) -> Vec<Branch> {
         g2: None,
         kd: None,
         window: None,
+        acceleration: false,
         stable: false,
         spectral_abscissa: None,
         decay_margin: None,
@@ -329,6 +356,14 @@ pub fn realisations(g_req: Complex64, w: f64, law: LawChoice) -> Vec<Branch> {
                 }
             }
             out.sort_by(|a, b| a.tau.total_cmp(&b.tau));
+            out
+        }
+        LawChoice::Acceleration { branches } => {
+            // g (i w)^2 e^{-i w tau} = G: the position law's branches for G / (-w^2)
+            let mut out = realisations(-g_req / (w * w), w, LawChoice::Position { branches });
+            for b in &mut out {
+                b.acceleration = true;
+            }
             out
         }
         LawChoice::Distributed { branches, window } => {
@@ -375,8 +410,28 @@ fn certify(
 ) -> Result<Branch, AbsorptionError> {
     let tds = st.tds(b.terms(st))?;
     let det = Determinant::new(&tds);
-    let sigma_min = floor.max(-1000.0 / b.tau.max(1e-3));
-    let r = match roots_above(&det, -1.0, sigma_min, settings, |roots| roots.len() >= 3) {
+    let mut sigma_min = floor.max(-1000.0 / b.tau.max(1e-3));
+    let mut start: f64 = -1.0;
+    if !tds.neutral.is_empty() {
+        // a neutral loop: its difference operator's chains must lie left of the axis (strong
+        // stability), and the search right of them (a bound on their real parts)
+        match det.strong_abscissa_bound() {
+            Some(c) if c < 0.0 => {
+                sigma_min = sigma_min.max(0.5 * c);
+                start = start.max(sigma_min);
+            }
+            bound => {
+                b.stable = false;
+                b.status = format!(
+                    "not_strongly_stable: the difference operator's chains may reach Re s = {} (|g| too large)",
+                    bound.map_or("inf".into(), |c| crate::check::Short(c).to_string())
+                );
+                b.sigma = 0.0;
+                return Ok(b);
+            }
+        }
+    }
+    let r = match roots_above(&det, start, sigma_min, settings, |roots| roots.len() >= 3) {
         Ok(r) => r,
         // a long delay's region right of -1 can need more grid nodes than allowed, or bounds
         // beyond the representable range (its chains crowd the axis, and the bound on |s|
@@ -435,7 +490,7 @@ pub fn design_structure(
         "must be finite, 0 < amplitude <= 1e12 N",
     )?;
     match law {
-        LawChoice::Position { branches } => {
+        LawChoice::Position { branches } | LawChoice::Acceleration { branches } => {
             if !(1..=MAX_BRANCHES).contains(&branches) {
                 return Err(AbsorptionError::Parameter {
                     name: "branches",

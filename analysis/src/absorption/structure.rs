@@ -116,6 +116,9 @@ pub enum LawKind {
     /// The distributed-delay law `u = (g / T)(y'(t - tau) - y'(t - tau - T))` with the window
     /// `T` given: gain and delay from the design, every branch (`docs/theory.md` section 14).
     Distributed,
+    /// The acceleration law `u = g y''(t - tau)` (a neutral loop): gain and delay from the
+    /// design, every branch.
+    Acceleration,
 }
 
 /// `[design]`: what to absorb and with which law.
@@ -179,6 +182,11 @@ impl DesignSpec {
                     kd: kd.or(self.kd).unwrap_or(minimal),
                 }
             }
+            LawKind::Acceleration => LawChoice::Acceleration {
+                branches: branches
+                    .or(self.branches)
+                    .unwrap_or(super::DEFAULT_BRANCHES),
+            },
             LawKind::Distributed => LawChoice::Distributed {
                 branches: branches
                     .or(self.branches)

@@ -38,6 +38,10 @@ pub struct Feedback {
     /// The velocity gain matrix `V_j` (N s/m).
     #[serde(default)]
     pub velocity: Option<Rows>,
+    /// The acceleration gain matrix `A_j` (kg): a neutral term `M^-1 A_j q''(t - h_j)`, which
+    /// needs a positive delay.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub acceleration: Option<Rows>,
 }
 
 /// A system file: either the first-order layout (`A`, `hA`, optionally `H`, `hH`) or the
@@ -345,6 +349,7 @@ impl SystemSpec {
         };
         let mut a0 = block(Some(&k), Some(&c), true);
         let mut delayed = Vec::new();
+        let mut neutral = Vec::new();
         for (j, f) in self.feedback.iter().enumerate() {
             let d = delay(format!("feedback[{j}].delay"), f.delay, false)?;
             let p = f
@@ -362,6 +367,21 @@ impl SystemSpec {
                 a0 += &term;
             } else {
                 push_term(&mut delayed, d, term);
+            }
+            if let Some(rows) = &f.acceleration {
+                // M q'' + ... = -A q''(t - h): q'' + M^-1 A q''(t - h) = ..., TDS-CONTROL's
+                // x' + H x'(t - h) with H = [[0, 0], [0, M^-1 A]]
+                let a = matrix(&format!("feedback[{j}].acceleration"), rows, n)?;
+                if d == 0.0 {
+                    return Err(SystemError::Value {
+                        field: format!("feedback[{j}].delay"),
+                        value: d,
+                        bound: "an acceleration term needs a delay > 0 (undelayed, it is mass)",
+                    });
+                }
+                let mut h = Array2::zeros((2 * n, 2 * n));
+                h.slice_mut(ndarray::s![n.., n..]).assign(&mass.solve(&a));
+                push_term(&mut neutral, d, h);
             }
         }
         let mut b = Array1::zeros(2 * n);
@@ -391,7 +411,7 @@ impl SystemSpec {
         Ok(Tds {
             a0,
             delayed,
-            neutral: Vec::new(),
+            neutral,
             b,
         })
     }
@@ -523,6 +543,7 @@ mod tests {
                 delay: 0.1,
                 position: Some(p),
                 velocity: None,
+                acceleration: None,
             }],
             ..SystemSpec::default()
         };
