@@ -115,6 +115,38 @@ impl DesignArgs {
         })
     }
 
+    /// The acceleration or distributed law the flags ask for (`law`, the window from
+    /// `window` or `[design] window`), refusing the flags of the paper's law (`--h`, `--kd`,
+    /// `--outside-theorem`: these laws' delay comes from the tuning).
+    pub fn law_spec(
+        &self,
+        config: &Config,
+        law: LawArg,
+        window: Option<f64>,
+    ) -> anyhow::Result<analysis::laws::LawSpec> {
+        use analysis::laws::LawSpec;
+        if self.h.is_some() || self.kd.is_some() || self.outside_theorem {
+            return Err(anyhow!(
+                "--h, --kd and --outside-theorem belong to the position-velocity law: the {} law's delay comes from the tuning",
+                law.name()
+            ));
+        }
+        let file = config.design.as_ref().and_then(|d| d.window);
+        match law {
+            LawArg::Distributed => Ok(LawSpec::Distributed {
+                window: window.or(file).ok_or_else(|| {
+                    anyhow!("missing --window (or [design] window in --config): the distributed law's averaging window, s")
+                })?,
+            }),
+            LawArg::Acceleration if window.is_none() => Ok(LawSpec::Acceleration),
+            LawArg::Acceleration => Err(anyhow!("--window belongs to the distributed law")),
+            other => Err(anyhow!(
+                "--law {}: not the acceleration or distributed law",
+                other.name()
+            )),
+        }
+    }
+
     /// The design frequencies: `--wd`, or `[design] wd` (one or a list).
     pub fn frequencies_in(&self, config: &Config) -> anyhow::Result<Vec<f64>> {
         let wds = match (self.wd, config.design.as_ref().and_then(|d| d.wd.as_ref())) {

@@ -439,62 +439,77 @@ fn collocated_absorption_ignores_the_primary_and_errors_act_linearly() {
     assert!(q.min > 0.0 && q.p50 < q.p95 && q.p95 <= q.max);
 }
 
-/// The distributed-delay law on the non-collocated three carts: every branch realises the loop
-/// gain the identity asks for (`g K(i w) e^{-i w tau} = G`), the chosen loop's certified
-/// abscissa is its rightmost root by an independent rectangle count, and simulated (both
-/// delays, the window's interpolated) the target comes to rest.
+/// The distributed-delay and the acceleration laws on the non-collocated three carts: every
+/// branch realises the loop gain the identity asks for (`g K(i w) e^{-i w tau} = G`), the
+/// chosen loop's certified abscissa is its rightmost root by an independent rectangle count
+/// (the acceleration loop is neutral, `H = M^-1 A` on the velocities, and strongly stable), and
+/// simulated (the window's delay interpolated; the neutral method of steps) the target comes to
+/// rest once the transients (`e^{-0.161 t}`, `e^{-0.081 t}`) have decayed by 1e-7.
 #[test]
-fn the_distributed_law_holds_the_non_collocated_target_still() {
+fn the_other_laws_hold_the_non_collocated_target_still() {
     let file = structure_file("three_carts.toml");
     let st = file.structure.build().unwrap();
     let w = file.design.w.unwrap();
-    let law = LawChoice::Distributed {
-        branches: 2,
-        window: 0.05,
-    };
-    let d = design_structure(&st, w, law, 1.0, &RootSettings::default()).unwrap();
-    assert_eq!(d.status.name(), "verified");
-    assert_eq!(d.window, Some(0.05));
-    let g_req = required_feedback(&st, w).unwrap();
-    let s = Complex64::new(0.0, w);
-    for b in &d.branches {
+    let laws = [
+        (
+            LawChoice::Distributed {
+                branches: 2,
+                window: 0.05,
+            },
+            105.0,
+        ),
+        (LawChoice::Acceleration { branches: 2 }, 205.0),
+    ];
+    for (law, t_end) in laws {
+        let d = design_structure(&st, w, law, 1.0, &RootSettings::default()).unwrap();
+        assert_eq!(d.status.name(), "verified", "{law:?}");
+        let g_req = required_feedback(&st, w).unwrap();
+        let s = Complex64::new(0.0, w);
+        for b in &d.branches {
+            assert!(
+                (b.feedback(s) - g_req).norm() < 1e-12 * g_req.norm(),
+                "{b:?}"
+            );
+        }
+        let target = d.residual_amplitudes[st.target] / d.passive_amplitudes[st.target];
+        assert!(target < 1e-12, "{law:?}: {target}");
+        let b = d.design();
+        let tds = st.tds(b.terms(&st)).unwrap();
+        let det = Determinant::new(&tds);
+        if matches!(law, LawChoice::Acceleration { .. }) {
+            assert!(b.acceleration);
+            assert_eq!(tds.neutral.len(), 1);
+            assert!(det.strong_abscissa_bound().unwrap() < 0.0);
+        } else {
+            assert_eq!(d.window, Some(0.05));
+        }
+        let region = Region::new(-1.0, 1.0, 0.0, 60.0).unwrap();
+        let r = find_roots(&det, &region, &RootSettings::default()).unwrap();
+        assert_eq!(r.status, Status::Verified);
+        let right = r
+            .roots
+            .iter()
+            .map(|x| x.re)
+            .fold(f64::NEG_INFINITY, f64::max);
         assert!(
-            (b.feedback(s) - g_req).norm() < 1e-12 * g_req.norm(),
-            "{b:?}"
+            (right - b.spectral_abscissa.unwrap()).abs() < 1e-9,
+            "{law:?}: {right}"
+        );
+        assert!(right < 0.0);
+        let setup = TimeSetup {
+            amplitude: 1.0,
+            w,
+            t_on: 5.0,
+            t_end,
+            max_dt: 1e-4,
+        };
+        let sim = time_response(&st, b, &setup).unwrap();
+        assert!(
+            sim.ratio < 1e-5,
+            "{law:?}: target at {} of passive",
+            sim.ratio
         );
     }
-    let target = d.residual_amplitudes[st.target] / d.passive_amplitudes[st.target];
-    assert!(target < 1e-12, "{target}");
-    // the chosen loop's rightmost root, counted afresh in a rectangle right of its floor
-    let b = d.design();
-    let det = Determinant::new(&st.tds(b.terms(&st)).unwrap());
-    let region = Region::new(-1.0, 1.0, 0.0, 60.0).unwrap();
-    let r = find_roots(&det, &region, &RootSettings::default()).unwrap();
-    assert_eq!(r.status, Status::Verified);
-    let right = r
-        .roots
-        .iter()
-        .map(|x| x.re)
-        .fold(f64::NEG_INFINITY, f64::max);
-    assert!(
-        (right - b.spectral_abscissa.unwrap()).abs() < 1e-9,
-        "{right}"
-    );
-    assert!(right < 0.0);
-    // transients decay as e^{-0.161 t}: after 100 s by 1e-7
-    let setup = TimeSetup {
-        amplitude: 1.0,
-        w,
-        t_on: 5.0,
-        t_end: 105.0,
-        max_dt: 1e-4,
-    };
-    let sim = time_response(&st, b, &setup).unwrap();
-    assert!(
-        sim.ratio < 1e-5,
-        "target at {} of its passive amplitude",
-        sim.ratio
-    );
     // a window of whole periods of w cannot act there
     let whole = LawChoice::Distributed {
         branches: 1,
@@ -504,67 +519,4 @@ fn the_distributed_law_holds_the_non_collocated_target_still() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("whole number of periods"), "{e}");
-}
-
-/// The acceleration law on the three carts (a neutral matrix loop, `H = M^-1 A` on the
-/// velocities): every branch realises `G`, the chosen loop is strongly stable and its certified
-/// abscissa is the rightmost root of an independent rectangle count, and simulated (the neutral
-/// method of steps) the target comes to rest.
-#[test]
-fn the_acceleration_law_holds_the_non_collocated_target_still() {
-    let file = structure_file("three_carts.toml");
-    let st = file.structure.build().unwrap();
-    let w = file.design.w.unwrap();
-    let d = design_structure(
-        &st,
-        w,
-        LawChoice::Acceleration { branches: 2 },
-        1.0,
-        &RootSettings::default(),
-    )
-    .unwrap();
-    assert_eq!(d.status.name(), "verified");
-    let g_req = required_feedback(&st, w).unwrap();
-    let s = Complex64::new(0.0, w);
-    for b in &d.branches {
-        assert!(b.acceleration);
-        assert!(
-            (b.feedback(s) - g_req).norm() < 1e-12 * g_req.norm(),
-            "{b:?}"
-        );
-    }
-    let target = d.residual_amplitudes[st.target] / d.passive_amplitudes[st.target];
-    assert!(target < 1e-12, "{target}");
-    let b = d.design();
-    let tds = st.tds(b.terms(&st)).unwrap();
-    assert_eq!(tds.neutral.len(), 1);
-    let det = Determinant::new(&tds);
-    // strongly stable: |g c^T M^-1 b| = |g| / m_DR < 1 for the DR's own sensor and actuator
-    assert!(det.strong_abscissa_bound().unwrap() < 0.0);
-    let region = Region::new(-1.0, 1.0, 0.0, 60.0).unwrap();
-    let r = find_roots(&det, &region, &RootSettings::default()).unwrap();
-    assert_eq!(r.status, Status::Verified);
-    let right = r
-        .roots
-        .iter()
-        .map(|x| x.re)
-        .fold(f64::NEG_INFINITY, f64::max);
-    assert!(
-        (right - b.spectral_abscissa.unwrap()).abs() < 1e-9,
-        "{right}"
-    );
-    // transients decay as e^{-0.081 t}: after 200 s by 1e-7
-    let setup = TimeSetup {
-        amplitude: 1.0,
-        w,
-        t_on: 5.0,
-        t_end: 205.0,
-        max_dt: 1e-4,
-    };
-    let sim = time_response(&st, b, &setup).unwrap();
-    assert!(
-        sim.ratio < 1e-5,
-        "target at {} of its passive amplitude",
-        sim.ratio
-    );
 }

@@ -93,26 +93,8 @@ fn run_law(
     law: LawArg,
 ) -> anyhow::Result<bool> {
     let a = &cmd.design;
-    if a.h.is_some() || a.kd.is_some() || a.outside_theorem {
-        return Err(anyhow!(
-            "--h, --kd and --outside-theorem belong to the position-velocity law: the {} law's delay comes from the tuning",
-            law.name()
-        ));
-    }
+    let spec = a.law_spec(config, law, cmd.structure.window)?;
     let file = config.design.clone().unwrap_or_default();
-    let spec = match law {
-        LawArg::Distributed => LawSpec::Distributed {
-            window: cmd.structure.window.or(file.window).ok_or_else(|| {
-                anyhow!("missing --window (or [design] window in --config): the distributed law's averaging window, s")
-            })?,
-        },
-        _ => {
-            if cmd.structure.window.is_some() {
-                return Err(anyhow!("--window belongs to the distributed law"));
-            }
-            LawSpec::Acceleration
-        }
-    };
     let plant = a.plant_in(config)?;
     let branches = cmd
         .structure

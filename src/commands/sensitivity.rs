@@ -562,31 +562,16 @@ fn run_law(
     law: LawArg,
 ) -> anyhow::Result<bool> {
     use analysis::laws::{
-        LawMonteCarloSettings, LawSpec, design_law, law_monte_carlo, law_sensitivities,
-        root_near_pair,
+        LawMonteCarloSettings, design_law, law_monte_carlo, law_sensitivities, root_near_pair,
     };
     let a = &cmd.design;
-    if a.h.is_some() || a.kd.is_some() || a.outside_theorem {
-        bail!(
-            "--h, --kd and --outside-theorem belong to the position-velocity law: the {} law's delay comes from the tuning",
-            law.name()
-        );
-    }
+    let spec = a.law_spec(config, law, cmd.window)?;
     if cmd.errors.is_some() || cmd.worst_case || cmd.absorber || !cmd.sampled.is_empty() {
         bail!(
             "--errors, --worst-case, --absorber and --sampled belong to the position-velocity law; with --law give --monte-carlo N and --percent P"
         );
     }
     let file = config.design.clone().unwrap_or_default();
-    let spec = match law {
-        LawArg::Distributed => LawSpec::Distributed {
-            window: cmd.window.or(file.window).ok_or_else(|| {
-                anyhow::anyhow!("missing --window (or [design] window in --config): the distributed law's averaging window, s")
-            })?,
-        },
-        _ if cmd.window.is_some() => bail!("--window belongs to --law distributed"),
-        _ => LawSpec::Acceleration,
-    };
     let plant = a.plant_in(config)?;
     let wds = a.frequencies_in(config)?;
     let [wd] = wds.as_slice() else {

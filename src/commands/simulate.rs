@@ -663,9 +663,7 @@ struct LawSummary<'a> {
 /// for the acceleration law the nearest below it that divides its (neutral) delay; the switch
 /// and the end are put on that step grid.
 fn run_law(cmd: &SimulateCommand, config: &Config, law: LawArg) -> anyhow::Result<()> {
-    use analysis::laws::{
-        LawSampling, LawSpec, design_law, sampled_law_pair, simulate_sampled_law,
-    };
+    use analysis::laws::{LawSampling, design_law, sampled_law_pair, simulate_sampled_law};
     use analysis::roots::RootSettings;
     if cmd.scenario() != Scenario::Sdof {
         anyhow::bail!(
@@ -677,22 +675,8 @@ fn run_law(cmd: &SimulateCommand, config: &Config, law: LawArg) -> anyhow::Resul
         anyhow::bail!("--quantum (the encoder) belongs to the position-velocity law's sampled run");
     }
     let a = &cmd.design;
-    if a.h.is_some() || a.kd.is_some() || a.outside_theorem {
-        anyhow::bail!(
-            "--h, --kd and --outside-theorem belong to the position-velocity law: the {} law's delay comes from the tuning",
-            law.name()
-        );
-    }
+    let spec = a.law_spec(config, law, cmd.window)?;
     let file = config.design.clone().unwrap_or_default();
-    let spec = match law {
-        LawArg::Distributed => LawSpec::Distributed {
-            window: cmd.window.or(file.window).ok_or_else(|| {
-                anyhow!("missing --window (or [design] window in --config): the distributed law's averaging window, s")
-            })?,
-        },
-        _ if cmd.window.is_some() => anyhow::bail!("--window belongs to --law distributed"),
-        _ => LawSpec::Acceleration,
-    };
     let plant = a.plant_in(config)?;
     let wd = a.frequencies_in(config)?[0];
     let branches = file
