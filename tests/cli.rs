@@ -1388,9 +1388,39 @@ fn simulate_with_the_other_laws_sustains_the_designed_oscillation() {
         let text = std::fs::read_to_string(&out).unwrap();
         assert!(text.starts_with("t,x,v,f\n"));
     }
+    // experiment 2: the law on the absorber holds the primary still at wd
+    for (law, window) in [("acceleration", None), ("distributed", Some("0.05"))] {
+        let out = dir.join(format!("{law}-absorber.csv"));
+        let mut args = vec![
+            "simulate",
+            "absorber",
+            "--law",
+            law,
+            "--wd",
+            "16.537",
+            "--t-end",
+            "120",
+            "--json",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        if let Some(w) = window {
+            args.extend(["--window", w]);
+        }
+        let v = ok_json(&drtk(&args));
+        // the primary's peak over the last 40 %: transients at e^{-0.22 t} from 3.8e-3 m
+        let peak = v["peak_amplitude"].as_f64().unwrap();
+        assert!(peak < 1e-9, "{law}: primary {peak}");
+        let text = std::fs::read_to_string(&out).unwrap();
+        assert!(text.starts_with("t,xp,vp,xa,va,f\n"));
+    }
     assert_usage_error(
-        &["simulate", "absorber", "--law", "acceleration"],
-        &["sdof"],
+        &["simulate", "passive", "--law", "acceleration"],
+        &["no law"],
+    );
+    assert_usage_error(
+        &["simulate", "absorber", "--law", "acceleration", "--sampled"],
+        &["--sampled"],
     );
     // as implemented at 1 kHz: the run's envelope grows at the implemented eigenvalue's rate
     for (law, window) in [("acceleration", None), ("distributed", Some("0.05"))] {

@@ -534,3 +534,60 @@ fn law_monte_carlo_follows_the_first_order_bound() {
     .to_string();
     assert!(e.contains("samples = 2000000: must be <= 1000000"), "{e}");
 }
+
+/// Experiment 2 with each law on the absorber (tuned on the absorber at the forcing
+/// frequency, acting on its own row as the paper's law does in (11)): the coupled loop's
+/// certified rightmost roots are left of the axis, and once the transients have died out the
+/// simulated primary is at rest (measured 1.4e-15 m from 3.8e-3 m) while the absorber carries
+/// the force, `|xa| = F / ka` (the primary's equation with `xp = 0`).
+#[test]
+fn each_law_on_the_absorber_holds_the_primary_still() {
+    use analysis::model::Structure;
+    use analysis::roots::{Determinant, roots_above};
+    use analysis::simulate::{SimSettings, amplitude, simulate};
+    let (absorber, primary) = (
+        table_one(),
+        analysis::plant::Plant::new(2.793, 4.325, 763.8).unwrap(),
+    );
+    let (wd, force) = (16.537, 4.0);
+    for spec in [LawSpec::Acceleration, LawSpec::Distributed { window: 0.05 }] {
+        let law = tune(&absorber, spec, wd, 1).unwrap()[0];
+        let structure = Structure::Absorber { primary, absorber };
+        let det = Determinant::new(&law.tds_on(&structure));
+        let sigma_min = det
+            .strong_abscissa_bound()
+            .map_or(-20.0, |c| (0.5 * c).max(-20.0));
+        let start = sigma_min.max(-1.0);
+        let r = roots_above(&det, start, sigma_min, &RootSettings::default(), |x| {
+            x.len() >= 2
+        })
+        .unwrap();
+        assert_eq!(r.report.status, Status::Verified);
+        // measured: -0.227 (acceleration), -0.323 (distributed) per s
+        let abscissa = r.abscissa.unwrap();
+        assert!(abscissa < -0.2, "{spec:?}: coupled abscissa {abscissa}");
+        let dt = law.simulation_step(1e-4);
+        let grid = |t: f64| (t / dt).round() * dt;
+        let (t_on, t_end) = (grid(5.0), grid(200.0));
+        let settings = SimSettings {
+            dt,
+            stride: 10,
+            ..SimSettings::default()
+        };
+        let phases = law.absorber_experiment(&primary, &absorber, force, wd, t_on, t_end);
+        let traj = simulate(&phases, &settings).unwrap();
+        let (xp, xa) = (traj.component(0), traj.component(2));
+        let before = amplitude(&traj.t, &xp, 3.0, 5.0);
+        let after = amplitude(&traj.t, &xp, t_end - 3.0, t_end);
+        assert!(
+            after < 1e-9 * before,
+            "{spec:?}: primary {before} -> {after}"
+        );
+        let carried = amplitude(&traj.t, &xa, t_end - 3.0, t_end);
+        let want = force / absorber.k;
+        assert!(
+            (carried - want).abs() < 1e-5 * want,
+            "{spec:?}: absorber {carried}"
+        );
+    }
+}

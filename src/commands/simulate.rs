@@ -665,12 +665,18 @@ struct LawSummary<'a> {
 fn run_law(cmd: &SimulateCommand, config: &Config, law: LawArg) -> anyhow::Result<()> {
     use analysis::laws::{LawSampling, design_law, sampled_law_pair, simulate_sampled_law};
     use analysis::roots::RootSettings;
-    if cmd.scenario() != Scenario::Sdof {
-        anyhow::bail!(
-            "--law {} simulates experiment 1 (sdof): the absorber scenarios take the position-velocity law",
-            law.name()
-        );
-    }
+    let absorber = match cmd.scenario() {
+        Scenario::Sdof => false,
+        Scenario::Absorber if !cmd.sampled => true,
+        Scenario::Absorber => anyhow::bail!(
+            "--sampled simulates experiment 1 (sdof): the absorber scenario runs ideal"
+        ),
+        other => anyhow::bail!(
+            "--law {}: the {} scenario has no law (it is passive); give sdof or absorber",
+            law.name(),
+            format!("{other:?}").to_lowercase()
+        ),
+    };
     if cmd.quantum.is_some() {
         anyhow::bail!("--quantum (the encoder) belongs to the position-velocity law's sampled run");
     }
@@ -688,15 +694,20 @@ fn run_law(cmd: &SimulateCommand, config: &Config, law: LawArg) -> anyhow::Resul
         .as_ref()
         .ok_or_else(|| anyhow!("missing [experiment]"))?;
     use analysis::check::{FORCE, Range, magnitude_within, within};
-    let force = magnitude_within("force", cmd.force.unwrap_or(e.sdof.step_force), FORCE)?;
-    let t_on = within(
-        "t-on",
-        cmd.t_on.unwrap_or(e.sdof.switch_on),
-        Range { lo: 0.0, hi: 1e9 },
-    )?;
+    let (force, t_on, t_end) = if absorber {
+        (
+            e.absorber.force_amplitude,
+            e.absorber.switch_on,
+            e.absorber.duration,
+        )
+    } else {
+        (e.sdof.step_force, e.sdof.switch_on, e.sdof.duration)
+    };
+    let force = magnitude_within("force", cmd.force.unwrap_or(force), FORCE)?;
+    let t_on = within("t-on", cmd.t_on.unwrap_or(t_on), Range { lo: 0.0, hi: 1e9 })?;
     let t_end = within(
         "t-end",
-        cmd.t_end.unwrap_or(e.sdof.duration),
+        cmd.t_end.unwrap_or(t_end),
         Range { lo: 0.0, hi: 1e9 },
     )?;
     let mut settings = cmd.integration();
@@ -727,11 +738,23 @@ fn run_law(cmd: &SimulateCommand, config: &Config, law: LawArg) -> anyhow::Resul
         settings.dt = d.law.simulation_step(settings.dt);
         let on_grid = |t: f64| (t / settings.dt).round() * settings.dt;
         let (t_on, t_end) = (on_grid(t_on), on_grid(t_end));
-        let traj = simulate(
-            &d.law.sdof_experiment(&plant, force, t_on, t_end),
-            &settings,
-        )?;
-        (traj, vec!["t", "x", "v", "f"], None)
+        if absorber {
+            // the law tuned on the absorber (the [plant]) at wd, the primary forced at wd
+            let primary = config
+                .primary
+                .ok_or_else(|| anyhow!("missing [primary] (Table II) in the parameter file"))?;
+            let phases = d
+                .law
+                .absorber_experiment(&primary, &plant, force, wd, t_on, t_end);
+            let columns = vec!["t", "xp", "vp", "xa", "va", "f"];
+            (simulate(&phases, &settings)?, columns, None)
+        } else {
+            let traj = simulate(
+                &d.law.sdof_experiment(&plant, force, t_on, t_end),
+                &settings,
+            )?;
+            (traj, vec!["t", "x", "v", "f"], None)
+        }
     };
     // the switch and the end as run: on the step (or sample) grid
     let (t_on, t_end) = (
@@ -744,6 +767,7 @@ fn run_law(cmd: &SimulateCommand, config: &Config, law: LawArg) -> anyhow::Resul
         .zip(&traj.y)
         .map(|(&t, y)| match sampled {
             Some(_) => vec![t, y[0], y[1], y[2]],
+            None if absorber => vec![t, y[0], y[1], y[2], y[3], force * (wd * t).sin()],
             None => vec![t, y[0], y[1], if t < t_on { force } else { 0.0 }],
         })
         .collect();
@@ -754,10 +778,10 @@ fn run_law(cmd: &SimulateCommand, config: &Config, law: LawArg) -> anyhow::Resul
         oscillation: oscillation(&traj.t, &traj.component(0), window[0], window[1]),
         window,
     };
-    let path = cmd
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("out/sdof_{}.csv", law.name())));
+    let path = cmd.out.clone().unwrap_or_else(|| {
+        let scenario = if absorber { "absorber" } else { "sdof" };
+        PathBuf::from(format!("out/{scenario}_{}.csv", law.name()))
+    });
     write_run(&path, &run)?;
     let o = run.oscillation;
     if cmd.json {
@@ -775,7 +799,12 @@ fn run_law(cmd: &SimulateCommand, config: &Config, law: LawArg) -> anyhow::Resul
         return Ok(());
     }
     println!(
-        "sdof with the {} law (g = {}, tau = {} s, design {}), {}",
+        "{} with the {} law (g = {}, tau = {} s, design {}), {}",
+        if absorber {
+            "absorber (the primary's displacement below)"
+        } else {
+            "sdof"
+        },
         law.name(),
         sig(d.law.g, 10),
         sig(d.law.tau, 10),

@@ -205,11 +205,20 @@ impl Law {
     /// distributed law as `+-g / (m T)` on the velocity at `tau` and `tau + T` (at `tau = 0` the
     /// first is undelayed).
     pub fn tds(&self, plant: &Plant) -> crate::model::Tds {
+        self.tds_on(&crate::model::Structure::Sdof { plant: *plant })
+    }
+
+    /// The loop on `structure`: the law on the DR's own velocity row (the SDOF plant, or the
+    /// absorber of experiment 2, as the paper's law acts in `docs/theory.md` (11)).
+    pub fn tds_on(&self, structure: &crate::model::Structure) -> crate::model::Tds {
         use ndarray::Array2;
-        let mut t = crate::model::Tds::plant(plant);
+        let mut t = structure.passive_tds();
+        let n = t.dimension();
+        let row = structure.dr_coordinate() + 1;
+        let plant = &structure.dr_plant();
         let on_velocity = |x: f64| {
-            let mut a = Array2::zeros((2, 2));
-            a[[1, 1]] = x;
+            let mut a = Array2::zeros((n, n));
+            a[[row, row]] = x;
             a
         };
         match self.spec {
@@ -219,7 +228,7 @@ impl Law {
                 if self.tau > 0.0 {
                     t.delayed.push((self.tau, on_velocity(b)));
                 } else {
-                    t.a0[[1, 1]] += b;
+                    t.a0[[row, row]] += b;
                 }
                 t.delayed.push((self.tau + window, on_velocity(-b)));
             }
@@ -236,6 +245,33 @@ impl Law {
             LawSpec::Acceleration if self.tau > 0.0 => self.tau / (self.tau / max_step).ceil(),
             _ => max_step,
         }
+    }
+
+    /// Experiment 2 with this law on the absorber: `force sin(omega t)` on the primary from
+    /// rest, the law on from `t_on` (the delay line holding the real trajectory) to `t_end`;
+    /// state `(xp, vp, xa, va)`.
+    pub fn absorber_experiment(
+        &self,
+        primary: &Plant,
+        absorber: &Plant,
+        force: f64,
+        omega: f64,
+        t_on: f64,
+        t_end: f64,
+    ) -> Vec<crate::simulate::Phase> {
+        use crate::simulate::{Phase, Signal};
+        let structure = crate::model::Structure::Absorber {
+            primary: *primary,
+            absorber: *absorber,
+        };
+        let input = Signal::Sine {
+            amplitude: force,
+            omega,
+        };
+        vec![
+            Phase::of(structure.passive_tds(), t_on, input),
+            Phase::of(self.tds_on(&structure), t_end, input),
+        ]
     }
 
     /// Experiment 1 with this law: a step force `step_force` from rest with the loop open, the

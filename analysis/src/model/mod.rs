@@ -139,18 +139,12 @@ impl ClosedLoop {
 
     /// The plant that carries the DR law (the SDOF plant, or the absorber).
     pub fn dr_plant(&self) -> Plant {
-        match self.structure {
-            Structure::Sdof { plant } => plant,
-            Structure::Absorber { absorber, .. } => absorber,
-        }
+        self.structure.dr_plant()
     }
 
     /// The index of the DR's displacement in the state (its velocity follows it).
     pub fn dr_coordinate(&self) -> usize {
-        match self.structure {
-            Structure::Sdof { .. } => 0,
-            Structure::Absorber { .. } => 2,
-        }
+        self.structure.dr_coordinate()
     }
 
     /// The characteristic quasipolynomial of the ideal loop: for the SDOF loop (4) divided by
@@ -193,7 +187,37 @@ impl ClosedLoop {
 
     /// The time-domain model with the law off (`u = 0`): the passive structure.
     pub fn passive_tds(&self) -> Tds {
-        match self.structure {
+        self.structure.passive_tds()
+    }
+
+    /// The control force `u = -g1 x(t-h) - g2 v(t-h) - kd v(t)` from the DR's displacement and
+    /// velocity now (`x`, `v`) and one delay ago (`xd`, `vd`).
+    pub fn control(&self, v: f64, xd: f64, vd: f64) -> f64 {
+        -self.law.g1 * xd - self.law.g2 * vd - self.law.kd * v
+    }
+}
+
+impl Structure {
+    /// The plant that carries the DR law (the SDOF plant, or the absorber).
+    pub fn dr_plant(&self) -> Plant {
+        match *self {
+            Structure::Sdof { plant } => plant,
+            Structure::Absorber { absorber, .. } => absorber,
+        }
+    }
+
+    /// The index of the DR's displacement in the state (its velocity follows it).
+    pub fn dr_coordinate(&self) -> usize {
+        match self {
+            Structure::Sdof { .. } => 0,
+            Structure::Absorber { .. } => 2,
+        }
+    }
+
+    /// The structure alone in state space (`u = 0`), the force on the SDOF plant or the
+    /// primary.
+    pub fn passive_tds(&self) -> Tds {
+        match *self {
             Structure::Sdof { plant } => Tds::plant(&plant),
             Structure::Absorber { primary, absorber } => {
                 let Plant {
@@ -219,12 +243,6 @@ impl ClosedLoop {
                 }
             }
         }
-    }
-
-    /// The control force `u = -g1 x(t-h) - g2 v(t-h) - kd v(t)` from the DR's displacement and
-    /// velocity now (`x`, `v`) and one delay ago (`xd`, `vd`).
-    pub fn control(&self, v: f64, xd: f64, vd: f64) -> f64 {
-        -self.law.g1 * xd - self.law.g2 * vd - self.law.kd * v
     }
 }
 
