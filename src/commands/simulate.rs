@@ -202,6 +202,31 @@ impl Inputs {
 }
 
 impl SimulateCommand {
+    /// The sampled controller's period and velocity estimate: the flags over the parameter
+    /// file's `[experiment]`.
+    fn controller(
+        &self,
+        config: &Config,
+    ) -> anyhow::Result<(f64, analysis::simulate::VelocityEstimate)> {
+        use analysis::simulate::VelocityEstimate;
+        let period = self
+            .period
+            .or(config.experiment.as_ref().map(|e| e.sampling_period))
+            .ok_or_else(|| anyhow!("missing --period"))?;
+        let cutoff_hz = self
+            .cutoff_hz
+            .or(config.experiment.as_ref().map(|e| e.velocity_cutoff_hz))
+            .ok_or_else(|| anyhow!("missing --cutoff-hz"))?;
+        Ok((
+            period,
+            match self.velocity {
+                Velocity::Filtered => VelocityEstimate::Filtered { cutoff_hz },
+                Velocity::Difference => VelocityEstimate::Difference,
+                Velocity::Exact => VelocityEstimate::Exact,
+            },
+        ))
+    }
+
     /// The integration settings of the flags.
     fn integration(&self) -> SimSettings {
         SimSettings {
@@ -502,24 +527,12 @@ impl<'a> Summary<'a> {
 
 /// The sampled-data run of experiment 1: CSV `t, x, v, u` and the loop's eigen-analysis.
 fn run_sampled(cmd: &SimulateCommand, config: &Config, inp: &Inputs) -> anyhow::Result<()> {
-    use analysis::simulate::{SampledLoop, VelocityEstimate, sampled_pair, simulate_sampled};
+    use analysis::simulate::{SampledLoop, sampled_pair, simulate_sampled};
     if cmd.scenario() != Scenario::Sdof {
         anyhow::bail!("--sampled is implemented for the sdof scenario only");
     }
     let d = &inp.design;
-    let period = cmd
-        .period
-        .or(config.experiment.as_ref().map(|e| e.sampling_period))
-        .ok_or_else(|| anyhow!("missing --period"))?;
-    let cutoff_hz = cmd
-        .cutoff_hz
-        .or(config.experiment.as_ref().map(|e| e.velocity_cutoff_hz))
-        .ok_or_else(|| anyhow!("missing --cutoff-hz"))?;
-    let velocity = match cmd.velocity {
-        Velocity::Filtered => VelocityEstimate::Filtered { cutoff_hz },
-        Velocity::Difference => VelocityEstimate::Difference,
-        Velocity::Exact => VelocityEstimate::Exact,
-    };
+    let (period, velocity) = cmd.controller(config)?;
     let mut lp = SampledLoop::for_design(d, period, velocity)?;
     lp.quantum = cmd.quantum;
     lp.latency = cmd.latency;
@@ -713,19 +726,7 @@ fn run_law(cmd: &SimulateCommand, config: &Config, law: LawArg) -> anyhow::Resul
     let mut settings = cmd.integration();
     let (traj, columns, sampled) = if cmd.sampled {
         // the controller's period and velocity estimate, as for the paper's law
-        let period = cmd
-            .period
-            .or(config.experiment.as_ref().map(|e| e.sampling_period))
-            .ok_or_else(|| anyhow!("missing --period"))?;
-        let cutoff_hz = cmd
-            .cutoff_hz
-            .or(config.experiment.as_ref().map(|e| e.velocity_cutoff_hz))
-            .ok_or_else(|| anyhow!("missing --cutoff-hz"))?;
-        let velocity = match cmd.velocity {
-            Velocity::Filtered => analysis::simulate::VelocityEstimate::Filtered { cutoff_hz },
-            Velocity::Difference => analysis::simulate::VelocityEstimate::Difference,
-            Velocity::Exact => analysis::simulate::VelocityEstimate::Exact,
-        };
+        let (period, velocity) = cmd.controller(config)?;
         let sampling = LawSampling {
             period,
             velocity,

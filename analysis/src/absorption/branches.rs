@@ -437,11 +437,7 @@ fn certify(
         // beyond the representable range (its chains crowd the axis, and the bound on |s|
         // grows like e^{tau}): that branch is not certified, the others still are (the
         // settings were checked before; these regions are derived, not given)
-        Err(
-            e @ (RootError::GridTooLarge { .. }
-            | RootError::Parameter(_)
-            | RootError::Unbounded { .. }),
-        ) => {
+        Err(e) if e.is_unmappable_region() => {
             b.stable = false;
             b.status = format!("not_certified: {e}");
             b.sigma = -1.0; // the floor it could not reach

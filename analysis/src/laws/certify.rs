@@ -4,7 +4,7 @@
 use super::{Law, LawError, LawSpec, acceleration_min_frequency, tune};
 use crate::Complex64;
 use crate::plant::Plant;
-use crate::roots::{ON_AXIS, Root, RootError, RootSettings, Status, roots_above};
+use crate::roots::{ON_AXIS, Root, RootSettings, Status, roots_above};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -178,11 +178,7 @@ fn certify(
         // a huge gain or a long delay can ask for a region beyond the grid or the floating-point
         // range: that branch is not certified, the others still are (the settings were checked
         // before; these regions are derived, not given)
-        Err(
-            e @ (RootError::GridTooLarge { .. }
-            | RootError::Parameter(_)
-            | RootError::Unbounded { .. }),
-        ) => {
+        Err(e) if e.is_unmappable_region() => {
             b.verdict = BranchVerdict::NotCertified;
             b.reason = Some(e.to_string());
             return Ok(b);

@@ -139,8 +139,7 @@ pub fn law_transition_matrix(
                 }
                 VelocityEstimate::Filtered { cutoff_hz } => {
                     within("cutoff_hz", cutoff_hz, Range { lo: 1e-3, hi: 1e9 })?;
-                    let tf = 1.0 / (2.0 * std::f64::consts::PI * cutoff_hz);
-                    let alpha = tf / (tf + t);
+                    let alpha = sampling.velocity.alpha(t);
                     vf[0] = (1.0 - alpha) / t;
                     vf[2] = -(1.0 - alpha) / t;
                     vf[ivf(1)] += alpha;
@@ -189,30 +188,16 @@ pub fn sampled_law_pair(
     sampling: &LawSampling,
 ) -> Result<LawSampledPair, LawError> {
     let (mat, delay_samples, window_samples) = law_transition_matrix(plant, law, sampling)?;
-    let dim = mat.nrows();
-    let fm = faer::Mat::<f64>::from_fn(dim, dim, |i, j| mat[[i, j]]);
-    let eig = fm
-        .eigenvalues()
-        .map_err(|_| LawError::Sampled(SimulateError::Eigenvalues))?;
-    let t = sampling.period;
-    let target = Complex64::from_polar(1.0, wd * t);
-    let z = eig
-        .iter()
-        .map(|e| Complex64::new(e.re, e.im))
-        .min_by(|a, b| (a - target).norm().total_cmp(&(b - target).norm()))
-        .ok_or(LawError::Sampled(SimulateError::Eigenvalues))?;
-    let max_growth_rate = eig
-        .iter()
-        .map(|e| Complex64::new(e.re, e.im).norm().ln() / t)
-        .fold(f64::NEG_INFINITY, f64::max);
+    let p = crate::simulate::designed_eigenvalue(&mat, wd, sampling.period)
+        .map_err(LawError::Sampled)?;
     Ok(LawSampledPair {
-        z,
-        growth_rate: z.norm().ln() / t,
-        omega: z.arg().abs() / t,
-        max_growth_rate,
+        z: p.z,
+        growth_rate: p.growth_rate,
+        omega: p.omega,
+        max_growth_rate: p.max_growth_rate,
         delay_samples,
         window_samples,
-        dimension: dim,
+        dimension: mat.nrows(),
     })
 }
 
@@ -253,14 +238,10 @@ pub fn simulate_sampled_law(
     let lat = sampling.latency;
     let (w, scale, alpha) = match law.spec {
         LawSpec::Distributed { window } => {
-            let alpha = match sampling.velocity {
-                VelocityEstimate::Filtered { cutoff_hz } => {
-                    within("cutoff_hz", cutoff_hz, Range { lo: 1e-3, hi: 1e9 })?;
-                    let tf = 1.0 / (2.0 * std::f64::consts::PI * cutoff_hz);
-                    tf / (tf + t)
-                }
-                _ => 0.0,
-            };
+            if let VelocityEstimate::Filtered { cutoff_hz } = sampling.velocity {
+                within("cutoff_hz", cutoff_hz, Range { lo: 1e-3, hi: 1e9 })?;
+            }
+            let alpha = sampling.velocity.alpha(t);
             (samples(window, t, 1), law.g / window, alpha)
         }
         LawSpec::Acceleration => (0, 0.0, 0.0),

@@ -100,3 +100,15 @@ pub enum RootError {
         why: String,
     },
 }
+
+impl RootError {
+    /// A region the analysis derived (not one the user gave) that cannot be mapped: too many
+    /// grid nodes, bounds outside the representable range, or no finite region. A design
+    /// reports such a branch `not_certified` and still certifies the others.
+    pub fn is_unmappable_region(&self) -> bool {
+        matches!(
+            self,
+            RootError::GridTooLarge { .. } | RootError::Parameter(_) | RootError::Unbounded { .. }
+        )
+    }
+}

@@ -30,8 +30,8 @@ pub use envelope::{Oscillation, amplitude, oscillation};
 pub use models::{AbsorberSetup, absorber_experiment, primary_alone, sdof_experiment};
 pub use sampled::{
     Compensated, CompensationStatus, EquivalentDelay, EquivalentLoop, MAX_LOOP_DIMENSION,
-    SampledLoop, SampledPair, VelocityEstimate, compensate, equivalent_loop, sampled_pair,
-    simulate_sampled, transition_matrix,
+    SampledLoop, SampledPair, VelocityEstimate, compensate, designed_eigenvalue, equivalent_loop,
+    sampled_pair, simulate_sampled, transition_matrix,
 };
 pub use sampled_map::{SampledLimits, SampledPoint, SampledSpec, evaluate_sampled, sampled_limits};
 pub use sampled_polynomial::{Factored, characteristic_z, compensate_z, newton_z};

@@ -43,6 +43,20 @@ pub enum VelocityEstimate {
     Exact,
 }
 
+impl VelocityEstimate {
+    /// The filter's `alpha = tau / (tau + T)` at the period `period`, `tau = 1 / (2 pi fc)`; 0
+    /// for the difference and the exact velocity.
+    pub fn alpha(&self, period: f64) -> f64 {
+        match *self {
+            VelocityEstimate::Filtered { cutoff_hz } => {
+                let tau = 1.0 / (2.0 * std::f64::consts::PI * cutoff_hz);
+                tau / (tau + period)
+            }
+            _ => 0.0,
+        }
+    }
+}
+
 /// The sampled-data implementation of the DR law.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SampledLoop {
@@ -116,13 +130,7 @@ impl SampledLoop {
     /// The filter's `alpha = tau / (tau + T)`, `tau = 1 / (2 pi fc)`; 0 for the difference and
     /// the exact velocity.
     pub(crate) fn alpha(&self) -> f64 {
-        match self.velocity {
-            VelocityEstimate::Filtered { cutoff_hz } => {
-                let tau = 1.0 / (2.0 * std::f64::consts::PI * cutoff_hz);
-                tau / (tau + self.period)
-            }
-            _ => 0.0,
-        }
+        self.velocity.alpha(self.period)
     }
 }
 
@@ -209,12 +217,21 @@ pub struct SampledPair {
 /// The eigenvalues of the linear sampled loop (faer), and the designed pair among them.
 pub fn sampled_pair(design: &Design, lp: &SampledLoop) -> Result<SampledPair, SimulateError> {
     lp.validate()?;
-    let m = transition_matrix(design, lp);
+    designed_eigenvalue(&transition_matrix(design, lp), design.wd, lp.period)
+}
+
+/// The eigenvalues of a sampled loop's transition matrix `m` (faer, dense) at the period
+/// `period`, and the one nearest `e^{i wd T}`: the designed pair as the implementation has it.
+pub fn designed_eigenvalue(
+    m: &Array2<f64>,
+    wd: f64,
+    period: f64,
+) -> Result<SampledPair, SimulateError> {
     let dim = m.nrows();
     let fm = faer::Mat::<f64>::from_fn(dim, dim, |i, j| m[[i, j]]);
     let eig = fm.eigenvalues().map_err(|_| SimulateError::Eigenvalues)?;
-    let t = lp.period;
-    let target = Complex64::from_polar(1.0, design.wd * t);
+    let t = period;
+    let target = Complex64::from_polar(1.0, wd * t);
     let z = eig
         .iter()
         .map(|e| Complex64::new(e.re, e.im))
