@@ -37,6 +37,7 @@
 pub mod absorption;
 pub mod admissible;
 pub mod boundary;
+pub mod chart;
 pub mod check;
 pub mod design;
 mod error;

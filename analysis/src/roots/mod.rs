@@ -49,6 +49,7 @@ mod summary;
 pub use determinant::Determinant;
 pub use finder::{find_roots, find_roots_near};
 pub use function::{Characteristic, Nodes, RootMeasures};
+pub(crate) use function::ratio;
 pub use levels::{ZeroLevels, zero_levels};
 pub use problem::{Region, RootSettings, grid_step_heuristic};
 pub use report::{Counters, Root, RootReport, Status};

@@ -1,0 +1,329 @@
+//! Crossings along one line of parameter space: every `(w, t)` with `f(i w; p(t)) = 0`, `w` in
+//! `(0, w_max]`, `t` in `[lo, hi]`, and every `t` with `f(0; p(t)) = 0` (`docs/theory.md`
+//! section 15.2).
+//!
+//! The map `(w, t) -> f(i w; p(t))` is sampled on a grid fine enough for its phase (at most a
+//! twelfth of a turn between neighbours, measured along probe lines); a cell where both `Re`
+//! and `Im` change sign holds a candidate, refined by Newton's method in the two real unknowns
+//! to machine precision. The grid can miss a pair of zeros closer than a cell: the chart and
+//! the margin detect that afterwards, when certified root counts disagree with the crossings.
+
+use super::ChartError;
+use super::family::{Family, unit};
+use crate::roots::Characteristic;
+use num_complex::Complex64;
+use rayon::prelude::*;
+
+/// The points `p(t)`: `base` with coordinate `axis` replaced by `t`, for `t` in `[lo, hi]`.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Line {
+    pub base: Vec<f64>,
+    pub axis: usize,
+    pub lo: f64,
+    pub hi: f64,
+}
+
+impl Line {
+    pub fn at(&self, t: f64) -> Vec<f64> {
+        let mut p = self.base.clone();
+        p[self.axis] = t;
+        p
+    }
+
+    fn node(&self, j: usize, nt: usize) -> f64 {
+        if j + 1 == nt {
+            self.hi
+        } else {
+            self.lo + (self.hi - self.lo) * j as f64 / (nt - 1) as f64
+        }
+    }
+}
+
+/// The zeros found on a line.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(crate) struct LineZeros {
+    /// `(w, t)` with `f(i w; p(t)) = 0`, `w > 0`, sorted by `t` then `w`.
+    pub complex: Vec<[f64; 2]>,
+    /// `t` with `f(0; p(t)) = 0`, ascending.
+    pub real: Vec<f64>,
+    /// Instances evaluated.
+    pub evaluations: usize,
+}
+
+/// The instance at `p`, or the error naming the point.
+pub(crate) fn instance<F: Family>(family: &F, p: &[f64]) -> Result<F::System, ChartError> {
+    if crate::interrupt::requested() {
+        return Err(ChartError::Interrupted);
+    }
+    family.at(p).map_err(|why| ChartError::Instance {
+        at: p.to_vec(),
+        why,
+    })
+}
+
+/// The instance at `p` where it exists; outside the range searched (`inside` false) a point
+/// without a valid system is `None` (an iteration that stepped out), inside it is an error.
+pub(crate) fn instance_if<F: Family>(
+    family: &F,
+    p: &[f64],
+    inside: bool,
+) -> Result<Option<F::System>, ChartError> {
+    match instance(family, p) {
+        Ok(s) => Ok(Some(s)),
+        Err(ChartError::Instance { .. }) if !inside => Ok(None),
+        Err(e) => Err(e),
+    }
+}
+
+/// Central differences step `h` at `t` in `[lo, hi]`: the two points, kept inside the range
+/// (one-sided at its ends), and their distance.
+pub(crate) fn difference_points(t: f64, h: f64, lo: f64, hi: f64) -> (f64, f64, f64) {
+    let (a, b) = if t + h > hi {
+        (t - h, t)
+    } else if t - h < lo {
+        (t, t + h)
+    } else {
+        (t - h, t + h)
+    };
+    (a, b, b - a)
+}
+
+/// The function whose zeros are crossings at `w > 0`: `(Re u, Im u (w + w0) / w)` with `u` the
+/// unit value; the factor removes the trivial zero of `Im u` on `w = 0` (real coefficients)
+/// so that Newton's method is not drawn to it.
+pub(crate) fn crossing_value<S: Characteristic>(system: &S, w: f64, w0: f64) -> [f64; 2] {
+    let u = unit(system, Complex64::new(0.0, w));
+    [u.re, u.im * (w + w0) / w]
+}
+
+/// Grid sizes `(nw, nt)` from the phase of `f` along probe lines: a twelfth of a turn per
+/// step, at least 24 and at most `4096` nodes per axis.
+pub(crate) fn resolution<F: Family>(
+    family: &F,
+    line: &Line,
+    w_max: f64,
+) -> Result<(usize, usize), ChartError> {
+    const PROBE: usize = 513;
+    let turns = |values: &[Complex64]| -> f64 {
+        values
+            .windows(2)
+            .filter(|p| p[0].norm() > 0.0 && p[1].norm() > 0.0)
+            .map(|p| (p[1] / p[0]).arg().abs())
+            .sum::<f64>()
+            / std::f64::consts::TAU
+    };
+    let size = |turns: f64| (12.0 * turns).ceil().clamp(0.0, 4072.0) as usize + 24;
+    // along w at three points of the line
+    let mut nw = 24;
+    for t in [line.lo, 0.5 * (line.lo + line.hi), line.hi] {
+        let system = instance(family, &line.at(t))?;
+        let values: Vec<Complex64> = (1..=PROBE)
+            .map(|i| unit(&system, Complex64::new(0.0, w_max * i as f64 / PROBE as f64)))
+            .collect();
+        nw = nw.max(size(turns(&values)));
+    }
+    // along t at three frequencies
+    let systems: Vec<F::System> = (0..PROBE)
+        .map(|j| instance(family, &line.at(line.node(j, PROBE))))
+        .collect::<Result<_, _>>()?;
+    let mut nt = 24;
+    for w in [0.25 * w_max, 0.5 * w_max, w_max] {
+        let values: Vec<Complex64> = systems
+            .iter()
+            .map(|s| unit(s, Complex64::new(0.0, w)))
+            .collect();
+        nt = nt.max(size(turns(&values)));
+    }
+    Ok((nw, nt))
+}
+
+/// Every crossing on `line` found on an `nw x nt` grid, refined to machine precision.
+pub(crate) fn line_zeros<F: Family>(
+    family: &F,
+    line: &Line,
+    w_max: f64,
+    (nw, nt): (usize, usize),
+) -> Result<LineZeros, ChartError> {
+    let w0 = 0.125 * w_max;
+    let ws: Vec<f64> = (1..=nw).map(|i| w_max * i as f64 / nw as f64).collect();
+    // one instance per t node: its values along w and at s = 0
+    let columns: Vec<(Vec<[f64; 2]>, f64)> = (0..nt)
+        .into_par_iter()
+        .map(|j| {
+            let system = instance(family, &line.at(line.node(j, nt)))?;
+            let values = ws.iter().map(|&w| crossing_value(&system, w, w0)).collect();
+            Ok((values, unit(&system, Complex64::new(0.0, 0.0)).re))
+        })
+        .collect::<Result<_, ChartError>>()?;
+    let mut evaluations = nt;
+    // candidate cells: both components change sign over the four corners
+    let mut candidates = Vec::new();
+    for j in 0..nt - 1 {
+        for i in 0..nw - 1 {
+            let corners = [
+                columns[j].0[i],
+                columns[j].0[i + 1],
+                columns[j + 1].0[i],
+                columns[j + 1].0[i + 1],
+            ];
+            let changes = |k: usize| {
+                let lo = corners.iter().map(|c| c[k]).fold(f64::INFINITY, f64::min);
+                let hi = corners
+                    .iter()
+                    .map(|c| c[k])
+                    .fold(f64::NEG_INFINITY, f64::max);
+                lo <= 0.0 && hi >= 0.0
+            };
+            if changes(0) && changes(1) {
+                let t = 0.5 * (line.node(j, nt) + line.node(j + 1, nt));
+                candidates.push([0.5 * (ws[i] + ws[i + 1]), t]);
+            }
+        }
+    }
+    let refined: Vec<Option<[f64; 2]>> = candidates
+        .par_iter()
+        .map(|&[w, t]| refine_crossing(family, line, w_max, w, t))
+        .collect::<Result<_, ChartError>>()?;
+    evaluations += candidates.len() * 60;
+    let mut complex: Vec<[f64; 2]> = Vec::new();
+    let range = line.hi - line.lo;
+    for z in refined.into_iter().flatten() {
+        let new = complex
+            .iter()
+            .all(|c| (c[0] - z[0]).abs() > 1e-9 * w_max || (c[1] - z[1]).abs() > 1e-9 * range);
+        if new {
+            complex.push(z);
+        }
+    }
+    complex.sort_by(|a, b| a[1].total_cmp(&b[1]).then(a[0].total_cmp(&b[0])));
+    // real roots at s = 0: sign changes of f(0) along t, bisected
+    let g0: Vec<f64> = columns.iter().map(|c| c.1).collect();
+    let mut real = Vec::new();
+    if g0.iter().any(|&g| g != 0.0) {
+        for j in 0..nt - 1 {
+            let (a, b) = (line.node(j, nt), line.node(j + 1, nt));
+            if g0[j] == 0.0 {
+                real.push(a);
+            } else if g0[j] * g0[j + 1] < 0.0 {
+                real.push(bisect_real(family, line, a, b, g0[j])?);
+                evaluations += 64;
+            }
+        }
+        if g0[nt - 1] == 0.0 {
+            real.push(line.hi);
+        }
+    }
+    Ok(LineZeros {
+        complex,
+        real,
+        evaluations,
+    })
+}
+
+/// `t` in `[a, b]` with `f(0; p(t)) = 0`, by bisection to the last bit (`ga` the sign at `a`).
+fn bisect_real<F: Family>(
+    family: &F,
+    line: &Line,
+    mut a: f64,
+    mut b: f64,
+    ga: f64,
+) -> Result<f64, ChartError> {
+    for _ in 0..200 {
+        let m = 0.5 * (a + b);
+        if m <= a || m >= b {
+            break;
+        }
+        let g = unit(&instance(family, &line.at(m))?, Complex64::new(0.0, 0.0)).re;
+        if g == 0.0 {
+            return Ok(m);
+        }
+        if (g < 0.0) == (ga < 0.0) {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    Ok(0.5 * (a + b))
+}
+
+/// Newton's method on `crossing_value` in `(w, t)` from `(w, t)`, with central differences for
+/// the Jacobian and a halving line search: the converged crossing inside the line's range and
+/// `(0, w_max]`, or `None`.
+pub(crate) fn refine_crossing<F: Family>(
+    family: &F,
+    line: &Line,
+    w_max: f64,
+    w: f64,
+    t: f64,
+) -> Result<Option<[f64; 2]>, ChartError> {
+    let w0 = 0.125 * w_max;
+    let range = line.hi - line.lo;
+    // None: a point outside the line's range without a valid system
+    let eval = |w: f64, t: f64| -> Result<Option<[f64; 2]>, ChartError> {
+        let inside = (line.lo..=line.hi).contains(&t);
+        Ok(instance_if(family, &line.at(t), inside)?.map(|s| crossing_value(&s, w, w0)))
+    };
+    let (hw, ht) = (1e-7 * w_max, 1e-7 * range);
+    let (mut w, mut t) = (w, t);
+    let Some(mut g) = eval(w, t)? else {
+        return Ok(None);
+    };
+    for _ in 0..40 {
+        if g == [0.0, 0.0] {
+            break;
+        }
+        let (ta, tb, dt) = if (line.lo..=line.hi).contains(&t) {
+            difference_points(t, ht, line.lo, line.hi)
+        } else {
+            (t - ht, t + ht, 2.0 * ht)
+        };
+        let (Some(gw1), Some(gw0), Some(gt1), Some(gt0)) =
+            (eval(w + hw, t)?, eval(w - hw, t)?, eval(w, tb)?, eval(w, ta)?)
+        else {
+            return Ok(None);
+        };
+        let j = [
+            [(gw1[0] - gw0[0]) / (2.0 * hw), (gt1[0] - gt0[0]) / dt],
+            [(gw1[1] - gw0[1]) / (2.0 * hw), (gt1[1] - gt0[1]) / dt],
+        ];
+        let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
+        if det == 0.0 || !det.is_finite() {
+            return Ok(None);
+        }
+        let dw = -(j[1][1] * g[0] - j[0][1] * g[1]) / det;
+        let dt = -(-j[1][0] * g[0] + j[0][0] * g[1]) / det;
+        let norm = |g: [f64; 2]| g[0].hypot(g[1]);
+        let mut lambda = 1.0;
+        let mut next = None;
+        for _ in 0..12 {
+            let (wn, tn) = (w + lambda * dw, t + lambda * dt);
+            if wn > 0.0
+                && let Some(gn) = eval(wn, tn)?
+            {
+                if norm(gn) < norm(g) || norm(gn) == 0.0 {
+                    next = Some((wn, tn, gn));
+                    break;
+                }
+            }
+            lambda *= 0.5;
+        }
+        let Some((wn, tn, gn)) = next else {
+            // no decrease: converged to the rounding floor, or stuck
+            break;
+        };
+        let small = (wn - w).abs() <= 4.0 * f64::EPSILON * wn.max(1e-3 * w_max)
+            && (tn - t).abs() <= 4.0 * f64::EPSILON * tn.abs().max(range);
+        (w, t, g) = (wn, tn, gn);
+        if small {
+            break;
+        }
+        if (t - line.lo) < -range || (t - line.hi) > range || w > 2.0 * w_max {
+            return Ok(None);
+        }
+    }
+    // converged: a relative residual at the rounding level of the terms
+    let converged = g[0].hypot(g[1]) <= 1e-10;
+    let inside = t >= line.lo - 1e-12 * range && t <= line.hi + 1e-12 * range;
+    let positive = w > 1e-9 * w_max && w <= w_max;
+    Ok((converged && inside && positive).then_some([w, t.clamp(line.lo, line.hi)]))
+}
