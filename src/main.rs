@@ -25,6 +25,7 @@ macro_rules! print {
 
 mod commands;
 mod config;
+mod family;
 mod figures;
 mod implementation;
 mod inputs;
@@ -55,6 +56,10 @@ enum Command {
     Roots(commands::roots::RootsCommand),
     /// Trace the stability boundary dGamma in the (b1, b2) plane.
     Boundary(commands::boundary::BoundaryCommand),
+    /// Stability chart in two named parameters: crossing curves, regions with certified counts.
+    Chart(commands::chart::ChartCommand),
+    /// Delay margin and stability switches along one delay, or all delays scaled together.
+    Margin(commands::margin::MarginCommand),
     /// Map the admissible design space over a grid of (h, zeta_bar, wd), as CSV.
     Map(commands::map::MapCommand),
     /// Simulate one of the paper's experiments (ideal, continuous time), as CSV.
@@ -112,6 +117,8 @@ fn main() -> ExitCode {
         Command::Qp(cmd) => commands::qp::run(cmd).map(|()| true),
         Command::Roots(cmd) => commands::roots::run(cmd),
         Command::Boundary(cmd) => commands::boundary::run(cmd),
+        Command::Chart(cmd) => commands::chart::run(cmd),
+        Command::Margin(cmd) => commands::margin::run(cmd),
         Command::Map(cmd) => commands::map::run(cmd),
         Command::Simulate(cmd) => commands::simulate::run(cmd).map(|()| true),
         Command::Sensitivity(cmd) => commands::sensitivity::run(cmd),

@@ -1,10 +1,12 @@
 //! One module per subcommand.
 
 pub mod boundary;
+pub mod chart;
 pub mod design;
 pub mod figures;
 pub mod identify;
 pub mod map;
+pub mod margin;
 pub mod paper;
 pub mod qp;
 pub mod roots;

@@ -151,7 +151,7 @@ fn substitute(text: &str, d: &Design) -> Result<String, String> {
 
 /// The text with each `{name}` (or `{-name}`, negated) of `values` replaced; an unknown name is
 /// an error listing the known ones.
-fn substitute_values(text: &str, values: &[(&str, f64)]) -> Result<String, String> {
+pub fn substitute_values(text: &str, values: &[(&str, f64)]) -> Result<String, String> {
     let mut out = String::with_capacity(text.len());
     let mut rest = text;
     while let Some(i) = rest.find('{') {

@@ -118,7 +118,12 @@ pub(crate) fn resolution<F: Family>(
     for t in [line.lo, 0.5 * (line.lo + line.hi), line.hi] {
         let system = instance(family, &line.at(t))?;
         let values: Vec<Complex64> = (1..=PROBE)
-            .map(|i| unit(&system, Complex64::new(0.0, w_max * i as f64 / PROBE as f64)))
+            .map(|i| {
+                unit(
+                    &system,
+                    Complex64::new(0.0, w_max * i as f64 / PROBE as f64),
+                )
+            })
             .collect();
         nw = nw.max(size(turns(&values)));
     }
@@ -156,27 +161,25 @@ pub(crate) fn line_zeros<F: Family>(
         })
         .collect::<Result<_, ChartError>>()?;
     let mut evaluations = nt;
-    // candidate cells: both components change sign over the four corners
+    // candidate cells: the piecewise-linear model of the two components (two triangles per
+    // cell) vanishes in the cell or within a quarter cell of it. A corner sign test alone
+    // accepts every cell that the two zero lines pass, which along nearly parallel zero lines
+    // (a delay's phase turning with w t) is dozens of cells per crossing.
     let mut candidates = Vec::new();
     for j in 0..nt - 1 {
         for i in 0..nw - 1 {
-            let corners = [
+            let (t0, t1) = (line.node(j, nt), line.node(j + 1, nt));
+            let (c00, c10, c01, c11) = (
                 columns[j].0[i],
                 columns[j].0[i + 1],
                 columns[j + 1].0[i],
                 columns[j + 1].0[i + 1],
-            ];
-            let changes = |k: usize| {
-                let lo = corners.iter().map(|c| c[k]).fold(f64::INFINITY, f64::min);
-                let hi = corners
-                    .iter()
-                    .map(|c| c[k])
-                    .fold(f64::NEG_INFINITY, f64::max);
-                lo <= 0.0 && hi >= 0.0
-            };
-            if changes(0) && changes(1) {
-                let t = 0.5 * (line.node(j, nt) + line.node(j + 1, nt));
-                candidates.push([0.5 * (ws[i] + ws[i + 1]), t]);
+            );
+            let lower = linear_zero(c00, c10, c01);
+            let upper = linear_zero(c11, c01, c10).map(|(a, b)| (1.0 - a, 1.0 - b));
+            if let Some((a, b)) = lower.or(upper) {
+                let (a, b) = (a.clamp(0.0, 1.0), b.clamp(0.0, 1.0));
+                candidates.push([ws[i] + a * (ws[i + 1] - ws[i]), t0 + b * (t1 - t0)]);
             }
         }
     }
@@ -220,6 +223,23 @@ pub(crate) fn line_zeros<F: Family>(
     })
 }
 
+/// The zero `(a, b)` of the linear interpolation `g0 + a (g1 - g0) + b (g2 - g0)` when it lies
+/// in the triangle `a, b >= 0, a + b <= 1` widened by a quarter of its legs.
+fn linear_zero(g0: [f64; 2], g1: [f64; 2], g2: [f64; 2]) -> Option<(f64, f64)> {
+    const MARGIN: f64 = 0.25;
+    let (u, v) = (
+        [g1[0] - g0[0], g1[1] - g0[1]],
+        [g2[0] - g0[0], g2[1] - g0[1]],
+    );
+    let det = u[0] * v[1] - u[1] * v[0];
+    if det == 0.0 || !det.is_finite() {
+        return None;
+    }
+    let a = (-g0[0] * v[1] + g0[1] * v[0]) / det;
+    let b = (-u[0] * g0[1] + u[1] * g0[0]) / det;
+    (a >= -MARGIN && b >= -MARGIN && a + b <= 1.0 + MARGIN).then_some((a, b))
+}
+
 /// `t` in `[a, b]` with `f(0; p(t)) = 0`, by bisection to the last bit (`ga` the sign at `a`).
 fn bisect_real<F: Family>(
     family: &F,
@@ -258,16 +278,16 @@ pub(crate) fn refine_crossing<F: Family>(
 ) -> Result<Option<[f64; 2]>, ChartError> {
     let w0 = 0.125 * w_max;
     let range = line.hi - line.lo;
+    // building a system is the dear part (a matrix system's norms and ranks): each parameter
+    // value is built once and evaluated at every frequency it is needed at.
     // None: a point outside the line's range without a valid system
-    let eval = |w: f64, t: f64| -> Result<Option<[f64; 2]>, ChartError> {
-        let inside = (line.lo..=line.hi).contains(&t);
-        Ok(instance_if(family, &line.at(t), inside)?.map(|s| crossing_value(&s, w, w0)))
-    };
+    let system = |t: f64| instance_if(family, &line.at(t), (line.lo..=line.hi).contains(&t));
     let (hw, ht) = (1e-7 * w_max, 1e-7 * range);
     let (mut w, mut t) = (w, t);
-    let Some(mut g) = eval(w, t)? else {
+    let Some(mut current) = system(t)? else {
         return Ok(None);
     };
+    let mut g = crossing_value(&current, w, w0);
     for _ in 0..40 {
         if g == [0.0, 0.0] {
             break;
@@ -277,11 +297,14 @@ pub(crate) fn refine_crossing<F: Family>(
         } else {
             (t - ht, t + ht, 2.0 * ht)
         };
-        let (Some(gw1), Some(gw0), Some(gt1), Some(gt0)) =
-            (eval(w + hw, t)?, eval(w - hw, t)?, eval(w, tb)?, eval(w, ta)?)
-        else {
+        let (Some(sb), Some(sa)) = (system(tb)?, system(ta)?) else {
             return Ok(None);
         };
+        let (gw1, gw0) = (
+            crossing_value(&current, w + hw, w0),
+            crossing_value(&current, w - hw, w0),
+        );
+        let (gt1, gt0) = (crossing_value(&sb, w, w0), crossing_value(&sa, w, w0));
         let j = [
             [(gw1[0] - gw0[0]) / (2.0 * hw), (gt1[0] - gt0[0]) / dt],
             [(gw1[1] - gw0[1]) / (2.0 * hw), (gt1[1] - gt0[1]) / dt],
@@ -298,22 +321,23 @@ pub(crate) fn refine_crossing<F: Family>(
         for _ in 0..12 {
             let (wn, tn) = (w + lambda * dw, t + lambda * dt);
             if wn > 0.0
-                && let Some(gn) = eval(wn, tn)?
+                && let Some(sn) = system(tn)?
             {
+                let gn = crossing_value(&sn, wn, w0);
                 if norm(gn) < norm(g) || norm(gn) == 0.0 {
-                    next = Some((wn, tn, gn));
+                    next = Some((wn, tn, gn, sn));
                     break;
                 }
             }
             lambda *= 0.5;
         }
-        let Some((wn, tn, gn)) = next else {
+        let Some((wn, tn, gn, sn)) = next else {
             // no decrease: converged to the rounding floor, or stuck
             break;
         };
         let small = (wn - w).abs() <= 4.0 * f64::EPSILON * wn.max(1e-3 * w_max)
             && (tn - t).abs() <= 4.0 * f64::EPSILON * tn.abs().max(range);
-        (w, t, g) = (wn, tn, gn);
+        (w, t, g, current) = (wn, tn, gn, sn);
         if small {
             break;
         }

@@ -6,7 +6,7 @@
 use super::family::Family;
 use super::line::{Line, difference_points, instance, instance_if, line_zeros, resolution};
 use super::{ChartError, frequency_bound};
-use crate::roots::{Characteristic, RootSettings, Status, spectrum_above};
+use crate::roots::{Characteristic, RootSettings, Status, rhp_count};
 use num_complex::Complex64;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -112,7 +112,8 @@ pub struct Crossing {
     pub delay: f64,
     /// The root `i w` (`w >= 0`; `0` for a real root crossing at `s = 0`).
     pub w: f64,
-    /// `Re ds/dt` at the crossing, by implicit differentiation (`-f_t / f_s`).
+    /// `Re ds/dt` at the crossing, by implicit differentiation (`-f_t / f_s`); 0 where that
+    /// could not be formed (the direction then comes from following the root).
     pub re_derivative: f64,
     /// The crossing's direction.
     pub direction: Direction,
@@ -133,6 +134,42 @@ pub struct Interval {
     pub status: Status,
     /// The count the crossings predict from the previous interval's (`None` for the first).
     pub predicted: Option<usize>,
+    /// The counts at the range's ends `[lo, up_to]`, on the first and the last interval
+    /// (where no crossing sits at the end); each must equal `rhp_count`.
+    pub end_counts: [Option<EndCount>; 2],
+}
+
+/// A certified count at one end of the range.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EndCount {
+    /// The parameter value (the range's end).
+    pub at: f64,
+    /// Roots in the open right half-plane there (conjugates counted).
+    pub rhp_count: usize,
+    /// The count's status.
+    pub status: Status,
+}
+
+impl Interval {
+    /// Whether the counts agree: with the prediction and with the counts at the range's ends.
+    pub fn consistent(&self) -> bool {
+        self.predicted.is_none_or(|p| p == self.rhp_count)
+            && self
+                .end_counts
+                .iter()
+                .flatten()
+                .all(|e| e.rhp_count == self.rhp_count)
+    }
+
+    /// Whether every count on this interval is verified.
+    pub fn verified(&self) -> bool {
+        self.status == Status::Verified
+            && self
+                .end_counts
+                .iter()
+                .flatten()
+                .all(|e| e.status == Status::Verified)
+    }
 }
 
 /// Whether the result is proved.
@@ -233,10 +270,8 @@ pub fn delay_margin<F: Family>(
             });
         }
         let intervals = intervals(family, &line, &crossings, &settings.roots)?;
-        let consistent = intervals
-            .iter()
-            .all(|i| i.predicted.is_none_or(|p| p == i.rhp_count));
-        let verified = intervals.iter().all(|i| i.status == Status::Verified);
+        let consistent = intervals.iter().all(Interval::consistent);
+        let verified = intervals.iter().all(Interval::verified);
         if verified && !consistent && attempt < settings.refinements {
             attempt += 1;
             grid = (2 * grid.0, 2 * grid.1);
@@ -296,7 +331,7 @@ pub(crate) fn check_grid((nw, nt): (usize, usize)) -> Result<(), ChartError> {
 }
 
 /// `ds/dt = -f_t / f_s` at the root `i w` of the instance at `t`: `f_t` by central differences
-/// of `f(i w)` between the instances at `t +- delta`.
+/// of `f(i w)` between the instances at `t +- delta`; always finite (0 where `f_s` vanishes).
 pub(crate) fn root_derivative<F: Family>(
     family: &F,
     line: &Line,
@@ -308,9 +343,24 @@ pub(crate) fn root_derivative<F: Family>(
     let (a, b, delta) = difference_points(t, h, line.lo, line.hi);
     let f1 = instance(family, &line.at(b))?.value(s);
     let f0 = instance(family, &line.at(a))?.value(s);
-    let (_, fs) = instance(family, &line.at(t))?.eval_with_derivative(s);
+    let system = instance(family, &line.at(t))?;
+    let (_, mut fs) = system.eval_with_derivative(s);
+    if !fs.is_finite() || fs == Complex64::new(0.0, 0.0) {
+        // a matrix system exactly singular at its root: the log-derivative form `det M tr(M^-1
+        // M')` is 0 x inf there, so difference the value along the axis instead
+        let dw = 1e-7 * w.abs().max(1.0);
+        let i = Complex64::new(0.0, 1.0);
+        fs = (system.value(s + i * dw) - system.value(s - i * dw)) / (i * (2.0 * dw));
+    }
     let ft = (f1 - f0) / delta;
-    Ok(-crate::roots::ratio(ft, fs))
+    let d = -crate::roots::ratio(ft, fs);
+    // still not finite: a multiple root on the axis, without a first-order motion (callers
+    // decide its direction by following it)
+    Ok(if d.is_finite() {
+        d
+    } else {
+        Complex64::new(0.0, 0.0)
+    })
 }
 
 /// The crossing at `(w, t)`: its derivative and direction; a derivative whose real part is
@@ -386,10 +436,26 @@ fn intervals<F: Family>(
         .par_windows(2)
         .map(|e| {
             let system = instance(family, &line.at(0.5 * (e[0] + e[1])))?;
-            let spectrum = spectrum_above(&system, 0.0, roots, &[])?;
-            Ok((spectrum.rhp_count, spectrum.status))
+            Ok(rhp_count(&system, roots)?)
         })
         .collect::<Result<_, ChartError>>()?;
+    // the range's ends, unless a crossing sits there: a crossing missed between an end and the
+    // nearest midpoint changes no midpoint's count, but it changes the end's
+    let at_end = |t: f64| -> Result<Option<EndCount>, ChartError> {
+        if crossings
+            .iter()
+            .any(|c| (c.delay - t).abs() <= 1e-12 * range)
+        {
+            return Ok(None);
+        }
+        let (rhp_count, status) = rhp_count(&instance(family, &line.at(t))?, roots)?;
+        Ok(Some(EndCount {
+            at: t,
+            rhp_count,
+            status,
+        }))
+    };
+    let (first_end, last_end) = (at_end(line.lo)?, at_end(line.hi)?);
     let mut out: Vec<Interval> = Vec::with_capacity(counts.len());
     for (k, (e, (rhp_count, status))) in ends.windows(2).zip(counts).enumerate() {
         let predicted = (k > 0).then(|| {
@@ -406,7 +472,11 @@ fn intervals<F: Family>(
             rhp_count,
             status,
             predicted,
+            end_counts: [None, None],
         });
     }
+    let last = out.len() - 1;
+    out[0].end_counts[0] = first_end;
+    out[last].end_counts[1] = last_end;
     Ok(out)
 }

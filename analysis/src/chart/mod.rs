@@ -38,8 +38,8 @@ mod trace;
 
 pub use family::Family;
 pub use margin::{
-    Crossing, DelayMargin, Direction, Interval, MAX_CROSSINGS, MarginSettings, MarginStatus,
-    delay_margin,
+    Crossing, DelayMargin, Direction, EndCount, Interval, MAX_CROSSINGS, MarginSettings,
+    MarginStatus, delay_margin,
 };
 pub use regions::{ChartRegion, Disagreement};
 pub use trace::{CurveEnd, CurveKind};
@@ -118,7 +118,10 @@ fn point(p: &[f64]) -> String {
 
 /// The largest `|s|` of a root with `Re s >= 0` over `points` (the modulus bound of the root
 /// finder at each), 1 % wider.
-pub(crate) fn frequency_bound<F: Family>(family: &F, points: &[Vec<f64>]) -> Result<f64, ChartError> {
+pub(crate) fn frequency_bound<F: Family>(
+    family: &F,
+    points: &[Vec<f64>],
+) -> Result<f64, ChartError> {
     let mut w = 0.0f64;
     for p in points {
         let system = instance(family, p)?;
@@ -286,8 +289,31 @@ pub struct Chart {
     pub lines: usize,
     /// Raster cells per axis.
     pub raster: usize,
+    /// The region of each raster cell, row by row from `(x.lo, y.lo)` (`None` on a curve);
+    /// not serialised (the figure's file has it).
+    #[serde(skip)]
+    pub cells: Vec<Option<usize>>,
     /// Whether the chart is proved.
     pub status: ChartStatus,
+}
+
+impl Chart {
+    /// The region holding `(x, y)` (the raster cell's), `None` outside the box or on a curve.
+    pub fn region_at(&self, x: f64, y: f64) -> Option<&ChartRegion> {
+        let n = self.raster;
+        let u = (x - self.x.lo) / (self.x.hi - self.x.lo);
+        let v = (y - self.y.lo) / (self.y.hi - self.y.lo);
+        if !(0.0..=1.0).contains(&u) || !(0.0..=1.0).contains(&v) {
+            return None;
+        }
+        let i = ((u * n as f64) as usize).min(n - 1);
+        let j = ((v * n as f64) as usize).min(n - 1);
+        self.cells
+            .get(j * n + i)
+            .copied()
+            .flatten()
+            .map(|r| &self.regions[r])
+    }
 }
 
 /// The stability chart of `family` over `x` times `y`.
@@ -328,7 +354,7 @@ pub fn chart<F: Family>(
     let mut attempt = 0;
     loop {
         let curves = curves(family, &frame, lines)?;
-        let (regions, disagreements) =
+        let (regions, cells, disagreements) =
             regions::regions(family, &frame, &curves, settings.raster, &settings.roots)?;
         let verified = regions.iter().all(|r| r.status == Status::Verified);
         if verified && !disagreements.is_empty() && attempt < settings.refinements {
@@ -350,6 +376,7 @@ pub fn chart<F: Family>(
             w_max,
             lines,
             raster: settings.raster,
+            cells,
             status,
         });
     }

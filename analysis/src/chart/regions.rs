@@ -12,7 +12,7 @@ use super::family::Family;
 use super::line::instance;
 use super::trace::{CurveKind, Frame};
 use super::{ChartError, Curve};
-use crate::roots::{RootSettings, Status, spectrum_above};
+use crate::roots::{RootSettings, Status, rhp_count};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
@@ -100,6 +100,10 @@ impl Raster {
     }
 }
 
+/// The regions, the raster's cells (the region of each, `None` on a curve or in a piece too
+/// small to count) and the disagreements.
+pub(crate) type Regions = (Vec<ChartRegion>, Vec<Option<usize>>, Vec<Disagreement>);
+
 /// The regions of the box and the disagreements between their counts and the curves.
 pub(crate) fn regions<F: Family>(
     family: &F,
@@ -107,7 +111,7 @@ pub(crate) fn regions<F: Family>(
     curves: &[Curve],
     n: usize,
     roots: &RootSettings,
-) -> Result<(Vec<ChartRegion>, Vec<Disagreement>), ChartError> {
+) -> Result<Regions, ChartError> {
     let raster = Raster::mark(curves, frame, n);
     // connected pieces of unmarked cells
     let mut piece = vec![usize::MAX; n * n];
@@ -160,7 +164,16 @@ pub(crate) fn regions<F: Family>(
     }
     while let Some(c) = queue.pop_front() {
         let (i, j) = ((c % n) as i64, (c / n) as i64);
-        for (di, dj) in [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)] {
+        for (di, dj) in [
+            (-1, -1),
+            (-1, 0),
+            (-1, 1),
+            (0, -1),
+            (0, 1),
+            (1, -1),
+            (1, 0),
+            (1, 1),
+        ] {
             let (a, b) = (i + di, j + dj);
             if a >= 0 && b >= 0 && (a as usize) < n && (b as usize) < n {
                 let d = b as usize * n + a as usize;
@@ -194,20 +207,24 @@ pub(crate) fn regions<F: Family>(
         .enumerate()
         .map(|(region, &(p, c))| {
             let (x, y) = centre(c);
-            let spectrum = spectrum_above(&instance(family, &[x, y])?, 0.0, roots, &[])?;
+            let (rhp_count, status) = rhp_count(&instance(family, &[x, y])?, roots)?;
             Ok(ChartRegion {
                 region,
                 x,
                 y,
                 cells: sizes[p],
-                rhp_count: spectrum.rhp_count,
-                status: spectrum.status,
+                rhp_count,
+                status,
             })
         })
         .collect::<Result<_, ChartError>>()?;
+    let mut index = vec![None; sizes.len()];
+    for (k, &(p, _)) in kept.iter().enumerate() {
+        index[p] = Some(k);
+    }
     let region_of = |cell: usize| -> Option<usize> {
         let p = piece[cell];
-        kept.iter().position(|&(q, _)| q == p)
+        if p == usize::MAX { None } else { index[p] }
     };
     // the check across every segment: away from other curves only
     let mut disagreements: Vec<Disagreement> = Vec::new();
@@ -227,13 +244,18 @@ pub(crate) fn regions<F: Family>(
                 continue;
             }
             let normal = (-dy / len, dx / len);
-            // grad Re s in the unit square, averaged over the segment
-            let gx = 0.5 * (s[0].dre_dx + s[1].dre_dx) * (frame.x[1] - frame.x[0]);
-            let gy = 0.5 * (s[0].dre_dy + s[1].dre_dy) * (frame.y[1] - frame.y[0]);
-            let along = gx * normal.0 + gy * normal.1;
-            if along.abs() <= 1e-6 * gx.hypot(gy) || !along.is_finite() {
-                continue;
-            }
+            // grad Re s in the unit square across the segment, at both ends: a segment where it
+            // changes sign (the crossing's direction turns, where curves meet) is not checked
+            let across = |p: &super::CurvePoint| -> Option<f64> {
+                let gx = p.dre_dx * (frame.x[1] - frame.x[0]);
+                let gy = p.dre_dy * (frame.y[1] - frame.y[0]);
+                let a = gx * normal.0 + gy * normal.1;
+                (a.is_finite() && a.abs() > 1e-6 * gx.hypot(gy)).then_some(a)
+            };
+            let along = match (across(&s[0]), across(&s[1])) {
+                (Some(a), Some(b)) if (a > 0.0) == (b > 0.0) => a,
+                _ => continue,
+            };
             let mid = (0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2]));
             let side = |sign: f64| -> Option<usize> {
                 for cells in [2.5, 4.0, 6.0] {
@@ -290,5 +312,6 @@ pub(crate) fn regions<F: Family>(
             }
         }
     }
-    Ok((counted, disagreements))
+    let cells = (0..n * n).map(|c| region_of(c)).collect();
+    Ok((counted, cells, disagreements))
 }

@@ -14,6 +14,7 @@
 use super::ChartError;
 use super::family::{Family, unit};
 use super::line::{crossing_value, difference_points, instance_if};
+use crate::roots::Characteristic;
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
@@ -84,10 +85,22 @@ pub(crate) fn residual<F: Family>(
     let Some(system) = instance_if(family, &[x, y], inside)? else {
         return Ok(None);
     };
-    Ok(Some(match kind {
-        CurveKind::Pair => crossing_value(&system, w, 0.125 * frame.w_max),
-        CurveKind::Real => [unit(&system, Complex64::new(0.0, 0.0)).re, u[0]],
-    }))
+    Ok(Some(equations(&system, frame, kind, w, u[0])))
+}
+
+/// The two equations of a curve for the system at one parameter point, at frequency `w`
+/// (`u0` its unit-cube coordinate).
+fn equations<S: Characteristic>(
+    system: &S,
+    frame: &Frame,
+    kind: CurveKind,
+    w: f64,
+    u0: f64,
+) -> [f64; 2] {
+    match kind {
+        CurveKind::Pair => crossing_value(system, w, 0.125 * frame.w_max),
+        CurveKind::Real => [unit(system, Complex64::new(0.0, 0.0)).re, u0],
+    }
 }
 
 type Jacobian = [[f64; 3]; 2];
@@ -102,15 +115,23 @@ fn jacobian<F: Family>(
 ) -> Result<Option<Jacobian>, ChartError> {
     const H: f64 = 1e-7;
     let mut j = [[0.0; 3]; 2];
-    for k in 0..3 {
-        if kind == CurveKind::Real && k == 0 {
-            j[0][0] = 0.0;
-            j[1][0] = 1.0;
-            continue;
+    if kind == CurveKind::Real {
+        j[1][0] = 1.0;
+    } else {
+        // the frequency column from one system: building it is the dear part
+        let [_, x, y] = frame.point(u);
+        let inside = (0.0..=1.0).contains(&u[1]) && (0.0..=1.0).contains(&u[2]);
+        let Some(system) = instance_if(family, &[x, y], inside)? else {
+            return Ok(None);
+        };
+        let ga = equations(&system, frame, kind, (u[0] + H) * frame.w_max, u[0] + H);
+        let gb = equations(&system, frame, kind, (u[0] - H) * frame.w_max, u[0] - H);
+        for r in 0..2 {
+            j[r][0] = (ga[r] - gb[r]) / (2.0 * H);
         }
-        let (lo, hi) = if k == 0 {
-            (f64::NEG_INFINITY, f64::INFINITY)
-        } else if (0.0..=1.0).contains(&u[k]) {
+    }
+    for k in 1..3 {
+        let (lo, hi) = if (0.0..=1.0).contains(&u[k]) {
             (0.0, 1.0)
         } else {
             (f64::NEG_INFINITY, f64::INFINITY)
@@ -227,11 +248,15 @@ fn land<F: Family>(
     (axis, value): (usize, f64),
 ) -> Result<Option<[f64; 3]>, ChartError> {
     let f = (value - inside[axis]) / (outside[axis] - inside[axis]);
-    let mut u = axpy(inside, f, [
-        outside[0] - inside[0],
-        outside[1] - inside[1],
-        outside[2] - inside[2],
-    ]);
+    let mut u = axpy(
+        inside,
+        f,
+        [
+            outside[0] - inside[0],
+            outside[1] - inside[1],
+            outside[2] - inside[2],
+        ],
+    );
     u[axis] = value;
     for _ in 0..30 {
         let (Some(g), Some(j)) = (

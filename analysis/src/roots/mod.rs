@@ -48,13 +48,13 @@ mod summary;
 
 pub use determinant::Determinant;
 pub use finder::{find_roots, find_roots_near};
-pub use function::{Characteristic, Nodes, RootMeasures};
 pub(crate) use function::ratio;
+pub use function::{Characteristic, Nodes, RootMeasures};
 pub use levels::{ZeroLevels, zero_levels};
 pub use problem::{Region, RootSettings, grid_step_heuristic};
 pub use report::{Counters, Root, RootReport, Status};
 pub use rightmost::{DecayMargin, Rightmost, decay_margin, region_above, rightmost, roots_above};
-pub use spectrum::{ON_AXIS, Spectrum, spectrum_above};
+pub use spectrum::{ON_AXIS, Spectrum, rhp_count, spectrum_above};
 pub use summary::RootsSummary;
 
 use crate::check::ParameterError;

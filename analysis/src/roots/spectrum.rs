@@ -1,6 +1,7 @@
 //! The certified spectrum above a floor: every root with `Re s >= floor`, and how many lie in
 //! the open right half-plane. Maps, sensitivity and Monte Carlo all count roots this way.
 
+use super::argument::{Rect, count_roots};
 use super::function::Characteristic;
 use super::{Root, RootError, RootSettings, Status, find_roots_near, region_above};
 use num_complex::Complex64;
@@ -67,4 +68,29 @@ pub fn spectrum_above<F: Characteristic + ?Sized>(
         grid_nodes: report.counters.grid_nodes,
         contour_evaluations: report.counters.contour_evaluations,
     })
+}
+
+/// The number of roots of `q` in the open right half-plane (conjugates counted, with
+/// multiplicity) and its status: the argument principle on the boundary of the region that
+/// holds every root with `Re s >= 0` (cheaper than finding them), or, where a root lies on or
+/// within rounding of the imaginary axis and the count cannot be certified there,
+/// [`spectrum_above`]'s count, which places such a root on the axis (`ON_AXIS`).
+pub fn rhp_count<F: Characteristic + ?Sized>(
+    q: &F,
+    settings: &RootSettings,
+) -> Result<(usize, Status), RootError> {
+    let region = region_above(q, 0.0)?;
+    let rect = Rect {
+        re_min: 0.0,
+        re_max: region.re_max,
+        im_min: 0.0,
+        im_max: region.im_max,
+    };
+    match count_roots(q, &rect, true, settings.parallel) {
+        Ok(count) => Ok((count.roots, Status::Verified)),
+        Err(_) => {
+            let spectrum = spectrum_above(q, 0.0, settings, &[])?;
+            Ok((spectrum.rhp_count, spectrum.status))
+        }
+    }
 }
