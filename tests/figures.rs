@@ -440,3 +440,50 @@ fn structure_and_sampled_map_figures_are_drawn() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn the_stability_chart_is_drawn_from_chart_out() {
+    let dir = common::tmp("figures-chart");
+    let file = dir.join("two.json");
+    // s + 0.5 + e^{-s t1} + 0.8 e^{-s t2}: four crossing curves, six regions in [0, 6]^2
+    write(
+        &file,
+        r#"{"delays": [0, {t1}, {t2}], "coefs": [[0.5, 1], [1], [0.8]]}"#,
+    );
+    let out = dir.join("chart");
+    ok(&drtk(&[
+        "chart",
+        "--qp",
+        file.to_str().unwrap(),
+        "--x",
+        "t1=0:6",
+        "--y",
+        "t2=0:6",
+        "--out",
+        out.to_str().unwrap(),
+    ]));
+    let figs = dir.join("fig");
+    ok(&drtk(&[
+        "figures",
+        "--from",
+        dir.to_str().unwrap(),
+        "--out",
+        figs.to_str().unwrap(),
+    ]));
+    check(
+        &figs.join("chart"),
+        "stability_chart",
+        (640, 460),
+        // the region counts as text of their own: beside the ticks 0, 2, 4 of both axes and the
+        // colour bar, one region reads 0, three 2 and one 4
+        &[
+            ("t1", 1),
+            ("t2", 1),
+            ("verified", 1),
+            (">\n0\n<", 4),
+            (">\n2\n<", 6),
+            (">\n4\n<", 4),
+        ],
+        4,
+    );
+}

@@ -104,6 +104,8 @@ pub struct HeatPanel {
     pub censored_label: String,
     /// Curves over the map.
     pub curves: Vec<Series>,
+    /// Text centred at points of the map (data units), as a region's count.
+    pub notes: Vec<((f64, f64), String)>,
 }
 
 /// One panel.

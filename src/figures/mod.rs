@@ -455,6 +455,7 @@ pub fn admissible(csv: &Path, stem: &str) -> anyhow::Result<Vec<Figure>> {
                     cells,
                     censored_label: "margin below the search floor".into(),
                     curves: vec![Series::line(curve, line, 0)],
+                    notes: Vec::new(),
                 })],
             })
         };
@@ -518,6 +519,7 @@ pub fn admissible(csv: &Path, stem: &str) -> anyhow::Result<Vec<Figure>> {
                 cells,
                 censored_label: "not compensable".into(),
                 curves: Vec::new(),
+                notes: Vec::new(),
             })],
         });
     }
@@ -585,6 +587,58 @@ pub fn frf(csv: &Path) -> anyhow::Result<Figure> {
 
 /// A root map as QPmR draws it: the zero-level curves of Re q and Im q, the roots (the
 /// designed pair highlighted) and the decay margin.
+/// The stability chart of `drtk chart --out DIR`: the raster shaded by the certified number
+/// of right-half-plane roots, the crossing curves over it and each region's count written in
+/// it (regions of at least 1 % of the raster).
+pub fn stability_chart(dir: &Path) -> anyhow::Result<Figure> {
+    let cells = Table::read(&dir.join("chart_cells.csv"))?;
+    let (x, y, count) = (cells.col("x")?, cells.col("y")?, cells.col("rhp_count")?);
+    let curves = Table::read(&dir.join("curves.csv"))?;
+    let (id, cx, cy) = (curves.col("curve")?, curves.col("x")?, curves.col("y")?);
+    let regions = Table::read(&dir.join("regions.csv"))?;
+    let (rx, ry, rn, size) = (
+        regions.col("x")?,
+        regions.col("y")?,
+        regions.col("rhp_count")?,
+        regions.col("cells")?,
+    );
+    let path = dir.join("chart.json");
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .with_context(|| format!("{}: malformed JSON", path.display()))?;
+    let name = |axis: &str| v[axis]["name"].as_str().unwrap_or(axis).to_string();
+    // one series per curve, in file order
+    let mut series: Vec<Series> = Vec::new();
+    for i in 0..id.len() {
+        if i == 0 || id[i] != id[i - 1] {
+            series.push(Series::line(String::new(), Vec::new(), 0));
+        }
+        if let Some(s) = series.last_mut() {
+            s.points.push((cx[i], cy[i]));
+        }
+    }
+    let total: f64 = x.len() as f64;
+    let notes = (0..rx.len())
+        .filter(|&k| size[k] >= 0.01 * total)
+        .map(|k| ((rx[k], ry[k]), format!("{}", rn[k])))
+        .collect();
+    let status = v["status"].as_str().unwrap_or("");
+    Ok(Figure {
+        name: "stability_chart".into(),
+        size: style::ONE_COLUMN,
+        panels: vec![Panel::Heat(HeatPanel {
+            x_label: name("x"),
+            y_label: name("y"),
+            z_label: format!("roots in Re s > 0 ({status})"),
+            cells: (0..x.len()).map(|i| (x[i], y[i], count[i])).collect(),
+            censored_label: String::new(),
+            curves: series,
+            notes,
+        })],
+    })
+}
+
 pub fn root_map(levels: &Path, roots: &Path) -> anyhow::Result<Figure> {
     let t = Table::read(levels)?;
     let kind = t.text("level")?;
@@ -881,6 +935,7 @@ pub fn discover(from: &Path) -> anyhow::Result<Vec<(PathBuf, Figure)>> {
                 "monte_carlo.csv" => out.push((rel.clone(), monte_carlo(p)?)),
                 "sampled.csv" => out.push((rel.clone(), sampled(p)?)),
                 "frf.csv" => out.push((rel.clone(), frf(p)?)),
+                "chart_cells.csv" => out.push((rel.clone(), stability_chart(&dir)?)),
                 "zero_levels.csv" => {
                     out.push((rel.clone(), root_map(p, &p.with_file_name("roots.json"))?))
                 }

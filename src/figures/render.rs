@@ -6,6 +6,7 @@ use super::style::{self, FONT, GUIDE, LABEL, LEGEND, LINE, TICK};
 use anyhow::{Context, anyhow};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::{Path, PathBuf};
 
 fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
@@ -708,6 +709,30 @@ where
                 s.points.clone(),
                 BLACK.stroke_width(LINE + 1),
             ))
+            .map_err(err)?;
+    }
+    for (at, text) in &p.notes {
+        // white on the dark end of the colour map, black on the light end
+        let under = p
+            .cells
+            .iter()
+            .min_by(|a, b| {
+                let d = |c: &(f64, f64, f64)| (c.0 - at.0).hypot(c.1 - at.1);
+                d(a).total_cmp(&d(b))
+            })
+            .map_or(f64::NAN, |c| c.2);
+        let shade = if under.is_finite() {
+            colormap((under - zlo) / span)
+        } else {
+            WHITE
+        };
+        let light = 0.299 * shade.0 as f64 + 0.587 * shade.1 as f64 + 0.114 * shade.2 as f64;
+        let ink = if light < 128.0 { WHITE } else { BLACK };
+        let centred = TextStyle::from((FONT, LABEL).into_font())
+            .color(&ink)
+            .pos(Pos::new(HPos::Center, VPos::Center));
+        chart
+            .draw_series(std::iter::once(Text::new(text.clone(), *at, centred)))
             .map_err(err)?;
     }
     // the colour bar

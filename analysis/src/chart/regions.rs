@@ -3,7 +3,7 @@
 //!
 //! The box is rasterised (`n x n` cells); every cell a curve passes through is marked, and the
 //! unmarked cells fall into connected pieces (4-neighbours): the regions. Each region is
-//! represented by its cell farthest from every curve, where the right-half-plane count is
+//! represented by its cell farthest from every curve and the box's edge, where the right-half-plane count is
 //! certified by the argument principle. Across every curve segment the count must change by
 //! the roots crossing (2 for a pair, 1 at `s = 0`) in the direction `grad Re s` points, and not
 //! at all where a root only touches the axis.
@@ -22,7 +22,7 @@ use std::collections::VecDeque;
 pub struct ChartRegion {
     /// Its number, in raster order.
     pub region: usize,
-    /// The interior point the count is taken at (the cell farthest from every curve).
+    /// The interior point the count is taken at (the cell farthest from every curve and the edge).
     pub x: f64,
     /// The interior point's `y`.
     pub y: f64,
@@ -155,11 +155,14 @@ pub(crate) fn regions<F: Family>(
     for &c in &queue {
         distance[c] = 0;
     }
+    // the box's edge counts as a boundary too: a region's point is away from both
+    let edge = |c: usize| {
+        let (i, j) = (c % n, c / n);
+        i.min(j).min(n - 1 - i).min(n - 1 - j) + 1
+    };
     if queue.is_empty() {
-        // no curve: the distance to the box's edge
-        for c in 0..n * n {
-            let (i, j) = (c % n, c / n);
-            distance[c] = i.min(j).min(n - 1 - i).min(n - 1 - j);
+        for (c, d) in distance.iter_mut().enumerate() {
+            *d = edge(c);
         }
     }
     while let Some(c) = queue.pop_front() {
@@ -183,6 +186,9 @@ pub(crate) fn regions<F: Family>(
                 }
             }
         }
+    }
+    for (c, d) in distance.iter_mut().enumerate() {
+        *d = (*d).min(edge(c));
     }
     // each piece of at least 3 cells: its deepest cell (the first in raster order on ties)
     let mut deepest: Vec<Option<usize>> = vec![None; sizes.len()];
