@@ -326,3 +326,54 @@ fn chart_in_b1_b2_reproduces_gamma() {
     }
     assert!(checked >= 10, "{checked}");
 }
+
+/// `s^2 + a s + 1` with `a = x^2 + y^2 - r^2`: the pair `+-i` crosses on the circle of radius
+/// `r`, two roots in the right half-plane inside it.
+fn damped_circle(r: f64) -> impl Fn(&[f64]) -> Result<Quasipolynomial, String> + Sync {
+    move |p: &[f64]| {
+        let a = p[0] * p[0] + p[1] * p[1] - r * r;
+        qp(vec![0.0], vec![vec![1.0, a, 1.0]])
+    }
+}
+
+#[test]
+fn a_closed_curve_between_the_lines_is_caught_by_the_samples() {
+    let axis = |name: &str| Axis {
+        name: name.into(),
+        lo: -1.0,
+        hi: 1.0,
+    };
+    let family = damped_circle(0.3);
+    // the box's edges alone miss the circle: one region, whose count (2 at the centre, 0
+    // outside the circle) differs between its points
+    let blind = ChartSettings {
+        lines: 0,
+        refinements: 0,
+        ..ChartSettings::default()
+    };
+    let c = chart(&family, &axis("x"), &axis("y"), &blind).unwrap();
+    assert!(c.curves.is_empty());
+    assert_eq!(c.status, ChartStatus::Inconsistent);
+    assert!(!c.uneven.is_empty());
+    assert_eq!(c.regions.len(), 1);
+    for u in &c.uneven {
+        let inside = u.x.hypot(u.y) < 0.3;
+        assert_eq!(u.rhp_count, if inside { 2 } else { 0 });
+        assert_ne!(u.rhp_count, c.regions[0].rhp_count);
+    }
+    // one refinement adds the line through the centre, which finds it
+    let refined = ChartSettings {
+        lines: 0,
+        refinements: 1,
+        ..ChartSettings::default()
+    };
+    let c = chart(&family, &axis("x"), &axis("y"), &refined).unwrap();
+    assert_eq!(c.status, ChartStatus::Verified, "{:?}", c.uneven);
+    assert_eq!(c.curves.len(), 1);
+    for p in &c.curves[0].points {
+        assert!((p.x.hypot(p.y) - 0.3).abs() < 1e-9, "({}, {})", p.x, p.y);
+        assert!((p.w - 1.0).abs() < 1e-9);
+    }
+    assert_eq!(c.region_at(0.0, 0.0).map(|r| r.rhp_count), Some(2));
+    assert_eq!(c.region_at(0.9, 0.9).map(|r| r.rhp_count), Some(0));
+}

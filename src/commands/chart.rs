@@ -269,5 +269,15 @@ fn render(c: &Chart) -> String {
             d.curve, d.regions[0], d.regions[1], d.counted, d.predicted
         ));
     }
+    for u in &c.uneven {
+        s.push_str(&format!(
+            "UNEVEN: region {} has {} roots in the right half-plane at ({}, {}), not {}: a curve was missed there\n",
+            u.region,
+            u.rhp_count,
+            Short(u.x),
+            Short(u.y),
+            c.regions[u.region].rhp_count
+        ));
+    }
     s
 }

@@ -3,9 +3,9 @@
 //! section 15.2).
 //!
 //! The map `(w, t) -> f(i w; p(t))` is sampled on a grid fine enough for its phase (at most a
-//! twelfth of a turn between neighbours, measured along probe lines); a cell where both `Re`
-//! and `Im` change sign holds a candidate, refined by Newton's method in the two real unknowns
-//! to machine precision. The grid can miss a pair of zeros closer than a cell: the chart and
+//! twelfth of a turn between neighbours, measured along probe lines); a cell where the
+//! piecewise-linear interpolation of `Re` and `Im` (two triangles) vanishes holds a candidate,
+//! refined by Newton's method in the two real unknowns to machine precision. The grid can miss a pair of zeros closer than a cell: the chart and
 //! the margin detect that afterwards, when certified root counts disagree with the crossings.
 
 use super::ChartError;

@@ -12,9 +12,13 @@
 //! How crossings are found (module `line`): on lines of the box, the zeros of
 //! `(w, t) -> f(i w; p(t))` from a grid resolved to a twelfth of a phase turn, refined by
 //! Newton's method. The curves through them are followed by continuation (module `trace`).
-//! Neither step alone proves that nothing was missed; the certified counts do: a missed curve
-//! between two regions shows as a disagreement, after which the grid is refined, and what
-//! remains is reported (`inconsistent`), never passed as verified.
+//! Neither step alone proves that nothing was missed; the certified counts check it: a missed
+//! curve between two regions shows as a disagreement across a curve, one inside a region (a
+//! closed curve between the search lines) as an uneven count among the region's sample
+//! points, a missed crossing on a margin's line as a count that the crossings do not predict.
+//! The search is then refined, and what remains is reported (`inconsistent`), never passed as
+//! verified. A missed pair of curves whose effects cancel (two crossings in opposite
+//! directions between the same two counted points) is not detectable by counts.
 //!
 //! ```
 //! use analysis::chart::{MarginSettings, MarginStatus, delay_margin};
@@ -41,11 +45,11 @@ pub use margin::{
     Crossing, DelayMargin, Direction, EndCount, Interval, MAX_CROSSINGS, MarginSettings,
     MarginStatus, delay_margin,
 };
-pub use regions::{ChartRegion, Disagreement};
+pub use regions::{ChartRegion, Disagreement, UnevenRegion};
 pub use trace::{CurveEnd, CurveKind};
 
 use crate::check::{ParameterError, Short};
-use crate::roots::{Characteristic, RootError, RootSettings, Status};
+use crate::roots::{Characteristic, RootError, RootSettings};
 use line::{Line, instance, line_zeros, resolution};
 use margin::{check_grid, root_derivative};
 use serde::{Deserialize, Serialize};
@@ -283,6 +287,9 @@ pub struct Chart {
     pub regions: Vec<ChartRegion>,
     /// Curves across which the counts do not change as predicted.
     pub disagreements: Vec<Disagreement>,
+    /// Points inside regions (an `8 x 8` sample of the box) whose counts differ from their
+    /// region's: a curve missed there.
+    pub uneven: Vec<UnevenRegion>,
     /// Largest crossing frequency searched.
     pub w_max: f64,
     /// Search lines per axis inside the box (after refinements).
@@ -354,15 +361,21 @@ pub fn chart<F: Family>(
     let mut attempt = 0;
     loop {
         let curves = curves(family, &frame, lines)?;
-        let (regions, cells, disagreements) =
-            regions::regions(family, &frame, &curves, settings.raster, &settings.roots)?;
-        let verified = regions.iter().all(|r| r.status == Status::Verified);
-        if verified && !disagreements.is_empty() && attempt < settings.refinements {
+        let found = regions::regions(family, &frame, &curves, settings.raster, &settings.roots)?;
+        let consistent = found.disagreements.is_empty() && found.uneven.is_empty();
+        if found.verified && !consistent && attempt < settings.refinements {
             attempt += 1;
             lines = 2 * lines + 1;
             continue;
         }
-        let status = match (verified, disagreements.is_empty()) {
+        let regions::Regions {
+            regions,
+            cells,
+            disagreements,
+            uneven,
+            verified,
+        } = found;
+        let status = match (verified, consistent) {
             (false, _) => ChartStatus::NotCertified,
             (true, false) => ChartStatus::Inconsistent,
             (true, true) => ChartStatus::Verified,
@@ -373,6 +386,7 @@ pub fn chart<F: Family>(
             curves,
             regions,
             disagreements,
+            uneven,
             w_max,
             lines,
             raster: settings.raster,

@@ -47,6 +47,25 @@ pub struct Disagreement {
     pub counted: i64,
 }
 
+/// A point inside a region whose certified count differs from the region's: a curve the
+/// search missed (a closed one between its lines) runs between the two points.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UnevenRegion {
+    /// The region.
+    pub region: usize,
+    /// The point.
+    pub x: f64,
+    /// The point's `y`.
+    pub y: f64,
+    /// Its count, which differs from the region's.
+    pub rhp_count: usize,
+}
+
+/// Sample points per axis besides each region's own: the cell at the centre of every block of
+/// an `8 x 8` partition of the raster, where it lies in a region at least two cells from a
+/// curve.
+const SAMPLES: usize = 8;
+
 const NONE: i32 = -1;
 const SEVERAL: i32 = -2;
 
@@ -100,9 +119,20 @@ impl Raster {
     }
 }
 
-/// The regions, the raster's cells (the region of each, `None` on a curve or in a piece too
-/// small to count) and the disagreements.
-pub(crate) type Regions = (Vec<ChartRegion>, Vec<Option<usize>>, Vec<Disagreement>);
+/// What [`regions`] finds.
+pub(crate) struct Regions {
+    /// The regions with their counts.
+    pub regions: Vec<ChartRegion>,
+    /// The raster's cells: the region of each, `None` on a curve or in a piece too small to
+    /// count.
+    pub cells: Vec<Option<usize>>,
+    /// Curves across which the counts do not change as predicted.
+    pub disagreements: Vec<Disagreement>,
+    /// Sample points whose count differs from their region's.
+    pub uneven: Vec<UnevenRegion>,
+    /// Whether every count, the regions' and the samples', is verified.
+    pub verified: bool,
+}
 
 /// The regions of the box and the disagreements between their counts and the curves.
 pub(crate) fn regions<F: Family>(
@@ -318,6 +348,46 @@ pub(crate) fn regions<F: Family>(
             }
         }
     }
+    // more points of each region: a count that differs from the region's reveals a curve
+    // missed inside it
+    let samples: Vec<(usize, usize)> = (0..SAMPLES * SAMPLES)
+        .filter_map(|k| {
+            let (bi, bj) = (k % SAMPLES, k / SAMPLES);
+            let i = ((2 * bi + 1) * n / (2 * SAMPLES)).min(n - 1);
+            let j = ((2 * bj + 1) * n / (2 * SAMPLES)).min(n - 1);
+            let c = j * n + i;
+            let r = region_of(c)?;
+            (distance[c] >= 2 && kept[r].1 != c).then_some((r, c))
+        })
+        .collect();
+    let sampled: Vec<(usize, usize, (usize, Status))> = samples
+        .par_iter()
+        .map(|&(r, c)| {
+            let (x, y) = centre(c);
+            Ok((r, c, rhp_count(&instance(family, &[x, y])?, roots)?))
+        })
+        .collect::<Result<_, ChartError>>()?;
+    let verified = counted.iter().all(|r| r.status == Status::Verified)
+        && sampled.iter().all(|s| s.2.1 == Status::Verified);
+    let uneven = sampled
+        .iter()
+        .filter(|&&(r, _, (count, _))| count != counted[r].rhp_count)
+        .map(|&(region, c, (rhp_count, _))| {
+            let (x, y) = centre(c);
+            UnevenRegion {
+                region,
+                x,
+                y,
+                rhp_count,
+            }
+        })
+        .collect();
     let cells = (0..n * n).map(|c| region_of(c)).collect();
-    Ok((counted, cells, disagreements))
+    Ok(Regions {
+        regions: counted,
+        cells,
+        disagreements,
+        uneven,
+        verified,
+    })
 }
