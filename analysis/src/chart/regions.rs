@@ -86,6 +86,16 @@ impl Raster {
         Some(j * self.n + i)
     }
 
+    /// The cell and its (up to 8) neighbours.
+    fn around(&self, cell: usize) -> impl Iterator<Item = usize> + '_ {
+        let n = self.n as i64;
+        let (i, j) = ((cell % self.n) as i64, (cell / self.n) as i64);
+        (-1..=1)
+            .flat_map(move |dj| (-1..=1).map(move |di| (i + di, j + dj)))
+            .filter(move |&(a, b)| a >= 0 && b >= 0 && a < n && b < n)
+            .map(move |(a, b)| (b * n + a) as usize)
+    }
+
     fn mark(curves: &[Curve], frame: &Frame, n: usize) -> Self {
         let mut r = Raster {
             n,
@@ -297,14 +307,18 @@ pub(crate) fn regions<F: Family>(
                 for cells in [2.5, 4.0, 6.0] {
                     let d = sign * cells / n as f64;
                     let (x, y) = (mid.0 + d * normal.0, mid.1 + d * normal.1);
-                    // the path from the curve may cross no other curve
+                    // the path from the curve may pass no other curve: no cell of it or
+                    // beside it marked by one (two sampled lines crossing at a slant can share
+                    // no cell, only touch corners)
                     let clear = (0..=8).all(|k| {
                         let f = k as f64 / 8.0;
                         raster
                             .cell(mid.0 + f * d * normal.0, mid.1 + f * d * normal.1)
                             .is_none_or(|cell| {
-                                let v = raster.curve[cell];
-                                v == NONE || v == id as i32
+                                raster.around(cell).all(|c| {
+                                    let v = raster.curve[c];
+                                    v == NONE || v == id as i32
+                                })
                             })
                     });
                     if !clear {
