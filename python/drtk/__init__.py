@@ -31,6 +31,8 @@ __all__ = [
     "simulate",
     "sensitivity",
     "monte_carlo",
+    "delay_margin",
+    "chart",
 ]
 __version__ = _drtk.__version__
 
@@ -307,3 +309,92 @@ def monte_carlo(
     r = json.loads(_drtk.monte_carlo_json(_design_text(design), pairs, int(n), int(seed), normal))
     r["errors"] = np.array([s["errors"] for s in r["sample"]], dtype=float)
     return r
+
+
+def _lists(system: Any) -> tuple:
+    """What a system function returned, as plain lists, and whether it is a matrix system: a
+    quasipolynomial is ``(coefs, delays)`` (qpmr's layout, as ``roots``) or a dict with those
+    keys, a matrix system a dict with ``A``, ``hA`` and optionally ``H``, ``hH`` (as
+    ``roots_tds``)."""
+    if isinstance(system, dict) and "A" in system:
+        a = [_matrix_rows(f"A[{i}]", m) for i, m in enumerate(system["A"])]
+        ha = [float(x) for x in np.ravel(np.asarray(system["hA"], dtype=float))]
+        H = system.get("H")
+        h = None if H is None else [_matrix_rows(f"H[{i}]", m) for i, m in enumerate(H)]
+        hH = system.get("hH")
+        hh = None if hH is None else [float(x) for x in np.ravel(np.asarray(hH, dtype=float))]
+        return (a, ha, h, hh), True
+    if isinstance(system, dict):
+        coefs, delays = system["coefs"], system["delays"]
+    else:
+        coefs, delays = system
+    rows = _matrix_rows("coefs", coefs)
+    d = _vector("delays", delays)
+    if len(d) != len(rows):
+        raise ValueError(f"coefs has {len(rows)} rows but delays has {len(d)} entries")
+    return (rows, d), False
+
+
+def _family(system: Any, at: Sequence[float]) -> tuple:
+    """The callable the extension calls (parameter values in, plain lists out) and whether it
+    returns matrix systems, decided by one call at ``at``."""
+    matrix = _lists(system(*at))[1]
+
+    def f(p: list) -> tuple:
+        lists, is_matrix = _lists(system(*p))
+        if is_matrix != matrix:
+            raise ValueError("the system function must return the same kind of system everywhere")
+        return lists
+
+    return f, matrix
+
+
+def delay_margin(
+    system: Any,
+    up_to: float,
+    nominal: Optional[float] = None,
+    start: float = 0.0,
+    w_max: Optional[float] = None,
+) -> Dict[str, Any]:
+    """Every crossing of the imaginary axis of ``system(t)`` for ``t`` in ``[start, up_to]``
+    (``system`` returns a quasipolynomial ``(coefs, delays)`` or a matrix system ``{"A": ...,
+    "hA": ...}`` at each ``t``: a delay, a gain, any parameter), the intervals between crossings
+    with certified right-half-plane counts, and the margin: the first loss of stability above
+    ``nominal`` (default ``start``). The same object as ``drtk margin --json``; ``status ==
+    "verified"`` is the proof that no crossing was missed (docs/theory.md section 15.3).
+
+    >>> m = drtk.delay_margin(lambda t: ([[1, 1], [2, 0]], [0, t]), up_to=5)  # s + 1 + 2 e^{-t s}
+    >>> round(m["margin"], 12), m["status"]
+    (1.209199576156, 'verified')
+    """
+    nominal = start if nominal is None else nominal
+    f, matrix = _family(system, [nominal])
+    return json.loads(
+        _drtk.delay_margin_json(f, matrix, float(start), float(up_to), float(nominal), w_max)
+    )
+
+
+def chart(
+    system: Any,
+    x: tuple,
+    y: tuple,
+    lines: int = 6,
+    raster: int = 240,
+    w_max: Optional[float] = None,
+) -> Dict[str, Any]:
+    """The stability chart of ``system(x, y)`` over the box ``x = (name, lo, hi)``, ``y = (name,
+    lo, hi)``: every curve where a root crosses the imaginary axis (points with ``w`` and the
+    gradient of the crossing root's real part), the regions with certified right-half-plane
+    counts and the checks between them. The same object as ``drtk chart --json``, with the
+    raster under ``cells``: a ``(raster, raster)`` array of region numbers, row ``j`` at ``y``
+    and column ``i`` at ``x`` (-1 on a curve). Only ``status == "verified"`` is a proof
+    (docs/theory.md section 15.5)."""
+    (xn, x0, x1), (yn, y0, y1) = x, y
+    f, matrix = _family(system, [float(x0), float(y0)])
+    text, cells = _drtk.chart_json(
+        f, matrix, (str(xn), float(x0), float(x1)), (str(yn), float(y0), float(y1)),
+        int(lines), int(raster), w_max,
+    )
+    c = json.loads(text)
+    c["cells"] = np.asarray(cells, dtype=np.int64).reshape(int(raster), int(raster))
+    return c

@@ -1,6 +1,6 @@
 """Type stubs of drtk's Python package (see drtk/__init__.py for the documentation)."""
 
-from typing import Any, Dict, Iterable, Optional, Sequence, Union
+from typing import Any, Dict, Iterable, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -92,4 +92,19 @@ def monte_carlo(
     n: int = ...,
     seed: int = ...,
     normal: bool = ...,
+) -> Dict[str, Any]: ...
+def delay_margin(
+    system: Any,
+    up_to: float,
+    nominal: Optional[float] = ...,
+    start: float = ...,
+    w_max: Optional[float] = ...,
+) -> Dict[str, Any]: ...
+def chart(
+    system: Any,
+    x: Tuple[str, float, float],
+    y: Tuple[str, float, float],
+    lines: int = ...,
+    raster: int = ...,
+    w_max: Optional[float] = ...,
 ) -> Dict[str, Any]: ...

@@ -1,7 +1,8 @@
 //! `drtk._drtk`: the Python extension, a thin layer over `drtk-analysis` (no numerics here).
 //!
 //! Every function takes plain Python numbers and lists (the package `drtk` converts numpy
-//! arrays) and returns the result as JSON text in the schema of the command line's `--json`
+//! arrays; a chart's or a margin's system is a Python function returning such lists, called
+//! back with the GIL at each parameter point) and returns the result as JSON text in the schema of the command line's `--json`
 //! output, which `drtk/__init__.py` turns into numpy arrays: serde writes each `f64` in its
 //! shortest exact form and Python's `json` reads it back bit for bit, so a root here is the
 //! same number as in `drtk roots --json`. Computations run with the GIL released, on a worker
@@ -10,10 +11,11 @@
 //! refuses is refused here with the same message, raised as `ValueError` on one line.
 
 use analysis::admissible::{MapGrid, MapSettings, map};
+use analysis::chart::{Axis, ChartSettings, Family, MarginSettings, chart, delay_margin};
 use analysis::design::{Design, DesignInput, VirtualDamping, design};
 use analysis::model::SystemSpec;
 use analysis::plant::Plant;
-use analysis::quasipoly::{Layout, QuasipolySpec};
+use analysis::quasipoly::{Layout, QuasipolySpec, Quasipolynomial};
 use analysis::roots::{
     Characteristic, Determinant, Region, RootReport, RootSettings, RootsSummary, find_roots,
     region_above, rightmost,
@@ -118,7 +120,9 @@ fn interruptible<T: Send>(py: Python<'_>, work: impl FnOnce() -> T + Send) -> Py
             }
             if let Err(e) = py.check_signals() {
                 analysis::interrupt::request();
-                let _ = worker.join();
+                // without the GIL: a worker calling back into Python (a chart's system
+                // function) needs it to reach its next check
+                let _ = py.detach(|| worker.join());
                 analysis::interrupt::clear();
                 return Err(e);
             }
@@ -406,6 +410,138 @@ fn simulate_json(
     to_json(&traj)
 }
 
+/// A family of quasipolynomials from a Python function of the parameter values (a list)
+/// returning `(coefs, delays)` as plain lists (the package converts numpy arrays).
+struct PyQuasipolynomials(Py<PyAny>);
+
+impl Family for PyQuasipolynomials {
+    type System = Quasipolynomial;
+    fn at(&self, p: &[f64]) -> Result<Quasipolynomial, String> {
+        Python::attach(|py| {
+            let out = self.0.call1(py, (p.to_vec(),)).map_err(|e| e.to_string())?;
+            let (coefs, delays) = out
+                .extract::<(Vec<Vec<f64>>, Vec<f64>)>(py)
+                .map_err(|e| PyErr::from(e).to_string())?;
+            QuasipolySpec { delays, coefs }
+                .to_quasipolynomial(Layout::Ascending)
+                .map_err(|e| e.to_string())
+        })
+    }
+}
+
+/// A family of matrix systems from a Python function of the parameter values returning `(A,
+/// hA, H, hH)` as plain lists (`H`, `hH` may be `None`).
+struct PyMatrixSystems(Py<PyAny>);
+
+type MatrixLists = (
+    Vec<Vec<Vec<f64>>>,
+    Vec<f64>,
+    Option<Vec<Vec<Vec<f64>>>>,
+    Option<Vec<f64>>,
+);
+
+impl Family for PyMatrixSystems {
+    type System = Determinant;
+    fn at(&self, p: &[f64]) -> Result<Determinant, String> {
+        Python::attach(|py| {
+            let out = self.0.call1(py, (p.to_vec(),)).map_err(|e| e.to_string())?;
+            let (a, ha, h, hh) = out
+                .extract::<MatrixLists>(py)
+                .map_err(|e| PyErr::from(e).to_string())?;
+            let spec = SystemSpec {
+                a: Some(a),
+                ha: Some(ha),
+                h,
+                hh,
+                ..SystemSpec::default()
+            };
+            Ok(Determinant::new(&spec.to_tds().map_err(|e| e.to_string())?))
+        })
+    }
+}
+
+fn margin_of<F: Family>(family: &F, settings: &MarginSettings) -> Result<String, String> {
+    let m = delay_margin(family, settings).map_err(|e| e.to_string())?;
+    serde_json::to_string(&m).map_err(|e| e.to_string())
+}
+
+/// `drtk margin`'s JSON for the family `system(t)` (a quasipolynomial's or, with `matrix`, a
+/// matrix system's lists) over `t` in `[lo, up_to]`.
+#[pyfunction]
+#[pyo3(signature = (system, matrix, lo, up_to, nominal, w_max=None))]
+fn delay_margin_json(
+    py: Python<'_>,
+    system: Py<PyAny>,
+    matrix: bool,
+    lo: f64,
+    up_to: f64,
+    nominal: f64,
+    w_max: Option<f64>,
+) -> PyResult<String> {
+    let settings = MarginSettings {
+        lo,
+        up_to,
+        nominal,
+        w_max,
+        ..MarginSettings::default()
+    };
+    let out = if matrix {
+        let f = PyMatrixSystems(system);
+        interruptible(py, || margin_of(&f, &settings))?
+    } else {
+        let f = PyQuasipolynomials(system);
+        interruptible(py, || margin_of(&f, &settings))?
+    };
+    out.map_err(err)
+}
+
+/// A chart's JSON and its raster (the region of each cell, row by row from the box's lower
+/// corner, -1 on a curve).
+type ChartOut = (String, Vec<i64>);
+
+fn chart_of<F: Family>(
+    family: &F,
+    x: &Axis,
+    y: &Axis,
+    settings: &ChartSettings,
+) -> Result<ChartOut, String> {
+    let c = chart(family, x, y, settings).map_err(|e| e.to_string())?;
+    let cells = c.cells.iter().map(|r| r.map_or(-1, |r| r as i64)).collect();
+    Ok((serde_json::to_string(&c).map_err(|e| e.to_string())?, cells))
+}
+
+/// `drtk chart`'s JSON for the family `system([x, y])` over the box `x = (name, lo, hi)`, `y`.
+#[pyfunction]
+#[pyo3(signature = (system, matrix, x, y, lines=6, raster=240, w_max=None))]
+#[allow(clippy::too_many_arguments)]
+fn chart_json(
+    py: Python<'_>,
+    system: Py<PyAny>,
+    matrix: bool,
+    x: (String, f64, f64),
+    y: (String, f64, f64),
+    lines: usize,
+    raster: usize,
+    w_max: Option<f64>,
+) -> PyResult<ChartOut> {
+    let axis = |(name, lo, hi): (String, f64, f64)| Axis { name, lo, hi };
+    let (x, y) = (axis(x), axis(y));
+    let settings = ChartSettings {
+        lines,
+        raster,
+        w_max,
+        ..ChartSettings::default()
+    };
+    let out = if matrix {
+        let f = PyMatrixSystems(system);
+        interruptible(py, || chart_of(&f, &x, &y, &settings))?
+    } else {
+        let f = PyQuasipolynomials(system);
+        interruptible(py, || chart_of(&f, &x, &y, &settings))?
+    };
+    out.map_err(err)
+}
+
 /// The extension module.
 #[pymodule]
 fn _drtk(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -417,6 +553,8 @@ fn _drtk(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sensitivity_json, m)?)?;
     m.add_function(wrap_pyfunction!(monte_carlo_json, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_json, m)?)?;
+    m.add_function(wrap_pyfunction!(delay_margin_json, m)?)?;
+    m.add_function(wrap_pyfunction!(chart_json, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -206,6 +206,11 @@ LONG_CALLS = {
     " np.linspace(5.0, 30.0, 1000))",
     "monte_carlo": "drtk.monte_carlo(d, {'m': 1.0, 'k': 1.0}, n=1000000)",
     "simulate": "drtk.simulate(d, 'sdof', t_end=9000.0, dt=1e-3)",
+    # the benchmark's 3 x 3 two-delay system over [0, 4]^2: dozens of curves, system by system
+    # through the Python function
+    "chart": "import json; A = json.load(open("
+    + repr(str(ROOT / "data" / "systems" / "two_delay3.json"))
+    + "))['A']; drtk.chart(lambda a, b: {'A': A, 'hA': [0.0, a, b]}, ('a', 0, 4), ('b', 0, 4))",
     # 64 states, two dense delays: about 5 s to verify 304 roots
     "roots_tds": "r = np.random.default_rng(1); r.normal(size=(48, 48)); r.normal(size=(48, 48)); "
     "n = 64; drtk.roots_tds([r.normal(size=(n, n)) / 8 - 2 * np.eye(n), r.normal(size=(n, n)) / 8],"
@@ -236,3 +241,69 @@ def test_every_long_call_stops_on_ctrl_c_within_a_second(name):
     assert time.perf_counter() - t < 1.0, f"{name}: {time.perf_counter() - t} s"
     assert p.returncode != 0 and "finished" not in out
     assert "KeyboardInterrupt" in err, err
+
+
+def charts_reference():
+    return json.loads((REF / "charts.json").read_text())
+
+
+def test_delay_margin_of_a_scalar_and_a_matrix_family():
+    ref = charts_reference()
+    case = ref["scalar"][0]
+    a, b = case["a"], case["b"]
+    # x' = a x + b x(t - tau): s - a - b e^{-tau s}
+    m = drtk.delay_margin(lambda t: ([[-a, 1.0], [-b, 0.0]], [0.0, t]), up_to=10.0)
+    assert m["status"] == "verified"
+    margin = float(case["margin"])
+    assert abs(m["margin"] - margin) <= 1e-12 * margin
+    expected = [c for c in case["crossings"] if float(c["delay"]) <= 10.0]
+    assert [c["direction"] for c in m["crossings"]] == ["destabilising"] * len(expected)
+    for c, e in zip(m["crossings"], expected):
+        assert abs(c["delay"] - float(e["delay"])) <= 1e-12 * float(e["delay"])
+    # the matrix reference: michiels3.json along its second delay
+    mat = ref["matrix"]
+    spec = json.loads((ROOT / mat["file"]).read_text())
+    m = drtk.delay_margin(lambda t: {"A": spec["A"], "hA": [0.0, t]}, up_to=1.0)
+    assert m["status"] == "verified"
+    first = [float(c["delay"]) for c in mat["crossings"] if float(c["delay"]) <= 1.0]
+    assert len(m["crossings"]) == len(first)
+    for c, e in zip(m["crossings"], first):
+        assert abs(c["delay"] - e) <= 1e-10 * e
+    assert abs(m["margin"] - first[0]) <= 1e-10 * first[0]
+
+
+def test_chart_of_two_delays_matches_the_command_line():
+    case = charts_reference()["two_delay"]
+    p, a1, a2 = case["p"], case["a1"], case["a2"]
+    c = drtk.chart(
+        lambda t1, t2: ([[p, 1.0], [a1, 0.0], [a2, 0.0]], [0.0, t1, t2]), ("t1", 0.0, 6.0), ("t2", 0.0, 6.0)
+    )
+    assert c["status"] == "verified"
+    assert c["cells"].shape == (240, 240)
+    # the lower corner's region is stable; every count is even (pairs)
+    assert c["regions"][c["cells"][0, 0]]["rhp_count"] == 0
+    assert all(r["rhp_count"] % 2 == 0 for r in c["regions"])
+    # reference crossing points lie on the curves
+    pts = np.array([[q["x"], q["y"]] for k in c["curves"] for q in k["points"]])
+    for e in case["points"]:
+        d = np.min(np.hypot(pts[:, 0] - float(e["tau1"]), pts[:, 1] - float(e["tau2"])))
+        assert d < 0.05
+    exe = cli()
+    if exe is not None:
+        with tempfile.TemporaryDirectory() as tmp:
+            f = pathlib.Path(tmp) / "two.json"
+            f.write_text(json.dumps({"delays": [0, "{t1}", "{t2}"], "coefs": [[p, 1], [a1], [a2]]}))
+            out = subprocess.run(
+                [exe, "chart", "--qp", f, "--x", "t1=0:6", "--y", "t2=0:6", "--json"],
+                capture_output=True, text=True, check=True,
+            )
+        v = json.loads(out.stdout)
+        assert [r["rhp_count"] for r in v["regions"]] == [r["rhp_count"] for r in c["regions"]]
+        assert len(v["curves"]) == len(c["curves"])
+
+
+def test_a_failing_system_function_is_a_value_error():
+    with pytest.raises(ValueError) as e:
+        drtk.delay_margin(lambda t: ([[1.0, 1.0], [2.0, 0.0]], [0.0, t - 1.0]), up_to=5.0)
+    assert "\n" not in str(e.value)
+    assert "delay" in str(e.value)
