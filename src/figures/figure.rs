@@ -106,6 +106,8 @@ pub struct HeatPanel {
     pub curves: Vec<Series>,
     /// Text centred at points of the map (data units), as a region's count.
     pub notes: Vec<((f64, f64), String)>,
+    /// Curves in their series' colours (grey for `None`), else all black.
+    pub coloured_curves: bool,
 }
 
 /// One panel.

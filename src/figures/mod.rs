@@ -456,6 +456,7 @@ pub fn admissible(csv: &Path, stem: &str) -> anyhow::Result<Vec<Figure>> {
                     censored_label: "margin below the search floor".into(),
                     curves: vec![Series::line(curve, line, 0)],
                     notes: Vec::new(),
+                    coloured_curves: false,
                 })],
             })
         };
@@ -520,6 +521,7 @@ pub fn admissible(csv: &Path, stem: &str) -> anyhow::Result<Vec<Figure>> {
                 censored_label: "not compensable".into(),
                 curves: Vec::new(),
                 notes: Vec::new(),
+                coloured_curves: false,
             })],
         });
     }
@@ -608,14 +610,38 @@ pub fn stability_chart(dir: &Path) -> anyhow::Result<Figure> {
     let v: serde_json::Value = serde_json::from_str(&text)
         .with_context(|| format!("{}: malformed JSON", path.display()))?;
     let name = |axis: &str| v[axis]["name"].as_str().unwrap_or(axis).to_string();
-    // one series per curve, in file order
+    // each curve in runs of one direction (the sign of Re ds/dx): vermillion where growing x
+    // pushes the root into the right half-plane, black where it pulls it out, grey where x
+    // alone does not move it across; the first run of each colour has the legend's entry
+    let direction = curves.col("direction")?;
+    let colour = |d: f64| match d {
+        d if d > 0.0 => Some(1),
+        d if d < 0.0 => Some(6),
+        _ => None,
+    };
     let mut series: Vec<Series> = Vec::new();
     for i in 0..id.len() {
-        if i == 0 || id[i] != id[i - 1] {
-            series.push(Series::line(String::new(), Vec::new(), 0));
+        let new_run = i == 0 || id[i] != id[i - 1] || direction[i] != direction[i - 1];
+        if new_run {
+            let mut s = Series::line(String::new(), Vec::new(), 0);
+            s.color = colour(direction[i]);
+            // a run continues from the previous point of its curve
+            if i > 0 && id[i] == id[i - 1] {
+                s.points.push((cx[i - 1], cy[i - 1]));
+            }
+            series.push(s);
         }
         if let Some(s) = series.last_mut() {
             s.points.push((cx[i], cy[i]));
+        }
+    }
+    let xn = name("x");
+    for (c, label) in [
+        (Some(1), format!("a root enters Re s > 0 as {xn} grows")),
+        (Some(6), format!("a root leaves Re s > 0 as {xn} grows")),
+    ] {
+        if let Some(s) = series.iter_mut().find(|s| s.color == c) {
+            s.label = label;
         }
     }
     let total: f64 = x.len() as f64;
@@ -635,6 +661,7 @@ pub fn stability_chart(dir: &Path) -> anyhow::Result<Figure> {
             censored_label: String::new(),
             curves: series,
             notes,
+            coloured_curves: true,
         })],
     })
 }

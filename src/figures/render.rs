@@ -620,7 +620,14 @@ where
     // entry
     let (mx0, mx1) = (half(&xs, 0).0, half(&xs, xs.len() - 1).1);
     let (my0, my1) = (half(&ys, 0).0, half(&ys, ys.len() - 1).1);
-    let curve_labels: Vec<&str> = p
+    let ink = |s: &Series| {
+        if p.coloured_curves {
+            s.color.map_or(GUIDE, style::color)
+        } else {
+            BLACK
+        }
+    };
+    let curve_labels: Vec<(&str, RGBColor)> = p
         .curves
         .iter()
         .filter(|s| {
@@ -629,7 +636,7 @@ where
                     .iter()
                     .any(|&(x, y)| x >= mx0 && x <= mx1 && y >= my0 && y <= my1)
         })
-        .map(|s| s.label.as_str())
+        .map(|s| (s.label.as_str(), ink(s)))
         .collect();
     let rows = curve_labels.len() + usize::from(censored);
     let (strip, area) = area.split_vertically(if rows > 0 { 12 + 22 * rows as i32 } else { 0 });
@@ -652,12 +659,12 @@ where
             .map_err(err)?;
         row += 1;
     }
-    for label in &curve_labels {
+    for (label, colour) in &curve_labels {
         let y = entry_y(row);
         strip
             .draw(&PathElement::new(
                 vec![(96, y), (118, y)],
-                BLACK.stroke_width(LINE + 1),
+                colour.stroke_width(LINE + 1),
             ))
             .map_err(err)?;
         strip
@@ -707,7 +714,7 @@ where
         chart
             .draw_series(LineSeries::new(
                 s.points.clone(),
-                BLACK.stroke_width(LINE + 1),
+                ink(s).stroke_width(LINE + 1),
             ))
             .map_err(err)?;
     }
