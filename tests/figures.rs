@@ -480,6 +480,8 @@ fn the_stability_chart_is_drawn_from_chart_out() {
             ("t1", 1),
             ("t2", 1),
             ("verified", 1),
+            ("a root enters Re s &gt; 0 as t1 grows", 1),
+            ("a root leaves Re s &gt; 0 as t1 grows", 1),
             (">\n0\n<", 4),
             (">\n2\n<", 6),
             (">\n4\n<", 4),
