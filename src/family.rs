@@ -304,3 +304,134 @@ pub fn parse_setting(text: &str) -> anyhow::Result<(String, f64)> {
         _ => bail!("--set '{text}': only placeholders are set (delays by index go in the file)"),
     }
 }
+
+/// A structure file (`drtk design --structure`) whose closed loop is charted in the DR law's
+/// parameters -- `g` and `tau` (the position, acceleration and distributed laws; `window` for
+/// the distributed one), `g1`, `g2`, `kd` and `h` (the position-velocity law) -- or in
+/// placeholders of the file (`{m2}`); the law is the file's `[design] law`. A law parameter
+/// not on an axis comes from `--set`, else from the file's `[design]` table (`h`, `kd`,
+/// `window`); `g` and `tau` have no default.
+#[derive(Debug, Clone)]
+pub struct StructureTemplate {
+    origin: String,
+    text: String,
+    json: bool,
+    names: Vec<String>,
+    fixed: Vec<(String, f64)>,
+}
+
+/// The names that set the law rather than a placeholder.
+const LAW_PARAMETERS: [&str; 7] = ["g", "tau", "g1", "g2", "kd", "h", "window"];
+
+impl StructureTemplate {
+    /// Reads `path` with the axes `names` (in order) and fixed values; checks that the file
+    /// parses with every value set at `probe`.
+    pub fn read(
+        path: &Path,
+        names: Vec<String>,
+        fixed: Vec<(String, f64)>,
+    ) -> anyhow::Result<Self> {
+        let json = json_of(path)?;
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        let text = if json {
+            unquote_placeholders(&text)
+        } else {
+            text
+        };
+        let origin = path.display().to_string();
+        for name in &names {
+            if !LAW_PARAMETERS.contains(&name.as_str())
+                && !text.contains(&format!("{{{name}}}"))
+                && !text.contains(&format!("{{-{name}}}"))
+            {
+                bail!(
+                    "{origin}: '{name}' is neither a law parameter ({}) nor a placeholder of the file",
+                    LAW_PARAMETERS.join(", ")
+                );
+            }
+        }
+        Ok(Self {
+            origin,
+            text,
+            json,
+            names,
+            fixed,
+        })
+    }
+
+    /// The closed loop at the axes' values `p`.
+    fn system(&self, p: &[f64]) -> Result<Determinant, String> {
+        let mut values: Vec<(&str, f64)> =
+            self.fixed.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+        values.extend(self.names.iter().map(String::as_str).zip(p.iter().copied()));
+        let text = sweeps::analyses::substitute_values(&self.text, &values).map_err(|e| {
+            format!(
+                "{}: {e}: give every placeholder a value (--x, --y or --set NAME=VALUE)",
+                self.origin
+            )
+        })?;
+        let (st, design) = crate::io::parse_structure(&self.origin, &text, self.json)
+            .map_err(|e| format!("{e:#}"))?;
+        let get = |name: &str| values.iter().rev().find(|(n, _)| *n == name).map(|v| v.1);
+        let need = |name: &str| {
+            get(name).ok_or_else(|| {
+                format!(
+                    "the {:?} law needs '{name}': give it as an axis or with --set {name}=VALUE",
+                    design.law
+                )
+            })
+        };
+        use analysis::absorption::LawKind;
+        let mut branch = analysis::absorption::Branch {
+            g: None,
+            tau: 0.0,
+            k: 0,
+            g1: None,
+            g2: None,
+            kd: None,
+            window: None,
+            acceleration: false,
+            stable: false,
+            spectral_abscissa: None,
+            decay_margin: None,
+            sigma: 0.0,
+            status: String::new(),
+            rightmost: Vec::new(),
+        };
+        match design.law {
+            LawKind::PositionVelocity => {
+                branch.g1 = Some(need("g1")?);
+                branch.g2 = Some(need("g2")?);
+                branch.kd = Some(get("kd").or(design.kd).unwrap_or(0.0));
+                branch.tau = get("h")
+                    .or(design.h)
+                    .ok_or("the position-velocity law needs 'h'")?;
+            }
+            law => {
+                branch.g = Some(need("g")?);
+                branch.tau = need("tau")?;
+                branch.acceleration = law == LawKind::Acceleration;
+                if law == LawKind::Distributed {
+                    branch.window = Some(
+                        get("window")
+                            .or(design.window)
+                            .ok_or("the distributed law needs 'window'")?,
+                    );
+                }
+            }
+        }
+        let tds = st.tds(branch.terms(&st)).map_err(|e| e.to_string())?;
+        Ok(Determinant::new(&tds))
+    }
+}
+
+/// A structure template as a family of closed loops.
+pub struct StructureFamily<'a>(pub &'a StructureTemplate);
+
+impl Family for StructureFamily<'_> {
+    type System = Determinant;
+    fn at(&self, p: &[f64]) -> Result<Determinant, String> {
+        self.0.system(p)
+    }
+}

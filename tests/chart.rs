@@ -260,3 +260,92 @@ fn bad_chart_and_margin_input_is_one_line_exit_2() {
         "nominal",
     );
 }
+
+#[test]
+fn a_structures_margin_and_chart_agree_with_its_designed_branches() {
+    // every branch `drtk design --structure` certifies (stable or not) is a point of the
+    // margin's line in tau at its gain: an interval with no root in Re s > 0 exactly where the
+    // design's spectrum says stable
+    let file = "data/structures/three_carts.toml";
+    let design = ok_json(&drtk(&["design", "--structure", file, "--json"]));
+    let branches = design["branches"].as_array().unwrap();
+    for sign in [1.0, -1.0] {
+        let g = sign * design["g"].as_f64().unwrap().abs();
+        let set = format!("g={g}");
+        let m = ok_json(&drtk(&[
+            "margin", file, "--delay", "tau", "--set", &set, "--up-to", "0.6", "--json",
+        ]));
+        assert_eq!(m["status"], "verified", "{m}");
+        let intervals = m["intervals"].as_array().unwrap();
+        let mut checked = 0;
+        for b in branches
+            .iter()
+            .filter(|b| b["g"].as_f64().unwrap() * sign > 0.0 && b["tau"].as_f64().unwrap() < 0.6)
+        {
+            let tau = b["tau"].as_f64().unwrap();
+            let i = intervals
+                .iter()
+                .find(|i| i["lo"].as_f64().unwrap() < tau && tau < i["hi"].as_f64().unwrap())
+                .unwrap();
+            let stable = i["rhp_count"].as_u64() == Some(0);
+            assert_eq!(stable, b["stable"].as_bool().unwrap(), "branch {b} in {i}");
+            checked += 1;
+        }
+        assert!(checked >= 2);
+    }
+    // the designed branch is stable, and the margin above it is the first crossing
+    let tau = design["tau"].as_f64().unwrap();
+    let g = design["g"].as_f64().unwrap();
+    let (delay, set) = (format!("tau={tau}"), format!("g={g}"));
+    let m = ok_json(&drtk(&[
+        "margin", file, "--delay", &delay, "--set", &set, "--up-to", "0.6", "--json",
+    ]));
+    assert_eq!(m["nominal_count"].as_u64(), Some(0));
+    let first_above = m["crossings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["delay"].as_f64().unwrap())
+        .find(|&d| d > tau)
+        .unwrap();
+    assert_eq!(m["margin"].as_f64(), Some(first_above));
+    // the chart in (tau, g) holds the design in a region with no unstable root
+    let c = ok_json(&drtk(&[
+        "chart",
+        "--structure",
+        file,
+        "--x",
+        "tau=0:0.3",
+        "--y",
+        "g=-150:150",
+        "--raster",
+        "120",
+        "--json",
+    ]));
+    assert_eq!(c["status"], "verified");
+    assert!(c["disagreements"].as_array().unwrap().is_empty());
+    refused(
+        &[
+            "chart",
+            "--structure",
+            file,
+            "--x",
+            "tau[1]=0:1",
+            "--y",
+            "g=0:1",
+        ],
+        "tau[1]",
+    );
+    refused(
+        &[
+            "chart",
+            "--structure",
+            file,
+            "--x",
+            "tau=0:0.3",
+            "--y",
+            "q=0:1",
+        ],
+        "'q'",
+    );
+}

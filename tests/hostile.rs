@@ -39,7 +39,39 @@ struct Template {
     sane: &'static [&'static str],
 }
 
-const TEMPLATES: [Template; 24] = [
+const TEMPLATES: [Template; 26] = [
+    Template {
+        args: &[
+            "margin",
+            "OUT/q.json",
+            "--delay",
+            "tau[1]={}",
+            "--from",
+            "{}",
+            "--up-to",
+            "{}",
+            "--json",
+        ],
+        sane: &["1", "0", "5"],
+    },
+    Template {
+        args: &[
+            "chart",
+            "--qp",
+            "OUT/q2.json",
+            "--x",
+            "t1={}:{}",
+            "--y",
+            "t2={}:{}",
+            "--raster",
+            "{}",
+            // the JSON goes to OUT/chart/chart.json (on standard output it would fill the
+            // pipe this test reads only at the end)
+            "--out",
+            "OUT/chart",
+        ],
+        sane: &["0", "3", "0", "3", "60"],
+    },
     Template {
         args: &[
             "design", "--m", "{}", "--c", "{}", "--k", "{}", "--h", "{}", "--wd", "{}", "--kd",
@@ -442,6 +474,12 @@ fn run_case(
     std::fs::write(
         out.join("q.json"),
         r#"{"delays": [0, 1], "coefs": [[0, 1], [1]]}"#,
+    )
+    .unwrap();
+    // s + 0.5 + e^{-t1 s} + 0.8 e^{-t2 s}, for the chart's template
+    std::fs::write(
+        out.join("q2.json"),
+        r#"{"delays": [0, {t1}, {t2}], "coefs": [[0.5, 1], [1], [0.8]]}"#,
     )
     .unwrap();
     let mut slot = 0;

@@ -1,7 +1,9 @@
 //! `drtk chart`: the stability chart of a quasipolynomial or matrix-system file in two named
 //! parameters (`docs/theory.md` section 15): crossing curves, regions with certified counts.
 
-use crate::family::{Binding, QpFamily, TdsFamily, Template, parse_setting};
+use crate::family::{
+    Binding, QpFamily, StructureFamily, StructureTemplate, TdsFamily, Template, parse_setting,
+};
 use crate::report::{Table, sig};
 use analysis::chart::{Axis, Chart, ChartSettings, ChartStatus, Family, chart};
 use analysis::check::Short;
@@ -17,13 +19,18 @@ pub struct ChartCommand {
     #[arg(
         long,
         value_name = "FILE",
-        conflicts_with = "tds",
-        required_unless_present = "tds"
+        conflicts_with_all = ["tds", "structure"],
+        required_unless_present_any = ["tds", "structure"]
     )]
     qp: Option<PathBuf>,
     /// Matrix time-delay system file, as for `drtk roots --tds`, with placeholders.
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, value_name = "FILE", conflicts_with = "structure")]
     tds: Option<PathBuf>,
+    /// Structure file, as for `drtk design --structure`: the closed loop with the file's law,
+    /// charted in the law's parameters (`g`, `tau`; `g1`, `g2`, `kd`, `h`; `window`) or the
+    /// file's placeholders.
+    #[arg(long, value_name = "FILE")]
+    structure: Option<PathBuf>,
     /// Read the quasipolynomial's rows in QPmR's layout (descending powers).
     #[arg(long, requires = "qp")]
     qpmr_layout: bool,
@@ -93,10 +100,31 @@ pub fn run(cmd: &ChartCommand) -> anyhow::Result<bool> {
         .iter()
         .map(|s| parse_setting(s))
         .collect::<anyhow::Result<Vec<_>>>()?;
+    let settings = ChartSettings {
+        w_max: cmd.w_max,
+        lines: cmd.lines,
+        raster: cmd.raster,
+        ..ChartSettings::default()
+    };
+    if let Some(path) = &cmd.structure {
+        let names = [(&bx, &x), (&by, &y)]
+            .into_iter()
+            .map(|(b, a)| match b {
+                Binding::Placeholder(n) => Ok(n.clone()),
+                _ => bail!(
+                    "{}: a structure's chart is in the law's parameters or the file's placeholders, not a delay by index",
+                    a.name
+                ),
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        let template = StructureTemplate::read(path, names, fixed)?;
+        let result = solve(&StructureFamily(&template), &x, &y, &settings)?;
+        return finish(cmd, &result);
+    }
     let (path, qp) = match (&cmd.qp, &cmd.tds) {
         (Some(p), _) => (p, true),
         (None, Some(p)) => (p, false),
-        (None, None) => bail!("give --qp FILE or --tds FILE"),
+        (None, None) => bail!("give --qp FILE, --tds FILE or --structure FILE"),
     };
     let layout = if cmd.qpmr_layout {
         Layout::Qpmr
@@ -104,24 +132,23 @@ pub fn run(cmd: &ChartCommand) -> anyhow::Result<bool> {
         Layout::Ascending
     };
     let template = Template::read(path, qp, layout, vec![bx, by], fixed)?;
-    let settings = ChartSettings {
-        w_max: cmd.w_max,
-        lines: cmd.lines,
-        raster: cmd.raster,
-        ..ChartSettings::default()
-    };
     let result = if template.is_qp() {
         solve(&QpFamily(&template), &x, &y, &settings)?
     } else {
         solve(&TdsFamily(&template), &x, &y, &settings)?
     };
+    finish(cmd, &result)
+}
+
+/// Writes and prints the chart; whether it is verified.
+fn finish(cmd: &ChartCommand, result: &Chart) -> anyhow::Result<bool> {
     if let Some(dir) = &cmd.out {
-        write(dir, &result)?;
+        write(dir, result)?;
     }
     if cmd.json {
-        println!("{}", serde_json::to_string(&result)?);
+        println!("{}", serde_json::to_string(result)?);
     } else {
-        print!("{}", render(&result));
+        print!("{}", render(result));
     }
     Ok(result.status == ChartStatus::Verified)
 }

@@ -2,7 +2,9 @@
 //! together), the stability intervals with certified counts and the delay margin
 //! (`docs/theory.md` section 15.3).
 
-use crate::family::{Binding, QpFamily, TdsFamily, Template, parse_setting};
+use crate::family::{
+    Binding, QpFamily, StructureFamily, StructureTemplate, TdsFamily, Template, parse_setting,
+};
 use crate::report::{Table, sig};
 use analysis::chart::{DelayMargin, Direction, Family, MarginSettings, MarginStatus, delay_margin};
 use analysis::check::Short;
@@ -14,8 +16,9 @@ use std::path::PathBuf;
 /// `drtk margin` flags.
 #[derive(Debug, Clone, Args)]
 pub struct MarginCommand {
-    /// A quasipolynomial file (`roots --qp`) or a matrix-system file (`roots --tds`), told
-    /// apart by their fields.
+    /// A quasipolynomial file (`roots --qp`), a matrix-system file (`roots --tds`) or a
+    /// structure file (`design --structure`, along a law parameter such as `tau`), told apart
+    /// by their fields.
     file: PathBuf,
     /// The delay varied: a placeholder of the file (`tau` for `{tau}`) or a delay by index
     /// (`tau[1]`), optionally with its nominal value (`tau[1]=0.5`; default: the file's value
@@ -57,11 +60,49 @@ pub struct MarginCommand {
     json: bool,
 }
 
-/// Whether the file is a quasipolynomial (it has `coefs`) rather than a system.
-fn is_quasipolynomial(path: &std::path::Path) -> anyhow::Result<bool> {
+/// What the file is, by its fields.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum FileKind {
+    /// A quasipolynomial (it has `coefs`).
+    Quasipolynomial,
+    /// A structure file (a `structure` table).
+    Structure,
+    /// A matrix system.
+    System,
+}
+
+fn file_kind(path: &std::path::Path) -> anyhow::Result<FileKind> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    Ok(text.contains("coefs"))
+    Ok(if text.contains("coefs") {
+        FileKind::Quasipolynomial
+    } else if text.contains("[structure]") || text.contains("\"structure\"") {
+        FileKind::Structure
+    } else {
+        FileKind::System
+    })
+}
+
+/// The settings for the nominal value `nominal`, checked against the range.
+fn settings_for(cmd: &MarginCommand, nominal: f64) -> anyhow::Result<MarginSettings> {
+    let up_to = cmd
+        .up_to
+        .unwrap_or((10.0 * nominal).max(if nominal > 0.0 { 0.0 } else { 10.0 }));
+    if !(cmd.from..=up_to).contains(&nominal) {
+        bail!(
+            "the nominal value {} is outside the range [{}, {}] searched: move --from or --up-to",
+            Short(nominal),
+            Short(cmd.from),
+            Short(up_to)
+        );
+    }
+    Ok(MarginSettings {
+        lo: cmd.from,
+        up_to,
+        nominal,
+        w_max: cmd.w_max,
+        ..MarginSettings::default()
+    })
 }
 
 /// Runs `drtk margin`; returns whether the result is verified.
@@ -91,43 +132,38 @@ pub fn run(cmd: &MarginCommand) -> anyhow::Result<bool> {
         }
         (None, false) => bail!("give --delay NAME or --scale-all"),
     };
-    let qp = is_quasipolynomial(&cmd.file)?;
-    let layout = if cmd.qpmr_layout {
-        Layout::Qpmr
+    let kind = file_kind(&cmd.file)?;
+    let result = if kind == FileKind::Structure {
+        let Binding::Placeholder(name) = &binding else {
+            bail!(
+                "--delay: a structure's margin is along a law parameter (tau, h, window, g, ...) or a placeholder of the file"
+            );
+        };
+        let template = StructureTemplate::read(&cmd.file, vec![name.clone()], fixed)?;
+        let settings = settings_for(cmd, nominal.unwrap_or(cmd.from))?;
+        solve(&StructureFamily(&template), &settings)?
     } else {
-        Layout::Ascending
-    };
-    let template = Template::read(&cmd.file, qp, layout, vec![binding.clone()], fixed)?;
-    // the nominal of a delay by index: the file's value
-    let nominal = match (nominal, &binding) {
-        (Some(v), _) => v,
-        (None, Binding::Delay(k)) => template
-            .delay(*k)
-            .map_err(|e| anyhow::anyhow!("--delay: {e}"))?,
-        _ => cmd.from,
-    };
-    let up_to = cmd
-        .up_to
-        .unwrap_or((10.0 * nominal).max(if nominal > 0.0 { 0.0 } else { 10.0 }));
-    let settings = MarginSettings {
-        lo: cmd.from,
-        up_to,
-        nominal: nominal.clamp(cmd.from, up_to.max(cmd.from)),
-        w_max: cmd.w_max,
-        ..MarginSettings::default()
-    };
-    if !(cmd.from..=up_to).contains(&nominal) {
-        bail!(
-            "the nominal value {} is outside the range [{}, {}] searched: move --from or --up-to",
-            Short(nominal),
-            Short(cmd.from),
-            Short(up_to)
-        );
-    }
-    let result = if template.is_qp() {
-        solve(&QpFamily(&template), &settings)?
-    } else {
-        solve(&TdsFamily(&template), &settings)?
+        let layout = if cmd.qpmr_layout {
+            Layout::Qpmr
+        } else {
+            Layout::Ascending
+        };
+        let qp = kind == FileKind::Quasipolynomial;
+        let template = Template::read(&cmd.file, qp, layout, vec![binding.clone()], fixed)?;
+        // the nominal of a delay by index: the file's value
+        let nominal = match (nominal, &binding) {
+            (Some(v), _) => v,
+            (None, Binding::Delay(k)) => template
+                .delay(*k)
+                .map_err(|e| anyhow::anyhow!("--delay: {e}"))?,
+            _ => cmd.from,
+        };
+        let settings = settings_for(cmd, nominal)?;
+        if template.is_qp() {
+            solve(&QpFamily(&template), &settings)?
+        } else {
+            solve(&TdsFamily(&template), &settings)?
+        }
     };
     if cmd.json {
         println!("{}", serde_json::to_string(&result)?);
