@@ -456,6 +456,7 @@ values = [20.0, 28.0]
 [settings]
 structure = "TEMPLATE"
 branches = 2
+margin_up_to = 0.6
 [output]
 dir = "unused"
 chunk_size = 1
@@ -495,6 +496,31 @@ chunk_size = 1
     // at wd = 20 none of the four smallest delays gives a stable loop
     assert_eq!(rows[0][col("status")], "no_stable_branch");
     assert_eq!(rows[0][col("stable")], "0");
+    assert_eq!(rows[0][col("tau_up")], "");
+    // the chosen design's delay margins: as drtk margin finds them on the shipped file
+    assert_eq!(at28[col("margin_status")], "verified");
+    let m = common::ok_json(&common::drtk(&[
+        "margin",
+        "data/structures/three_carts.toml",
+        "--delay",
+        &format!("tau={tau}"),
+        "--set",
+        &format!("g={g}"),
+        "--up-to",
+        "0.6",
+        "--json",
+    ]));
+    let up: f64 = at28[col("tau_up")].parse().unwrap();
+    let margin = m["margin"].as_f64().unwrap();
+    assert!(
+        (tau + up - margin).abs() <= 1e-12 * margin,
+        "{up} vs {margin}"
+    );
+    let w: f64 = at28[col("margin_frequency")].parse().unwrap();
+    assert!((w - m["margin_frequency"].as_f64().unwrap()).abs() <= 1e-9 * w);
+    // stable from tau = 0 (no crossing below the design): tau_down empty
+    assert_eq!(m["intervals"][0]["rhp_count"].as_u64(), Some(0));
+    assert_eq!(at28[col("tau_down")], "");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

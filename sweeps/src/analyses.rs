@@ -118,6 +118,9 @@ struct AbsorptionSettings {
     structure: String,
     #[serde(default)]
     branches: Option<usize>,
+    /// With it, the chosen design's delay margins (`drtk margin` along `tau` up to this).
+    #[serde(default)]
+    margin_up_to: Option<f64>,
     #[serde(default = "sequential")]
     roots: RootSettings,
 }
@@ -294,6 +297,9 @@ pub enum Analysis {
         text: String,
         /// Delay branches per sign (position law).
         branches: Option<usize>,
+        /// The delay margins of the chosen design along its delay up to this value, when
+        /// given (`docs/theory.md` section 15.3).
+        margin_up_to: Option<f64>,
         /// Root-finder settings.
         roots: RootSettings,
     },
@@ -552,6 +558,13 @@ impl Analysis {
             }
             AnalysisKind::Absorption => {
                 let s: AbsorptionSettings = settings(t)?;
+                if let Some(u) = s.margin_up_to
+                    && !(u.is_finite() && u > 0.0 && u <= 1e6)
+                {
+                    return Err(AnalysisError::Settings(format!(
+                        "margin_up_to = {u}: must be in (0, 1e6] s"
+                    )));
+                }
                 let text = std::fs::read_to_string(&s.structure).map_err(|e| {
                     AnalysisError::Settings(format!("structure = {}: {e}", s.structure))
                 })?;
@@ -559,6 +572,7 @@ impl Analysis {
                     path: s.structure,
                     text,
                     branches: s.branches,
+                    margin_up_to: s.margin_up_to,
                     roots: s.roots,
                 }
             }
@@ -663,7 +677,7 @@ impl Analysis {
                 "rhp_count",
                 "roots_found",
             ],
-            Analysis::Absorption { .. } => vec![
+            Analysis::Absorption { margin_up_to, .. } => vec![
                 "w",
                 "g",
                 "tau",
@@ -675,7 +689,14 @@ impl Analysis {
                 "spectral_abscissa",
                 "decay_margin",
                 "target_ratio",
-            ],
+            ]
+            .into_iter()
+            .chain(
+                margin_up_to
+                    .iter()
+                    .flat_map(|_| ["tau_down", "tau_up", "margin_frequency", "margin_status"]),
+            )
+            .collect(),
             Analysis::Simulation { .. } => vec![
                 "g1",
                 "g2",
@@ -838,8 +859,9 @@ impl Analysis {
                 path,
                 text,
                 branches,
+                margin_up_to,
                 roots,
-            } => absorption_point(p, path, text, *branches, roots),
+            } => absorption_point(p, path, text, *branches, *margin_up_to, roots),
             Analysis::Sensitivity => {
                 let d = designed()?;
                 let s = analysis::sensitivity::root_sensitivities(&d);
@@ -912,6 +934,7 @@ fn absorption_point(
     path: &str,
     text: &str,
     branches: Option<usize>,
+    margin_up_to: Option<f64>,
     roots: &RootSettings,
 ) -> Result<Outcome, String> {
     use analysis::absorption::{StructureFile, design_structure};
@@ -938,20 +961,77 @@ fn absorption_point(
         .map_err(|e| e.to_string())?;
     let b = d.design();
     let ratio = d.residual_amplitudes[d.target] / d.passive_amplitudes[d.target];
+    let mut values = vec![
+        cell(w),
+        opt(b.g),
+        cell(b.tau),
+        opt(b.g1),
+        opt(b.g2),
+        opt(b.kd),
+        count(d.chosen),
+        count(usize::from(b.stable)),
+        opt(d.spectral_abscissa),
+        opt(d.decay_margin),
+        cell(ratio),
+    ];
+    if let Some(up_to) = margin_up_to {
+        values.extend(delay_margins(&st, b, up_to, roots)?);
+    }
     Ok(Outcome {
-        values: vec![
-            cell(w),
-            opt(b.g),
-            cell(b.tau),
-            opt(b.g1),
-            opt(b.g2),
-            opt(b.kd),
-            count(d.chosen),
-            count(usize::from(b.stable)),
-            opt(d.spectral_abscissa),
-            opt(d.decay_margin),
-            cell(ratio),
-        ],
+        values,
         status: d.status.name().into(),
     })
+}
+
+/// How far the chosen branch's delay can move down and up with every root kept in the open
+/// left half-plane (empty: stable to 0, or to `up_to`), the frequency of the pair lost above,
+/// and the margin's status (`drtk margin` along `tau` from 0 to `up_to`).
+fn delay_margins(
+    st: &analysis::absorption::MdofStructure,
+    b: &analysis::absorption::Branch,
+    up_to: f64,
+    roots: &RootSettings,
+) -> Result<Vec<Cell>, String> {
+    use analysis::chart::{MarginSettings, delay_margin};
+    let family = |p: &[f64]| -> Result<Determinant, String> {
+        let mut branch = b.clone();
+        branch.tau = p[0];
+        let tds = st.tds(branch.terms(st)).map_err(|e| e.to_string())?;
+        Ok(Determinant::new(&tds))
+    };
+    let settings = MarginSettings {
+        lo: 0.0,
+        up_to,
+        nominal: b.tau,
+        roots: roots.clone(),
+        ..MarginSettings::default()
+    };
+    let m = delay_margin(&family, &settings).map_err(|e| e.to_string())?;
+    let at = m
+        .intervals
+        .iter()
+        .position(|i| b.tau < i.hi || i.hi >= up_to)
+        .unwrap_or(m.intervals.len() - 1);
+    let stable = m.nominal_count == 0;
+    // the stable stretch below the nominal: back over intervals with no unstable root
+    let mut first = at;
+    while first > 0 && m.intervals[first - 1].rhp_count == 0 {
+        first -= 1;
+    }
+    let down = (stable && m.intervals[first].lo > 0.0).then(|| b.tau - m.intervals[first].lo);
+    let up = if stable {
+        m.margin.map(|x| x - b.tau)
+    } else {
+        None
+    };
+    let status = serde_json::to_value(m.status)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default();
+    Ok(vec![
+        opt(down),
+        opt(up),
+        opt(if stable { m.margin_frequency } else { None }),
+        Cell::Text(status),
+    ])
 }

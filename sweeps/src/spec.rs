@@ -80,7 +80,8 @@ pub enum AnalysisKind {
     /// A DR designed on a structure file (`docs/theory.md` section 13) whose placeholders
     /// `{m} {c} {k} {h} {wd} {kd}` take the point's values, absorbing at `w = wd` (else the
     /// file's `[design] w`): the chosen branch's gains and delay, its certified stability and
-    /// the target's residual.
+    /// the target's residual; with `margin_up_to` in `[settings]` also how far its delay can
+    /// move down and up with the loop kept stable (`docs/theory.md` section 15.3).
     Absorption,
 }
 
