@@ -20,9 +20,11 @@ fn system(spec: &SystemSpec, tau: &[f64]) -> Result<Determinant, String> {
 }
 
 fn bench(c: &mut Criterion) {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../data/systems/two_delay3.json");
-    let spec: SystemSpec =
-        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../data/systems/two_delay3.json"
+    );
+    let spec: SystemSpec = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     let family = |p: &[f64]| system(&spec, p);
     let axis = |name: &str| Axis {
         name: name.into(),

@@ -229,7 +229,7 @@ fn dr_crossings_in_h_g1_and_h_kd_match_the_references() {
             .as_array()
             .unwrap()
             .iter()
-            .filter(|e| num(&e["kd"]) == kd)
+            .filter(|e| (num(&e["kd"]) - kd).abs() <= 1e-12 * kd.abs().max(1.0))
             .map(|e| {
                 let mut e = e.clone();
                 e["delay"] = e["h"].clone();

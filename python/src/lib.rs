@@ -421,7 +421,7 @@ impl Family for PyQuasipolynomials {
             let out = self.0.call1(py, (p.to_vec(),)).map_err(|e| e.to_string())?;
             let (coefs, delays) = out
                 .extract::<(Vec<Vec<f64>>, Vec<f64>)>(py)
-                .map_err(|e| PyErr::from(e).to_string())?;
+                .map_err(|e| e.to_string())?;
             QuasipolySpec { delays, coefs }
                 .to_quasipolynomial(Layout::Ascending)
                 .map_err(|e| e.to_string())
@@ -447,7 +447,7 @@ impl Family for PyMatrixSystems {
             let out = self.0.call1(py, (p.to_vec(),)).map_err(|e| e.to_string())?;
             let (a, ha, h, hh) = out
                 .extract::<MatrixLists>(py)
-                .map_err(|e| PyErr::from(e).to_string())?;
+                .map_err(|e| e.to_string())?;
             let spec = SystemSpec {
                 a: Some(a),
                 ha: Some(ha),

@@ -596,7 +596,12 @@ pub fn stability_chart(dir: &Path) -> anyhow::Result<Figure> {
     let cells = Table::read(&dir.join("chart_cells.csv"))?;
     let (x, y, count) = (cells.col("x")?, cells.col("y")?, cells.col("rhp_count")?);
     let curves = Table::read(&dir.join("curves.csv"))?;
-    let (id, cx, cy) = (curves.col("curve")?, curves.col("x")?, curves.col("y")?);
+    let (cx, cy) = (curves.col("x")?, curves.col("y")?);
+    // whole numbers: the curve's index and the direction's sign
+    let whole = |name: &str| -> anyhow::Result<Vec<i64>> {
+        Ok(curves.col(name)?.iter().map(|&v| v as i64).collect())
+    };
+    let id = whole("curve")?;
     let regions = Table::read(&dir.join("regions.csv"))?;
     let (rx, ry, rn, size) = (
         regions.col("x")?,
@@ -613,10 +618,10 @@ pub fn stability_chart(dir: &Path) -> anyhow::Result<Figure> {
     // each curve in runs of one direction (the sign of Re ds/dx): vermillion where growing x
     // pushes the root into the right half-plane, black where it pulls it out, grey where x
     // alone does not move it across; the first run of each colour has the legend's entry
-    let direction = curves.col("direction")?;
-    let colour = |d: f64| match d {
-        d if d > 0.0 => Some(1),
-        d if d < 0.0 => Some(6),
+    let direction = whole("direction")?;
+    let colour = |d: i64| match d.signum() {
+        1 => Some(1),
+        -1 => Some(6),
         _ => None,
     };
     let mut series: Vec<Series> = Vec::new();

@@ -292,10 +292,15 @@ pub fn delay_margin<F: Family>(
             .then(|| intervals[at..].iter().position(|i| i.rhp_count > 0))
             .flatten()
             .map(|k| intervals[at + k].lo);
+        // the crossings at the margin (the interval's end is one of them; crossings closer
+        // than 1e-12 of the range share an end)
+        let width = settings.up_to - settings.lo;
         let margin_frequency = lost.and_then(|m| {
             crossings
                 .iter()
-                .filter(|c| c.delay == m && c.direction == Direction::Destabilising)
+                .filter(|c| {
+                    (c.delay - m).abs() <= 1e-12 * width && c.direction == Direction::Destabilising
+                })
                 .map(|c| c.w)
                 .next()
         });

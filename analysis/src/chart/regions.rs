@@ -396,7 +396,7 @@ pub(crate) fn regions<F: Family>(
             }
         })
         .collect();
-    let cells = (0..n * n).map(|c| region_of(c)).collect();
+    let cells = (0..n * n).map(region_of).collect();
     Ok(Regions {
         regions: counted,
         cells,
