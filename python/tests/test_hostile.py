@@ -184,3 +184,46 @@ def test_monte_carlo(errors, n, seed):
     r = call(lambda: drtk.monte_carlo(DESIGN, errors, n=n, seed=seed))
     if r is not None:
         finite({k: v for k, v in r.items() if k != "sample"})
+
+
+@SETTINGS
+@given(
+    a=value(1.0, -0.5),
+    b=value(2.0, 0.8),
+    start=value(0.0, 0.5),
+    up_to=value(5.0, 2.0),
+    nominal=st.one_of(st.none(), value(1.0)),
+)
+def test_delay_margin(a, b, start, up_to, nominal):
+    # s + a + b e^{-t s}
+    m = call(
+        lambda: drtk.delay_margin(
+            lambda t: ([[a, 1.0], [b, 0.0]], [0.0, t]), up_to, nominal=nominal, start=start
+        )
+    )
+    if m is not None:
+        finite(m)
+
+
+@SETTINGS
+@given(
+    x0=value(0.0, 1.0),
+    x1=value(3.0, 2.0),
+    y1=value(3.0),
+    raster=st.sampled_from([16, 40, 15, 10**6, 2**64 - 1]),
+    lines=st.sampled_from([0, 2, 201]),
+)
+def test_chart(x0, x1, y1, raster, lines):
+    # s + 0.5 + e^{-t1 s} + 0.8 e^{-t2 s}
+    try:
+        c = call(
+            lambda: drtk.chart(
+                lambda t1, t2: ([[0.5, 1.0], [1.0, 0.0], [0.8, 0.0]], [0.0, t1, t2]),
+                ("t1", x0, x1), ("t2", 0.0, y1), lines=lines, raster=raster,
+            )
+        )
+    except OverflowError:
+        # an integer beyond usize is refused by the binding's conversion
+        return
+    if c is not None:
+        finite({k: v for k, v in c.items() if k != "cells"})

@@ -591,7 +591,7 @@ pub fn frf(csv: &Path) -> anyhow::Result<Figure> {
 /// designed pair highlighted) and the decay margin.
 /// The stability chart of `drtk chart --out DIR`: the raster shaded by the certified number
 /// of right-half-plane roots, the crossing curves over it and each region's count written in
-/// it (regions of at least 1 % of the raster).
+/// it (regions of at least 0.1 % of the raster: smaller ones have no room for a label).
 pub fn stability_chart(dir: &Path) -> anyhow::Result<Figure> {
     let cells = Table::read(&dir.join("chart_cells.csv"))?;
     let (x, y, count) = (cells.col("x")?, cells.col("y")?, cells.col("rhp_count")?);
@@ -651,7 +651,7 @@ pub fn stability_chart(dir: &Path) -> anyhow::Result<Figure> {
     }
     let total: f64 = x.len() as f64;
     let notes = (0..rx.len())
-        .filter(|&k| size[k] >= 0.01 * total)
+        .filter(|&k| size[k] >= 0.001 * total)
         .map(|k| ((rx[k], ry[k]), format!("{}", rn[k])))
         .collect();
     let status = v["status"].as_str().unwrap_or("");

@@ -97,47 +97,79 @@ pub(crate) fn crossing_value<S: Characteristic>(system: &S, w: f64, w0: f64) -> 
 }
 
 /// Grid sizes `(nw, nt)` from the phase of `f` along probe lines: a twelfth of a turn per
-/// step, at least 24 and at most `4096` nodes per axis.
+/// step, at least 24 nodes per axis (their product is checked by the callers); a probe with
+/// more than 4 + 1/64 of its steps over a quarter turn is refined, and one of 32,768 points that still
+/// has them is [`ChartError::Unresolved`], never an aliased count.
 pub(crate) fn resolution<F: Family>(
     family: &F,
     line: &Line,
     w_max: f64,
 ) -> Result<(usize, usize), ChartError> {
-    const PROBE: usize = 513;
-    let turns = |values: &[Complex64]| -> f64 {
-        values
+    // probes of 512 steps, refined while more than a few steps (4 and 1/64 of them) turn the
+    // phase by over a quarter turn (an aliased probe has them everywhere; a zero near the
+    // probe line, as at a crossing, gives one or two at any resolution); 2^15 steps at most
+    const PROBES: [usize; 4] = [513, 2049, 8193, 32769];
+    const JUMPS: usize = 4;
+    let turns = |values: &[Complex64]| -> Option<f64> {
+        let steps: Vec<f64> = values
             .windows(2)
             .filter(|p| p[0].norm() > 0.0 && p[1].norm() > 0.0)
             .map(|p| (p[1] / p[0]).arg().abs())
-            .sum::<f64>()
-            / std::f64::consts::TAU
+            .collect();
+        let jumps = steps
+            .iter()
+            .filter(|&&a| a > std::f64::consts::FRAC_PI_2)
+            .count();
+        (jumps <= JUMPS + steps.len() / 64)
+            .then(|| steps.iter().sum::<f64>() / std::f64::consts::TAU)
     };
-    let size = |turns: f64| (12.0 * turns).ceil().clamp(0.0, 4072.0) as usize + 24;
+    let unresolved = |along| ChartError::Unresolved { along };
+    // a twelfth of a turn per grid step
+    let size = |turns: f64| (12.0 * turns).ceil() as usize + 24;
     // along w at three points of the line
     let mut nw = 24;
     for t in [line.lo, 0.5 * (line.lo + line.hi), line.hi] {
         let system = instance(family, &line.at(t))?;
-        let values: Vec<Complex64> = (1..=PROBE)
-            .map(|i| {
-                unit(
-                    &system,
-                    Complex64::new(0.0, w_max * i as f64 / PROBE as f64),
-                )
-            })
-            .collect();
-        nw = nw.max(size(turns(&values)));
+        let mut found = None;
+        for probe in PROBES {
+            let values: Vec<Complex64> = (1..=probe)
+                .map(|i| {
+                    unit(
+                        &system,
+                        Complex64::new(0.0, w_max * i as f64 / probe as f64),
+                    )
+                })
+                .collect();
+            if let Some(t) = turns(&values) {
+                found = Some(t);
+                break;
+            }
+        }
+        nw = nw.max(size(found.ok_or_else(|| unresolved("w"))?));
     }
     // along t at three frequencies
-    let systems: Vec<F::System> = (0..PROBE)
-        .map(|j| instance(family, &line.at(line.node(j, PROBE))))
-        .collect::<Result<_, _>>()?;
     let mut nt = 24;
-    for w in [0.25 * w_max, 0.5 * w_max, w_max] {
-        let values: Vec<Complex64> = systems
-            .iter()
-            .map(|s| unit(s, Complex64::new(0.0, w)))
-            .collect();
-        nt = nt.max(size(turns(&values)));
+    let mut resolved = false;
+    for probe in PROBES {
+        let systems: Vec<F::System> = (0..probe)
+            .map(|j| instance(family, &line.at(line.node(j, probe))))
+            .collect::<Result<_, _>>()?;
+        let mut counted = Vec::new();
+        for w in [0.25 * w_max, 0.5 * w_max, w_max] {
+            let values: Vec<Complex64> = systems
+                .iter()
+                .map(|s| unit(s, Complex64::new(0.0, w)))
+                .collect();
+            counted.push(turns(&values));
+        }
+        if counted.iter().all(Option::is_some) {
+            nt = counted.into_iter().flatten().map(size).fold(nt, usize::max);
+            resolved = true;
+            break;
+        }
+    }
+    if !resolved {
+        return Err(unresolved("the parameter"));
     }
     Ok((nw, nt))
 }

@@ -97,6 +97,15 @@ pub enum ChartError {
         /// The parameter values.
         at: Vec<f64>,
     },
+    /// The characteristic function's phase turns faster than the finest probe resolves (more
+    /// than 4 + 1/64 of 32,768 steps over a quarter turn): the grid would alias.
+    #[error(
+        "the phase of f(i w) turns faster along {along} than 32768 probe points resolve: a smaller range or w_max"
+    )]
+    Unresolved {
+        /// `w` or the line's parameter.
+        along: &'static str,
+    },
     /// The work asked for exceeds a limit.
     #[error("{what}: {value} is more than the limit {limit}", value = Short(*value), limit = Short(*limit))]
     TooLarge {
