@@ -383,22 +383,7 @@ impl StructureTemplate {
             })
         };
         use analysis::absorption::LawKind;
-        let mut branch = analysis::absorption::Branch {
-            g: None,
-            tau: 0.0,
-            k: 0,
-            g1: None,
-            g2: None,
-            kd: None,
-            window: None,
-            acceleration: false,
-            stable: false,
-            spectral_abscissa: None,
-            decay_margin: None,
-            sigma: 0.0,
-            status: String::new(),
-            rightmost: Vec::new(),
-        };
+        let mut branch = analysis::absorption::Branch::blank(0.0, 0);
         match design.law {
             LawKind::PositionVelocity => {
                 branch.g1 = Some(need("g1")?);

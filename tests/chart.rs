@@ -23,6 +23,16 @@ fn close(a: f64, b: f64, rel: f64) -> bool {
     (a - b).abs() <= rel * b.abs().max(1e-300)
 }
 
+/// A reference case's crossings up to `t`.
+fn crossings_up_to(case: &Value, t: f64) -> Vec<&Value> {
+    case["crossings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| num(&c["delay"]) <= t)
+        .collect()
+}
+
 /// The exit code 2 and one line of standard error naming `what`.
 fn refused(args: &[&str], what: &str) {
     let out = drtk(args);
@@ -57,12 +67,7 @@ fn margin_of_a_scalar_file_is_the_closed_form() {
     let margin = num(&case["margin"]);
     assert!(close(v["margin"].as_f64().unwrap(), margin, 1e-12), "{v}");
     let crossings = v["crossings"].as_array().unwrap();
-    let expected: Vec<&Value> = case["crossings"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter(|c| num(&c["delay"]) <= 10.0)
-        .collect();
+    let expected = crossings_up_to(case, 10.0);
     assert_eq!(crossings.len(), expected.len());
     for (c, e) in crossings.iter().zip(expected) {
         assert!(close(c["delay"].as_f64().unwrap(), num(&e["delay"]), 1e-12));
@@ -91,12 +96,7 @@ fn margin_of_a_matrix_file_and_of_scaled_delays() {
         "margin", f, "--delay", "tau[1]=0", "--up-to", "1", "--json",
     ]));
     assert_eq!(v["status"], "verified");
-    let expected: Vec<&Value> = case["crossings"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter(|c| num(&c["delay"]) <= 1.0)
-        .collect();
+    let expected = crossings_up_to(case, 1.0);
     let found = v["crossings"].as_array().unwrap();
     assert_eq!(found.len(), expected.len(), "{v}");
     for (c, e) in found.iter().zip(&expected) {

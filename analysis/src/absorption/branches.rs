@@ -141,6 +141,27 @@ pub struct Branch {
 }
 
 impl Branch {
+    /// A branch with delay `tau`, number `k` and no gains yet, not certified (its law's
+    /// fields are set by the caller).
+    pub fn blank(tau: f64, k: usize) -> Self {
+        Self {
+            g: None,
+            tau,
+            k,
+            g1: None,
+            g2: None,
+            kd: None,
+            window: None,
+            acceleration: false,
+            stable: false,
+            spectral_abscissa: None,
+            decay_margin: None,
+            sigma: 0.0,
+            status: String::new(),
+            rightmost: Vec::new(),
+        }
+    }
+
     /// The law `u = G(s) y` at `s`: `g e^{-s tau}`, `-(g1 + g2 s) e^{-s h} - kd s`, or
     /// `g s (1 - e^{-s T}) / T e^{-s tau}`.
     pub fn feedback(&self, s: Complex64) -> Complex64 {
@@ -325,22 +346,7 @@ fn bounded(
 /// `w tau = -arg G` or `pi - arg G` (mod `2 pi`) plus `2 pi k`; position-velocity law the one
 /// `(g1, g2)` of `-(g1 + i w g2) e^{-i w h} - i w kd = G` (`docs/theory.md` (34), (35)).
 pub fn realisations(g_req: Complex64, w: f64, law: LawChoice) -> Vec<Branch> {
-    let blank = |tau: f64, k: usize| Branch {
-        g: None,
-        tau,
-        k,
-        g1: None,
-        g2: None,
-        kd: None,
-        window: None,
-        acceleration: false,
-        stable: false,
-        spectral_abscissa: None,
-        decay_margin: None,
-        sigma: 0.0,
-        status: String::new(),
-        rightmost: Vec::new(),
-    };
+    let blank = Branch::blank;
     match law {
         LawChoice::Position { branches } => {
             // g e^{-i w tau} = |G| e^{i phi}: g = |G| with w tau = -phi (mod 2 pi), or
