@@ -445,9 +445,7 @@ impl Family for PyMatrixSystems {
     fn at(&self, p: &[f64]) -> Result<Determinant, String> {
         Python::attach(|py| {
             let out = self.0.call1(py, (p.to_vec(),)).map_err(|e| e.to_string())?;
-            let (a, ha, h, hh) = out
-                .extract::<MatrixLists>(py)
-                .map_err(|e| e.to_string())?;
+            let (a, ha, h, hh) = out.extract::<MatrixLists>(py).map_err(|e| e.to_string())?;
             let spec = SystemSpec {
                 a: Some(a),
                 ha: Some(ha),
