@@ -4,6 +4,7 @@
 //! k-th entry of the file's delay list: `delays`, `hA`, or the `feedback` terms' delays) are
 //! set at each point, or whose delays are all scaled together.
 
+use analysis::absorption::{DesignSpec, MdofStructure};
 use analysis::chart::Family;
 use analysis::model::SystemSpec;
 use analysis::quasipoly::{Layout, QuasipolySpec, Quasipolynomial};
@@ -62,29 +63,6 @@ pub struct Template {
     params: Vec<Binding>,
 }
 
-fn json_of(path: &Path) -> anyhow::Result<bool> {
-    match path.extension().and_then(|e| e.to_str()) {
-        Some(e) if e.eq_ignore_ascii_case("json") => Ok(true),
-        Some(e) if e.eq_ignore_ascii_case("toml") => Ok(false),
-        _ => bail!(
-            "{}: unknown file type (expected .json or .toml)",
-            path.display()
-        ),
-    }
-}
-
-fn parse<T: serde::de::DeserializeOwned>(
-    origin: &str,
-    text: &str,
-    json: bool,
-) -> anyhow::Result<T> {
-    if json {
-        serde_json::from_str(text).with_context(|| format!("{origin}: not a valid file"))
-    } else {
-        crate::config::parse_toml(origin, text)
-    }
-}
-
 /// `"{name}"` (a JSON string that is only a placeholder, as a user may write to keep the
 /// template valid JSON) as the bare `{name}`, so that the value is substituted as a number.
 fn unquote_placeholders(text: &str) -> String {
@@ -122,7 +100,7 @@ impl Template {
         params: Vec<Binding>,
         fixed: Vec<(String, f64)>,
     ) -> anyhow::Result<Self> {
-        let json = json_of(path)?;
+        let json = crate::io::is_json(path)?;
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("cannot read {}", path.display()))?;
         let origin = path.display().to_string();
@@ -136,9 +114,9 @@ impl Template {
             };
             Base::Text { text, json, qp }
         } else if qp {
-            Base::Qp(parse(&origin, &text, json)?)
+            Base::Qp(crate::io::parse_text(&origin, &text, json)?)
         } else {
-            Base::Tds(Box::new(parse(&origin, &text, json)?))
+            Base::Tds(Box::new(crate::io::parse_text(&origin, &text, json)?))
         };
         for b in &params {
             if let Binding::Placeholder(name) = b
@@ -207,7 +185,8 @@ impl Template {
         let mut spec: QuasipolySpec = match &self.base {
             Base::Qp(spec) => spec.clone(),
             Base::Text { text, json, .. } => {
-                parse(&self.origin, &self.text_at(text, p)?, *json).map_err(|e| format!("{e:#}"))?
+                crate::io::parse_text(&self.origin, &self.text_at(text, p)?, *json)
+                    .map_err(|e| format!("{e:#}"))?
             }
             Base::Tds(_) => return Err("not a quasipolynomial file".into()),
         };
@@ -220,7 +199,8 @@ impl Template {
         let mut spec: SystemSpec = match &self.base {
             Base::Tds(spec) => (**spec).clone(),
             Base::Text { text, json, .. } => {
-                parse(&self.origin, &self.text_at(text, p)?, *json).map_err(|e| format!("{e:#}"))?
+                crate::io::parse_text(&self.origin, &self.text_at(text, p)?, *json)
+                    .map_err(|e| format!("{e:#}"))?
             }
             Base::Qp(_) => return Err("not a system file".into()),
         };
@@ -318,20 +298,23 @@ pub struct StructureTemplate {
     json: bool,
     names: Vec<String>,
     fixed: Vec<(String, f64)>,
+    /// The structure, parsed once when no axis is a placeholder (a chart in the law's
+    /// parameters alone), else at every point.
+    parsed: Option<(MdofStructure, DesignSpec)>,
 }
 
 /// The names that set the law rather than a placeholder.
 const LAW_PARAMETERS: [&str; 7] = ["g", "tau", "g1", "g2", "kd", "h", "window"];
 
 impl StructureTemplate {
-    /// Reads `path` with the axes `names` (in order) and fixed values; checks that the file
-    /// parses with every value set at `probe`.
+    /// Reads `path` with the axes `names` (in order) and fixed values; checks that every
+    /// name is a law parameter or a placeholder of the file.
     pub fn read(
         path: &Path,
         names: Vec<String>,
         fixed: Vec<(String, f64)>,
     ) -> anyhow::Result<Self> {
-        let json = json_of(path)?;
+        let json = crate::io::is_json(path)?;
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("cannot read {}", path.display()))?;
         let text = if json {
@@ -351,28 +334,55 @@ impl StructureTemplate {
                 );
             }
         }
-        Ok(Self {
+        let mut template = Self {
             origin,
             text,
             json,
             names,
             fixed,
-        })
+            parsed: None,
+        };
+        if template
+            .names
+            .iter()
+            .all(|n| LAW_PARAMETERS.contains(&n.as_str()))
+        {
+            // a file that does not parse is reported at the first point, as with placeholders
+            template.parsed = template.structure(&template.values(&[])).ok();
+        }
+        Ok(template)
     }
 
-    /// The closed loop at the axes' values `p`.
-    fn system(&self, p: &[f64]) -> Result<Determinant, String> {
+    /// The fixed values and the axes' values `p`.
+    fn values<'a>(&'a self, p: &[f64]) -> Vec<(&'a str, f64)> {
         let mut values: Vec<(&str, f64)> =
             self.fixed.iter().map(|(n, v)| (n.as_str(), *v)).collect();
         values.extend(self.names.iter().map(String::as_str).zip(p.iter().copied()));
-        let text = sweeps::analyses::substitute_values(&self.text, &values).map_err(|e| {
+        values
+    }
+
+    /// The structure and its `[design]` table with the placeholders set from `values`.
+    fn structure(&self, values: &[(&str, f64)]) -> Result<(MdofStructure, DesignSpec), String> {
+        let text = sweeps::analyses::substitute_values(&self.text, values).map_err(|e| {
             format!(
                 "{}: {e}: give every placeholder a value (--x, --y or --set NAME=VALUE)",
                 self.origin
             )
         })?;
-        let (st, design) = crate::io::parse_structure(&self.origin, &text, self.json)
-            .map_err(|e| format!("{e:#}"))?;
+        crate::io::parse_structure(&self.origin, &text, self.json).map_err(|e| format!("{e:#}"))
+    }
+
+    /// The closed loop at the axes' values `p`.
+    fn system(&self, p: &[f64]) -> Result<Determinant, String> {
+        let values = self.values(p);
+        let parsed;
+        let (st, design) = match &self.parsed {
+            Some(s) => s,
+            None => {
+                parsed = self.structure(&values)?;
+                &parsed
+            }
+        };
         let get = |name: &str| values.iter().rev().find(|(n, _)| *n == name).map(|v| v.1);
         let need = |name: &str| {
             get(name).ok_or_else(|| {
@@ -406,7 +416,7 @@ impl StructureTemplate {
                 }
             }
         }
-        let tds = st.tds(branch.terms(&st)).map_err(|e| e.to_string())?;
+        let tds = st.tds(branch.terms(st)).map_err(|e| e.to_string())?;
         Ok(Determinant::new(&tds))
     }
 }

@@ -225,10 +225,7 @@ pub fn write(dir: &Path, c: &Chart) -> anyhow::Result<()> {
 }
 
 fn render(c: &Chart) -> String {
-    let status = serde_json::to_value(c.status)
-        .ok()
-        .and_then(|v| v.as_str().map(str::to_string))
-        .unwrap_or_default();
+    let status = c.status.name();
     let mut s = format!(
         "chart in ({}, {}) over [{}, {}] x [{}, {}]: {} crossing curves, {} regions, status {status}\n",
         c.x.name,

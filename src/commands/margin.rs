@@ -178,10 +178,7 @@ fn solve<F: Family>(family: &F, settings: &MarginSettings) -> anyhow::Result<Del
 }
 
 fn render(m: &DelayMargin) -> String {
-    let status = serde_json::to_value(m.status)
-        .ok()
-        .and_then(|v| v.as_str().map(str::to_string))
-        .unwrap_or_default();
+    let status = m.status.name();
     let mut s = format!(
         "{} crossings in [{}, {}], status {status}; nominal {} with {} roots in the right half-plane\n",
         m.crossings.len(),

@@ -1024,14 +1024,11 @@ fn delay_margins(
     } else {
         None
     };
-    let status = serde_json::to_value(m.status)
-        .ok()
-        .and_then(|v| v.as_str().map(str::to_string))
-        .unwrap_or_default();
+    let status = m.status.name();
     Ok(vec![
         opt(down),
         opt(up),
         opt(if stable { m.margin_frequency } else { None }),
-        Cell::Text(status),
+        Cell::Text(status.into()),
     ])
 }

@@ -172,18 +172,8 @@ impl Interval {
     }
 }
 
-/// Whether the result is proved.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum MarginStatus {
-    /// Every count verified and every jump across a crossing matches the crossings' directions.
-    Verified,
-    /// Some count not verified (see the intervals).
-    NotCertified,
-    /// Verified counts disagree with the crossings found even after refining the grid: some
-    /// crossing is missing (two closer than the grid) or a count is wrong.
-    Inconsistent,
-}
+/// Whether a margin is proved: the chart's status, with "crossings" for "curves".
+pub type MarginStatus = super::ChartStatus;
 
 /// Crossings, stability intervals and the margin along one parameter.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -277,11 +267,7 @@ pub fn delay_margin<F: Family>(
             grid = (2 * grid.0, 2 * grid.1);
             continue;
         }
-        let status = match (verified, consistent) {
-            (false, _) => MarginStatus::NotCertified,
-            (true, false) => MarginStatus::Inconsistent,
-            (true, true) => MarginStatus::Verified,
-        };
+        let status = MarginStatus::of(verified, consistent);
         let nominal = settings.nominal;
         let at = intervals
             .iter()

@@ -270,17 +270,38 @@ pub struct Curve {
     pub ends: [CurveEnd; 2],
 }
 
-/// Whether a chart is proved.
+/// Whether a chart (or a margin, [`MarginStatus`]) is proved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ChartStatus {
-    /// Every region's count verified, and the counts agree with every curve's direction.
+    /// Every count verified, and the counts agree with every curve's (crossing's) direction.
     Verified,
     /// Some count is not verified.
     NotCertified,
-    /// Verified counts disagree with the curves after refining: a curve is missing (a closed
-    /// curve between the search lines, two curves closer than the grid).
+    /// Verified counts disagree with the curves or crossings after refining: one is missing
+    /// (a closed curve between the search lines, two crossings closer than the grid) or a
+    /// count is wrong.
     Inconsistent,
+}
+
+impl ChartStatus {
+    /// From whether every count is verified and whether the counts agree with the crossings.
+    pub fn of(verified: bool, consistent: bool) -> Self {
+        match (verified, consistent) {
+            (false, _) => Self::NotCertified,
+            (true, false) => Self::Inconsistent,
+            (true, true) => Self::Verified,
+        }
+    }
+
+    /// The record name (as serialised).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Verified => "verified",
+            Self::NotCertified => "not_certified",
+            Self::Inconsistent => "inconsistent",
+        }
+    }
 }
 
 /// A stability chart in two parameters.
@@ -384,11 +405,7 @@ pub fn chart<F: Family>(
             uneven,
             verified,
         } = found;
-        let status = match (verified, consistent) {
-            (false, _) => ChartStatus::NotCertified,
-            (true, false) => ChartStatus::Inconsistent,
-            (true, true) => ChartStatus::Verified,
-        };
+        let status = ChartStatus::of(verified, consistent);
         return Ok(Chart {
             x: x.clone(),
             y: y.clone(),
