@@ -58,15 +58,27 @@ pub fn read_quasipolynomial(path: &Path, layout: Layout) -> anyhow::Result<Quasi
 /// Reads a matrix time-delay system (`docs/theory.md` section 12), JSON or TOML by extension,
 /// validated.
 pub fn read_system(path: &Path) -> anyhow::Result<analysis::model::Tds> {
+    read_system_spec(path)?
+        .to_tds()
+        .with_context(|| format!("{}: invalid system", path.display()))
+}
+
+/// Reads a system file as written (JSON or TOML by extension), not yet validated.
+pub fn read_system_spec(path: &Path) -> anyhow::Result<analysis::model::SystemSpec> {
     let format = format_of(path)?;
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read system file {}", path.display()))?;
-    let spec: analysis::model::SystemSpec = match format {
+    Ok(match format {
         Format::Json => serde_json::from_str(&text)
             .with_context(|| format!("{}: not a system file", path.display()))?,
         Format::Toml => crate::config::parse_toml(path.display(), &text)?,
-    };
-    spec.to_tds()
+    })
+}
+
+/// The characteristic function of a system file by the path that fits it
+/// ([`analysis::roots::MatrixSystem`]).
+pub fn read_matrix_system(path: &Path) -> anyhow::Result<analysis::roots::MatrixSystem> {
+    analysis::roots::MatrixSystem::from_spec(&read_system_spec(path)?)
         .with_context(|| format!("{}: invalid system", path.display()))
 }
 

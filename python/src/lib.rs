@@ -54,7 +54,7 @@ struct Solved {
     abscissa: Option<f64>,
 }
 
-fn roots_out(s: &Solved, matrix: Option<&Determinant>) -> PyResult<RootsOut> {
+fn roots_out(s: &Solved, matrix: Option<analysis::roots::MatrixFacts>) -> PyResult<RootsOut> {
     let r = &s.report;
     // the command line's `drtk roots --json` object, from the same view
     let text = to_json(&RootsSummary {
@@ -233,7 +233,7 @@ fn roots_tds_json(
     let tds = spec.to_tds().map_err(err)?;
     let det = Determinant::new(&tds);
     let solved = interruptible(py, || solve(&det, region, above))?.map_err(err)?;
-    roots_out(&solved, Some(&det))
+    roots_out(&solved, Some(det.facts()))
 }
 
 fn designed(m: f64, c: f64, k: f64, h: f64, wd: f64, kd: Option<f64>) -> PyResult<Design> {

@@ -2,12 +2,12 @@
 //! (`--tds`, the determinant of its characteristic matrix) or of a DR design.
 
 use crate::inputs::DesignArgs;
-use crate::io::{read_quasipolynomial, read_system};
+use crate::io::{read_matrix_system, read_quasipolynomial};
 use crate::report::{Table, sig};
 use analysis::quasipoly::{Layout, Quasipolynomial};
 use analysis::roots::{
-    Characteristic, DecayMargin, Determinant, Region, RootReport, RootSettings, RootsSummary,
-    Status, decay_margin, find_roots, region_above, rightmost,
+    Characteristic, DecayMargin, MatrixFacts, MatrixSystem, Region, RootReport, RootSettings,
+    RootsSummary, Status, decay_margin, find_roots, region_above, rightmost,
 };
 use anyhow::{Context, anyhow, bail};
 use clap::Args;
@@ -80,8 +80,8 @@ fn parse_region(text: &str) -> anyhow::Result<Region> {
 /// What `drtk roots` solves: a quasipolynomial (from a file or a design) or a matrix system.
 enum Problem {
     Scalar(Quasipolynomial, Option<f64>),
-    /// Boxed: the determinant carries its terms, modes and candidates.
-    Matrix(Box<Determinant>),
+    /// A system file, by the path that fits it.
+    Matrix(MatrixSystem),
 }
 
 /// Runs `drtk roots`; returns whether the result is verified.
@@ -95,7 +95,7 @@ pub fn run(cmd: &RootsCommand) -> anyhow::Result<bool> {
             };
             Problem::Scalar(read_quasipolynomial(path, layout)?, None)
         }
-        (None, Some(path), _) => Problem::Matrix(Box::new(Determinant::new(&read_system(path)?))),
+        (None, Some(path), _) => Problem::Matrix(read_matrix_system(path)?),
         (None, None, true) => {
             let designs = cmd.design_args.designs()?;
             let [d] = designs.as_slice() else {
@@ -109,7 +109,13 @@ pub fn run(cmd: &RootsCommand) -> anyhow::Result<bool> {
     };
     match &problem {
         Problem::Scalar(q, wd) => solve(cmd, q, *wd, None),
-        Problem::Matrix(d) => solve(cmd, d.as_ref(), None, Some(d.as_ref())),
+        Problem::Matrix(m) => {
+            let facts = Some(m.facts());
+            match m {
+                MatrixSystem::Modal(q) => solve(cmd, q.as_ref(), None, facts),
+                MatrixSystem::Determinant(q) => solve(cmd, q.as_ref(), None, facts),
+            }
+        }
     }
 }
 
@@ -119,7 +125,7 @@ fn solve<F: Characteristic>(
     cmd: &RootsCommand,
     q: &F,
     wd: Option<f64>,
-    matrix: Option<&Determinant>,
+    matrix: Option<MatrixFacts>,
 ) -> anyhow::Result<bool> {
     let settings = RootSettings {
         grid_step: cmd.grid_step,

@@ -22,6 +22,11 @@ pub const MAX_DELAYED_ROWS: usize = 100;
 /// The most delayed terms accepted.
 pub const MAX_TERMS: usize = 100;
 
+/// The most degrees of freedom a mechanical file may have when its roots are found through its
+/// undamped modes ([`SystemSpec::to_second_order`], `docs/theory.md` 12.7): one symmetric
+/// eigendecomposition (`n^3`, 0.2 s at 1,000 on 2 cores) and `n` operations per evaluation.
+pub const MAX_DOFS: usize = 1000;
+
 /// A matrix given as a list of rows.
 pub type Rows = Vec<Vec<f64>>;
 
@@ -138,6 +143,19 @@ pub enum SystemError {
     /// The mass matrix cannot be inverted (not positive definite).
     #[error("M is not symmetric positive definite")]
     Mass,
+    /// A mechanical file too large for the first-order determinant that the modal form
+    /// (`docs/theory.md` 12.7) cannot take.
+    #[error(
+        "states = {states} is above the limit {limit} of the first-order determinant, and the modal form does not apply: {why}"
+    )]
+    NotModal {
+        /// `2 n`.
+        states: usize,
+        /// [`MAX_STATES`].
+        limit: usize,
+        /// Why the modal form does not apply.
+        why: String,
+    },
 }
 
 /// The `n x n` matrix `rows`, finite with `|x| <= 1e100`, or the error naming `field`.
@@ -414,6 +432,104 @@ impl SystemSpec {
             neutral,
             b,
         })
+    }
+}
+
+/// The mechanical form kept in second order (`docs/theory.md` 12.7): `Q(s) = M s^2 + C s + K
+/// + sum_j e^{-s tau_j} (P_j + s V_j + s^2 A_j)`, whose zeros are the roots of the first-order
+/// system [`SystemSpec::to_tds`] builds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SecondOrderSystem {
+    /// Mass (symmetric positive definite), damping and stiffness, `n x n`.
+    pub m: Array2<f64>,
+    /// Damping.
+    pub c: Array2<f64>,
+    /// Stiffness.
+    pub k: Array2<f64>,
+    /// The feedback terms, in the file's order.
+    pub feedback: Vec<DelayedForce>,
+}
+
+/// One feedback term of [`SecondOrderSystem`]; absent matrices are zero.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DelayedForce {
+    /// `tau_j` (s, `>= 0`).
+    pub delay: f64,
+    /// `P_j`.
+    pub position: Option<Array2<f64>>,
+    /// `V_j`.
+    pub velocity: Option<Array2<f64>>,
+    /// `A_j` (a neutral term).
+    pub acceleration: Option<Array2<f64>>,
+}
+
+impl SecondOrderSystem {
+    /// Degrees of freedom (the first-order state has twice as many).
+    pub fn dofs(&self) -> usize {
+        self.m.nrows()
+    }
+}
+
+impl SystemSpec {
+    /// Whether the file is in the mechanical form (`M`, `C`, `K`).
+    pub fn is_mechanical(&self) -> bool {
+        self.m.is_some() || self.c.is_some() || self.k.is_some()
+    }
+
+    /// The mechanical form as written, validated as [`SystemSpec::to_tds`] validates it but
+    /// with up to [`MAX_DOFS`] degrees of freedom (no first-order matrices are formed).
+    pub fn to_second_order(&self) -> Result<SecondOrderSystem, SystemError> {
+        if self.a.is_some() || self.ha.is_some() || self.h.is_some() || self.hh.is_some() {
+            return Err(SystemError::Layout(
+                "A, hA, H or hH in a mechanical (M, C, K) system",
+            ));
+        }
+        let (Some(m), Some(c), Some(k)) = (&self.m, &self.c, &self.k) else {
+            return Err(SystemError::Layout("M, C and K incomplete"));
+        };
+        if self.feedback.len() > MAX_TERMS {
+            return Err(SystemError::TooLarge {
+                what: "feedback terms",
+                got: self.feedback.len(),
+                limit: MAX_TERMS,
+            });
+        }
+        let n = m.len();
+        if n == 0 {
+            return Err(SystemError::Empty { field: "M" });
+        }
+        if n > MAX_DOFS {
+            return Err(SystemError::TooLarge {
+                what: "degrees of freedom (rows of M)",
+                got: n,
+                limit: MAX_DOFS,
+            });
+        }
+        let (m, c, k) = (matrix("M", m, n)?, matrix("C", c, n)?, matrix("K", k, n)?);
+        MassSolver::new(&m).ok_or(SystemError::Mass)?;
+        let mut feedback = Vec::with_capacity(self.feedback.len());
+        for (j, f) in self.feedback.iter().enumerate() {
+            let read = |name: &str, r: &Option<Rows>| {
+                r.as_ref()
+                    .map(|r| matrix(&format!("feedback[{j}].{name}"), r, n))
+                    .transpose()
+            };
+            let force = DelayedForce {
+                delay: delay(format!("feedback[{j}].delay"), f.delay, false)?,
+                position: read("position", &f.position)?,
+                velocity: read("velocity", &f.velocity)?,
+                acceleration: read("acceleration", &f.acceleration)?,
+            };
+            if force.acceleration.is_some() && force.delay == 0.0 {
+                return Err(SystemError::Value {
+                    field: format!("feedback[{j}].delay"),
+                    value: 0.0,
+                    bound: "an acceleration term needs a delay > 0 (undelayed, it is mass)",
+                });
+            }
+            feedback.push(force);
+        }
+        Ok(SecondOrderSystem { m, c, k, feedback })
     }
 }
 

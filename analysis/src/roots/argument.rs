@@ -122,15 +122,23 @@ fn count_with<F: Characteristic + ?Sized>(
         )
     };
     let (quadrant_changes, evaluations) = quadrant_changes(q, &path, parallel, fine)?;
+    // the zeros of f that the counted function does not show (none for most functions)
+    let full_im = if mirrored {
+        [-im_max, im_max]
+    } else {
+        [im_min, im_max]
+    };
+    let offset = q.winding_offset([re_min, re_max], full_im);
     // a closed contour winds 4 quadrants per root; the mirrored half, between real values, 2
-    if quadrant_changes < 0 || quadrant_changes % quarter_turns != 0 {
+    let roots = quadrant_changes / quarter_turns + offset;
+    if quadrant_changes % quarter_turns != 0 || roots < 0 {
         return Err(TooClose {
             at: path[0],
             budget: false,
         });
     }
     Ok(Count {
-        roots: (quadrant_changes / quarter_turns) as usize,
+        roots: roots as usize,
         evaluations,
     })
 }

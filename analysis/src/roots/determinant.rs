@@ -227,7 +227,7 @@ const LN_RANGE: f64 = 300.0;
 
 /// `phase e^{a}` with `a = ln |det M|` moved into `[-LN_RANGE, LN_RANGE]`, and `a + ln |t|` too
 /// where a derivative `f' = f t` comes with it; 0 for a singular matrix.
-fn representable(phase: Complex64, ln_det: f64, ln_t: f64) -> (Complex64, f64) {
+pub(super) fn representable(phase: Complex64, ln_det: f64, ln_t: f64) -> (Complex64, f64) {
     if ln_det == f64::NEG_INFINITY {
         return (Complex64::new(0.0, 0.0), 0.0);
     }
@@ -397,6 +397,19 @@ impl Determinant {
                 && nf > 0.0
                 && (exact / ne - fast / nf).norm() <= 1e-6
         })
+    }
+
+    /// The path (`determinant-modal` or `determinant-lu`) and the dimension, for reports.
+    pub fn facts(&self) -> super::MatrixFacts {
+        super::MatrixFacts {
+            method: if self.modal.is_some() {
+                "determinant-modal"
+            } else {
+                "determinant-lu"
+            },
+            dimension: self.n,
+            strong_abscissa_bound: self.strong_bound,
+        }
     }
 
     /// The state dimension.

@@ -547,6 +547,11 @@ pub fn find_roots_near<F: Characteristic + ?Sized>(
             // candidates come with Im >= 0; real coefficients make the conjugate one too
             [z, z.conj()].into_iter().find(|&c| inside(c))
         }))
+        .chain(
+            q.candidates_in([vrect.re_min, vrect.re_max], [vrect.im_min, vrect.im_max])
+                .into_iter()
+                .filter(|z| !mirrored || z.im >= 0.0),
+        )
         .collect();
     if winding > 0 && !starts.is_empty() {
         let scale = w.max(h);

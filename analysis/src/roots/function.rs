@@ -163,11 +163,29 @@ pub trait Characteristic: Sync {
         &[]
     }
 
+    /// Starting points for Newton's method in a rectangle `re x im`, computed for it (a
+    /// structure's far-field roots, module `second_order`); by default none. As with
+    /// [`candidates`](Self::candidates), only work depends on them.
+    fn candidates_in(&self, re: [f64; 2], im: [f64; 2]) -> Vec<Complex64> {
+        let _ = (re, im);
+        Vec::new()
+    }
+
     /// A certified step for contours close around a cluster (the same guarantee as
     /// [`certified_step`](Self::certified_step)), which may cost more per step; by default the
     /// same step.
     fn fine_step(&self, s: Complex64, max: f64) -> (Complex64, Option<f64>) {
         self.certified_step(s, max)
+    }
+
+    /// Zeros minus poles inside the open rectangle `re x im` that the values of
+    /// [`certified_step`](Self::certified_step) do not show; 0 by default. A function may
+    /// follow on contours only a factor `g` of `f` whose cofactor's zeros are known exactly
+    /// (module `second_order`: the modal roots, `docs/theory.md` 12.7); a count is then the
+    /// winding number of `g` plus this.
+    fn winding_offset(&self, re: [f64; 2], im: [f64; 2]) -> i64 {
+        let _ = (re, im);
+        0
     }
 
     /// `(Re f, Im f)` on the nodes, `ny x nx`; by default point by point, rows in parallel for

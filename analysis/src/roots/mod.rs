@@ -38,11 +38,13 @@ mod function;
 mod grid;
 mod levels;
 pub(crate) mod lu;
+mod matrix;
 mod modal;
 mod newton;
 mod problem;
 mod report;
 mod rightmost;
+mod second_order;
 mod spectrum;
 mod summary;
 
@@ -51,9 +53,11 @@ pub use finder::{find_roots, find_roots_near};
 pub(crate) use function::ratio;
 pub use function::{Characteristic, Nodes, RootMeasures};
 pub use levels::{ZeroLevels, zero_levels};
+pub use matrix::{MatrixFacts, MatrixSystem};
 pub use problem::{Region, RootSettings, grid_step_heuristic};
 pub use report::{Counters, Root, RootReport, Status};
 pub use rightmost::{DecayMargin, Rightmost, decay_margin, region_above, rightmost, roots_above};
+pub use second_order::{MAX_SUPPORT, ModalError, SecondOrder};
 pub use spectrum::{ON_AXIS, Spectrum, rhp_count, spectrum_above};
 pub use summary::RootsSummary;
 

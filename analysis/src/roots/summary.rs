@@ -1,7 +1,7 @@
 //! A root report as `drtk roots --json` and the Python package write it: one serde view, so
 //! both give the same object for the same problem.
 
-use super::{Counters, Determinant, Region, Root, RootReport, Status};
+use super::{Counters, MatrixFacts, Region, Root, RootReport, Status};
 use serde::Serialize;
 
 /// The fields of `drtk roots --json` (and `drtk.roots(...).raw`), in their order.
@@ -31,9 +31,11 @@ pub struct RootsSummary<'a> {
     /// Neutral systems: the strip the asymptotic chains lie in.
     pub neutral_strip: Option<[f64; 2]>,
     /// Which evaluation path ran: `quasipolynomial` (a scalar function), `determinant-lu`
-    /// (a matrix system, every value from a factorisation of `M(s)`) or `determinant-modal`
+    /// (a matrix system, every value from a factorisation of `M(s)`), `determinant-modal`
     /// (grid maps from the delay-free modes and the delayed block, `docs/theory.md` 12.6;
-    /// Newton, the counts and the enclosures from the factorisation).
+    /// Newton, the counts and the enclosures from the factorisation) or `second-order-modal`
+    /// (a mechanical file through its undamped modes, every value and certificate from the
+    /// modal form with its remainder bounded, theory 12.7).
     pub method: &'static str,
     /// Matrix systems: the state dimension.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -63,7 +65,7 @@ pub struct RootsSummary<'a> {
 impl<'a> RootsSummary<'a> {
     /// The view of `report` (with the matrix system's fields when `matrix` is given); the
     /// mode's fields (`complete_above`, ...) are left for the caller.
-    pub fn new(report: &'a RootReport, matrix: Option<&Determinant>) -> Self {
+    pub fn new(report: &'a RootReport, matrix: Option<MatrixFacts>) -> Self {
         let (expected, found, reason) = match &report.status {
             Status::CountMismatch { expected, found } => (Some(*expected), Some(*found), None),
             Status::NotConverged { reason } => (None, None, Some(reason.as_str())),
@@ -80,13 +82,9 @@ impl<'a> RootsSummary<'a> {
             verification_region: report.verification_region,
             kind: report.kind,
             neutral_strip: report.neutral_strip,
-            method: match matrix {
-                None => "quasipolynomial",
-                Some(d) if d.grid_method() == "modal" => "determinant-modal",
-                Some(_) => "determinant-lu",
-            },
-            dimension: matrix.map(|d| d.dimension()),
-            strong_abscissa_bound: matrix.and_then(|d| d.strong_abscissa_bound()),
+            method: matrix.map_or("quasipolynomial", |m| m.method),
+            dimension: matrix.map(|m| m.dimension),
+            strong_abscissa_bound: matrix.and_then(|m| m.strong_abscissa_bound),
             grid_step: report.grid_step,
             counters: report.counters,
             complete_above: None,
