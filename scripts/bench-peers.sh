@@ -17,9 +17,11 @@ OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 "$venv/bin/python" sc
 OMP_NUM_THREADS=1 "$venv/bin/python" scripts/bench_peers.py --simulation
 # Matrix systems at structure sizes: the chain series (2 to 32 masses) and the random series
 # (4 to 32 states) against tdcpy, side by side, with the root sets compared to 1e-10; then the
-# chains of 50 and 64 masses for drtk alone
+# chains of 50 and 64 masses for drtk alone, then the structure series
 "$venv/bin/python" scripts/bench_matrix.py --max-chain 32
 "$venv/bin/python" scripts/bench_matrix.py --only-chains 50,64 --no-tdcpy
+# structures through their undamped modes: chains of 100 to 1,000 masses, about 100 roots each
+"$venv/bin/python" scripts/bench_matrix.py --structures
 # drtk's Python package, built into the same environment, against qpmr and tdcpy in one process
 "$venv/bin/pip" install --quiet --disable-pip-version-check maturin
 CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$PWD/target}" "$venv/bin/pip" install --quiet --disable-pip-version-check ./python

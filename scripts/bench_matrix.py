@@ -10,7 +10,8 @@ Two series, the same regions for both tools, one run side by side on this machin
 For each case: drtk's wall time (the median of three processes, its JSON status and root count),
 tdcpy's (the median of three calls), the roots
 each returned, how many of drtk's roots tdcpy matched to 1e-10 relative (and the reverse), and
-the growth exponent of drtk's time with the state dimension. Systems are written to
+the growth exponent of drtk's time with the state dimension. With --structures, the
+chains of 100 to 1,000 masses (drtk alone, `method: second-order-modal`). Systems are written to
 out/bench-matrix/. Run through scripts/bench-peers.sh (which installs tdcpy), or directly with
 a Python that has tdcpy and numpy: python scripts/bench_matrix.py [--max-chain N] [--no-tdcpy].
 """
@@ -108,14 +109,23 @@ def main():
     ap.add_argument("--no-tdcpy", action="store_true")
     ap.add_argument("--only-chains", help="comma-separated chain sizes (masses), no random series")
     ap.add_argument("--timeout", type=float, default=600.0)
+    ap.add_argument("--structures", action="store_true",
+                    help="chains of 100 to 1,000 masses in [-30, 5] x [-3000/n, 3000/n] (about "
+                         "100 of the lowest modes' roots each), drtk alone")
     args = ap.parse_args()
     os.makedirs(OUT, exist_ok=True)
     cases = []
-    chains = [int(x) for x in args.only_chains.split(",")] if args.only_chains else [
-        n for n in (2, 4, 8, 16, 32, 64) if n <= args.max_chain]
+    if args.structures:
+        for n in (100, 200, 500, 1000):
+            w = 3000.0 / n
+            cases.append((f"structure chain, {n} masses", 2 * n, chain(n), (-30.0, 5.0, -w, w)))
+        args.no_tdcpy = True
+    chains = [] if args.structures else (
+        [int(x) for x in args.only_chains.split(",")] if args.only_chains else [
+            n for n in (2, 4, 8, 16, 32, 64) if n <= args.max_chain])
     for n in chains:
         cases.append((f"chain, {n} masses", 2 * n, chain(n), (-30.0, 5.0, -500.0, 500.0)))
-    if not args.only_chains:
+    if not args.only_chains and not args.structures:
         for n in (4, 8, 16, 32):
             cases.append((f"random, seed {n}", n, random_system(n, n), (-2.0, 2.0, -8.0, 8.0)))
     print("| system | states | drtk status | drtk roots | drtk | tdcpy roots | drtk's found by tdcpy (1e-10) | tdcpy's found by drtk | tdcpy | tdcpy / drtk |")
@@ -142,7 +152,8 @@ def main():
     print()
     for family, points in series.items():
         if len(points) >= 2:
-            (n0, t0), (n1, t1) = points[-2], points[-1]
+            # the growth over the whole series (the issue's measure: 100 to 1,000 masses)
+            (n0, t0), (n1, t1) = points[0], points[-1]
             print(f"{family}: time grows like n^{math.log(t1 / t0) / math.log(n1 / n0):.2f} "
                   f"from {n0} to {n1} states")
 

@@ -78,7 +78,9 @@ fn matrix_systems_match_the_references_root_for_root() {
 
 /// The JSON names the evaluation path: the DR chain's delayed block (two rows, two columns of
 /// eight states) is not small enough for the modal grid, the 16-mass chain's (one row, two
-/// columns of 32 states) is; both verified. A scalar problem says so.
+/// columns of 32 states) is, once a damper makes its damping non-proportional (with
+/// proportional damping it goes through its undamped modes); all verified. A scalar problem
+/// says so.
 #[test]
 fn the_json_names_the_evaluation_path() {
     let roots = |file: &str| {
@@ -94,10 +96,29 @@ fn the_json_names_the_evaluation_path() {
     let lu = roots("data/systems/dr_chain.toml");
     assert_eq!(lu["method"], "determinant-lu");
     assert_eq!(lu["status"], "verified");
-    let modal = roots("data/systems/chain16.json");
+    // the 16-mass chain's damping follows its modes: the second-order modal form (theory 12.7)
+    let structure = roots("data/systems/chain16.json");
+    assert_eq!(structure["method"], "second-order-modal");
+    assert_eq!(structure["status"], "verified");
+    assert_eq!(structure["dimension"], 32);
+    // a damper between the first two masses does not: the determinant, its grids modal
+    let mut spec: Value = serde_json::from_str(
+        &std::fs::read_to_string(repo_path("data/systems/chain16.json")).unwrap(),
+    )
+    .unwrap();
+    for (i, j, d) in [(0, 0, 5.0), (1, 1, 5.0), (0, 1, -5.0), (1, 0, -5.0)] {
+        let c = spec["C"][i][j].as_f64().unwrap();
+        spec["C"][i][j] = (c + d).into();
+    }
+    let dir = tmp("tds-path");
+    let damped = dir.join("chain16_damper.json");
+    std::fs::write(&damped, spec.to_string()).unwrap();
+    let modal = roots(damped.to_str().unwrap());
+    std::fs::remove_dir_all(&dir).unwrap();
     assert_eq!(modal["method"], "determinant-modal");
     assert_eq!(modal["status"], "verified");
     assert_eq!(modal["dimension"], 32);
+
     // 16 structural modes and the delay's roots in the upper half, each enclosed
     let found = modal["roots"].as_array().unwrap();
     assert!(found.len() > 32, "{} roots", found.len());
@@ -238,6 +259,76 @@ fn a_neutral_system_is_simulated_at_its_rightmost_root() {
         (rate - abscissa).abs() < 1e-6,
         "simulated {rate}, abscissa {abscissa}"
     );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A chain of `n` unit masses (springs 400 N/m, dampers 0.5 N s/m, a delayed position and
+/// velocity feedback on the last mass), with an extra damper between the first two masses when
+/// `damper`, as a system file.
+fn chain_file(n: usize, damper: bool) -> String {
+    let mut m = vec![vec![0.0; n]; n];
+    let (mut c, mut k, mut p, mut v) = (m.clone(), m.clone(), m.clone(), m.clone());
+    for i in 0..n {
+        m[i][i] = 1.0;
+        for (x, e) in [(&mut k, 400.0), (&mut c, 0.5)] {
+            x[i][i] += e;
+            if i > 0 {
+                x[i - 1][i - 1] += e;
+                x[i][i - 1] -= e;
+                x[i - 1][i] -= e;
+            }
+        }
+    }
+    if damper {
+        c[0][0] += 5.0;
+        c[1][1] += 5.0;
+        c[0][1] -= 5.0;
+        c[1][0] -= 5.0;
+    }
+    p[n - 1][n - 1] = 60.0;
+    v[n - 1][n - 1] = 8.0;
+    serde_json::json!({"M": m, "C": c, "K": k,
+        "feedback": [{"delay": 0.1, "position": p, "velocity": v}]})
+    .to_string()
+}
+
+/// Beyond the first-order determinant's 200 states a structure goes through its undamped modes
+/// (verified, `second-order-modal`, the first-order dimension reported); one whose damping does
+/// not follow the modes is refused in one line naming both limits.
+#[test]
+fn structures_beyond_the_determinant_go_through_their_modes() {
+    let dir = tmp("tds-structure");
+    let good = dir.join("chain120.json");
+    std::fs::write(&good, chain_file(120, false)).unwrap();
+    let out = ok_json(&drtk(&[
+        "roots",
+        "--tds",
+        good.to_str().unwrap(),
+        "--region",
+        "-30,5,0,25",
+        "--json",
+    ]));
+    assert_eq!(out["status"], "verified");
+    assert_eq!(out["method"], "second-order-modal");
+    assert_eq!(out["dimension"], 240);
+    assert!(out["count"].as_u64().unwrap() > 40, "{}", out["count"]);
+    let bad = dir.join("chain120_damper.json");
+    std::fs::write(&bad, chain_file(120, true)).unwrap();
+    let out = drtk(&[
+        "roots",
+        "--tds",
+        bad.to_str().unwrap(),
+        "--region",
+        "-30,5,0,25",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("states = 240 is above the limit 200 of the first-order determinant")
+            && err.contains("the damping is not proportional"),
+        "{err}"
+    );
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

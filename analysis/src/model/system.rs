@@ -479,10 +479,11 @@ impl SystemSpec {
     /// The mechanical form as written, validated as [`SystemSpec::to_tds`] validates it but
     /// with up to [`MAX_DOFS`] degrees of freedom (no first-order matrices are formed).
     pub fn to_second_order(&self) -> Result<SecondOrderSystem, SystemError> {
-        if self.a.is_some() || self.ha.is_some() || self.h.is_some() || self.hh.is_some() {
-            return Err(SystemError::Layout(
-                "A, hA, H or hH in a mechanical (M, C, K) system",
-            ));
+        if self.a.is_some() || self.ha.is_some() {
+            return Err(SystemError::Layout("both"));
+        }
+        if self.h.is_some() || self.hh.is_some() {
+            return Err(SystemError::Layout("H or hH with M, C, K"));
         }
         let (Some(m), Some(c), Some(k)) = (&self.m, &self.c, &self.k) else {
             return Err(SystemError::Layout("M, C and K incomplete"));
