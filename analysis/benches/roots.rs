@@ -1,11 +1,13 @@
 //! Root finding on the reference cases of data/reference/roots.json, on the matrix systems
 //! of data/reference/tds_roots.json (same regions as the peers of scripts/bench-peers.sh) and
-//! on a structure (data/systems/chain16.json: 16 masses, 32 states, one delayed feedback),
-//! single-threaded and with all cores.
+//! on a structure (data/systems/chain16.json: 16 masses, 32 states, one delayed feedback) by
+//! the determinant and through its undamped modes, single-threaded and with all cores.
 
 use analysis::model::SystemSpec;
 use analysis::quasipoly::Quasipolynomial;
-use analysis::roots::{Characteristic, Determinant, Region, RootSettings, Status, find_roots};
+use analysis::roots::{
+    Characteristic, Determinant, Region, RootSettings, SecondOrder, Status, find_roots,
+};
 use criterion::{Criterion, criterion_group, criterion_main};
 use serde_json::Value;
 use std::hint::black_box;
@@ -100,6 +102,14 @@ fn bench_one<F: Characteristic>(c: &mut Criterion, name: &str, q: &F, region: &R
     group.finish();
 }
 
+/// data/systems/chain16.json through its undamped modes (theory 12.7), the same region as the
+/// determinant's `structure_chain16`.
+fn structure_modal() -> SecondOrder {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../data/systems/chain16.json");
+    let spec: SystemSpec = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    SecondOrder::new(&spec.to_second_order().unwrap()).unwrap()
+}
+
 fn bench(c: &mut Criterion) {
     for (name, q, region) in cases() {
         bench_one(c, &name, &q, &region);
@@ -107,6 +117,12 @@ fn bench(c: &mut Criterion) {
     for (name, d, region) in matrix_cases() {
         bench_one(c, &name, &d, &region);
     }
+    bench_one(
+        c,
+        "structure_chain16_modal",
+        &structure_modal(),
+        &Region::new(-30.0, 5.0, 0.0, 500.0).unwrap(),
+    );
 }
 
 criterion_group!(benches, bench);

@@ -25,6 +25,7 @@ __all__ = [
     "Design",
     "roots",
     "roots_tds",
+    "roots_structure",
     "design",
     "design_law",
     "admissible_map",
@@ -173,6 +174,38 @@ def roots_tds(
     h = None if H is None else [_matrix_rows(f"H[{i}]", m) for i, m in enumerate(H)]
     hh = None if hH is None else [float(x) for x in np.ravel(np.asarray(hH, dtype=float))]
     return Roots(_drtk.roots_tds_json(a, ha, h, hh, _region(region), above))
+
+
+def roots_structure(
+    M: Any,
+    C: Any,
+    K: Any,
+    feedback: Sequence[dict] = (),
+    region: Optional[Sequence[float]] = None,
+    above: Optional[float] = None,
+) -> Roots:
+    """Certified roots of ``M q'' + C q' + K q = -sum_j (P_j q(t - tau_j) + V_j q'(t - tau_j))``,
+    ``feedback`` a list of ``{"delay": tau, "position": P, "velocity": V}`` (2-D arrays, each
+    optional). A structure whose damping follows its undamped modes goes through them (up to
+    1,000 degrees of freedom, ``raw["method"] == "second-order-modal"``), any other through the
+    first-order determinant (up to 100)."""
+    terms = []
+    for j, f in enumerate(feedback):
+        term = {"delay": float(f["delay"])}
+        for key in ("position", "velocity"):
+            if f.get(key) is not None:
+                term[key] = _matrix_rows(f"feedback[{j}].{key}", f[key])
+        terms.append(term)
+    return Roots(
+        _drtk.roots_mechanical_json(
+            _matrix_rows("M", M),
+            _matrix_rows("C", C),
+            _matrix_rows("K", K),
+            json.dumps(terms),
+            _region(region),
+            above,
+        )
+    )
 
 
 def design(m: float, c: float, k: float, h: float, wd: float, kd: Optional[float] = None) -> Design:

@@ -60,6 +60,14 @@ def roots_tds(
     region: Optional[Sequence[float]] = ...,
     above: Optional[float] = ...,
 ) -> Roots: ...
+def roots_structure(
+    M: MatrixLike,
+    C: MatrixLike,
+    K: MatrixLike,
+    feedback: Sequence[dict] = ...,
+    region: Optional[Sequence[float]] = ...,
+    above: Optional[float] = ...,
+) -> Roots: ...
 def design(
     m: float, c: float, k: float, h: float, wd: float, kd: Optional[float] = ...
 ) -> Design: ...

@@ -17,8 +17,8 @@ use analysis::model::SystemSpec;
 use analysis::plant::Plant;
 use analysis::quasipoly::{Layout, QuasipolySpec, Quasipolynomial};
 use analysis::roots::{
-    Characteristic, Determinant, Region, RootReport, RootSettings, RootsSummary, find_roots,
-    region_above, rightmost,
+    Characteristic, Determinant, MatrixSystem, Region, RootReport, RootSettings, RootsSummary,
+    find_roots, region_above, rightmost,
 };
 use analysis::sensitivity::{
     ErrorDistribution, MonteCarloSettings, monte_carlo, root_sensitivities,
@@ -234,6 +234,40 @@ fn roots_tds_json(
     let det = Determinant::new(&tds);
     let solved = interruptible(py, || solve(&det, region, above))?.map_err(err)?;
     roots_out(&solved, Some(det.facts()))
+}
+
+/// Roots of the mechanical form `M q'' + C q' + K q = -sum_j (P_j q(t - tau_j) + V_j q'(t -
+/// tau_j))` (`feedback`: the JSON list of `drtk roots --tds` files), by the path that fits it:
+/// through the undamped modes where the damping follows them (theory 12.7), else the
+/// first-order determinant.
+#[pyfunction]
+#[pyo3(signature = (m, c, k, feedback, region=None, above=None))]
+fn roots_mechanical_json(
+    py: Python<'_>,
+    m: Vec<Vec<f64>>,
+    c: Vec<Vec<f64>>,
+    k: Vec<Vec<f64>>,
+    feedback: &str,
+    region: Option<[f64; 4]>,
+    above: Option<f64>,
+) -> PyResult<RootsOut> {
+    let feedback: Vec<analysis::model::Feedback> =
+        serde_json::from_str(feedback).map_err(|e| err(format!("feedback: {e}")))?;
+    let spec = SystemSpec {
+        m: Some(m),
+        c: Some(c),
+        k: Some(k),
+        feedback,
+        ..SystemSpec::default()
+    };
+    let system = MatrixSystem::from_spec(&spec).map_err(err)?;
+    let facts = Some(system.facts());
+    let solved = match &system {
+        MatrixSystem::Modal(q) => interruptible(py, || solve(q.as_ref(), region, above)),
+        MatrixSystem::Determinant(q) => interruptible(py, || solve(q.as_ref(), region, above)),
+    }?
+    .map_err(err)?;
+    roots_out(&solved, facts)
 }
 
 fn designed(m: f64, c: f64, k: f64, h: f64, wd: f64, kd: Option<f64>) -> PyResult<Design> {
@@ -545,6 +579,7 @@ fn chart_json(
 fn _drtk(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(roots_json, m)?)?;
     m.add_function(wrap_pyfunction!(roots_tds_json, m)?)?;
+    m.add_function(wrap_pyfunction!(roots_mechanical_json, m)?)?;
     m.add_function(wrap_pyfunction!(design_json, m)?)?;
     m.add_function(wrap_pyfunction!(design_law_json, m)?)?;
     m.add_function(wrap_pyfunction!(admissible_map_json, m)?)?;

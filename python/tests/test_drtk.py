@@ -133,6 +133,31 @@ def test_matrix_system_in_tdcpys_layout():
         assert np.min(np.abs(r.roots - z)) <= 1e-9 * max(1.0, abs(z))
 
 
+def test_a_structure_through_its_modes_matches_the_command_line():
+    spec = json.loads((ROOT / "data" / "systems" / "chain16.json").read_text())
+    region = (-30.0, 5.0, 0.0, 500.0)
+    r = drtk.roots_structure(
+        np.array(spec["M"]), spec["C"], spec["K"], spec["feedback"], region=region
+    )
+    assert r.status == "verified"
+    assert r.raw["method"] == "second-order-modal"
+    assert r.raw["dimension"] == 32
+    out = subprocess.run(
+        [cli(), "roots", "--tds", str(ROOT / "data" / "systems" / "chain16.json"),
+         "--region", ",".join(str(x) for x in region), "--json"],
+        capture_output=True, text=True, check=True,
+    )
+    assert json.loads(out.stdout)["roots"] == r.raw["roots"]
+    # a damper off the modes: the determinant, the same count
+    c = np.array(spec["C"])
+    c[0, 0] += 5.0
+    with pytest.raises(ValueError, match="M"):
+        drtk.roots_structure(np.eye(3)[:2], c, spec["K"])
+    d = drtk.roots_structure(spec["M"], c, spec["K"], spec["feedback"], region=region)
+    assert d.status == "verified"
+    assert d.raw["method"].startswith("determinant")
+
+
 def test_map_simulation_sensitivity_monte_carlo():
     m = drtk.admissible_map(1.861, 2.495, 355.6, [0.008, 0.012], 0.5, [10.0, 13.823], as_frame=False)
     assert len(m["h"]) == 4

@@ -97,6 +97,36 @@ def test_roots_tds(x, y, tau, region):
 
 @SETTINGS
 @given(
+    m=value(1.0, 1e-3),
+    k=value(400.0, 1.0),
+    c=value(0.5, 0.0),
+    g=value(60.0, -5.0),
+    tau=value(0.1, 1.0),
+    region=st.one_of(st.none(), st.tuples(value(-30.0), value(5.0), value(0.0, -3.0), value(30.0))),
+)
+def test_roots_structure(m, k, c, g, tau, region):
+    # a 12-mass chain (proportional damping when the values are sane: the modal path)
+    n = 12
+    with np.errstate(all="ignore"):  # the hostile values overflow on purpose
+        mm = np.eye(n) * m
+        kk = np.zeros((n, n))
+        for i in range(n):
+            kk[i, i] += k
+            if i > 0:
+                kk[i - 1, i - 1] += k
+                kk[i, i - 1] -= k
+                kk[i - 1, i] -= k
+        p = np.zeros((n, n))
+        p[-1, -1] = g
+        cc = kk * (c / 400.0)
+    fb = [{"delay": tau, "position": p, "velocity": p / 8.0}]
+    r = call(lambda: drtk.roots_structure(mm, cc, kk, fb, region=region))
+    if r is not None:
+        finite([r.roots.real, r.roots.imag, r.radius])
+
+
+@SETTINGS
+@given(
     m=value(1.861),
     c=value(2.495),
     k=value(355.6),

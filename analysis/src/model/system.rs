@@ -16,7 +16,8 @@ pub const MAX_STATES: usize = 200;
 /// factorisation and its solves, and its length shrinks with the delayed terms' ranks
 /// (`docs/theory.md` 12.2): 100 states with two dense delays take about 10 s in a 1 x 1
 /// region on 2 cores, 200 about 3 minutes, while a 200-state structure with one actuator
-/// (one row) takes 14 s in a 35 x 1000 region.
+/// (one row) takes 14 s in a 35 x 1000 region (0.24 s through its modes where its damping is
+/// proportional, [`SystemSpec::to_second_order`]).
 pub const MAX_DELAYED_ROWS: usize = 100;
 
 /// The most delayed terms accepted.

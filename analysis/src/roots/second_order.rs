@@ -60,6 +60,9 @@ pub enum ModalError {
         /// `max gamma_i` over the modal damping scale.
         coupling: f64,
     },
+    /// `M`, `C` or `K` is not exactly symmetric.
+    #[error("{0} is not exactly symmetric")]
+    NotSymmetric(&'static str),
     /// The eigendecomposition failed or gave non-finite numbers.
     #[error("the symmetric eigendecomposition of (K, M) failed")]
     Eigen,
@@ -171,6 +174,13 @@ impl SecondOrder {
         if k > MAX_SUPPORT {
             return Err(ModalError::Support(k));
         }
+        // the bounds of the remainder are row sums of a symmetric majorant (theory 12.7)
+        #[allow(clippy::float_cmp)]
+        for (name, a) in [("M", &sys.m), ("C", &sys.c), ("K", &sys.k)] {
+            if a.indexed_iter().any(|((i, j), &x)| x != a[[j, i]]) {
+                return Err(ModalError::NotSymmetric(name));
+            }
+        }
         let mat = |a: &Array2<f64>| Mat::<f64>::from_fn(n, n, |i, j| a[[i, j]]);
         let (mm, cm, km) = (mat(&sys.m), mat(&sys.c), mat(&sys.k));
         // Z with Z^T M Z = I: exact scaling for a diagonal M, else from M's eigenvectors
@@ -217,7 +227,11 @@ impl SecondOrder {
             let r = rounding_rows(&abs_phi, x, &w);
             (0..n)
                 .map(|i| {
-                    let off: f64 = (0..n).filter(|&j| j != i).map(|j| xt[(i, j)].abs()).sum();
+                    // the larger of the two computed entries: a symmetric majorant of |E|
+                    let off: f64 = (0..n)
+                        .filter(|&j| j != i)
+                        .map(|j| xt[(i, j)].abs().max(xt[(j, i)].abs()))
+                        .sum();
                     (off + gamma_2n * r[i]) * sum_inflation
                 })
                 .collect()
@@ -501,7 +515,8 @@ impl SecondOrder {
     ///
     /// With `|D|^{1/2}` split off both sides, `D + E = |D|^{1/2} (U + X) |D|^{1/2}` (`U`
     /// diagonal unitary, `X = |D|^{-1/2} E |D|^{-1/2}` symmetric), `||X||_2 <= ||X||_inf <= t =
-    /// max_i eps_i / sqrt(|d_i| d_min)`; so `D + s E` stays invertible (item 1) and
+    /// max_i eps_i / sqrt(|d_i| d_min)` (the row sums of a symmetric majorant of `|X|` bound its
+    /// column sums too); so `D + s E` stays invertible (item 1) and
     /// `|u^T ((D + E)^{-1} - D^{-1}) v| <= ||u~|| ||v~|| t / (1 - t)`, `u~_i = u_i / sqrt(|d_i|)`,
     /// whose squares are the diagonal of the absolute modal sum.
     fn disk_bounds(&self, s0: Complex64, delta: f64) -> Option<DiskBounds> {
