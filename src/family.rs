@@ -8,7 +8,7 @@ use analysis::absorption::{DesignSpec, MdofStructure};
 use analysis::chart::Family;
 use analysis::model::SystemSpec;
 use analysis::quasipoly::{Layout, QuasipolySpec, Quasipolynomial};
-use analysis::roots::Determinant;
+use analysis::roots::{Determinant, MatrixSystem};
 use anyhow::{Context, bail};
 use std::path::Path;
 
@@ -195,7 +195,7 @@ impl Template {
             .map_err(|e| e.to_string())
     }
 
-    fn determinant(&self, p: &[f64]) -> Result<Determinant, String> {
+    fn determinant(&self, p: &[f64]) -> Result<MatrixSystem, String> {
         let mut spec: SystemSpec = match &self.base {
             Base::Tds(spec) => (**spec).clone(),
             Base::Text { text, json, .. } => {
@@ -217,8 +217,7 @@ impl Template {
                 f.delay = d;
             }
         }
-        let tds = spec.to_tds().map_err(|e| e.to_string())?;
-        Ok(Determinant::new(&tds))
+        MatrixSystem::from_spec(&spec).map_err(|e| e.to_string())
     }
 
     /// The file's delay number `k` (as written, before any parameter is set).
@@ -258,12 +257,13 @@ impl Family for QpFamily<'_> {
     }
 }
 
-/// A system file as a family (the determinant of its characteristic matrix).
+/// A system file as a family (its characteristic function by the path that fits it: a
+/// structure through its undamped modes, else the determinant).
 pub struct TdsFamily<'a>(pub &'a Template);
 
 impl Family for TdsFamily<'_> {
-    type System = Determinant;
-    fn at(&self, p: &[f64]) -> Result<Determinant, String> {
+    type System = MatrixSystem;
+    fn at(&self, p: &[f64]) -> Result<MatrixSystem, String> {
         self.0.determinant(p)
     }
 }

@@ -263,3 +263,49 @@ fn the_second_order_form_is_validated() {
         "{e}"
     );
 }
+
+/// A delay margin through the modes is the determinant's: the same crossings (delay and
+/// frequency to 1e-9, direction and the derivative's real part to 1e-6 relative) on a chain
+/// of 16 masses along its feedback delay.
+#[test]
+fn the_delay_margin_through_the_modes_is_the_determinants() {
+    use analysis::chart::{MarginSettings, MarginStatus, delay_margin};
+    let at = |tau: f64| {
+        let mut spec = chain(16, false);
+        spec.feedback[0].delay = tau;
+        spec
+    };
+    let modal_family = |p: &[f64]| -> Result<SecondOrder, String> {
+        SecondOrder::new(&at(p[0]).to_second_order().map_err(|e| e.to_string())?)
+            .map_err(|e| e.to_string())
+    };
+    let det_family = |p: &[f64]| -> Result<Determinant, String> {
+        Ok(Determinant::new(
+            &at(p[0]).to_tds().map_err(|e| e.to_string())?,
+        ))
+    };
+    let settings = MarginSettings {
+        up_to: 0.3,
+        nominal: 0.1,
+        ..MarginSettings::default()
+    };
+    let a = delay_margin(&modal_family, &settings).unwrap();
+    let b = delay_margin(&det_family, &settings).unwrap();
+    assert_eq!(a.status, MarginStatus::Verified);
+    assert_eq!(b.status, MarginStatus::Verified);
+    assert!(a.crossings.len() >= 4, "{}", a.crossings.len());
+    assert_eq!(a.crossings.len(), b.crossings.len());
+    for (x, y) in a.crossings.iter().zip(&b.crossings) {
+        assert!(
+            (x.delay - y.delay).abs() <= 1e-9,
+            "{} vs {}",
+            x.delay,
+            y.delay
+        );
+        assert!((x.w - y.w).abs() <= 1e-9 * y.w.max(1.0));
+        assert_eq!(x.direction, y.direction);
+        assert!((x.re_derivative - y.re_derivative).abs() <= 1e-6 * y.re_derivative.abs());
+    }
+    let (ma, mb) = (a.margin.unwrap(), b.margin.unwrap());
+    assert!((ma - mb).abs() <= 1e-9, "{ma} vs {mb}");
+}

@@ -261,13 +261,8 @@ fn roots_mechanical_json(
         ..SystemSpec::default()
     };
     let system = MatrixSystem::from_spec(&spec).map_err(err)?;
-    let facts = Some(system.facts());
-    let solved = match &system {
-        MatrixSystem::Modal(q) => interruptible(py, || solve(q.as_ref(), region, above)),
-        MatrixSystem::Determinant(q) => interruptible(py, || solve(q.as_ref(), region, above)),
-    }?
-    .map_err(err)?;
-    roots_out(&solved, facts)
+    let solved = interruptible(py, || solve(&system, region, above))?.map_err(err)?;
+    roots_out(&solved, Some(system.facts()))
 }
 
 fn designed(m: f64, c: f64, k: f64, h: f64, wd: f64, kd: Option<f64>) -> PyResult<Design> {

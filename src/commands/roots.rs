@@ -109,13 +109,7 @@ pub fn run(cmd: &RootsCommand) -> anyhow::Result<bool> {
     };
     match &problem {
         Problem::Scalar(q, wd) => solve(cmd, q, *wd, None),
-        Problem::Matrix(m) => {
-            let facts = Some(m.facts());
-            match m {
-                MatrixSystem::Modal(q) => solve(cmd, q.as_ref(), None, facts),
-                MatrixSystem::Determinant(q) => solve(cmd, q.as_ref(), None, facts),
-            }
-        }
+        Problem::Matrix(m) => solve(cmd, m, None, Some(m.facts())),
     }
 }
 

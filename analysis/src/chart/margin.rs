@@ -3,7 +3,7 @@
 //! direction, the intervals between crossings with their certified right-half-plane counts,
 //! and the first loss of stability from the nominal value.
 
-use super::family::Family;
+use super::family::{Family, unit};
 use super::line::{Line, difference_points, instance, instance_if, line_zeros, resolution};
 use super::{ChartError, frequency_bound};
 use crate::roots::{Characteristic, RootSettings, Status, rhp_count};
@@ -321,8 +321,11 @@ pub(crate) fn check_grid((nw, nt): (usize, usize)) -> Result<(), ChartError> {
     Ok(())
 }
 
-/// `ds/dt = -f_t / f_s` at the root `i w` of the instance at `t`: `f_t` by central differences
-/// of `f(i w)` between the instances at `t +- delta`; always finite (0 where `f_s` vanishes).
+/// `ds/dt = -f_t / f_s` at the root `i w` of the instance at `t`, both by central differences of
+/// `f / term_scale` ([`unit`]: at a root its derivatives are `f`'s over the same positive scale,
+/// so their ratio is `f`'s, while `f` itself may be given with its modulus moved into the
+/// floating-point range, by a different factor at each instance); always finite (0 where
+/// `f_s` vanishes).
 pub(crate) fn root_derivative<F: Family>(
     family: &F,
     line: &Line,
@@ -332,17 +335,12 @@ pub(crate) fn root_derivative<F: Family>(
     let s = Complex64::new(0.0, w);
     let h = 1e-6 * (line.hi - line.lo).max(t.abs() * 1e-3);
     let (a, b, delta) = difference_points(t, h, line.lo, line.hi);
-    let f1 = instance(family, &line.at(b))?.value(s);
-    let f0 = instance(family, &line.at(a))?.value(s);
+    let f1 = unit(&instance(family, &line.at(b))?, s);
+    let f0 = unit(&instance(family, &line.at(a))?, s);
     let system = instance(family, &line.at(t))?;
-    let (_, mut fs) = system.eval_with_derivative(s);
-    if !fs.is_finite() || fs == Complex64::new(0.0, 0.0) {
-        // a matrix system exactly singular at its root: the log-derivative form `det M tr(M^-1
-        // M')` is 0 x inf there, so difference the value along the axis instead
-        let dw = 1e-7 * w.abs().max(1.0);
-        let i = Complex64::new(0.0, 1.0);
-        fs = (system.value(s + i * dw) - system.value(s - i * dw)) / (i * (2.0 * dw));
-    }
+    let dw = 1e-7 * w.abs().max(1.0);
+    let i = Complex64::new(0.0, 1.0);
+    let fs = (unit(&system, s + i * dw) - unit(&system, s - i * dw)) / (i * (2.0 * dw));
     let ft = (f1 - f0) / delta;
     let d = -crate::roots::ratio(ft, fs);
     // still not finite: a multiple root on the axis, without a first-order motion (callers

@@ -159,7 +159,8 @@ pub enum SystemError {
     },
 }
 
-/// The `n x n` matrix `rows`, finite with `|x| <= 1e100`, or the error naming `field`.
+/// The `n x n` matrix `rows`, finite with `|x|` 0 or in `[1e-100, 1e100]`, or the error naming
+/// `field`.
 pub(crate) fn matrix(field: &str, rows: &Rows, n: usize) -> Result<Array2<f64>, SystemError> {
     let shape = || {
         let widths: Vec<String> = rows.iter().map(|r| r.len().to_string()).collect();
@@ -174,11 +175,13 @@ pub(crate) fn matrix(field: &str, rows: &Rows, n: usize) -> Result<Array2<f64>, 
     }
     for (i, r) in rows.iter().enumerate() {
         for (j, &x) in r.iter().enumerate() {
-            if !x.is_finite() || x.abs() > 1e100 {
+            // subnormal and vanishing entries carry no information but make every product
+            // of the roots' bounds underflow: the range is symmetric, as for the largest
+            if !x.is_finite() || x.abs() > 1e100 || (x != 0.0 && x.abs() < 1e-100) {
                 return Err(SystemError::Value {
                     field: format!("{field}[{i}][{j}]"),
                     value: x,
-                    bound: "must be finite, |x| <= 1e100",
+                    bound: "must be finite, 0 or 1e-100 <= |x| <= 1e100",
                 });
             }
         }

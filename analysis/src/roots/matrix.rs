@@ -2,8 +2,11 @@
 //! through its undamped modes where that applies (module `second_order`, `docs/theory.md`
 //! 12.7), otherwise the first-order determinant (module `determinant`).
 
-use super::{Determinant, SecondOrder};
+use super::{Characteristic, Determinant, Nodes, RootMeasures, SecondOrder};
 use crate::model::{MAX_STATES, SystemError, SystemSpec};
+use crate::quasipoly::Kind;
+use ndarray::Array2;
+use num_complex::Complex64;
 
 /// The characteristic function of a system file.
 #[derive(Debug, Clone)]
@@ -60,5 +63,85 @@ impl MatrixSystem {
             },
             Self::Determinant(d) => d.facts(),
         }
+    }
+}
+
+/// Both paths behind one function: every method goes to the path that was built.
+macro_rules! on_path {
+    ($self:ident, $q:ident => $e:expr) => {
+        match $self {
+            MatrixSystem::Modal($q) => $e,
+            MatrixSystem::Determinant($q) => $e,
+        }
+    };
+}
+
+impl Characteristic for MatrixSystem {
+    fn eval_with_derivative(&self, s: Complex64) -> (Complex64, Complex64) {
+        on_path!(self, q => q.eval_with_derivative(s))
+    }
+
+    fn value(&self, s: Complex64) -> Complex64 {
+        on_path!(self, q => q.value(s))
+    }
+
+    fn newton_step(&self, s: Complex64) -> Option<Complex64> {
+        on_path!(self, q => q.newton_step(s))
+    }
+
+    fn term_scale(&self, s: Complex64) -> f64 {
+        on_path!(self, q => q.term_scale(s))
+    }
+
+    fn root_measures(&self, s: Complex64) -> RootMeasures {
+        on_path!(self, q => q.root_measures(s))
+    }
+
+    fn max_delay(&self) -> f64 {
+        on_path!(self, q => q.max_delay())
+    }
+
+    fn grid_delay(&self) -> f64 {
+        on_path!(self, q => q.grid_delay())
+    }
+
+    fn kind(&self) -> Kind {
+        on_path!(self, q => q.kind())
+    }
+
+    fn neutral_strip(&self) -> Option<[f64; 2]> {
+        on_path!(self, q => q.neutral_strip())
+    }
+
+    fn modulus_bound(&self, sigma: f64) -> Option<f64> {
+        on_path!(self, q => q.modulus_bound(sigma))
+    }
+
+    fn certified_step(&self, s: Complex64, max: f64) -> (Complex64, Option<f64>) {
+        on_path!(self, q => q.certified_step(s, max))
+    }
+
+    fn candidates(&self) -> &[Complex64] {
+        on_path!(self, q => q.candidates())
+    }
+
+    fn candidates_in(&self, re: [f64; 2], im: [f64; 2]) -> Vec<Complex64> {
+        on_path!(self, q => q.candidates_in(re, im))
+    }
+
+    fn fine_step(&self, s: Complex64, max: f64) -> (Complex64, Option<f64>) {
+        on_path!(self, q => q.fine_step(s, max))
+    }
+
+    fn winding_offset(&self, re: [f64; 2], im: [f64; 2]) -> i64 {
+        on_path!(self, q => q.winding_offset(re, im))
+    }
+
+    fn map_grid(&self, nodes: &Nodes, parallel: bool) -> (Array2<f64>, Array2<f64>) {
+        on_path!(self, q => q.map_grid(nodes, parallel))
+    }
+
+    fn enclosure(&self, s: Complex64) -> Option<f64> {
+        on_path!(self, q => q.enclosure(s))
     }
 }
