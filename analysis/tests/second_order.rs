@@ -286,7 +286,7 @@ fn the_delay_margin_through_the_modes_is_the_determinants() {
     };
     let settings = MarginSettings {
         up_to: 0.3,
-        nominal: 0.1,
+        nominal: 0.05,
         ..MarginSettings::default()
     };
     let a = delay_margin(&modal_family, &settings).unwrap();
