@@ -325,23 +325,8 @@ impl SystemSpec {
     }
 
     fn mechanical(&self) -> Result<Tds, SystemError> {
-        if self.h.is_some() || self.hh.is_some() {
-            return Err(SystemError::Layout("H or hH with M, C, K"));
-        }
-        let (Some(m), Some(c), Some(k)) = (&self.m, &self.c, &self.k) else {
-            return Err(SystemError::Layout("M, C and K incomplete"));
-        };
-        if self.feedback.len() > MAX_TERMS {
-            return Err(SystemError::TooLarge {
-                what: "feedback terms",
-                got: self.feedback.len(),
-                limit: MAX_TERMS,
-            });
-        }
-        let n = m.len();
-        if n == 0 {
-            return Err(SystemError::Empty { field: "M" });
-        }
+        let sys = self.to_second_order()?;
+        let n = sys.dofs();
         if 2 * n > MAX_STATES {
             return Err(SystemError::TooLarge {
                 what: "states",
@@ -349,8 +334,7 @@ impl SystemSpec {
                 limit: MAX_STATES,
             });
         }
-        let (m, c, k) = (matrix("M", m, n)?, matrix("C", c, n)?, matrix("K", k, n)?);
-        let mass = MassSolver::new(&m).ok_or(SystemError::Mass)?;
+        let mass = MassSolver::new(&sys.m).ok_or(SystemError::Mass)?;
         // x = (q, q'): x' = [[0, I], [-M^-1 K, -M^-1 C]] x + delayed [[0, 0], [-M^-1 P, -M^-1 V]]
         let block = |p: Option<&Array2<f64>>, v: Option<&Array2<f64>>, identity: bool| {
             let mut out = Array2::zeros((2 * n, 2 * n));
@@ -369,41 +353,22 @@ impl SystemSpec {
             }
             out
         };
-        let mut a0 = block(Some(&k), Some(&c), true);
+        let mut a0 = block(Some(&sys.k), Some(&sys.c), true);
         let mut delayed = Vec::new();
         let mut neutral = Vec::new();
-        for (j, f) in self.feedback.iter().enumerate() {
-            let d = delay(format!("feedback[{j}].delay"), f.delay, false)?;
-            let p = f
-                .position
-                .as_ref()
-                .map(|r| matrix(&format!("feedback[{j}].position"), r, n))
-                .transpose()?;
-            let v = f
-                .velocity
-                .as_ref()
-                .map(|r| matrix(&format!("feedback[{j}].velocity"), r, n))
-                .transpose()?;
-            let term = block(p.as_ref(), v.as_ref(), false);
-            if d == 0.0 {
+        for f in &sys.feedback {
+            let term = block(f.position.as_ref(), f.velocity.as_ref(), false);
+            if f.delay == 0.0 {
                 a0 += &term;
             } else {
-                push_term(&mut delayed, d, term);
+                push_term(&mut delayed, f.delay, term);
             }
-            if let Some(rows) = &f.acceleration {
+            if let Some(a) = &f.acceleration {
                 // M q'' + ... = -A q''(t - h): q'' + M^-1 A q''(t - h) = ..., TDS-CONTROL's
-                // x' + H x'(t - h) with H = [[0, 0], [0, M^-1 A]]
-                let a = matrix(&format!("feedback[{j}].acceleration"), rows, n)?;
-                if d == 0.0 {
-                    return Err(SystemError::Value {
-                        field: format!("feedback[{j}].delay"),
-                        value: d,
-                        bound: "an acceleration term needs a delay > 0 (undelayed, it is mass)",
-                    });
-                }
+                // x' + H x'(t - h) with H = [[0, 0], [0, M^-1 A]] (h > 0: to_second_order)
                 let mut h = Array2::zeros((2 * n, 2 * n));
-                h.slice_mut(ndarray::s![n.., n..]).assign(&mass.solve(&a));
-                push_term(&mut neutral, d, h);
+                h.slice_mut(ndarray::s![n.., n..]).assign(&mass.solve(a));
+                push_term(&mut neutral, f.delay, h);
             }
         }
         let mut b = Array1::zeros(2 * n);
