@@ -340,17 +340,13 @@ impl SecondOrder {
         let c = Complex64::new(self.phi[i] * self.phi[i], 0.0) / (self.mass[i] * (r - other));
         let mut s = r;
         for _ in 0..30 {
-            let (h, _) = if s == r {
-                // the pole itself: the rest of the sum is the limit, taken a hair away
-                self.resolvent(r + Complex64::new(0.0, 1e-9 * modulus(r).max(1.0)))
+            // on the pole itself the rest of the sum is its limit, taken a hair away
+            let probe = if s == r {
+                r + Complex64::new(0.0, 1e-9 * modulus(r).max(1.0))
             } else {
-                self.resolvent(s)
+                s
             };
-            let rest = if s == r {
-                h[0] - c / Complex64::new(0.0, 1e-9 * modulus(r).max(1.0))
-            } else {
-                h[0] - c / (s - r)
-            };
+            let rest = self.resolvent(probe).0[0] - c / (probe - r);
             let b = self.block(s).0[0];
             let next = r - c * b / (1.0 + rest * b);
             if !next.is_finite() {
@@ -387,9 +383,16 @@ impl SecondOrder {
         self.n
     }
 
-    /// The modal roots `r_i+-` (every zero of `prod d_i`).
-    pub fn modal_roots(&self) -> &[Complex64] {
-        &self.roots
+    /// `f = prod d_i g_a`, `f'` (the modulus moved into range) and `g_a` itself.
+    fn evaluate(&self, s: Complex64) -> (Complex64, Complex64, Complex64) {
+        let (ld, ln, phase) = self.modal_product(s);
+        let (g, dg) = self.g(s);
+        if modulus(g) == 0.0 {
+            return (Complex64::new(0.0, 0.0), dg, g);
+        }
+        let t = ld + ratio(dg, g);
+        let (v, _) = representable(phase * g / modulus(g), ln + modulus(g).ln(), t.norm().ln());
+        (v, v * t, g)
     }
 
     /// `H_a(s)` and `H_a'(s)`, `k x k` row-major.
@@ -607,14 +610,8 @@ impl Characteristic for SecondOrder {
     /// `f = prod d_i(s) g_a(s)` (the determinant of `Q` up to the constant `det(Phi)^2`) and
     /// `f'`, the modulus moved into the floating-point range as the determinant's is.
     fn eval_with_derivative(&self, s: Complex64) -> (Complex64, Complex64) {
-        let (ld, ln, phase) = self.modal_product(s);
-        let (g, dg) = self.g(s);
-        if modulus(g) == 0.0 {
-            return (Complex64::new(0.0, 0.0), dg);
-        }
-        let t = ld + ratio(dg, g);
-        let (v, _) = representable(phase * g / modulus(g), ln + modulus(g).ln(), t.norm().ln());
-        (v, v * t)
+        let (v, dv, _) = self.evaluate(s);
+        (v, dv)
     }
 
     fn value(&self, s: Complex64) -> Complex64 {
@@ -652,8 +649,7 @@ impl Characteristic for SecondOrder {
     /// The relative residual `|g_a| / g_scale` and the condition, from logarithms (no product
     /// of `2 n` factors is formed).
     fn root_measures(&self, s: Complex64) -> RootMeasures {
-        let (v, dv) = self.eval_with_derivative(s);
-        let (g, _) = self.g(s);
+        let (v, dv, g) = self.evaluate(s);
         let relative = modulus(g) / self.g_scale(s);
         let t = if modulus(v) > 0.0 {
             modulus(ratio(dv, v))
@@ -711,32 +707,14 @@ impl Characteristic for SecondOrder {
                 * (1.0 + 1e-9)
         };
         let r_max = self.roots.iter().fold(0.0f64, |a, r| a.max(modulus(*r)));
-        let mut hi = (2.0 * r_max).max(1e-3);
-        let mut doublings = 0;
-        loop {
-            let e = excess(hi);
-            if e < 1.0 {
-                break;
-            }
-            hi *= 2.0;
-            doublings += 1;
-            if doublings > 200 || !hi.is_finite() {
-                return None;
-            }
+        // in units of the smallest radius the bound holds from, 2 max |r_i|
+        let r0 = (2.0 * r_max).max(1e-3);
+        if excess(r0) < 1.0 {
+            return Some(r0);
         }
-        let mut lo = (2.0 * r_max).max(hi / 2.0);
-        if excess(lo) < 1.0 {
-            return Some(lo);
-        }
-        for _ in 0..60 {
-            let mid = 0.5 * (lo + hi);
-            if excess(mid) < 1.0 {
-                hi = mid;
-            } else {
-                lo = mid;
-            }
-        }
-        Some(hi)
+        let (_, hi) = super::bound::bisect_decreasing(&|x: f64| excess(r0 * x.max(1.0)) - 1.0)?;
+        // strictly past the sign change (the function decreases)
+        Some(r0 * hi.max(1.0) * (1.0 + 1e-12))
     }
 
     /// The largest `delta <= max` (halving from the linear estimate) with the disk bound of
