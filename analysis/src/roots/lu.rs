@@ -1,8 +1,10 @@
 //! LU factorisation with partial pivoting of the characteristic matrix, for its determinant and
-//! solves. Below `SMALL` rows an unblocked factorisation in one buffer: faer's blocked,
-//! vectorised kernels are built for large matrices, and for the 2 to 20 states of typical
+//! solves. Up to `SMALL` rows an unblocked factorisation in one buffer: faer's blocked,
+//! vectorised kernels are built for large matrices, and for the 2 to 16 states of typical
 //! systems their dispatch and allocations took most of the time (measured on the 8-state DR
-//! chain: 60 % of a root computation in faer's small-matrix overhead). Above it, faer.
+//! chain: 60 % of a root computation in faer's small-matrix overhead). Above it, faer: at 32
+//! states, whose certified steps solve 96 right-hand sides, faer's kernels took a random
+//! two-delay system's roots from 0.52 to 0.32 s; at 16 the two paths were level.
 
 use faer::Mat;
 use faer::linalg::solvers::{PartialPivLu, Solve};
@@ -81,7 +83,10 @@ pub(crate) fn log_product(
 }
 
 /// Matrices with at most this many rows use the unblocked factorisation.
-const SMALL: usize = 32;
+const SMALL: usize = 16;
+
+/// From this many right-hand sides a small factorisation's solves run in faer's kernels.
+const MANY_COLUMNS: usize = 8;
 
 /// A factorised square matrix.
 pub(crate) enum Lu {
@@ -226,6 +231,26 @@ impl Lu {
                             x.swap(k * cols + j, p * cols + j);
                         }
                     }
+                }
+                if cols >= MANY_COLUMNS {
+                    // faer's triangular kernels pick the CPU's vector width at run time
+                    let factors = faer::MatRef::from_row_major_slice(lu, n, n);
+                    let mut y = faer::MatMut::from_row_major_slice_mut(&mut x, n, cols);
+                    faer::linalg::triangular_solve::solve_unit_lower_triangular_in_place(
+                        factors,
+                        y.as_mut(),
+                        faer::Par::Seq,
+                    );
+                    faer::linalg::triangular_solve::solve_upper_triangular_in_place(
+                        factors,
+                        y,
+                        faer::Par::Seq,
+                    );
+                    return Dense {
+                        rows: n,
+                        cols,
+                        data: x,
+                    };
                 }
                 // L y = P b (unit diagonal), then U x = y, row by row on disjoint slices
                 for i in 1..n {
