@@ -5,6 +5,7 @@
 use analysis::design::{DesignInput, design};
 use analysis::model::Tds;
 use analysis::plant::Plant;
+use analysis::quasipoly::Quasipolynomial;
 use analysis::roots::{Determinant, Region, Root, RootSettings, Status, find_roots, rightmost};
 use analysis::simulate::{Phase, Signal, SimSettings, oscillation, simulate_from};
 use ndarray::{Array1, Array2, array};
@@ -128,6 +129,56 @@ proptest! {
         let osc = oscillation(&traj.t, &traj.component(0), 0.4 * t_end, t_end).unwrap();
         prop_assert!((osc.growth_rate - abscissa).abs() <= 2e-3 * abscissa.abs() + 1e-4,
             "simulated {} against the abscissa {}", osc.growth_rate, abscissa);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(4))]
+
+    /// 32 scalar loops `x_i' = a_i x_i + b_i x_i(t - 1) + c_i x_i(t - 2)` hidden by a dense
+    /// orthogonal change of basis (a Householder reflection): full-rank delayed terms, an
+    /// expanded delay of 96, so the candidates come from the collocated generator (theory 12.8)
+    /// and no grid is mapped; the roots are the union of the 32 scalar quasipolynomials',
+    /// found by the scalar finder.
+    #[test]
+    fn dense_delays_through_the_generator_match_the_scalar_loops(
+        a in proptest::collection::vec(-2.5f64..-1.0, 32),
+        b in proptest::collection::vec(-0.8f64..0.8, 32),
+        c in proptest::collection::vec(-0.5f64..0.5, 32),
+        v in proptest::collection::vec(-1.0f64..1.0, 32),
+    ) {
+        let n = 32;
+        let vv: f64 = v.iter().map(|x| x * x).sum();
+        prop_assume!(vv > 0.1);
+        let h = Array2::from_shape_fn((n, n), |(i, j)| {
+            f64::from(u8::from(i == j)) - 2.0 * v[i] * v[j] / vv
+        });
+        let hidden = |d: &[f64]| h.dot(&Array2::from_diag(&Array1::from_vec(d.to_vec()))).dot(&h);
+        let tds = Tds {
+            a0: hidden(&a),
+            delayed: vec![(1.0, hidden(&b)), (2.0, hidden(&c))],
+            neutral: Vec::new(),
+            b: Array1::zeros(n),
+        };
+        let region = Region::new(-2.0, 2.0, -6.0, 6.0).unwrap();
+        let settings = RootSettings::default();
+        let matrix = find_roots(&Determinant::new(&tds), &region, &settings).unwrap();
+        prop_assert_eq!(&matrix.status, &Status::Verified);
+        prop_assert_eq!(matrix.counters.grid_nodes, 0, "the generator's eigenvalues sufficed");
+        let mut scalar = Vec::new();
+        for i in 0..n {
+            let q = Quasipolynomial::new(
+                vec![0.0, 1.0, 2.0],
+                vec![vec![-a[i], 1.0], vec![-b[i]], vec![-c[i]]],
+            ).unwrap();
+            let r = find_roots(&q, &region, &settings).unwrap();
+            prop_assert_eq!(&r.status, &Status::Verified);
+            scalar.extend(r.roots);
+        }
+        prop_assert!(matrix.count > 60, "{} roots", matrix.count);
+        if let Err(e) = same_roots(&matrix.roots, &scalar, 1e-8) {
+            prop_assert!(false, "{}", e);
+        }
     }
 }
 

@@ -10,7 +10,10 @@
 //! norms that size the certified steps and enclosures no longer depend on the units of the
 //! state (a mechanical system's velocities in m/s or in units of `sqrt(k/m)`).
 
+use std::f64::consts::PI;
+
 use super::bound;
+use super::collocation::{self, GeneratorTerm};
 use super::function::{Characteristic, Nodes, RootMeasures, THETA, map_by, ratio};
 use super::lu::{Dense, Lu, log_product};
 use super::modal::Modal;
@@ -858,6 +861,50 @@ impl Characteristic for Determinant {
 
     fn candidates(&self) -> &[Complex64] {
         &self.candidates
+    }
+
+    /// The eigenvalues of the collocated generator in the rectangle (enlarged by a tenth of
+    /// its size), theory 12.8: for a system whose delayed terms are dense, where the grid
+    /// would factorise `M(s)` at every node with the step of the expanded delay. None where
+    /// the delay-free modes map the grid (`grid_method` `modal`), for a delay-free system
+    /// (whose roots are `candidates`), or where the discretisation would exceed
+    /// `collocation::MAX_DIMENSION`, or where the grid is cheaper (`collocation::pays`).
+    fn candidates_in(&self, re: [f64; 2], im: [f64; 2]) -> Vec<Complex64> {
+        if self.modal.is_some() || self.a.len() + self.h.len() < 2 {
+            return Vec::new();
+        }
+        // the grid this replaces: at least the nodes of the step the expanded delay sets
+        let (width, height) = (re[1] - re[0], im[1] - im[0]);
+        let step = (PI / (2.0 * self.grid_delay())).min(0.25 * width.min(height));
+        let nodes = ((width / step).ceil() + 3.0) * ((height / step).ceil() + 3.0);
+        let margin = 0.1 * (re[1] - re[0]).max(im[1] - im[0]);
+        let (re, im) = (
+            [re[0] - margin, re[1] + margin],
+            [im[0] - margin, im[1] + margin],
+        );
+        let radius = re
+            .iter()
+            .flat_map(|&x| im.iter().map(move |&y| x.hypot(y)))
+            .fold(0.0, f64::max);
+        let points = collocation::points_for(radius, self.longest);
+        if !collocation::pays(points, nodes) {
+            return Vec::new();
+        }
+        let terms: Vec<GeneratorTerm<'_>> = self
+            .a
+            .iter()
+            .chain(&self.h)
+            .map(|t| GeneratorTerm {
+                delay: t.delay,
+                entries: &t.entries,
+                derivative: t.neutral,
+            })
+            .collect();
+        collocation::generator_eigenvalues(self.n, &terms, self.longest, points)
+            .unwrap_or_default()
+            .into_iter()
+            .filter(|z| z.re >= re[0] && z.re <= re[1] && z.im >= im[0] && z.im <= im[1])
+            .collect()
     }
 
     /// From the modal form (theory 12.6) while the correction is large, `n p q` operations;

@@ -522,15 +522,6 @@ pub fn find_roots_near<F: Characteristic + ?Sized>(
     let step = settings
         .grid_step
         .unwrap_or_else(|| grid_step_heuristic(q, w, area_height, winding));
-    let nodes = ((w / step).ceil() + 3.0) * ((h / step).ceil() + 3.0);
-    if nodes > settings.max_grid_nodes as f64 {
-        return Err(RootError::GridTooLarge {
-            nodes,
-            step,
-            limit: settings.max_grid_nodes,
-        });
-    }
-
     // Continuation: Newton from the guesses and the function's own candidates (those in the
     // verification region); their roots may complete the count already. The runs are pure
     // and taken in order, so the outcome does not depend on the thread count.
@@ -573,6 +564,16 @@ pub fn find_roots_near<F: Characteristic + ?Sized>(
     // Map, count, and refine the cells whose count is not matched.
     let mut unresolved = Vec::new();
     if winding > 0 && finder.found_in(&vrect, mirrored) != winding {
+        // the grid's size is checked only where it is needed: the candidates may have found
+        // every root without one
+        let nodes = ((w / step).ceil() + 3.0) * ((h / step).ceil() + 3.0);
+        if nodes > settings.max_grid_nodes as f64 {
+            return Err(RootError::GridTooLarge {
+                nodes,
+                step,
+                limit: settings.max_grid_nodes,
+            });
+        }
         let mut queue = vec![Cell {
             rect: vrect,
             mirrored,

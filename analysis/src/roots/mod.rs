@@ -32,6 +32,7 @@
 mod argument;
 mod bordered;
 mod bound;
+mod collocation;
 mod determinant;
 mod finder;
 mod function;
