@@ -70,6 +70,17 @@ pub struct Determinant {
     candidates: Vec<Complex64>,
 }
 
+/// An upper bound on `|e^{-w t} - 1 + w t|` for `|w t| <= x`: `e^x - 1 - x`, taken as `x^2 e^x
+/// / 2` for small `x`, where the subtraction would cancel (the series `sum_k x^k / k!` from `k =
+/// 2` is at most `x^2 / 2` times `e^x`).
+fn second_order_rest(x: f64) -> f64 {
+    if x < 0.1 {
+        0.5 * x * x * x.exp()
+    } else {
+        x.exp_m1() - x
+    }
+}
+
 /// The largest singular value and the numerical rank (singular values above `1e-12` of the
 /// largest) of `m`, from one SVD; if the SVD does not converge, the Frobenius norm (which
 /// bounds the spectral norm) and full rank.
@@ -564,6 +575,233 @@ impl Determinant {
     }
 }
 
+/// The first certificate's step (theory 12.2) and, from the same solves, what the second needs:
+/// `tr(M^{-1} M'(s))`, a bound on `||M^{-1} M'(s)||_F`, and the LU's relative rounding.
+struct FirstStep {
+    step: f64,
+    log_derivative: Complex64,
+    y_norm: f64,
+    rounding: f64,
+}
+
+/// The largest `delta <= max` with `rho(delta) <= THETA`, to 1 %: `rho` increasing and convex,
+/// above its linear part `slope delta`, whose root bounds the step from above.
+fn largest_step(rho: impl Fn(f64) -> f64, slope: f64, max: f64) -> f64 {
+    let upper = (THETA / slope).min(max);
+    if rho(upper) <= THETA {
+        return upper;
+    }
+    let (mut lo, mut hi) = (0.0, upper);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if rho(mid) <= THETA {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi - lo <= 1e-2 * hi {
+            break;
+        }
+    }
+    lo
+}
+
+/// The LU's relative rounding for `||M~^{-1}||_F = inv_scaled` (`64 n eps ||M~^{-1}||_F
+/// ||M~||_F`, the rows of `M~ = D^{-1} M` having l1 norms at most 1 so `||M~||_F <= sqrt(n)`),
+/// or `None` where it would move the computed determinant's phase by more than 0.05 rad (about
+/// `sqrt(n)` times it), a small part of the quarter turn's slack over `asin(THETA)`.
+fn lu_rounding(n: usize, inv_scaled: f64) -> Option<f64> {
+    let sqrt_n = (n as f64).sqrt();
+    let rounding = inv_scaled * 64.0 * n as f64 * f64::EPSILON * sqrt_n;
+    (rounding.is_finite() && sqrt_n * rounding <= 0.05).then_some(rounding)
+}
+
+impl Determinant {
+    /// The blockwise bound (26): solves with the identity and the nonzero columns of each
+    /// delayed term, `||X(w)||_* <= sqrt(n) delta ||M^{-1}||_F + sum_j sqrt(r_j) ||Z_j||_F
+    /// (e^{delta tau_j} - 1) + sum_k sqrt(r'_k) ||W_k||_F (|s| (e^{delta g_k} - 1) + delta
+    /// e^{delta g_k})`.
+    fn blockwise_step(&self, s: Complex64, lu: &Lu, d: &[f64], max: f64) -> Option<FirstStep> {
+        let n = self.n;
+        // Right-hand sides: I, whose solution is the scaled inverse M~^{-1} (and M^{-1} =
+        // M~^{-1} D^{-1} column by column), then D^{-1} A_j e^{-s tau_j} and D^{-1} H_k
+        // e^{-s g_k} on their nonzero columns only (the others solve to zero).
+        let delayed = &self.a[1..];
+        let blocks = 1 + delayed.len() + self.h.len();
+        let terms: Vec<&Term> = delayed.iter().chain(self.h.iter()).collect();
+        let mut offsets = vec![n];
+        for t in &terms {
+            offsets.push(offsets.last().copied().unwrap_or(n) + t.cols.len());
+        }
+        let mut rhs = Dense::zeros(n, offsets[terms.len()]);
+        for i in 0..n {
+            rhs[(i, i)] = Complex64::new(1.0, 0.0);
+        }
+        for (t, &off) in terms.iter().zip(&offsets) {
+            let e = (-t.delay * s).exp();
+            for &(i, j, x) in &t.nonzeros {
+                let c = t.cols.binary_search(&j).unwrap_or(0);
+                rhs[(i, off + c)] = e * (x / d[i]);
+            }
+        }
+        let x = lu.solve(rhs);
+        // norms[0] = ||M^{-1}||_F, then the delayed blocks, then ||M~^{-1}||_F
+        let mut norms = vec![0.0; blocks + 1];
+        for i in 0..n {
+            for j in 0..n {
+                let v = x[(i, j)].norm_sqr();
+                norms[0] += v / (d[j] * d[j]);
+                norms[blocks] += v;
+            }
+        }
+        norms[0] = norms[0].sqrt();
+        norms[blocks] = norms[blocks].sqrt();
+        for (b, (t, &off)) in terms.iter().zip(&offsets).enumerate() {
+            norms[b + 1] = x.block_norm(off, t.cols.len());
+        }
+        if norms.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        let rounding = lu_rounding(n, norms[blocks])?;
+        let up = 1.0 + rounding;
+        // nuclear weights of the blocks: sqrt(n) for M^{-1}, sqrt(rank) for a delayed term
+        let inv_norm = (n as f64).sqrt() * norms[0] * up;
+        let weighted: Vec<f64> = terms
+            .iter()
+            .zip(&norms[1..blocks])
+            .map(|(t, z)| (t.rank.max(1) as f64).sqrt() * z * up)
+            .collect();
+        let r = modulus(s);
+        let rho = |delta: f64| {
+            let mut v = delta * inv_norm;
+            for (t, z) in delayed.iter().zip(&weighted) {
+                v += z * (delta * t.delay).exp_m1();
+            }
+            for (t, w) in self.h.iter().zip(&weighted[delayed.len()..]) {
+                v += w * (r * (delta * t.delay).exp_m1() + delta * (delta * t.delay).exp());
+            }
+            v
+        };
+        let slope = inv_norm
+            + delayed
+                .iter()
+                .zip(&weighted)
+                .map(|(t, z)| z * t.delay)
+                .sum::<f64>()
+            + self
+                .h
+                .iter()
+                .zip(&weighted[delayed.len()..])
+                .map(|(t, w)| w * (r * t.delay + 1.0))
+                .sum::<f64>();
+        // tr(M^{-1} M') = tr M^{-1} + sum_j tau_j tr Z_j + sum_k (1 - s g_k) tr W_k, each
+        // block's trace on its own columns
+        let trace = |b: usize| {
+            let (t, off) = (terms[b], offsets[b]);
+            t.cols
+                .iter()
+                .enumerate()
+                .map(|(c, &j)| x[(j, off + c)])
+                .sum::<Complex64>()
+        };
+        let mut log_derivative: Complex64 = (0..n).map(|i| x[(i, i)] / d[i]).sum();
+        for (j, t) in delayed.iter().enumerate() {
+            log_derivative += trace(j) * t.delay;
+        }
+        for (k, t) in self.h.iter().enumerate() {
+            log_derivative += trace(delayed.len() + k) * (1.0 - s * t.delay);
+        }
+        let y_norm = norms[0]
+            + delayed
+                .iter()
+                .zip(&norms[1..])
+                .map(|(t, z)| t.delay * z)
+                .sum::<f64>()
+            + self
+                .h
+                .iter()
+                .zip(&norms[1 + delayed.len()..])
+                .map(|(t, w)| w * (1.0 + r * t.delay))
+                .sum::<f64>();
+        Some(FirstStep {
+            step: largest_step(rho, slope, max),
+            log_derivative,
+            y_norm,
+            rounding,
+        })
+    }
+
+    /// The first-order bound (27), for dense delayed terms: solves with the identity and
+    /// `D^{-1} M'(s)`, `||X(w)||_* <= sqrt(n) delta ||M^{-1} M'(s)||_F + sum_j ||M^{-1}||_F
+    /// ||A_j e^{-s tau_j}||_F c(delta tau_j) + sum_k ||M^{-1}||_F ||H_k e^{-s g_k}||_F (|s|
+    /// c(delta g_k) + delta (e^{delta g_k} - 1))`, `c(x) = e^x - 1 - x`: the first-order part
+    /// keeps the cancellation between the blocks, and the rest is of second order.
+    fn first_order_step(&self, s: Complex64, lu: &Lu, d: &[f64], max: f64) -> Option<FirstStep> {
+        let n = self.n;
+        let delayed = &self.a[1..];
+        let mut rhs = Dense::zeros(n, 2 * n);
+        for i in 0..n {
+            rhs[(i, i)] = Complex64::new(1.0, 0.0);
+            rhs[(i, n + i)] = Complex64::new(1.0 / d[i], 0.0);
+        }
+        // D^{-1} M'(s) into the second block; ||D^{-1} A_j e^{-s tau_j}||_F and ||D^{-1} H_k
+        // e^{-s g_k}||_F for the rests
+        let mut sizes = Vec::with_capacity(delayed.len() + self.h.len());
+        for t in delayed.iter().chain(&self.h) {
+            let e = (-t.delay * s).exp();
+            let weight = if t.neutral {
+                e * (1.0 - s * t.delay)
+            } else {
+                e * t.delay
+            };
+            let mut sum = 0.0;
+            for &(i, j, x) in &t.nonzeros {
+                let v = x / d[i];
+                rhs[(i, n + j)] += weight * v;
+                sum += v * v;
+            }
+            sizes.push(sum.sqrt() * modulus(e));
+        }
+        let x = lu.solve(rhs);
+        // ||M~^{-1}||_F and ||M^{-1} M'||_F
+        let mut inv_scaled = 0.0;
+        for i in 0..n {
+            for j in 0..n {
+                inv_scaled += x[(i, j)].norm_sqr();
+            }
+        }
+        let inv_scaled = inv_scaled.sqrt();
+        let y_norm = x.block_norm(n, n);
+        if !(inv_scaled.is_finite() && y_norm.is_finite()) {
+            return None;
+        }
+        let rounding = lu_rounding(n, inv_scaled)?;
+        // the norms' own rounding (sums of n^2 squares) is far below the LU's, kept in `up`
+        let up = 1.0 + rounding + 4.0 * (n * n) as f64 * f64::EPSILON;
+        // ||Y||_* <= sqrt(n) ||Y||_F, and ||M~^{-1} B||_* <= ||M~^{-1}||_F ||B||_F (Hoelder)
+        let slope = (n as f64).sqrt() * y_norm * up;
+        let rests: Vec<f64> = sizes.iter().map(|z| inv_scaled * z * up).collect();
+        let r = modulus(s);
+        let rho = |delta: f64| {
+            let mut v = delta * slope;
+            for (t, z) in delayed.iter().zip(&rests) {
+                v += z * second_order_rest(delta * t.delay);
+            }
+            for (t, w) in self.h.iter().zip(&rests[delayed.len()..]) {
+                let x = delta * t.delay;
+                v += w * (r * second_order_rest(x) + delta * x.exp_m1());
+            }
+            v
+        };
+        Some(FirstStep {
+            step: largest_step(rho, slope, max),
+            log_derivative: (0..n).map(|i| x[(i, n + i)]).sum(),
+            y_norm,
+            rounding,
+        })
+    }
+}
+
 impl Characteristic for Determinant {
     /// `det M(s)` and `f'(s) = f(s) tr(M^{-1} M')` with the exact phase and ratio, their
     /// modulus moved into the floating-point range where it leaves it (`LN_RANGE`).
@@ -661,24 +899,19 @@ impl Characteristic for Determinant {
         }
     }
 
-    /// The exact increment (`docs/theory.md` (27)), with `Z_j = M^{-1} A_j e^{-s tau_j}` and
-    /// `W_k = M^{-1} H_k e^{-s g_k}`:
-    ///
-    /// ```text
-    /// X(w) = M(s)^{-1} (M(s + w) - M(s)) = w M^{-1} + sum_j Z_j (1 - e^{-w tau_j})
-    ///                                      + sum_k W_k (s (e^{-w g_k} - 1) + w e^{-w g_k})
-    /// ```
-    ///
-    /// `f(s + w) / f(s) = det(I + X) = prod (1 + lambda_i)`, and by Weyl's inequality
-    /// `sum |lambda_i| <= ||X||_*` (the nuclear norm), which the triangle inequality and
-    /// `||Y||_* <= sqrt(rank Y) ||Y||_F` bound by `rho(delta)`: the sum above with Frobenius
-    /// norms weighted by `sqrt(n)` for `M^{-1}` and `sqrt(rank A_j)` for the delayed blocks
-    /// (`Z_j` has at most `A_j`'s rank), and `e^{delta tau} - 1` for `|1 - e^{-w tau}|`. With
-    /// `rho <= THETA < 1` no factor vanishes and the argument is at most `sum asin |lambda_i| <=
-    /// asin(rho)` (asin(x)/x increases). So the step shrinks like `sqrt(n)` with the dimension,
-    /// not like `n`, and a low-rank delayed term costs as a scalar one (theory 12.2). The
-    /// computed norms are inflated by the LU's relative rounding, `64 n eps ||M~^{-1}||_F
-    /// ||M~||_F` for the row-scaled `M~ = D^{-1} M` that is factorised (backward stable).
+    /// A certified step from `s` (`docs/theory.md` 12.2): the exact increment
+    /// `X(w) = M(s)^{-1} (M(s + w) - M(s))` has `f(s + w) / f(s) = det(I + X) = prod (1 +
+    /// lambda_i)`, and by Weyl's inequality `sum |lambda_i| <= ||X||_*` (the nuclear norm); a
+    /// bound `rho(delta) <= THETA < 1` on it keeps every factor away from 0 and the argument
+    /// within `asin(rho)` (asin(x)/x increases). Two bounds, chosen by the delayed terms'
+    /// columns: blockwise (26) where they touch few (an actuator, a DR: `Z_j = M^{-1} A_j
+    /// e^{-s tau_j}` of rank `r_j` costs `r_j` solves and weighs `sqrt(r_j)`), and by the
+    /// first-order part `w M^{-1} M'(s)` with a second-order rest (27) where they are dense (`2
+    /// n` solves whatever the number of delays). The computed norms are inflated by the LU's
+    /// relative rounding, `64 n eps ||M~^{-1}||_F ||M~||_F` for the row-scaled `M~ = D^{-1} M`
+    /// that is factorised (backward stable). Where the step stays short of a quarter radian
+    /// of the longest delay, the scalar step (15) on `f` itself may be longer (the second
+    /// certificate); the longer one is taken.
     fn certified_step(&self, s: Complex64, max: f64) -> (Complex64, Option<f64>) {
         let n = self.n;
         let LogValue {
@@ -693,105 +926,24 @@ impl Characteristic for Determinant {
         if !(det.is_finite() && ln_scaled.is_finite()) {
             return (det, None);
         }
-        // Right-hand sides: I, whose solution is the scaled inverse M~^{-1} (and M^{-1} =
-        // M~^{-1} D^{-1} column by column), then D^{-1} A_j e^{-s tau_j} and D^{-1} H_k
-        // e^{-s g_k} on their nonzero columns only (the others solve to zero).
-        let delayed = &self.a[1..];
-        let blocks = 1 + delayed.len() + self.h.len();
-        let terms: Vec<&Term> = delayed.iter().chain(self.h.iter()).collect();
-        let mut offsets = vec![n];
-        for t in &terms {
-            offsets.push(offsets.last().copied().unwrap_or(n) + t.cols.len());
-        }
-        let mut rhs = Dense::zeros(n, offsets[terms.len()]);
-        for i in 0..n {
-            rhs[(i, i)] = Complex64::new(1.0, 0.0);
-        }
-        for (t, &off) in terms.iter().zip(&offsets) {
-            let e = (-t.delay * s).exp();
-            for &(i, j, x) in &t.nonzeros {
-                let c = t.cols.binary_search(&j).unwrap_or(0);
-                rhs[(i, off + c)] = e * (x / d[i]);
-            }
-        }
-        let x = lu.solve(rhs);
-        // norms[0] = ||M^{-1}||_F, then the delayed blocks, then ||M~^{-1}||_F
-        let mut norms = vec![0.0; blocks + 1];
-        for i in 0..n {
-            for j in 0..n {
-                let v = x[(i, j)].norm_sqr();
-                norms[0] += v / (d[j] * d[j]);
-                norms[blocks] += v;
-            }
-        }
-        norms[0] = norms[0].sqrt();
-        norms[blocks] = norms[blocks].sqrt();
-        for (b, (t, &off)) in terms.iter().zip(&offsets).enumerate() {
-            norms[b + 1] = x.block_norm(off, t.cols.len());
-        }
-        if norms.iter().any(|v| !v.is_finite()) {
-            return (det, None);
-        }
-        // the rows of D^{-1} M have l1 norms at most 1: ||D^{-1} M||_F <= sqrt(n)
-        let sqrt_n = (n as f64).sqrt();
-        let rounding = norms[blocks] * 64.0 * n as f64 * f64::EPSILON * sqrt_n;
-        // the phase of the computed determinant is off by about sqrt(n) rounding: keep it a
-        // small part of the quarter turn's slack over asin(THETA)
-        if sqrt_n * rounding > 0.05 {
-            return (det, None);
-        }
-        let up = 1.0 + rounding;
-        // nuclear weights of the blocks: sqrt(n) for M^{-1}, sqrt(rank) for a delayed term
-        let inv_norm = sqrt_n * norms[0] * up;
-        let weighted: Vec<f64> = delayed
+        let columns: usize = self.a[1..]
             .iter()
-            .chain(self.h.iter())
-            .zip(&norms[1..blocks])
-            .map(|(t, z)| (t.rank.max(1) as f64).sqrt() * z * up)
-            .collect();
-        let budget = THETA;
-        let r = modulus(s);
-        let rho = |delta: f64| {
-            let mut v = delta * inv_norm;
-            for (t, z) in delayed.iter().zip(&weighted) {
-                v += z * (delta * t.delay).exp_m1();
-            }
-            for (t, w) in self.h.iter().zip(&weighted[delayed.len()..]) {
-                v += w * (r * (delta * t.delay).exp_m1() + delta * (delta * t.delay).exp());
-            }
-            v
-        };
-        // rho is increasing and convex in delta, and above its linear part (e^x - 1 >= x), whose
-        // root bounds the step from above: bisect below that to 1 %
-        let slope = inv_norm
-            + delayed
-                .iter()
-                .zip(&weighted)
-                .map(|(t, z)| z * t.delay)
-                .sum::<f64>()
-            + self
-                .h
-                .iter()
-                .zip(&weighted[delayed.len()..])
-                .map(|(t, w)| w * (r * t.delay + 1.0))
-                .sum::<f64>();
-        let upper = (budget / slope).min(max);
-        let perturbation = if rho(upper) <= budget {
-            upper
+            .chain(&self.h)
+            .map(|t| t.cols.len())
+            .sum();
+        let first = if 2 * columns < n {
+            self.blockwise_step(s, &lu, &d, max)
         } else {
-            let (mut lo, mut hi) = (0.0, upper);
-            for _ in 0..60 {
-                let mid = 0.5 * (lo + hi);
-                if rho(mid) <= budget {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-                if hi - lo <= 1e-2 * hi {
-                    break;
-                }
-            }
-            lo
+            self.first_order_step(s, &lu, &d, max)
+        };
+        let Some(FirstStep {
+            step: perturbation,
+            log_derivative,
+            y_norm,
+            rounding,
+        }) = first
+        else {
+            return (det, None);
         };
         let tau = self.longest;
         // a quarter radian of the longest delay's phase is as long as the contour needs: no
@@ -802,38 +954,10 @@ impl Characteristic for Determinant {
         // The second certificate (theory 12.2): the scalar step (15) on f itself, with
         // f'(s) = f(s) tr(M^{-1} M'(s)) from the same solves and |f''| bounded by Cauchy's
         // estimate on a circle of radius R, where Hadamard's inequality bounds |f|.
-        // traces: of M^{-1} = M~^{-1} D^{-1}, and of each block on its own columns
-        let trace = |b: usize| {
-            let (t, off) = (terms[b], offsets[b]);
-            t.cols
-                .iter()
-                .enumerate()
-                .map(|(c, &j)| x[(j, off + c)])
-                .sum::<Complex64>()
-        };
-        let mut log_derivative: Complex64 = (0..n).map(|i| x[(i, i)] / d[i]).sum();
-        for (j, t) in delayed.iter().enumerate() {
-            log_derivative += trace(j) * t.delay;
-        }
-        for (k, t) in self.h.iter().enumerate() {
-            log_derivative += trace(delayed.len() + k) * (1.0 - s * t.delay);
-        }
-        // relative rounding of the determinant, (1 + r)^n - 1, and of the log-derivative; the
+        // Relative rounding of the determinant, (1 + r)^n - 1, and of the log-derivative; the
         // bounds below are all divided by |f(s)|, so no magnitude leaves the floating-point
-        // range whatever n
+        // range whatever n.
         let rel = (rounding.ln_1p() * n as f64).exp_m1();
-        let y_norm = norms[0]
-            + delayed
-                .iter()
-                .zip(&norms[1..])
-                .map(|(t, z)| t.delay * z)
-                .sum::<f64>()
-            + self
-                .h
-                .iter()
-                .zip(&norms[1 + delayed.len()..])
-                .map(|(t, w)| w * (1.0 + r * t.delay))
-                .sum::<f64>();
         let dv = (modulus(log_derivative) + n as f64 * rounding * y_norm) * (1.0 + rel);
         let margin = THETA * (1.0 - 2.0 * rel);
         let mut best = perturbation;
