@@ -60,9 +60,8 @@ RUNS = 3
 
 
 def run_drtk(path, region, timeout):
-    """drtk's JSON and its median wall time over RUNS processes. Each run starts after a pause:
-    numpy's BLAS threads keep spinning for a while after tdcpy's last call and would take the
-    cores from the next process."""
+    """drtk's JSON and its median wall time over RUNS processes (after a pause each, so that
+    the previous process's threads are gone)."""
     args = [DRTK, "roots", "--tds", path, "--region", ",".join(str(x) for x in region), "--json"]
     times, out = [], None
     for _ in range(RUNS):
@@ -130,12 +129,16 @@ def main():
             cases.append((f"random, seed {n}", n, random_system(n, n), (-2.0, 2.0, -8.0, 8.0)))
     print("| system | states | drtk status | drtk roots | drtk | tdcpy roots | drtk's found by tdcpy (1e-10) | tdcpy's found by drtk | tdcpy | tdcpy / drtk |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
-    series = {}
+    # every drtk run first, then every tdcpy run: numpy's BLAS threads keep spinning after
+    # tdcpy's calls and would take the cores from the next drtk process
+    drtk_runs = []
     for name, states, spec, region in cases:
         path = os.path.join(OUT, name.replace(", ", "_").replace(" ", "") + ".json")
         with open(path, "w") as f:
             json.dump(spec, f)
-        out, t_drtk = run_drtk(path, region, args.timeout)
+        drtk_runs.append(run_drtk(path, region, args.timeout))
+    series = {}
+    for (name, states, spec, region), (out, t_drtk) in zip(cases, drtk_runs):
         if out is None:
             print(f"| {name} | {states} | timeout | - | > {fmt(t_drtk)} | | | | | |")
             continue
