@@ -617,7 +617,7 @@ fn lu_rounding(n: usize, inv_scaled: f64) -> Option<f64> {
 }
 
 impl Determinant {
-    /// The blockwise bound (26): solves with the identity and the nonzero columns of each
+    /// The blockwise bound (27b): solves with the identity and the nonzero columns of each
     /// delayed term, `||X(w)||_* <= sqrt(n) delta ||M^{-1}||_F + sum_j sqrt(r_j) ||Z_j||_F
     /// (e^{delta tau_j} - 1) + sum_k sqrt(r'_k) ||W_k||_F (|s| (e^{delta g_k} - 1) + delta
     /// e^{delta g_k})`.
@@ -904,7 +904,7 @@ impl Characteristic for Determinant {
     /// lambda_i)`, and by Weyl's inequality `sum |lambda_i| <= ||X||_*` (the nuclear norm); a
     /// bound `rho(delta) <= THETA < 1` on it keeps every factor away from 0 and the argument
     /// within `asin(rho)` (asin(x)/x increases). Two bounds, chosen by the delayed terms'
-    /// columns: blockwise (26) where they touch few (an actuator, a DR: `Z_j = M^{-1} A_j
+    /// columns: blockwise (27b) where they touch few (an actuator, a DR: `Z_j = M^{-1} A_j
     /// e^{-s tau_j}` of rank `r_j` costs `r_j` solves and weighs `sqrt(r_j)`), and by the
     /// first-order part `w M^{-1} M'(s)` with a second-order rest (27) where they are dense (`2
     /// n` solves whatever the number of delays). The computed norms are inflated by the LU's
