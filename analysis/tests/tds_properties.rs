@@ -6,7 +6,9 @@ use analysis::design::{DesignInput, design};
 use analysis::model::Tds;
 use analysis::plant::Plant;
 use analysis::quasipoly::Quasipolynomial;
-use analysis::roots::{Determinant, Region, Root, RootSettings, Status, find_roots, rightmost};
+use analysis::roots::{
+    Determinant, Region, Root, RootSettings, Status, find_roots, region_above, rightmost,
+};
 use analysis::simulate::{Phase, Signal, SimSettings, oscillation, simulate_from};
 use ndarray::{Array1, Array2, array};
 use proptest::prelude::*;
@@ -114,14 +116,18 @@ proptest! {
         let a0 = array![[-a, w], [-w, -a]];
         let a1 = Array2::from_shape_vec((2, 2), p).unwrap();
         let tds = Tds { a0: a0.clone(), delayed: vec![(tau, a1.clone())], neutral: Vec::new(), b: Array1::zeros(2) };
-        let r = rightmost(&Determinant::new(&tds), -50.0, &RootSettings::default()).unwrap();
+        let q = Determinant::new(&tds);
+        let r = rightmost(&q, -50.0, &RootSettings::default()).unwrap();
         prop_assert_eq!(&r.report.status, &Status::Verified);
         let abscissa = r.abscissa.unwrap();
         let lead = r.roots[0];
-        // the next root must be well to the left for a clean fit over the window
-        let gap = r.report.roots.iter().filter(|x| (x.s() - lead.s()).norm() > 1e-6 && !x.conjugate)
-            .map(|x| abscissa - x.re).fold(f64::INFINITY, f64::min);
-        prop_assume!(lead.im > 1.0 && gap > 1.0);
+        // the next root must be well to the left for a clean fit over the window: every root
+        // above abscissa - 1, not only those of the rightmost search (whose region may hold
+        // the lead pair alone: a pair 0.55 to its left once moved the fit by 2.2e-3)
+        let near = find_roots(&q, &region_above(&q, abscissa - 1.0).unwrap(), &RootSettings::default()).unwrap();
+        prop_assert_eq!(&near.status, &Status::Verified);
+        let others = near.roots.iter().filter(|x| (x.s() - lead.s()).norm() > 1e-6 && (x.s() - lead.s().conj()).norm() > 1e-6).count();
+        prop_assume!(lead.im > 1.0 && others == 0);
         let t_end = (12.0 / a.max(0.5) / 1e-3).round() * 1e-3;
         let phase = Phase { until: t_end, a0, delayed: vec![(tau, a1)], neutral: vec![], b: Array1::zeros(2), input: Signal::Zero };
         let traj = simulate_from(&[phase], &|_| (vec![1.0, 0.0], vec![0.0, 0.0]),
