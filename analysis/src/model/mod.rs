@@ -19,8 +19,8 @@ mod tds;
 pub use coupled::coupled_quasipolynomial;
 pub(crate) use system::matrix as system_matrix;
 pub use system::{
-    DelayedForce, Feedback, MAX_DELAYED_ROWS, MAX_DOFS, MAX_STATES, MAX_TERMS, Rows,
-    SecondOrderSystem, SystemError, SystemSpec,
+    DelayedForce, Feedback, MAX_DOFS, MAX_STATES, MAX_TERMS, Rows, SecondOrderSystem, SystemError,
+    SystemSpec,
 };
 pub use tds::Tds;
 

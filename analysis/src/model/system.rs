@@ -8,17 +8,11 @@ use super::Tds;
 use ndarray::{Array1, Array2};
 use serde::{Deserialize, Serialize};
 
-/// The largest state dimension accepted: the determinant costs `n^3` per evaluation, and a
-/// system beyond this is a job for a sparse eigenvalue method.
+/// The largest state dimension accepted for the first-order determinant: it costs `n^3` per
+/// evaluation (200 random states with two dense delays verify a 1 x 1 region in about 20 s on
+/// 2 cores, a 200-state structure with one actuator its 205 roots in `[-30, 5] x [-500, 500]`
+/// in 14 s); structures through their modes go to [`MAX_DOFS`] degrees of freedom.
 pub const MAX_STATES: usize = 200;
-
-/// The most rows of the state that delayed terms may touch. A certified contour step costs a
-/// factorisation and its solves, and its length shrinks with the delayed terms' ranks
-/// (`docs/theory.md` 12.2): 100 states with two dense delays take about 10 s in a 1 x 1
-/// region on 2 cores, 200 about 3 minutes, while a 200-state structure with one actuator
-/// (one row) takes 14 s in a 35 x 1000 region (0.24 s through its modes where its damping is
-/// proportional, [`SystemSpec::to_second_order`]).
-pub const MAX_DELAYED_ROWS: usize = 100;
 
 /// The most delayed terms accepted.
 pub const MAX_TERMS: usize = 100;
@@ -218,28 +212,19 @@ fn push_term(terms: &mut Vec<(f64, Array2<f64>)>, h: f64, a: Array2<f64>) {
 
 impl SystemSpec {
     /// The validated system: square matrices of one size, finite entries, delays `>= 0`
-    /// (`> 0` for the neutral terms), at most [`MAX_STATES`] states, [`MAX_TERMS`] terms and
-    /// [`MAX_DELAYED_ROWS`] rows touched by delayed terms. Undelayed `A_i` are summed into
+    /// (`> 0` for the neutral terms), at most [`MAX_STATES`] states and [`MAX_TERMS`] terms.
+    /// Undelayed `A_i` are summed into
     /// `A0`; equal delays are merged; terms keep the file's order otherwise. The result has no
     /// input (`b = 0`).
     pub fn to_tds(&self) -> Result<Tds, SystemError> {
         let first_order = self.a.is_some() || self.ha.is_some();
         let mechanical = self.m.is_some() || self.c.is_some() || self.k.is_some();
-        let tds = match (first_order, mechanical) {
+        match (first_order, mechanical) {
             (true, false) => self.first_order(),
             (false, true) => self.mechanical(),
             (true, true) => Err(SystemError::Layout("both")),
             (false, false) => Err(SystemError::Layout("neither")),
-        }?;
-        let touched = tds.delayed_support(true).len();
-        if touched > MAX_DELAYED_ROWS {
-            return Err(SystemError::TooLarge {
-                what: "rows touched by delayed terms",
-                got: touched,
-                limit: MAX_DELAYED_ROWS,
-            });
         }
-        Ok(tds)
     }
 
     fn first_order(&self) -> Result<Tds, SystemError> {
@@ -598,21 +583,18 @@ mod tests {
         );
     }
 
-    /// Dense delayed terms are refused beyond `MAX_DELAYED_ROWS` rows, naming the bound; a
-    /// structure of `MAX_STATES` states with one delayed actuator row is accepted.
+    /// Dense delayed terms on every row are accepted up to `MAX_STATES` (200 random states with
+    /// two dense delays verify a 1 x 1 region in about 20 s), and so is a structure of
+    /// `MAX_STATES` states with one delayed actuator row.
     #[test]
-    fn dense_delayed_terms_are_limited_by_their_rows() {
+    fn dense_delayed_terms_are_accepted_up_to_the_state_limit() {
         let dense = |n: usize| SystemSpec {
             a: Some(vec![vec![vec![0.5; n]; n], vec![vec![0.1; n]; n]]),
             ha: Some(vec![0.0, 1.0]),
             ..SystemSpec::default()
         };
-        assert!(dense(MAX_DELAYED_ROWS).to_tds().is_ok());
-        let e = dense(MAX_DELAYED_ROWS + 1).to_tds().unwrap_err();
-        assert_eq!(
-            e.to_string(),
-            "rows touched by delayed terms = 101 is above the limit 100"
-        );
+        assert_eq!(dense(MAX_STATES).to_tds().unwrap().dimension(), MAX_STATES);
+        assert!(dense(MAX_STATES + 1).to_tds().is_err());
         let n = MAX_STATES / 2;
         let diagonal = |x: f64| -> Rows {
             (0..n)

@@ -10,9 +10,9 @@
 use num_complex::Complex64;
 
 /// The largest discretised generator whose eigenvalues are computed (`n (N + 1)`): dense
-/// eigenvalues cost `~10 dim^3` operations, 0.1 s at 500 and about 1 s at 1,000 on 2 cores,
-/// against the grid's factorisation per node that they replace.
-pub(super) const MAX_DIMENSION: usize = 1_000;
+/// eigenvalues cost `~10 dim^3` operations (faer: 0.1 s at 448 on 2 cores), against the grid's
+/// factorisation per node that they replace; 1,200 serve 200 dense states in a 1 x 1 region.
+pub(super) const MAX_DIMENSION: usize = 1_600;
 
 /// Collocation points for roots up to modulus `radius`: `N = ceil(radius tau / 2) + 3`.
 /// Chebyshev interpolation resolves `e^{s theta}` on `[-tau, 0]` once `N` exceeds about half
