@@ -7,7 +7,7 @@ use analysis::Complex64;
 use analysis::model::{Feedback, SecondOrderSystem, SystemSpec};
 use analysis::roots::{
     Characteristic, Determinant, MatrixSystem, ModalError, Region, RootReport, RootSettings,
-    SecondOrder, Status, find_roots,
+    SecondOrder, Status, find_roots, region_above,
 };
 
 /// Springs 400 N/m and dampers 0.5 N s/m between neighbours (the first to the wall), masses
@@ -308,4 +308,77 @@ fn the_delay_margin_through_the_modes_is_the_determinants() {
     }
     let (ma, mb) = (a.margin.unwrap(), b.margin.unwrap());
     assert!((ma - mb).abs() <= 1e-9, "{ma} vs {mb}");
+}
+
+/// A delayed resonator (0.1 kg, 40 N/m, `u = -78.05 x_a(t - 0.033)` between it and the host)
+/// on a three-mass chain with unequal dampers: not proportional, so the first-order
+/// determinant, whose bound (28) on `|s|` above `Re s = -350` grows like `e^{350 tau}` (2.5e6
+/// here, balanced: a grid of 7e8 nodes, refused). The second-order bound (28b) grows like its
+/// square root, and the roots above the floor equal those counted in a box twice as tall.
+#[test]
+fn a_resonator_on_a_chain_above_a_deep_floor_uses_its_second_order_bound() {
+    let (g, tau) = (-78.05, 0.033);
+    let mut m = vec![vec![0.0; 4]; 4];
+    let (mut c, mut k, mut p) = (m.clone(), m.clone(), m.clone());
+    for (i, mass) in [1.0, 1.0, 1.0, 0.1].into_iter().enumerate() {
+        m[i][i] = mass;
+    }
+    // elements (i, j, stiffness, damping); j = None: to the wall
+    for (i, j, ke, ce) in [
+        (0, None, 400.0, 0.5),
+        (0, Some(1), 400.0, 1.0),
+        (1, Some(2), 400.0, 0.2),
+        (2, Some(3), 40.0, 0.05),
+    ] {
+        k[i][i] += ke;
+        c[i][i] += ce;
+        if let Some(j) = j {
+            k[j][j] += ke;
+            c[j][j] += ce;
+            k[i][j] -= ke;
+            k[j][i] -= ke;
+            c[i][j] -= ce;
+            c[j][i] -= ce;
+        }
+    }
+    p[3][3] = -g;
+    p[2][3] = g;
+    let spec = SystemSpec {
+        m: Some(m),
+        c: Some(c),
+        k: Some(k),
+        feedback: vec![Feedback {
+            delay: tau,
+            position: Some(p),
+            velocity: None,
+            acceleration: None,
+        }],
+        ..SystemSpec::default()
+    };
+    let q = MatrixSystem::from_spec(&spec).unwrap();
+    assert_eq!(q.facts().method, "determinant-modal");
+    let sigma = -350.0;
+    let first_order = Determinant::new(&spec.to_tds().unwrap())
+        .modulus_bound(sigma)
+        .unwrap();
+    let bound = q.modulus_bound(sigma).unwrap();
+    // about sqrt(|g| / m_a e^{-sigma tau}) = 8.8e3
+    assert!(first_order > 1e6, "{first_order:e}");
+    assert!(bound > 8.8e3 && bound < 1e4, "{bound:e}");
+    let settings = RootSettings::default();
+    let above = find_roots(&q, &region_above(&q, sigma).unwrap(), &settings).unwrap();
+    assert_eq!(above.status, Status::Verified);
+    let tall = Region::new(sigma, 50.0, 0.0, 2.0 * bound).unwrap();
+    let boxed = find_roots(&q, &tall, &settings).unwrap();
+    assert_eq!(boxed.status, Status::Verified);
+    let (a, b) = (upper(&above), upper(&boxed));
+    assert!(a.len() > 40, "{} roots", a.len());
+    assert_eq!(a.len(), b.len());
+    for x in &a {
+        let d = b
+            .iter()
+            .map(|y| (x - y).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(d <= 1e-10 * x.norm().max(1.0), "{x}: nearest {d:e}");
+    }
 }

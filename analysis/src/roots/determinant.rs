@@ -17,7 +17,8 @@ use super::collocation::{self, GeneratorTerm};
 use super::function::{Characteristic, Nodes, RootMeasures, THETA, map_by, ratio};
 use super::lu::{Dense, Lu, log_product};
 use super::modal::Modal;
-use crate::model::Tds;
+use super::second_order_bound::SecondOrderBound;
+use crate::model::{SecondOrderSystem, Tds};
 use crate::quasipoly::{Kind, modulus};
 use faer::Mat;
 use ndarray::Array2;
@@ -68,6 +69,8 @@ pub struct Determinant {
     /// The eigenvalues of `A0` and of `A0 + sum_j A_j` (delays 0) in the closed upper
     /// half-plane: Newton's starting points ([`Characteristic::candidates`]).
     candidates: Vec<Complex64>,
+    /// For a mechanical system, the bound on `|s|` from its second-order form (28b).
+    second_order: Option<SecondOrderBound>,
 }
 
 /// An upper bound on `|e^{-w t} - 1 + w t|` for `|w t| <= x`: `e^x - 1 - x`, taken as `x^2 e^x
@@ -343,7 +346,16 @@ impl Determinant {
             expanded,
             modal,
             candidates,
+            second_order: None,
         }
+    }
+
+    /// The same determinant, with the bound on `|s|` of the mechanical system `sys` it was
+    /// built from (theory (28b)): `--above` and the rightmost roots then search `|s| <=
+    /// min(R_28, R_28b)`, much less where delayed position terms dominate.
+    pub fn with_second_order(mut self, sys: &SecondOrderSystem) -> Self {
+        self.second_order = SecondOrderBound::new(sys);
+        self
     }
 
     /// Which evaluation maps grids: `modal` (the delay-free modes and the delayed block,
@@ -872,7 +884,8 @@ impl Characteristic for Determinant {
     }
 
     /// At a root `M(s) x = 0`: `s (I + sum H_k e^{-s g_k}) x = (sum A_j e^{-s tau_j}) x`, so
-    /// `|s| (1 - sum ||H_k|| e^{-g_k sigma}) <= sum ||A_j|| e^{-tau_j sigma}` for `Re s >= sigma`.
+    /// `|s| (1 - sum ||H_k|| e^{-g_k sigma}) <= sum ||A_j|| e^{-tau_j sigma}` for `Re s >= sigma`
+    /// (28); for a mechanical system also its second-order bound (28b); the smallest holds.
     fn modulus_bound(&self, sigma: f64) -> Option<f64> {
         // the same bound for M(s) and for its balanced similar D^-1 M(s) D: the smaller holds
         let bound = |norm: fn(&Term) -> f64| -> Option<f64> {
@@ -893,10 +906,11 @@ impl Characteristic for Determinant {
             let r = a / gamma * (1.0 + 1e-9);
             r.is_finite().then_some(r)
         };
-        match (bound(|t| t.plain), bound(|t| t.norm)) {
-            (Some(x), Some(y)) => Some(x.min(y)),
-            (x, y) => x.or(y),
-        }
+        let mechanical = self.second_order.as_ref().and_then(|b| b.radius(sigma));
+        [bound(|t| t.plain), bound(|t| t.norm), mechanical]
+            .into_iter()
+            .flatten()
+            .reduce(f64::min)
     }
 
     /// A certified step from `s` (`docs/theory.md` 12.2): the exact increment

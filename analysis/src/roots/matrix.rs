@@ -45,7 +45,10 @@ impl MatrixSystem {
                         why: why.to_string(),
                     });
                 }
-                Err(_) => {}
+                Err(_) => {
+                    let d = Determinant::new(&spec.to_tds()?).with_second_order(&sys);
+                    return Ok(Self::Determinant(Box::new(d)));
+                }
             }
         }
         Ok(Self::Determinant(Box::new(Determinant::new(

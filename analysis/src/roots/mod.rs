@@ -46,6 +46,7 @@ mod problem;
 mod report;
 mod rightmost;
 mod second_order;
+mod second_order_bound;
 mod spectrum;
 mod summary;
 
