@@ -237,3 +237,33 @@ fn a_block_diagonal_system_has_double_roots() {
         assert!((d.s() - s.s()).norm() <= d.radius, "{} vs {}", d.s(), s.s());
     }
 }
+
+/// Delays up to 40: the rightmost-root search starts at `-1 / tau_max`, not at `-1` (whose
+/// region would reach `|s| ~ e^{40}`, out of range), and its abscissa is the rightmost root
+/// that a plain region search above `Re s = -0.1` finds.
+#[test]
+fn the_rightmost_search_on_long_delays_starts_near_the_axis() {
+    let tds = Tds {
+        a0: array![[-1.0, 0.5], [-0.5, -1.2]],
+        delayed: vec![
+            (12.0, array![[0.3, 0.0], [0.1, -0.2]]),
+            (40.0, array![[0.05, 0.02], [0.0, 0.1]]),
+        ],
+        neutral: Vec::new(),
+        b: Array1::zeros(2),
+    };
+    let q = Determinant::new(&tds);
+    let settings = RootSettings::default();
+    let r = rightmost(&q, -25.0, &settings).unwrap();
+    assert_eq!(r.report.status, Status::Verified);
+    let region = find_roots(&q, &region_above(&q, -0.1).unwrap(), &settings).unwrap();
+    assert_eq!(region.status, Status::Verified);
+    let top = region
+        .roots
+        .iter()
+        .map(|x| x.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let abscissa = r.abscissa.unwrap();
+    assert!((abscissa - top).abs() <= 1e-12, "{abscissa} vs {top}");
+    assert!(abscissa < -0.05 && abscissa > -0.06, "{abscissa}");
+}

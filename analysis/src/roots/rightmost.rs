@@ -89,14 +89,25 @@ pub fn roots_above<F: Characteristic + ?Sized>(
     }
 }
 
+/// The first floor of the rightmost-root searches: `-min(1, 1 / tau_max)`. The region above
+/// `sigma` reaches `|s| ~ e^{-tau_max sigma}`, so a floor of `-1` with delays up to 40 asked
+/// for a region of 2e16; `-1 / tau_max` keeps the first region of the size of the matrices'
+/// norms, and the stages of [`roots_above`] lower it by at most `2 / tau_max` each.
+fn first_floor<F: Characteristic + ?Sized>(q: &F) -> f64 {
+    -(1.0f64).min(1.0 / q.max_delay().max(f64::MIN_POSITIVE))
+}
+
 /// The spectral abscissa (largest real part of a root) of a retarded `q`, with the rightmost
-/// roots: `sigma` is lowered from `-1` until some root is found, down to `sigma_min`.
+/// roots: `sigma` is lowered from `-min(1, 1 / tau_max)` until some root is found, down to
+/// `sigma_min`.
 pub fn rightmost<F: Characteristic + ?Sized>(
     q: &F,
     sigma_min: f64,
     settings: &RootSettings,
 ) -> Result<Rightmost, RootError> {
-    roots_above(q, -1.0, sigma_min, settings, |roots| !roots.is_empty())
+    roots_above(q, first_floor(q), sigma_min, settings, |roots| {
+        !roots.is_empty()
+    })
 }
 
 /// The decay margin of a design with the pair `+-i wd` on the axis: the largest real part of
@@ -125,7 +136,7 @@ pub fn decay_margin<F: Characteristic + ?Sized>(
     finite("wd", wd)?;
     let target = Complex64::new(0.0, wd);
     let near = move |r: &Root| (r.s() - target).norm() <= 1e-6 * wd.abs().max(1.0);
-    let rightmost = roots_above(q, -1.0, sigma_min, settings, |roots| {
+    let rightmost = roots_above(q, first_floor(q), sigma_min, settings, |roots| {
         roots.iter().any(|r| !near(r))
     })?;
     let designed = rightmost.roots.iter().find(|r| near(r)).copied();
