@@ -59,6 +59,13 @@ fn modal(spec: &SystemSpec) -> SecondOrder {
     SecondOrder::new(&spec.to_second_order().unwrap()).unwrap()
 }
 
+/// The distance from `z` to the nearest of `set`.
+fn nearest(z: Complex64, set: &[Complex64]) -> f64 {
+    set.iter()
+        .map(|w| (w - z).norm())
+        .fold(f64::INFINITY, f64::min)
+}
+
 fn upper(r: &RootReport) -> Vec<Complex64> {
     r.roots
         .iter()
@@ -92,10 +99,7 @@ fn agrees_with_the_first_order_determinant() {
         assert!(a.count > n, "{n} masses: {} roots", a.count);
         for (x, y) in [(upper(&a), upper(&b)), (upper(&b), upper(&a))] {
             for z in &x {
-                let d = y
-                    .iter()
-                    .map(|w| (w - z).norm())
-                    .fold(f64::INFINITY, f64::min);
+                let d = nearest(*z, &y);
                 assert!(d <= 1e-10 * z.norm().max(1.0), "{n} masses: {z} off by {d}");
             }
         }
@@ -375,10 +379,7 @@ fn a_resonator_on_a_chain_above_a_deep_floor_uses_its_second_order_bound() {
     assert!(a.len() > 40, "{} roots", a.len());
     assert_eq!(a.len(), b.len());
     for x in &a {
-        let d = b
-            .iter()
-            .map(|y| (x - y).norm())
-            .fold(f64::INFINITY, f64::min);
+        let d = nearest(*x, &b);
         assert!(d <= 1e-10 * x.norm().max(1.0), "{x}: nearest {d:e}");
     }
 }

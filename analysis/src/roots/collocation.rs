@@ -160,16 +160,20 @@ fn interpolation_row(x: &[f64], at: f64) -> Vec<f64> {
 mod tests {
     use super::*;
 
+    fn state(delay: f64, entries: &[f64]) -> GeneratorTerm<'_> {
+        GeneratorTerm {
+            delay,
+            entries,
+            derivative: false,
+        }
+    }
+
     /// `x' = -x(t - 1)`: the roots of `s + e^{-s}`, the Lambert-W branches; the first pair is
     /// `W_0(-1) = -0.318131505204764 +- 1.337235701430689 i`.
     #[test]
     fn the_generator_of_a_scalar_delay_equation_has_the_lambert_roots() {
         let one = [-1.0];
-        let terms = [GeneratorTerm {
-            delay: 1.0,
-            entries: &one,
-            derivative: false,
-        }];
+        let terms = [state(1.0, &one)];
         let eig = generator_eigenvalues(1, &terms, 1.0, 20).unwrap();
         let target = Complex64::new(-0.318_131_505_204_764, 1.337_235_701_430_689);
         let best = eig
@@ -185,18 +189,7 @@ mod tests {
     fn undelayed_terms_give_the_matrix_eigenvalues() {
         let a0 = [0.0, 1.0, -4.0, 0.0];
         let small = [0.0; 4];
-        let terms = [
-            GeneratorTerm {
-                delay: 0.0,
-                entries: &a0,
-                derivative: false,
-            },
-            GeneratorTerm {
-                delay: 0.5,
-                entries: &small,
-                derivative: false,
-            },
-        ];
+        let terms = [state(0.0, &a0), state(0.5, &small)];
         let eig = generator_eigenvalues(2, &terms, 0.5, 8).unwrap();
         let near = |t: Complex64| eig.iter().any(|z| (z - t).norm() < 1e-10);
         assert!(near(Complex64::new(0.0, 2.0)) && near(Complex64::new(0.0, -2.0)));
@@ -210,11 +203,7 @@ mod tests {
         let a0 = [-1.0];
         let h = [0.5];
         let terms = [
-            GeneratorTerm {
-                delay: 0.0,
-                entries: &a0,
-                derivative: false,
-            },
+            state(0.0, &a0),
             GeneratorTerm {
                 delay: 1.0,
                 entries: &h,
