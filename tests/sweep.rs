@@ -602,3 +602,73 @@ chunk_size = 1
     assert!((growth + 2.8e-2).abs() < 1e-3, "{growth}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The `law` analysis on Table I's plant: the acceleration and distributed-delay resonators
+/// at 13.823 and 16.537 rad/s give the gains and delays of the 40-digit reference
+/// (data/reference/laws.json, `scripts/reference_laws.py`), whatever the thread count; below
+/// the acceleration law's minimum frequency (5 rad/s) the point is `not_strongly_stable`.
+#[test]
+fn a_law_sweep_tunes_the_other_resonators() {
+    let reference: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(common::repo_path("data/reference/laws.json")).unwrap(),
+    )
+    .unwrap();
+    let num = |v: &serde_json::Value| v.as_str().unwrap().parse::<f64>().unwrap();
+    for (law, settings) in [
+        ("acceleration", "law = \"acceleration\""),
+        ("distributed", "law = \"distributed\"\nwindow = 0.05"),
+    ] {
+        let dir = tmp(&format!("sweep-law-{law}"));
+        let spec = write_spec(
+            &dir,
+            &format!(
+                "analysis = \"law\"\n[fixed]\nm = 1.861\nc = 2.495\nk = 355.6\n[[axis]]\n\
+                 name = \"wd\"\nvalues = [5.0, 13.823, 16.537]\n[settings]\n{settings}\n\
+                 branches = 3\n[output]\ndir = \"unused\"\nchunk_size = 1\n"
+            ),
+        );
+        let one = run_and_merge(&spec, &dir.join("one"), &[&["--threads", "1"]]);
+        let two = run_and_merge(&spec, &dir.join("two"), &[&["--threads", "2"]]);
+        assert_eq!(one, two);
+        let text = String::from_utf8(one).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+        let rows: Vec<Vec<String>> = lines
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect();
+        assert_eq!(rows.len(), 3);
+        for case in reference["cases"].as_array().unwrap() {
+            if case["law"] != law {
+                continue;
+            }
+            let wd = num(&case["wd"]);
+            let row = rows
+                .iter()
+                .find(|r| (r[col("wd")].parse::<f64>().unwrap() - wd).abs() <= 1e-12 * wd)
+                .unwrap();
+            assert_eq!(row[col("status")], "verified", "{law} at {wd}");
+            let g: f64 = row[col("g")].parse().unwrap();
+            let tau: f64 = row[col("tau")].parse().unwrap();
+            assert!(
+                (g - num(&case["g"])).abs() <= 1e-12 * g,
+                "{law} at {wd}: g {g}"
+            );
+            assert!(
+                (tau - num(&case["tau"])).abs() <= 1e-12 * tau,
+                "{law} at {wd}: {tau}"
+            );
+            assert_eq!(row[col("strongly_stable")], "true");
+        }
+        let low = &rows[0];
+        if law == "acceleration" {
+            assert_eq!(low[col("status")], "not_strongly_stable");
+            assert_eq!(low[col("strongly_stable")], "false");
+            let w_min: f64 = low[col("min_frequency")].parse().unwrap();
+            assert!((w_min - num(&reference["min_frequency"])).abs() <= 1e-12 * w_min);
+        } else {
+            assert_eq!(low[col("min_frequency")], "");
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

@@ -9,6 +9,7 @@
 //! | `monte_carlo` | as `roots`                              | `samples`, `seed`, `errors`               |
 //! | `simulation`  | as `roots`                              | `step_force`, `t_on`, `t_end`, `dt`       |
 //! | `structure`   | as `roots`                              | `system` (a file), `floor_factor` (5)     |
+//! | `law`         | m, c, k, wd                             | `law`, `window`, `branches` (5)           |
 //!
 //! Without `kd` or `zeta_bar` a design takes the minimal virtual damping.
 //!
@@ -21,6 +22,7 @@
 use crate::spec::{AnalysisKind, POINT_PARAMETERS, Spec};
 use analysis::admissible::{MapSettings, Neighbour, evaluate_point};
 use analysis::design::{Design, DesignInput, VirtualDamping, design};
+use analysis::laws::{LawSpec, MAX_LAW_BRANCHES, design_law};
 use analysis::parameter::Parameter;
 use analysis::plant::Plant;
 use analysis::roots::{Determinant, RootSettings, decay_margin, spectrum_above};
@@ -127,6 +129,26 @@ struct AbsorptionSettings {
 
 fn five() -> f64 {
     5.0
+}
+
+/// `[settings]` of the `law` analysis.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LawSettings {
+    /// `acceleration` or `distributed`.
+    law: String,
+    /// The distributed law's averaging window `T`, s.
+    #[serde(default)]
+    window: Option<f64>,
+    /// Delay branches `tau + 2 pi l / wd` certified per point.
+    #[serde(default = "default_branches")]
+    branches: usize,
+    #[serde(default = "sequential")]
+    roots: RootSettings,
+}
+
+fn default_branches() -> usize {
+    analysis::absorption::DEFAULT_BRANCHES
 }
 
 fn sequential() -> RootSettings {
@@ -303,6 +325,15 @@ pub enum Analysis {
         /// Root-finder settings.
         roots: RootSettings,
     },
+    /// See [`AnalysisKind::Law`].
+    Law {
+        /// The law (and the window).
+        spec: LawSpec,
+        /// Delay branches per point.
+        branches: usize,
+        /// Root-finder settings.
+        roots: RootSettings,
+    },
     /// See [`AnalysisKind::Simulation`].
     Simulation {
         /// Step force before the switch-on, N.
@@ -429,6 +460,7 @@ impl Analysis {
             AnalysisKind::Simulation => "simulation",
             AnalysisKind::Structure => "structure",
             AnalysisKind::Absorption => "absorption",
+            AnalysisKind::Law => "law",
         };
         let needs: &[&'static str] = match spec.analysis {
             AnalysisKind::Admissible | AnalysisKind::SampledAdmissible => {
@@ -436,6 +468,7 @@ impl Analysis {
             }
             // the structure file says what it needs (its placeholders and [design])
             AnalysisKind::Absorption => &[],
+            AnalysisKind::Law => &["m", "c", "k", "wd"],
             _ => &DESIGN_PARAMETERS,
         };
         for n in needs {
@@ -576,6 +609,44 @@ impl Analysis {
                     roots: s.roots,
                 }
             }
+            AnalysisKind::Law => {
+                let s: LawSettings = settings(t)?;
+                let spec = match (s.law.as_str(), s.window) {
+                    ("acceleration", None) => LawSpec::Acceleration,
+                    ("acceleration", Some(_)) => {
+                        return Err(AnalysisError::Settings(
+                            "window is the distributed law's: remove it".into(),
+                        ));
+                    }
+                    ("distributed", Some(window)) => LawSpec::Distributed { window },
+                    ("distributed", None) => {
+                        return Err(AnalysisError::Settings(
+                            "the distributed law needs window (s)".into(),
+                        ));
+                    }
+                    (other, _) => {
+                        return Err(AnalysisError::Settings(format!(
+                            "law = {other:?}: expected \"acceleration\" or \"distributed\""
+                        )));
+                    }
+                };
+                spec.validate()
+                    .map_err(|e| AnalysisError::Settings(e.to_string()))?;
+                if !(1..=MAX_LAW_BRANCHES).contains(&s.branches) {
+                    return Err(AnalysisError::Settings(format!(
+                        "branches = {}: must be in [1, {MAX_LAW_BRANCHES}]",
+                        s.branches
+                    )));
+                }
+                s.roots
+                    .validate()
+                    .map_err(|e| AnalysisError::Settings(e.to_string()))?;
+                Analysis::Law {
+                    spec,
+                    branches: s.branches,
+                    roots: s.roots,
+                }
+            }
             AnalysisKind::Simulation => {
                 let s: SimulationSettings = settings(t)?;
                 if !(s.dt > 0.0 && s.t_on >= 0.0 && s.t_end > s.t_on) {
@@ -676,6 +747,15 @@ impl Analysis {
                 "spectral_abscissa",
                 "rhp_count",
                 "roots_found",
+            ],
+            Analysis::Law { .. } => vec![
+                "g",
+                "tau",
+                "branch",
+                "strongly_stable",
+                "min_frequency",
+                "chain_abscissa",
+                "decay_margin",
             ],
             Analysis::Absorption { margin_up_to, .. } => vec![
                 "w",
@@ -862,6 +942,27 @@ impl Analysis {
                 margin_up_to,
                 roots,
             } => absorption_point(p, path, text, *branches, *margin_up_to, roots),
+            Analysis::Law {
+                spec,
+                branches,
+                roots,
+            } => {
+                let d = design_law(&plant()?, *spec, need("wd")?, *branches, roots)
+                    .map_err(|e| e.to_string())?;
+                let values = vec![
+                    cell(d.law.g),
+                    cell(d.law.tau),
+                    count(d.chosen),
+                    Cell::Flag(d.strongly_stable),
+                    opt(d.min_frequency),
+                    opt(d.chain_abscissa),
+                    opt(d.decay_margin),
+                ];
+                Ok(Outcome {
+                    values,
+                    status: d.status.name().into(),
+                })
+            }
             Analysis::Sensitivity => {
                 let d = designed()?;
                 let s = analysis::sensitivity::root_sensitivities(&d);

@@ -83,6 +83,10 @@ pub enum AnalysisKind {
     /// the target's residual; with `margin_up_to` in `[settings]` also how far its delay can
     /// move down and up with the loop kept stable (`docs/theory.md` section 15.3).
     Absorption,
+    /// The acceleration or distributed-delay resonator (`docs/theory.md` section 14) tuned on
+    /// the point's plant at `wd` (needs m, c, k, wd; `[settings] law`, `window`, `branches`):
+    /// the chosen branch's gain and delay, strong stability, decay margin and status.
+    Law,
 }
 
 /// How the axes combine.

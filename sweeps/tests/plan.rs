@@ -195,3 +195,29 @@ fn bad_specs_name_the_field_and_line() {
         Err(SpecError::Syntax { .. })
     ));
 }
+
+/// The `law` analysis's settings are checked when the spec is parsed, each refusal naming the
+/// setting: the law's name, the distributed law's window, the branches' bound.
+#[test]
+fn law_settings_are_checked_before_any_point() {
+    let law = |settings: &str| {
+        let text = format!(
+            "analysis = \"law\"\n[fixed]\nm = 1.0\nc = 0.1\nk = 4.0\nwd = 3.0\n[settings]\n{settings}\n{OUT}"
+        );
+        Spec::parse(&text, "law.toml")
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    };
+    assert!(law("law = \"acceleration\"").is_ok());
+    assert!(law("law = \"distributed\"\nwindow = 0.05").is_ok());
+    let e = law("law = \"distributed\"").unwrap_err();
+    assert!(e.contains("window"), "{e}");
+    let e = law("law = \"acceleration\"\nwindow = 0.05").unwrap_err();
+    assert!(e.contains("window"), "{e}");
+    let e = law("law = \"velocity\"").unwrap_err();
+    assert!(e.contains("velocity") && e.contains("acceleration"), "{e}");
+    let e = law("law = \"acceleration\"\nbranches = 101").unwrap_err();
+    assert!(e.contains("branches") && e.contains("100"), "{e}");
+    let e = law("law = \"distributed\"\nwindow = -1.0").unwrap_err();
+    assert!(e.contains("window"), "{e}");
+}
