@@ -138,14 +138,60 @@ proptest! {
     }
 }
 
+/// 32 scalar loops `x_i' = a_i x_i + b_i x_i(t - 1) + c_i x_i(t - 2)` hidden by the dense
+/// orthogonal change of basis `I - 2 v v^T / v^T v` (a Householder reflection): full-rank
+/// delayed terms with an expanded delay of 96, so Newton starts from the collocated
+/// generator's eigenvalues (theory 12.8). The matrix roots in `[-2, 2] x [-6, 6]` must be the
+/// union of the 32 scalar quasipolynomials' (the scalar finder, a second method), both
+/// verified; returns the matrix report's grid nodes (0 when the candidates sufficed).
+fn hidden_scalar_loops(a: &[f64], b: &[f64], c: &[f64], v: &[f64]) -> Result<usize, String> {
+    let n = a.len();
+    let vv: f64 = v.iter().map(|x| x * x).sum();
+    let h = Array2::from_shape_fn((n, n), |(i, j)| {
+        f64::from(u8::from(i == j)) - 2.0 * v[i] * v[j] / vv
+    });
+    let hidden = |d: &[f64]| {
+        h.dot(&Array2::from_diag(&Array1::from_vec(d.to_vec())))
+            .dot(&h)
+    };
+    let tds = Tds {
+        a0: hidden(a),
+        delayed: vec![(1.0, hidden(b)), (2.0, hidden(c))],
+        neutral: Vec::new(),
+        b: Array1::zeros(n),
+    };
+    let region = Region::new(-2.0, 2.0, -6.0, 6.0).unwrap();
+    let settings = RootSettings::default();
+    let matrix = find_roots(&Determinant::new(&tds), &region, &settings).unwrap();
+    if matrix.status != Status::Verified {
+        return Err(format!("matrix: {:?}", matrix.status));
+    }
+    let mut scalar = Vec::new();
+    for i in 0..n {
+        let q = Quasipolynomial::new(
+            vec![0.0, 1.0, 2.0],
+            vec![vec![-a[i], 1.0], vec![-b[i]], vec![-c[i]]],
+        )
+        .unwrap();
+        let r = find_roots(&q, &region, &settings).unwrap();
+        if r.status != Status::Verified {
+            return Err(format!("scalar loop {i}: {:?}", r.status));
+        }
+        scalar.extend(r.roots);
+    }
+    if matrix.count <= 60 {
+        return Err(format!("only {} roots", matrix.count));
+    }
+    same_roots(&matrix.roots, &scalar, 1e-8)?;
+    Ok(matrix.counters.grid_nodes)
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(4))]
 
-    /// 32 scalar loops `x_i' = a_i x_i + b_i x_i(t - 1) + c_i x_i(t - 2)` hidden by a dense
-    /// orthogonal change of basis (a Householder reflection): full-rank delayed terms, an
-    /// expanded delay of 96, so the candidates come from the collocated generator (theory 12.8)
-    /// and no grid is mapped; the roots are the union of the 32 scalar quasipolynomials',
-    /// found by the scalar finder.
+    /// Random loops: the same roots whether the candidates sufficed or a grid completed them
+    /// (Newton from an eigenvalue 5e-3 off a root can land on a neighbour 1e-2 away; the
+    /// count then sends the cell to the grid).
     #[test]
     fn dense_delays_through_the_generator_match_the_scalar_loops(
         a in proptest::collection::vec(-2.5f64..-1.0, 32),
@@ -153,39 +199,23 @@ proptest! {
         c in proptest::collection::vec(-0.5f64..0.5, 32),
         v in proptest::collection::vec(-1.0f64..1.0, 32),
     ) {
-        let n = 32;
-        let vv: f64 = v.iter().map(|x| x * x).sum();
-        prop_assume!(vv > 0.1);
-        let h = Array2::from_shape_fn((n, n), |(i, j)| {
-            f64::from(u8::from(i == j)) - 2.0 * v[i] * v[j] / vv
-        });
-        let hidden = |d: &[f64]| h.dot(&Array2::from_diag(&Array1::from_vec(d.to_vec()))).dot(&h);
-        let tds = Tds {
-            a0: hidden(&a),
-            delayed: vec![(1.0, hidden(&b)), (2.0, hidden(&c))],
-            neutral: Vec::new(),
-            b: Array1::zeros(n),
-        };
-        let region = Region::new(-2.0, 2.0, -6.0, 6.0).unwrap();
-        let settings = RootSettings::default();
-        let matrix = find_roots(&Determinant::new(&tds), &region, &settings).unwrap();
-        prop_assert_eq!(&matrix.status, &Status::Verified);
-        prop_assert_eq!(matrix.counters.grid_nodes, 0, "the generator's eigenvalues sufficed");
-        let mut scalar = Vec::new();
-        for i in 0..n {
-            let q = Quasipolynomial::new(
-                vec![0.0, 1.0, 2.0],
-                vec![vec![-a[i], 1.0], vec![-b[i]], vec![-c[i]]],
-            ).unwrap();
-            let r = find_roots(&q, &region, &settings).unwrap();
-            prop_assert_eq!(&r.status, &Status::Verified);
-            scalar.extend(r.roots);
-        }
-        prop_assert!(matrix.count > 60, "{} roots", matrix.count);
-        if let Err(e) = same_roots(&matrix.roots, &scalar, 1e-8) {
+        prop_assume!(v.iter().map(|x| x * x).sum::<f64>() > 0.1);
+        if let Err(e) = hidden_scalar_loops(&a, &b, &c, &v) {
             prop_assert!(false, "{}", e);
         }
     }
+}
+
+/// A fixed set of loops, spread out: the generator's eigenvalues find every root, no grid.
+#[test]
+fn dense_delays_need_no_grid_when_the_roots_are_apart() {
+    let a: Vec<f64> = (0..32).map(|i| -1.0 - 0.045 * i as f64).collect();
+    let b: Vec<f64> = (0..32).map(|i| 0.7 * (i as f64 + 1.0).sin()).collect();
+    let c: Vec<f64> = (0..32)
+        .map(|i| 0.4 * (2.0 * i as f64 + 1.0).cos())
+        .collect();
+    let v: Vec<f64> = (0..32).map(|i| (3.0 * i as f64 + 2.0).sin()).collect();
+    assert_eq!(hidden_scalar_loops(&a, &b, &c, &v), Ok(0));
 }
 
 /// The inverse of a 3 x 3 matrix by cofactors (a second method, not the one under test).
