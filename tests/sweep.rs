@@ -47,6 +47,20 @@ fn run_and_merge(spec: &Path, out: &Path, extra: &[&[&str]]) -> Vec<u8> {
     std::fs::read(out.join("results.csv")).unwrap()
 }
 
+/// The merged results of `spec` run on 1 and on 2 threads (in `dir/one`, `dir/two`), which
+/// must be the same bytes, as the header's column names and the rows' cells.
+fn on_one_and_two_threads(spec: &Path, dir: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let one = run_and_merge(spec, &dir.join("one"), &[&["--threads", "1"]]);
+    let two = run_and_merge(spec, &dir.join("two"), &[&["--threads", "2"]]);
+    assert_eq!(one, two);
+    let text = String::from_utf8(one).unwrap();
+    let mut rows = text
+        .lines()
+        .map(|l| l.split(',').map(String::from).collect::<Vec<String>>());
+    let header = rows.next().unwrap();
+    (header, rows.collect())
+}
+
 #[test]
 fn merged_bytes_do_not_depend_on_threads_or_shards() {
     let dir = tmp("threads");
@@ -397,16 +411,8 @@ chunk_size = 1
 "#
         .replace("SYSTEM", system.to_str().unwrap()),
     );
-    let one = run_and_merge(&spec, &dir.join("one"), &[&["--threads", "1"]]);
-    let two = run_and_merge(&spec, &dir.join("two"), &[&["--threads", "2"]]);
-    assert_eq!(one, two);
-    let text = String::from_utf8(one).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
-    let rows: Vec<Vec<String>> = lines
-        .map(|l| l.split(',').map(String::from).collect())
-        .collect();
+    let (header, rows) = on_one_and_two_threads(&spec, &dir);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
     let paper = &rows[1];
     assert_eq!(paper[col("status")], "verified");
     let abscissa: f64 = paper[col("spectral_abscissa")].parse().unwrap();
@@ -468,16 +474,8 @@ chunk_size = 1
                 .unwrap(),
         ),
     );
-    let one = run_and_merge(&spec, &dir.join("one"), &[&["--threads", "1"]]);
-    let two = run_and_merge(&spec, &dir.join("two"), &[&["--threads", "2"]]);
-    assert_eq!(one, two);
-    let text = String::from_utf8(one).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
-    let rows: Vec<Vec<String>> = lines
-        .map(|l| l.split(',').map(String::from).collect())
-        .collect();
+    let (header, rows) = on_one_and_two_threads(&spec, &dir);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
     let reference: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(common::repo_path("data/reference/structure_design.json"))
             .unwrap(),
@@ -627,16 +625,8 @@ fn a_law_sweep_tunes_the_other_resonators() {
                  branches = 3\n[output]\ndir = \"unused\"\nchunk_size = 1\n"
             ),
         );
-        let one = run_and_merge(&spec, &dir.join("one"), &[&["--threads", "1"]]);
-        let two = run_and_merge(&spec, &dir.join("two"), &[&["--threads", "2"]]);
-        assert_eq!(one, two);
-        let text = String::from_utf8(one).unwrap();
-        let mut lines = text.lines();
-        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-        let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
-        let rows: Vec<Vec<String>> = lines
-            .map(|l| l.split(',').map(String::from).collect())
-            .collect();
+        let (header, rows) = on_one_and_two_threads(&spec, &dir);
+        let col = |name: &str| header.iter().position(|h| h == name).unwrap();
         assert_eq!(rows.len(), 3);
         for case in reference["cases"].as_array().unwrap() {
             if case["law"] != law {

@@ -10,13 +10,12 @@
 //! norms that size the certified steps and enclosures no longer depend on the units of the
 //! state (a mechanical system's velocities in m/s or in units of `sqrt(k/m)`).
 
-use std::f64::consts::PI;
-
 use super::bound;
 use super::collocation::{self, GeneratorTerm};
 use super::function::{Characteristic, Nodes, RootMeasures, THETA, map_by, ratio};
 use super::lu::{Dense, Lu, log_product};
 use super::modal::Modal;
+use super::problem::{grid_nodes, grid_step_heuristic};
 use super::second_order_bound::SecondOrderBound;
 use crate::model::{SecondOrderSystem, Tds};
 use crate::quasipoly::{Kind, modulus};
@@ -1011,11 +1010,11 @@ impl Characteristic for Determinant {
         if self.modal.is_some() || self.a.len() + self.h.len() < 2 {
             return Vec::new();
         }
-        // the grid this replaces: at least the nodes of the step the expanded delay sets
+        // the grid this replaces: at least the nodes of the heuristic's step for one root
         let (width, height) = (re[1] - re[0], im[1] - im[0]);
-        let step = (PI / (2.0 * self.grid_delay())).min(0.25 * width.min(height));
-        let nodes = ((width / step).ceil() + 3.0) * ((height / step).ceil() + 3.0);
-        let margin = 0.1 * (re[1] - re[0]).max(im[1] - im[0]);
+        let step = grid_step_heuristic(self, width, height, 1);
+        let nodes = grid_nodes(width, height, step);
+        let margin = 0.1 * width.max(height);
         let (re, im) = (
             [re[0] - margin, re[1] + margin],
             [im[0] - margin, im[1] + margin],

@@ -5,6 +5,7 @@ use super::function::Characteristic;
 use super::grid::Grid;
 use super::newton;
 use super::newton::{NewtonEnd, cluster, newton, newton_real};
+use super::problem::grid_nodes;
 use super::{
     Counters, Region, Root, RootError, RootReport, RootSettings, Status, grid_step_heuristic,
 };
@@ -566,7 +567,7 @@ pub fn find_roots_near<F: Characteristic + ?Sized>(
     if winding > 0 && finder.found_in(&vrect, mirrored) != winding {
         // the grid's size is checked only where it is needed: the candidates may have found
         // every root without one
-        let nodes = ((w / step).ceil() + 3.0) * ((h / step).ceil() + 3.0);
+        let nodes = grid_nodes(w, h, step);
         if nodes > settings.max_grid_nodes as f64 {
             return Err(RootError::GridTooLarge {
                 nodes,

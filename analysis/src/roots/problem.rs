@@ -152,3 +152,9 @@ pub fn grid_step_heuristic<F: Characteristic + ?Sized>(
     let spacing = 0.5 * (width * height / count.max(1) as f64).sqrt();
     delay_term.min(spacing).min(0.25 * width.min(height))
 }
+
+/// The nodes of a grid of step `step` over a `width x height` rectangle, with the margin of
+/// nodes the mapping adds around it.
+pub(crate) fn grid_nodes(width: f64, height: f64, step: f64) -> f64 {
+    ((width / step).ceil() + 3.0) * ((height / step).ceil() + 3.0)
+}
