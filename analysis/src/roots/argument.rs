@@ -10,6 +10,7 @@
 //! nothing rounded.
 
 use super::function::Characteristic;
+use super::geometry::Rect;
 use crate::quasipoly::modulus;
 use num_complex::Complex64;
 use rayon::prelude::*;
@@ -20,25 +21,6 @@ use rayon::prelude::*;
 /// steps.
 const BUDGET: usize = 20_000;
 const BUDGET_PER_RADIAN: f64 = 1_000.0;
-
-/// A rectangle `[re_min, re_max] x [im_min, im_max]`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Rect {
-    pub re_min: f64,
-    pub re_max: f64,
-    pub im_min: f64,
-    pub im_max: f64,
-}
-
-impl Rect {
-    pub fn width(&self) -> f64 {
-        self.re_max - self.re_min
-    }
-
-    pub fn height(&self) -> f64 {
-        self.im_max - self.im_min
-    }
-}
 
 /// The count could not be certified: the contour passes too close to a root (or through the
 /// rounding noise of a multiple one), or the step budget ran out.

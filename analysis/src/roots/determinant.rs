@@ -10,9 +10,12 @@
 //! norms that size the certified steps and enclosures no longer depend on the units of the
 //! state (a mechanical system's velocities in m/s or in units of `sqrt(k/m)`).
 
+mod bordered;
+
 use super::bound;
 use super::collocation::{self, GeneratorTerm};
-use super::function::{Characteristic, Nodes, RootMeasures, THETA, map_by, ratio};
+use super::function::{Characteristic, RootMeasures, THETA, ratio};
+use super::geometry::{Nodes, map_by};
 use super::lu::{Dense, Lu, log_product};
 use super::modal::Modal;
 use super::problem::{grid_nodes, grid_step_heuristic};
@@ -1181,7 +1184,7 @@ impl Characteristic for Determinant {
     /// factorisations, whatever the root's conditioning; `None` for a multiple root or a
     /// cluster, which the finder then counts on a square.
     fn enclosure(&self, s: Complex64) -> Option<f64> {
-        super::bordered::simple_root_radius(self, s)
+        bordered::simple_root_radius(self, s)
     }
 
     /// From the modal form where it applies and agrees with the factorisation at probe

@@ -1,7 +1,8 @@
 //! The finder: count, map, refine, and re-map only the cells whose count is not matched.
 
-use super::argument::{Rect, TooClose, count_roots};
+use super::argument::{TooClose, count_roots};
 use super::function::Characteristic;
+use super::geometry::Rect;
 use super::grid::Grid;
 use super::newton;
 use super::newton::{NewtonEnd, cluster, newton, newton_real};

@@ -17,8 +17,9 @@
 //! The re-expansion loses at most a factor `2^{n/2}` (degree `n`) in relative accuracy against
 //! direct evaluation; the map only locates estimates, which Newton then refines on `q` itself.
 
-use super::argument::Rect;
-use super::function::{Characteristic, Nodes};
+use super::function::Characteristic;
+use super::geometry::Nodes;
+use super::geometry::Rect;
 use crate::quasipoly::Quasipolynomial;
 use ndarray::linalg::general_mat_mul;
 use ndarray::{Array2, Axis, s};

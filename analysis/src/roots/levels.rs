@@ -1,7 +1,7 @@
 //! The zero-level curves of `Re q` and `Im q`, as QPmR draws them.
 
-use super::argument::Rect;
 use super::function::Characteristic;
+use super::geometry::Rect;
 use super::grid;
 use super::{Region, RootError};
 use serde::{Deserialize, Serialize};

@@ -30,13 +30,13 @@
 //! ```
 
 mod argument;
-mod bordered;
 mod bound;
 mod collocation;
 pub(crate) mod commensurate;
 mod determinant;
 mod finder;
 mod function;
+mod geometry;
 mod grid;
 mod levels;
 pub(crate) mod lu;
@@ -45,6 +45,7 @@ mod modal;
 mod newton;
 mod problem;
 mod proof;
+mod quasipolynomial;
 mod report;
 mod rightmost;
 mod second_order;
@@ -56,7 +57,8 @@ mod summary;
 pub use determinant::Determinant;
 pub use finder::{find_roots, find_roots_near};
 pub(crate) use function::ratio;
-pub use function::{Characteristic, Nodes, RootMeasures};
+pub use function::{Characteristic, RootMeasures};
+pub use geometry::Nodes;
 pub use levels::{ZeroLevels, zero_levels};
 pub use matrix::{MatrixFacts, MatrixSystem};
 pub use problem::{Region, RootSettings, grid_step_heuristic};

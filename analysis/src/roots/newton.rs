@@ -1,7 +1,8 @@
 //! Newton refinement of root estimates, real-axis polishing, and clusters (multiple roots).
 
-use super::argument::{Rect, count_roots, count_roots_fine};
+use super::argument::{count_roots, count_roots_fine};
 use super::function::Characteristic;
+use super::geometry::Rect;
 use crate::quasipoly::modulus;
 use crate::tolerance::Tolerance;
 use num_complex::Complex64;

@@ -2,8 +2,9 @@
 //! the count on the verification region's contour, every enclosure, and that the enclosures
 //! are disjoint and inside the counted region, so that together they hold every root there.
 
-use super::argument::{Rect, count_roots, count_roots_fine};
+use super::argument::{count_roots, count_roots_fine};
 use super::function::Characteristic;
+use super::geometry::Rect;
 use super::problem::Region;
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};

@@ -779,7 +779,7 @@ impl Characteristic for SecondOrder {
             half = needed.min(1e3 * half);
         }
         for _ in 0..3 {
-            let square = super::argument::Rect {
+            let square = super::geometry::Rect {
                 re_min: s.re - half,
                 re_max: s.re + half,
                 im_min: s.im - half,

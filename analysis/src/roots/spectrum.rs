@@ -1,8 +1,9 @@
 //! The certified spectrum above a floor: every root with `Re s >= floor`, and how many lie in
 //! the open right half-plane. Maps, sensitivity and Monte Carlo all count roots this way.
 
-use super::argument::{Rect, count_roots};
+use super::argument::count_roots;
 use super::function::Characteristic;
+use super::geometry::Rect;
 use super::{Root, RootError, RootSettings, Status, find_roots_near, region_above};
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};

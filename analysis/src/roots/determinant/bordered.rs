@@ -16,10 +16,10 @@
 //! three factorisations whatever the conditioning, and the radius is scale-invariant: `g'(s0)
 //! = -l^T M'(s0) u` is the eigenvalue derivative `y^H M' x` of the normalised null vectors.
 
-use super::determinant::Determinant;
-use super::lu::{Dense, Lu};
+use super::Determinant;
 use crate::interval::rounding::{add_up, down, gamma, inflate, mul_up, up};
 use crate::quasipoly::modulus;
+use crate::roots::lu::{Dense, Lu};
 use num_complex::Complex64;
 
 /// Relative rounding allowed on the bordered inverse before the enclosure is refused.
