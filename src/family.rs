@@ -159,7 +159,7 @@ impl StructureTemplate {
 
     /// The structure and its `[design]` table with the placeholders set from `values`.
     fn structure(&self, values: &[(&str, f64)]) -> Result<(MdofStructure, DesignSpec), String> {
-        let text = sweeps::analyses::substitute_values(&self.text, values).map_err(|e| {
+        let text = sweeps::family::substitute_values(&self.text, values).map_err(|e| {
             format!(
                 "{}: {e}: give every placeholder a value (--x, --y or --set NAME=VALUE)",
                 self.origin

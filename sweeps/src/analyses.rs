@@ -22,7 +22,8 @@
 //! exact decimal form before the file is parsed (`{-g1}` for the negated value); the spectrum above `-floor_factor / h` of
 //! `det M(s)` is certified at every point.
 
-use crate::family::{Binding, QpFamily, TdsFamily, Template, parse_axis};
+pub use crate::cell::{Cell, Outcome, write_number};
+use crate::family::{Binding, QpFamily, TdsFamily, Template, parse_axis, substitute_values};
 use crate::spec::{AnalysisKind, POINT_PARAMETERS, Spec};
 use analysis::admissible::{MapSettings, Neighbour, evaluate_point};
 use analysis::chart::{Axis, ChartSettings, chart};
@@ -227,47 +228,6 @@ fn substitute(text: &str, d: &Design) -> Result<String, String> {
         ("kd", d.kd),
     ];
     substitute_values(text, &values)
-}
-
-/// The text with each `{name}` (or `{-name}`, negated) of `values` replaced; an unknown name is
-/// an error listing the known ones.
-pub fn substitute_values(text: &str, values: &[(&str, f64)]) -> Result<String, String> {
-    let mut out = String::with_capacity(text.len());
-    let mut rest = text;
-    while let Some(i) = rest.find('{') {
-        out.push_str(&rest[..i]);
-        let after = &rest[i + 1..];
-        // `{-name}` is the negated value
-        let negate = after.starts_with('-');
-        let body = if negate { &after[1..] } else { after };
-        let name_end = body
-            .find(|ch: char| !(ch.is_ascii_alphanumeric() || ch == '_'))
-            .unwrap_or(body.len());
-        let name = &body[..name_end];
-        match (
-            values.iter().find(|(n, _)| *n == name),
-            body[name_end..].starts_with('}'),
-        ) {
-            (Some((_, v)), true) => {
-                let v = if negate { -v } else { *v };
-                out.push_str(&format!("{v:?}"));
-                rest = &body[name_end + 1..];
-            }
-            (None, true) if !name.is_empty() => {
-                let known: Vec<&str> = values.iter().map(|(n, _)| *n).collect();
-                return Err(format!(
-                    "unknown placeholder {{{name}}} (known: {})",
-                    known.join(", ")
-                ));
-            }
-            _ => {
-                out.push('{');
-                rest = after;
-            }
-        }
-    }
-    out.push_str(rest);
-    Ok(out)
 }
 
 #[derive(Debug, Clone, Copy, Deserialize)]
@@ -645,16 +605,6 @@ pub struct State {
     neighbour: Option<((f64, f64), Neighbour)>,
 }
 
-/// What one point gives: its result cells and its `status` (the root finder's status for the
-/// analyses that certify roots, `ok` otherwise; a failed point records `failed` instead).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Outcome {
-    /// One cell per result column.
-    pub values: Vec<Cell>,
-    /// The record's `status`.
-    pub status: String,
-}
-
 /// A point's parameters: `POINT_PARAMETERS` order, `None` where unset.
 pub type Params = [Option<f64>; 7];
 
@@ -691,51 +641,6 @@ fn settings<T: serde::de::DeserializeOwned>(table: &toml::Table) -> Result<T, An
     toml::Value::Table(table.clone())
         .try_into()
         .map_err(|e: toml::de::Error| AnalysisError::Settings(e.message().to_string()))
-}
-
-/// One result cell; formatted only when written, without allocating for numbers.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Cell {
-    /// A number, written in the shortest form that reads back exactly.
-    Number(f64),
-    /// A number or nothing (an empty cell).
-    Maybe(Option<f64>),
-    /// A count.
-    Count(usize),
-    /// A flag, `true` or `false`.
-    Flag(bool),
-    /// Text.
-    Text(String),
-}
-
-impl Cell {
-    /// Whether a number cell is finite (text and empty cells are).
-    pub fn is_finite(&self) -> bool {
-        match self {
-            Cell::Number(x) | Cell::Maybe(Some(x)) => x.is_finite(),
-            _ => true,
-        }
-    }
-
-    /// Writes the cell as one CSV field.
-    pub fn write<W: std::io::Write>(&self, w: &mut csv::Writer<W>) -> csv::Result<()> {
-        match self {
-            Cell::Number(x) | Cell::Maybe(Some(x)) => write_number(w, *x),
-            Cell::Maybe(None) => w.write_field(""),
-            Cell::Count(n) => w.write_field(n.to_string()),
-            Cell::Flag(b) => w.write_field(if *b { "true" } else { "false" }),
-            Cell::Text(t) => w.write_field(t),
-        }
-    }
-}
-
-/// Writes a number as a CSV field: the shortest representation that reads back exactly.
-pub fn write_number<W: std::io::Write>(w: &mut csv::Writer<W>, x: f64) -> csv::Result<()> {
-    if x.is_finite() {
-        w.write_field(ryu::Buffer::new().format_finite(x))
-    } else {
-        w.write_field(format!("{x}"))
-    }
 }
 
 fn cell(x: f64) -> Cell {

@@ -174,7 +174,7 @@ impl Template {
                 values.push((name.as_str(), v));
             }
         }
-        crate::analyses::substitute_values(text, &values)
+        substitute_values(text, &values)
             .map_err(|e| format!("{}: {e}: give every placeholder a value", self.origin))
     }
 
@@ -363,8 +363,8 @@ impl IoTemplate {
 
     /// The system with the placeholders set to `values`.
     pub fn system(&self, values: &[(&str, f64)]) -> Result<analysis::hinf::IoSystem, String> {
-        let text = crate::analyses::substitute_values(&self.text, values)
-            .map_err(|e| format!("{}: {e}", self.path))?;
+        let text =
+            substitute_values(&self.text, values).map_err(|e| format!("{}: {e}", self.path))?;
         match &self.output {
             None => {
                 let spec: analysis::hinf::IoSpec = parse_text(&self.path, &text, self.json)?;
@@ -381,4 +381,45 @@ impl IoTemplate {
             }
         }
     }
+}
+
+/// The text with each `{name}` (or `{-name}`, negated) of `values` replaced; an unknown name is
+/// an error listing the known ones.
+pub fn substitute_values(text: &str, values: &[(&str, f64)]) -> Result<String, String> {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(i) = rest.find('{') {
+        out.push_str(&rest[..i]);
+        let after = &rest[i + 1..];
+        // `{-name}` is the negated value
+        let negate = after.starts_with('-');
+        let body = if negate { &after[1..] } else { after };
+        let name_end = body
+            .find(|ch: char| !(ch.is_ascii_alphanumeric() || ch == '_'))
+            .unwrap_or(body.len());
+        let name = &body[..name_end];
+        match (
+            values.iter().find(|(n, _)| *n == name),
+            body[name_end..].starts_with('}'),
+        ) {
+            (Some((_, v)), true) => {
+                let v = if negate { -v } else { *v };
+                out.push_str(&format!("{v:?}"));
+                rest = &body[name_end + 1..];
+            }
+            (None, true) if !name.is_empty() => {
+                let known: Vec<&str> = values.iter().map(|(n, _)| *n).collect();
+                return Err(format!(
+                    "unknown placeholder {{{name}}} (known: {})",
+                    known.join(", ")
+                ));
+            }
+            _ => {
+                out.push('{');
+                rest = after;
+            }
+        }
+    }
+    out.push_str(rest);
+    Ok(out)
 }

@@ -9,8 +9,9 @@
 //! rather than one manifest, so that shards on different nodes never write the same file.
 
 use crate::analyses::Analysis;
+use crate::layout::{Layout, RunError, SweepFile};
 use crate::plan::Plan;
-use crate::run::{Layout, RunError, SweepFile, write_atomic};
+use crate::write::write_atomic;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};

@@ -12,9 +12,11 @@
 
 pub mod analyses;
 pub mod axis;
+pub mod cell;
 mod checked;
 pub mod family;
 pub mod integrity;
+pub mod layout;
 pub mod merge;
 pub mod optimise;
 pub mod plan;

@@ -1,7 +1,8 @@
 //! Merging the shards' chunks into one table, and the status of a sweep directory.
 
 use crate::integrity::{ChunkState, chunk_state, verify_sweep_file};
-use crate::run::{Layout, RunError, ShardStats, SweepFile, read_sweep_file, write_atomic};
+use crate::layout::{Layout, RunError, ShardStats, SweepFile, read_sweep_file};
+use crate::write::write_atomic;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 

@@ -3,7 +3,7 @@
 //! `docs/theory.md` 18.3), beside the nominal design the point's `h` and `kd` (or `zeta_bar`,
 //! or the minimal `kd`) give. Many plants, frequencies or seeds on a cluster.
 
-use crate::analyses::{Cell, Outcome};
+use crate::cell::{Cell, Outcome};
 use analysis::design::{DesignInput, design};
 use analysis::optimise::{DesignBox, OptimiseSettings, design_box, free_choices, optimise_design};
 use analysis::plant::Plant;

@@ -153,10 +153,10 @@ pub fn write_scripts(
     workdir: &Path,
     out_dir: &Path,
     o: &SlurmOptions,
-) -> Result<SlurmScripts, crate::run::RunError> {
+) -> Result<SlurmScripts, crate::layout::RunError> {
     use std::os::unix::fs::PermissionsExt;
     let dir = out_dir.join("slurm");
-    std::fs::create_dir_all(&dir).map_err(|cause| crate::run::RunError::Io {
+    std::fs::create_dir_all(&dir).map_err(|cause| crate::layout::RunError::Io {
         path: dir.clone(),
         cause,
     })?;
@@ -185,7 +185,7 @@ pub fn write_scripts(
         let regular = std::fs::symlink_metadata(p).is_ok_and(|m| m.is_file());
         if regular {
             std::fs::set_permissions(p, std::fs::Permissions::from_mode(0o755)).map_err(
-                |cause| crate::run::RunError::Io {
+                |cause| crate::layout::RunError::Io {
                     path: p.clone(),
                     cause,
                 },

@@ -7,7 +7,7 @@
 //! device (`/dev/null`, a terminal) and a FIFO are written through, and a FIFO without a reader
 //! is refused at once rather than waited on. A block device, a socket or a directory is refused.
 
-use crate::run::RunError;
+use crate::layout::RunError;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
