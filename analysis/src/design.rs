@@ -11,7 +11,7 @@
 
 use crate::boundary::{BoundaryError, BoundaryPoint, DrFamily};
 use crate::check::{DAMPING, DELAY, FREQUENCY, ParameterError, within};
-use crate::model::{ClosedLoop, Implementation, ModelError, Structure};
+use crate::model::{ClosedLoop, ModelError, Structure};
 use crate::plant::{DrLaw, Plant};
 use crate::quasipoly::Quasipolynomial;
 use serde::{Deserialize, Serialize};
@@ -246,7 +246,6 @@ impl Design {
         ClosedLoop {
             structure: Structure::Sdof { plant: self.plant },
             law: self.law(),
-            implementation: Implementation::Ideal,
         }
     }
 

@@ -1,8 +1,9 @@
 //! The closed loop as data: one object that every analysis consumes (`docs/theory.md` section 1).
 //!
 //! A design gives a [`ClosedLoop`]: a mechanical [`Structure`] (the single mass of experiment 1,
-//! or the absorber on a primary of experiment 2), the DR law with its gains, delay and virtual
-//! damping, and how the law is implemented (ideal, or sampled with a zero-order hold). From it
+//! or the absorber on a primary of experiment 2) and the DR law with its gains, delay and virtual
+//! damping, implemented exactly. (The sampled controller is a discrete loop of its own,
+//! `simulate::SampledLoop` beside the design: its analyses take the pair.) From it
 //! come, without any re-derivation:
 //! - its characteristic quasipolynomial ([`ClosedLoop::characteristic`]), for roots, maps and
 //!   sensitivity;
@@ -27,7 +28,6 @@ pub use tds::Tds;
 use crate::check::ParameterError;
 use crate::plant::{DrLaw, Plant};
 use crate::quasipoly::{QuasipolyError, Quasipolynomial};
-use crate::simulate::SampledLoop;
 use ndarray::{Array1, Array2, array};
 use serde::{Deserialize, Serialize};
 
@@ -61,26 +61,13 @@ pub enum Structure {
     },
 }
 
-/// How the DR law is implemented.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum Implementation {
-    /// The continuous-time law, exactly as designed.
-    #[default]
-    Ideal,
-    /// The sampled controller: period, delay in samples, velocity estimate, latency, encoder.
-    Sampled(SampledLoop),
-}
-
-/// A DR closed loop: structure, law and implementation.
+/// A DR closed loop: structure and law.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ClosedLoop {
     /// The mechanics.
     pub structure: Structure,
     /// The DR law `u = -g1 x(t-h) - g2 x'(t-h) - kd x'(t)` on the DR's own coordinate.
     pub law: DrLaw,
-    /// Ideal or sampled.
-    pub implementation: Implementation,
 }
 
 impl ClosedLoop {
@@ -98,7 +85,6 @@ impl ClosedLoop {
         let cl = Self {
             structure: Structure::Sdof { plant },
             law,
-            implementation: Implementation::Ideal,
         };
         cl.validate()?;
         Ok(cl)
@@ -110,18 +96,9 @@ impl ClosedLoop {
         let cl = Self {
             structure: Structure::Absorber { primary, absorber },
             law,
-            implementation: Implementation::Ideal,
         };
         cl.validate()?;
         Ok(cl)
-    }
-
-    /// The same loop with another implementation of the law.
-    pub fn implemented(self, implementation: Implementation) -> Self {
-        Self {
-            implementation,
-            ..self
-        }
     }
 
     /// Checks every plant, the law and that the characteristic coefficients are finite.
