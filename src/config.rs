@@ -36,7 +36,7 @@ pub struct DesignConfig {
     pub virtual_damping: Option<KdConfig>,
     /// The law: `position-velocity` (the paper's, default), `acceleration` or `distributed`
     /// (docs/theory.md section 14).
-    pub law: Option<crate::inputs::LawArg>,
+    pub law: Option<LawArg>,
     /// The distributed law's averaging window, s.
     pub window: Option<f64>,
     /// Delay branches certified for the acceleration and distributed laws (default 5).
@@ -230,5 +230,31 @@ mod tests {
         let c = Config::parse("[plant]\nm = 1.0\nc = 0.1\nk = 4.0\n", "t").unwrap();
         assert!(c.design.is_none());
         assert!(Config::parse("[plant]\nm = 1.0\nc = 0.1\nk = 4.0\nq = 1\n", "t").is_err());
+    }
+}
+
+/// The law flag and `[design] law`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LawArg {
+    /// `u = g y(t - tau)` (structures).
+    Position,
+    /// `u = -(g1 y(t - h) + g2 y'(t - h)) - kd y'(t)`, the paper's.
+    PositionVelocity,
+    /// `u = g x''(t - tau)`.
+    Acceleration,
+    /// `u = (g / T) (x'(t - tau) - x'(t - tau - T))`.
+    Distributed,
+}
+
+impl LawArg {
+    /// The name as written in flags and files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Position => "position",
+            Self::PositionVelocity => "position-velocity",
+            Self::Acceleration => "acceleration",
+            Self::Distributed => "distributed",
+        }
     }
 }

@@ -2,38 +2,12 @@
 //! and design inputs. Every command that designs a DR goes through [`DesignArgs`], so the
 //! design a command reports is the design it analyses or simulates.
 
-use crate::config::Config;
+use crate::config::{Config, LawArg};
 use analysis::design::{Design, DesignInput, VirtualDamping, design};
 use analysis::plant::Plant;
 use anyhow::{Context, anyhow};
 use clap::Args;
 use std::path::PathBuf;
-
-/// The law flag and `[design] law`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum LawArg {
-    /// `u = g y(t - tau)` (structures).
-    Position,
-    /// `u = -(g1 y(t - h) + g2 y'(t - h)) - kd y'(t)`, the paper's.
-    PositionVelocity,
-    /// `u = g x''(t - tau)`.
-    Acceleration,
-    /// `u = (g / T) (x'(t - tau) - x'(t - tau - T))`.
-    Distributed,
-}
-
-impl LawArg {
-    /// The name as written in flags and files.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Position => "position",
-            Self::PositionVelocity => "position-velocity",
-            Self::Acceleration => "acceleration",
-            Self::Distributed => "distributed",
-        }
-    }
-}
 
 /// `flag`, else `file`, else the error "missing WHAT".
 fn pick(flag: Option<f64>, file: Option<f64>, what: &str) -> anyhow::Result<f64> {
@@ -193,4 +167,24 @@ impl DesignArgs {
             })
             .collect()
     }
+}
+
+/// `LO:HI` of `flag`.
+pub fn parse_range(flag: &str, text: &str) -> anyhow::Result<[f64; 2]> {
+    let usage = || format!("{flag} '{text}': expected LO:HI");
+    let (lo, hi) = text.split_once(':').with_context(usage)?;
+    let num = |s: &str| {
+        s.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .with_context(usage)
+    };
+    let (lo, hi) = (num(lo)?, num(hi)?);
+    if lo >= hi {
+        return Err(anyhow!(
+            "{flag} '{text}': the range is empty (LO must be below HI)"
+        ));
+    }
+    Ok([lo, hi])
 }

@@ -1,4 +1,5 @@
-//! Quasipolynomial files: JSON or TOML, `{"delays": [...], "coefs": [[...], ...]}`.
+//! Input files: quasipolynomials in JSON or TOML, `{"delays": [...], "coefs": [[...], ...]}`, and
+//! the hash that ties a saved result to the file it came from.
 
 use analysis::quasipoly::{Layout, QuasipolySpec, Quasipolynomial};
 use anyhow::{Context, bail};
@@ -113,6 +114,12 @@ pub fn parse_structure(
         .build()
         .with_context(|| format!("{origin}: invalid structure"))?;
     Ok((structure, file.design))
+}
+
+/// The SHA-256 of a file's bytes, as lowercase hex.
+pub fn file_sha256(path: &Path) -> anyhow::Result<String> {
+    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+    Ok(sweeps::integrity::sha256_hex(&bytes))
 }
 
 #[cfg(test)]

@@ -30,6 +30,7 @@ mod figures;
 mod implementation;
 mod inputs;
 mod io;
+mod optimum;
 mod output;
 mod report;
 

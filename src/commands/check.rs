@@ -8,7 +8,7 @@ use analysis::quasipoly::Layout;
 use analysis::roots::{SavedResult, prove_saved};
 use anyhow::{Context, bail};
 use clap::Args;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// `drtk check` flags.
 #[derive(Debug, Clone, Args)]
@@ -28,12 +28,6 @@ pub struct CheckCommand {
     /// Print JSON.
     #[arg(long)]
     json: bool,
-}
-
-/// The SHA-256 of a file's bytes, as lowercase hex.
-pub fn file_sha256(path: &Path) -> anyhow::Result<String> {
-    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
-    Ok(sweeps::integrity::sha256_hex(&bytes))
 }
 
 /// The largest result file read (100,000 entries of about 250 bytes, with room).
@@ -62,7 +56,7 @@ pub fn run(cmd: &CheckCommand) -> anyhow::Result<bool> {
         (None, None) => bail!("give the input: --qp FILE or --tds FILE"),
     };
     let mut failures = Vec::new();
-    let hash = file_sha256(path)?;
+    let hash = crate::io::file_sha256(path)?;
     match &saved.input_sha256 {
         Some(h) if *h == hash => {}
         Some(_) => failures.push(format!(

@@ -1,6 +1,7 @@
 //! `drtk design`: the tuning algorithm for one plant, one delay and one or more frequencies.
 
-use crate::inputs::{DesignArgs, LawArg};
+use crate::config::LawArg;
+use crate::inputs::DesignArgs;
 use crate::report::{Table, sig};
 use analysis::design::Design;
 use analysis::laws::{LawDesign, LawDesignStatus, LawSpec, design_law};
@@ -125,26 +126,6 @@ pub fn run(cmd: &DesignCommand) -> anyhow::Result<bool> {
     Ok(true)
 }
 
-/// `LO:HI` of `flag`.
-pub fn parse_range(flag: &str, text: &str) -> anyhow::Result<[f64; 2]> {
-    let usage = || format!("{flag} '{text}': expected LO:HI");
-    let (lo, hi) = text.split_once(':').with_context(usage)?;
-    let num = |s: &str| {
-        s.trim()
-            .parse::<f64>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .with_context(usage)
-    };
-    let (lo, hi) = (num(lo)?, num(hi)?);
-    if lo >= hi {
-        return Err(anyhow!(
-            "{flag} '{text}': the range is empty (LO must be below HI)"
-        ));
-    }
-    Ok([lo, hi])
-}
-
 /// `drtk design --optimise h,kd`: the largest decay margin at each frequency, the paper's
 /// design beside it; true when every search converged.
 fn run_optimise(cmd: &DesignCommand, config: &crate::config::Config) -> anyhow::Result<bool> {
@@ -153,10 +134,10 @@ fn run_optimise(cmd: &DesignCommand, config: &crate::config::Config) -> anyhow::
     plant.validate()?;
     let mut bounds = design_box(&plant);
     if let Some(t) = &cmd.h_range {
-        bounds.h = parse_range("--h-range", t)?;
+        bounds.h = crate::inputs::parse_range("--h-range", t)?;
     }
     if let Some(t) = &cmd.kd_range {
-        bounds.kd = parse_range("--kd-range", t)?;
+        bounds.kd = crate::inputs::parse_range("--kd-range", t)?;
     }
     let settings = OptimiseSettings {
         starts: cmd.starts.unwrap_or(OptimiseSettings::default().starts),
@@ -191,7 +172,7 @@ fn run_optimise(cmd: &DesignCommand, config: &crate::config::Config) -> anyhow::
         if let Some(dir) = &cmd.structure.out {
             let dir = dir.join(format!("wd_{}", input.wd));
             let json = serde_json::to_string_pretty(&r)?;
-            crate::commands::optimise::write_optimum(&dir, &r.search, &json)?;
+            crate::optimum::write_optimum(&dir, &r.search, &json)?;
         }
         if cmd.json {
             println!("{}", serde_json::to_string(&r)?);

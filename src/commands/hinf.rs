@@ -116,7 +116,7 @@ pub fn run(cmd: &HinfCommand) -> anyhow::Result<bool> {
         let out = HinfOutput {
             hinf: &norm,
             distance: distance.as_ref(),
-            input_sha256: crate::commands::check::file_sha256(path)?,
+            input_sha256: crate::io::file_sha256(path)?,
         };
         println!("{}", serde_json::to_string(&out)?);
     } else {

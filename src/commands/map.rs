@@ -76,7 +76,7 @@ pub struct MapCommand {
     /// --window), designed and certified at every wd as `drtk design --law` does (columns wd,
     /// window, g, tau, branch, decay_margin, strongly_stable, chain_abscissa, status).
     #[arg(long, value_enum, conflicts_with_all = ["h", "sampled"])]
-    law: Option<crate::inputs::LawArg>,
+    law: Option<crate::config::LawArg>,
     /// The distributed law's windows T in s (an axis, as --wd).
     #[arg(
         long,
@@ -93,8 +93,8 @@ pub struct MapCommand {
 /// `drtk map --law acceleration|distributed`: every point's design as CSV (in memory: at
 /// most [`analysis::laws::MAX_LAW_MAP_POINTS`] rows); false if some point is not a verified
 /// resonator or could not be tuned.
-fn run_law(cmd: &MapCommand, plant: &Plant, law: crate::inputs::LawArg) -> anyhow::Result<bool> {
-    use crate::inputs::LawArg;
+fn run_law(cmd: &MapCommand, plant: &Plant, law: crate::config::LawArg) -> anyhow::Result<bool> {
+    use crate::config::LawArg;
     use analysis::laws::{LawMapGrid, law_map};
     let distributed = match law {
         LawArg::Acceleration => {

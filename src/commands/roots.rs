@@ -110,7 +110,7 @@ pub fn run(cmd: &RootsCommand) -> anyhow::Result<bool> {
     // the input's hash, for `drtk check` (a design has no file: its result is checked from
     // the quasipolynomial that `drtk qp` writes)
     let input = match (&cmd.qp, &cmd.tds) {
-        (Some(path), _) | (None, Some(path)) => Some(crate::commands::check::file_sha256(path)?),
+        (Some(path), _) | (None, Some(path)) => Some(crate::io::file_sha256(path)?),
         (None, None) => None,
     };
     match &problem {

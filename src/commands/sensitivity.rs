@@ -2,7 +2,8 @@
 //! exactly (Monte Carlo, worst case), and how the sampled implementation detunes it.
 
 use crate::config::Config;
-use crate::inputs::{DesignArgs, LawArg};
+use crate::config::LawArg;
+use crate::inputs::DesignArgs;
 use crate::report::{Table, sig};
 use analysis::design::Design;
 use analysis::parameter::Parameter;
@@ -31,7 +32,7 @@ pub struct SensitivityCommand {
     /// `drtk design --law` does: the pair's sensitivities to m, c, k, g, tau (and the window)
     /// and, with --monte-carlo N, uniform errors of --percent on all of them at once.
     #[arg(long, value_enum)]
-    law: Option<crate::inputs::LawArg>,
+    law: Option<crate::config::LawArg>,
     /// The distributed law's averaging window T, s.
     #[arg(long, allow_negative_numbers = true, requires = "law")]
     window: Option<f64>,

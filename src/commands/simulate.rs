@@ -1,8 +1,8 @@
 //! `drtk simulate`: the paper's experiments, ideal (continuous-time) simulation, as CSV.
 
 use crate::config::Config;
+use crate::config::LawArg;
 use crate::inputs::DesignArgs;
-use crate::inputs::LawArg;
 use crate::report::sig;
 use analysis::design::Design;
 use analysis::laws::LawDesign;
@@ -112,7 +112,7 @@ pub struct SimulateCommand {
     /// distributed (with --window), designed at wd as `drtk design --law` does (overrides
     /// [design] law).
     #[arg(long, value_enum)]
-    law: Option<crate::inputs::LawArg>,
+    law: Option<crate::config::LawArg>,
     /// The distributed law's averaging window T, s (overrides [design] window).
     #[arg(long, allow_negative_numbers = true)]
     window: Option<f64>,

@@ -76,7 +76,7 @@ pub fn run(cmd: &StabilityCommand) -> anyhow::Result<bool> {
         let out = Output {
             stability: &stability,
             gamma_0,
-            input_sha256: crate::commands::check::file_sha256(path)?,
+            input_sha256: crate::io::file_sha256(path)?,
         };
         println!("{}", serde_json::to_string(&out)?);
     } else {

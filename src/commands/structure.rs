@@ -1,7 +1,7 @@
 //! `drtk design --structure FILE`: a DR on a multi-DOF structure, collocated or not
 //! (`docs/theory.md` section 13).
 
-use crate::inputs::LawArg;
+use crate::config::LawArg;
 use crate::report::{Table, sig};
 use analysis::absorption::{
     DesignSpec, DesignStatus, LawChoice, LawKind, MdofStructure, ParameterEffect, ResidualSpread,
