@@ -17,6 +17,7 @@ use crate::boundary::DrFamily;
 use crate::check::{DELAY, FREQUENCY, GAIN, ParameterError, RATIO, Range, positive, within};
 use crate::design::theorem1;
 use crate::plant::Plant;
+use crate::record::{RecordStatus, Verdict};
 use crate::roots::{Root, RootError, RootSettings, Status, spectrum_above};
 use num_complex::Complex64;
 use rayon::prelude::*;
@@ -151,7 +152,7 @@ pub struct MapPoint {
     pub floor: f64,
     /// `verified`, `count_mismatch` or `not_converged`, or `invalid: <why>` for a point that
     /// could not be evaluated (e.g. a `zeta_bar` below the plant's own damping).
-    pub status: String,
+    pub status: RecordStatus,
     /// A delayed resonator: verified, no right-half-plane root, the pair simple, and every other
     /// root found in the open left half-plane.
     pub is_dr: bool,
@@ -259,7 +260,7 @@ pub fn evaluate_point(
         pair_re: None,
         decay_margin: None,
         floor: lowest,
-        status: String::new(),
+        status: RecordStatus::new(Verdict::NotConverged),
         is_dr: false,
         contradicts_theorem: false,
         roots_found: 0,
@@ -268,9 +269,9 @@ pub fn evaluate_point(
     };
     if d <= 0.0 || kd < 0.0 {
         point.status = if d <= 0.0 {
-            "invalid: zeta_bar must be > 0".into()
+            RecordStatus::invalid("zeta_bar must be > 0")
         } else {
-            format!("invalid: zeta_bar < zeta = {zeta} would need kd < 0")
+            RecordStatus::invalid(format!("zeta_bar < zeta = {zeta} would need kd < 0"))
         };
         return Ok((
             point,
@@ -319,7 +320,7 @@ pub fn evaluate_point(
         .map(|r| r.re)
         .reduce(f64::max);
     point.rhp_count = sp.rhp_count;
-    point.status = sp.status.name().into();
+    point.status = RecordStatus::from(&sp.status);
     point.roots_found = sp.roots.len();
     point.is_dr = sp.status == Status::Verified
         && sp.rhp_count == 0
@@ -517,7 +518,7 @@ pub fn sampled_map(
     Ok(points
         .par_iter()
         .map(|p| {
-            if p.status.starts_with("invalid") {
+            if p.status.is(Verdict::Invalid) {
                 return SampledPoint::invalid("not a design");
             }
             let input = DesignInput {
@@ -557,7 +558,7 @@ mod tests {
         let plant = Plant::new(1.861, 2.495, 355.6).unwrap();
         let (p, _) =
             evaluate_point(&plant, 0.012, 0.01, 13.823, &MapSettings::default(), None).unwrap();
-        assert!(p.status.starts_with("invalid"), "{}", p.status);
+        assert!(p.status.is(Verdict::Invalid), "{}", p.status);
         assert!(!p.is_dr);
     }
 }

@@ -61,6 +61,7 @@ pub mod optimise;
 pub mod parameter;
 pub mod plant;
 pub mod quasipoly;
+pub mod record;
 pub mod roots;
 mod scalar;
 pub mod sensitivity;

@@ -140,7 +140,7 @@ proptest! {
         let wd = wf * fam.end_frequency().unwrap().w_hat;
         let (p, _) = evaluate_point(&plant, h, 0.5, wd, &MapSettings::default(), None).unwrap();
         prop_assert!(p.theorem_applies && p.wd_below_w_hat);
-        prop_assert_eq!(p.status.as_str(), "verified");
+        prop_assert_eq!(p.status.to_string(), "verified");
         prop_assert_eq!(p.rhp_count, 0);
         prop_assert!(p.pair_simple);
         // no other root above the floor also means a negative margin

@@ -378,10 +378,10 @@ fn a_law_map_is_each_point_s_design_and_finds_the_minimum_frequency() {
         assert_eq!(r.wd.to_bits(), w.to_bits());
         assert_eq!(r.strongly_stable, Some(w > w_min), "wd = {w}");
         if w < w_min {
-            assert_eq!(r.status, "not_strongly_stable");
+            assert_eq!(r.status.to_string(), "not_strongly_stable");
         }
         let d = design_law(&plant, LawSpec::Acceleration, w, 2, &settings).unwrap();
-        assert_eq!(r.status, d.status.name());
+        assert_eq!(r.status.to_string(), d.status.name());
         assert_eq!(r.tau.map(f64::to_bits), Some(d.law.tau.to_bits()));
     }
     // the distributed law: window inner; a window of whole periods is an invalid row
@@ -403,10 +403,11 @@ fn a_law_map_is_each_point_s_design_and_finds_the_minimum_frequency() {
             (16.537, whole)
         ]
     );
-    assert_eq!(rows[0].status, "verified");
+    assert_eq!(rows[0].status.to_string(), "verified");
     assert!(
         rows[1]
             .status
+            .to_string()
             .starts_with("invalid: the distributed law cannot act")
     );
     assert!(rows[1].g.is_none());

@@ -113,7 +113,7 @@ fn the_sampled_map_point_agrees_with_the_loop_matrix() {
     };
     let paper = design(&plant, &DesignInput::new(0.012, 13.823)).unwrap();
     let p = evaluate_sampled(&paper, &spec);
-    assert_eq!(p.sampled_status, "ok");
+    assert_eq!(p.sampled_status.to_string(), "ok");
     // the documented -2.8e-2 per s of the first design at 1 kHz with the 100 Hz filter
     let g = p.sampled_growth_rate.unwrap();
     assert!((g + 2.8e-2).abs() < 1e-3, "{g}");
@@ -137,7 +137,7 @@ fn the_sampled_map_point_agrees_with_the_loop_matrix() {
         for latency in [0, 1] {
             let spec = SampledSpec { latency, ..spec };
             let p = evaluate_sampled(&d, &spec);
-            assert_eq!(p.sampled_status, "ok");
+            assert_eq!(p.sampled_status.to_string(), "ok");
             let lp = analysis::simulate::SampledLoop {
                 latency,
                 ..analysis::simulate::SampledLoop::for_design(&d, 1e-3, spec.velocity).unwrap()
@@ -233,7 +233,7 @@ fn at_8_and_16_khz_the_enclosed_roots_agree_with_the_loop_matrix() {
                         latency,
                     },
                 );
-                assert_eq!(p.sampled_status, "ok", "{wd} {fs} {latency}");
+                assert_eq!(p.sampled_status.to_string(), "ok", "{wd} {fs} {latency}");
                 assert!(p.compensable && p.sampled_outside_count == Some(0));
                 let lp = SampledLoop {
                     latency,

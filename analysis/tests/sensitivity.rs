@@ -326,7 +326,7 @@ fn implementation_growth_is_explained_by_equivalent_delays() {
     assert_eq!(rows.len(), 12);
     let mut previous: Option<f64> = None;
     for r in &rows {
-        assert_eq!(r.status, "ok");
+        assert_eq!(r.status.to_string(), "ok");
         let (exact, lagged) = (r.growth_rate.unwrap(), r.predicted_growth_rate.unwrap());
         assert!(exact < -5e-4, "{r:?}"); // every estimate here damps the oscillation
         let rel = (lagged - exact).abs() / exact.abs();
@@ -355,7 +355,7 @@ fn implementation_growth_is_explained_by_equivalent_delays() {
     .unwrap();
     assert!(
         odd.iter()
-            .all(|r| r.status.contains("not a whole number of steps")),
+            .all(|r| r.status.to_string().contains("not a whole number of steps")),
         "{odd:?}"
     );
     // sizes and rates are refused before any loop is built

@@ -4,6 +4,7 @@ use analysis::admissible::{
     MAX_MAP_POINTS, MapGrid, MapPoint, MapSettings, Streamed, map_streamed, sampled_map,
 };
 use analysis::plant::Plant;
+use analysis::record::Verdict;
 use analysis::simulate::{SampledPoint, SampledSpec, VelocityEstimate};
 use anyhow::{Context, anyhow, bail};
 use clap::Args;
@@ -151,10 +152,13 @@ fn run_law(cmd: &MapCommand, plant: &Plant, law: crate::config::LawArg) -> anyho
     }
     let bytes = csv.into_inner().map_err(|e| anyhow!("{e}"))?;
     crate::output::write_file(&cmd.out, &bytes)?;
-    let verified = rows.iter().filter(|r| r.status == "verified").count();
+    let verified = rows
+        .iter()
+        .filter(|r| r.status.is(Verdict::Verified))
+        .count();
     let weak = rows
         .iter()
-        .filter(|r| r.status == "not_strongly_stable")
+        .filter(|r| r.status.is(Verdict::NotStronglyStable))
         .count();
     println!(
         "{} law: {} points, {verified} verified resonators, {weak} not strongly stable, {} otherwise; written: {}",
@@ -163,7 +167,7 @@ fn run_law(cmd: &MapCommand, plant: &Plant, law: crate::config::LawArg) -> anyho
         rows.len() - verified - weak,
         cmd.out.display()
     );
-    Ok(rows.iter().all(|r| !r.status.starts_with("invalid")) && verified > 0)
+    Ok(rows.iter().all(|r| !r.status.is(Verdict::Invalid)) && verified > 0)
 }
 
 /// The sidecar: everything needed to reproduce the CSV.
@@ -445,12 +449,12 @@ struct SampledCount {
 impl Summary {
     fn count(&mut self, p: &MapPoint) {
         self.points += 1;
-        self.verified += usize::from(p.status == "verified");
+        self.verified += usize::from(p.status.is(Verdict::Verified));
         self.delayed_resonators += usize::from(p.is_dr);
         self.theorem_applies += usize::from(p.theorem_applies);
         self.contradicts_theorem += usize::from(p.contradicts_theorem);
         self.dr_below_theorem += usize::from(p.is_dr && p.zeta_bar < 0.5);
-        self.invalid += usize::from(p.status.starts_with("invalid"));
+        self.invalid += usize::from(p.status.is(Verdict::Invalid));
     }
 }
 
@@ -486,9 +490,9 @@ fn write_batch(
     let opt = |x: Option<f64>| x.map_or(String::new(), |v| v.to_string());
     for (record, s) in reader.records().zip(&sp) {
         count.points += 1;
-        count.resonators += usize::from(s.sampled_is_dr && s.sampled_status == "ok");
-        count.compensable += usize::from(s.compensable && s.sampled_status == "ok");
-        count.invalid += usize::from(s.sampled_status.starts_with("invalid"));
+        count.resonators += usize::from(s.sampled_is_dr && s.sampled_status.is(Verdict::Ok));
+        count.compensable += usize::from(s.compensable && s.sampled_status.is(Verdict::Ok));
+        count.invalid += usize::from(s.sampled_status.is(Verdict::Invalid));
         let mut row: Vec<String> = record?.iter().map(String::from).collect();
         row.extend([
             opt(s.sampled_growth_rate),
@@ -498,7 +502,7 @@ fn write_batch(
                 .map_or(String::new(), |n| n.to_string()),
             s.sampled_is_dr.to_string(),
             s.compensable.to_string(),
-            s.sampled_status.clone(),
+            s.sampled_status.to_string(),
         ]);
         csv.write_record(&row)?;
     }

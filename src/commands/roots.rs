@@ -5,6 +5,7 @@ use crate::inputs::DesignArgs;
 use crate::io::{read_matrix_system, read_quasipolynomial};
 use crate::report::{Table, sig};
 use analysis::quasipoly::{Layout, Quasipolynomial};
+use analysis::record::Verdict;
 use analysis::roots::{
     Characteristic, DecayMargin, MatrixFacts, MatrixSystem, Region, RootReport, RootSettings,
     RootsSummary, Status, decay_margin, find_roots, region_above, rightmost,
@@ -206,7 +207,7 @@ fn render(out: &RootsSummary) -> String {
     s.push('\n');
     if let Some(sigma) = out.complete_above {
         // only a verified count certifies completeness
-        if out.status == analysis::roots::Status::Verified.name() {
+        if out.status.is(Verdict::Verified) {
             s.push_str(&format!(
                 "every root with Re s >= {} is listed\n",
                 sig(sigma, 6)
@@ -241,7 +242,7 @@ fn render(out: &RootsSummary) -> String {
         if let (Some(sigma), None, true) = (
             out.complete_above,
             out.spectral_abscissa,
-            out.status == Status::Verified.name(),
+            out.status.is(Verdict::Verified),
         ) {
             s.push_str(&format!(
                 "no root with Re s >= {}; left of it begin the strip's chains (infinitely many roots), which the search does not resolve: no spectral abscissa\n",

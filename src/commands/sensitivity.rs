@@ -466,7 +466,7 @@ fn print_sampled(d: &Design, rows: &[ImplementationEffect]) {
             o(r.compensated_g1, 8),
             o(r.compensated_g2, 8),
             o(r.compensated_growth_rate, 2),
-            r.status.clone(),
+            r.status.to_string(),
         ]);
     }
     print!("{}", t.render());

@@ -484,7 +484,7 @@ pub fn render(st: &MdofStructure, d: &StructureDesign, time: Option<&TimeSummary
             sig(br.tau, 10),
             if br.stable { "yes" } else { "no" }.into(),
             opt(br.spectral_abscissa, 6),
-            br.status.clone(),
+            br.status.to_string(),
         ]);
     }
     out.push_str(&bt.render());

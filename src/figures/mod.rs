@@ -22,6 +22,7 @@ mod table;
 
 pub use table::Table;
 
+use analysis::record::Verdict;
 use anyhow::{Context, anyhow, bail};
 use figure::{BarPanel, Figure, HeatPanel, HistPanel, Marker, Panel, Series, XyPanel};
 use std::collections::BTreeMap;
@@ -400,11 +401,11 @@ pub fn admissible(csv: &Path, stem: &str) -> anyhow::Result<Vec<Figure>> {
     let w_hat = t.col("w_hat")?;
     let floor = t.col("floor")?;
     // the root finder's status, `status` in drtk map's CSV and in a sweep's records alike
-    let status = t.text("status")?;
+    let status = t.statuses("status")?;
     // unstable or undesignable points have no decay margin to show (white); a point with no
     // other root above its certified floor has a margin below it (grey)
     let z_of = |i: usize| {
-        if rhp[i] > 0.0 || status[i].starts_with("invalid") {
+        if rhp[i] > 0.0 || status[i].is(Verdict::Invalid) {
             f64::NAN
         } else if dm[i].is_finite() {
             dm[i]
@@ -496,11 +497,11 @@ pub fn admissible(csv: &Path, stem: &str) -> anyhow::Result<Vec<Figure>> {
     {
         let growth = t.col("sampled_growth_rate")?;
         let compensable = t.text("compensable")?;
-        let sampled_status = t.text("sampled_status")?;
+        let sampled_status = t.statuses("sampled_status")?;
         let cells = at_z0
             .iter()
             .map(|&i| {
-                let z = if sampled_status[i] != "ok" {
+                let z = if !sampled_status[i].is(Verdict::Ok) {
                     f64::NAN
                 } else if compensable[i] != "true" {
                     f64::NEG_INFINITY

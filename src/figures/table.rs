@@ -1,5 +1,6 @@
 //! Saved results read back for figures: a CSV file as named columns.
 
+use analysis::record::RecordStatus;
 use anyhow::{Context, anyhow, bail};
 use std::path::{Path, PathBuf};
 
@@ -74,6 +75,20 @@ impl Table {
                         i + 2
                     )
                 })
+            })
+            .collect()
+    }
+
+    /// A status column, each cell read as the record's typed status.
+    pub fn statuses(&self, name: &str) -> anyhow::Result<Vec<RecordStatus>> {
+        let j = self.index(name)?;
+        self.rows
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let s = r.get(j).map_or("", |s| s.trim());
+                s.parse()
+                    .map_err(|e| anyhow!("{}, line {}: {name}: {e}", self.path.display(), i + 2))
             })
             .collect()
     }

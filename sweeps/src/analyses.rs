@@ -25,13 +25,14 @@
 pub use crate::cell::{Cell, Outcome, write_number};
 use crate::family::{Binding, QpFamily, TdsFamily, Template, parse_axis, substitute_values};
 use crate::spec::{AnalysisKind, POINT_PARAMETERS, Spec};
-use analysis::admissible::{MapSettings, Neighbour, evaluate_point};
+use analysis::admissible::{MapPoint, MapSettings, Neighbour, evaluate_point};
 use analysis::chart::{Axis, ChartSettings, chart};
 use analysis::design::{Design, DesignInput, VirtualDamping, design};
 use analysis::laws::{LawSpec, MAX_LAW_BRANCHES, design_law};
 use analysis::parameter::Parameter;
 use analysis::plant::Plant;
 use analysis::quasipoly::Layout;
+use analysis::record::Verdict;
 use analysis::roots::{Determinant, RootSettings, decay_margin, spectrum_above};
 use analysis::sensitivity::{ErrorDistribution, MonteCarloSettings, monte_carlo};
 use analysis::simulate::{Method, SimSettings, oscillation, sdof_experiment, simulate};
@@ -643,6 +644,56 @@ fn settings<T: serde::de::DeserializeOwned>(table: &toml::Table) -> Result<T, An
         .map_err(|e: toml::de::Error| AnalysisError::Settings(e.message().to_string()))
 }
 
+/// The admissible map's point at `(h, zeta_bar, wd)`, continued from the chunk's previous point
+/// on the same `(h, zeta_bar)` line.
+fn admissible_point(
+    plant: &analysis::plant::Plant,
+    need: &dyn Fn(&str) -> Result<f64, String>,
+    settings: &MapSettings,
+    state: &mut State,
+) -> Result<MapPoint, String> {
+    let (h, zb, wd) = (need("h")?, need("zeta_bar")?, need("wd")?);
+    let previous = state
+        .neighbour
+        .as_ref()
+        .filter(|(key, _)| *key == (h, zb))
+        .map(|(_, n)| n);
+    let (m, next) =
+        evaluate_point(plant, h, zb, wd, settings, previous).map_err(|e| e.to_string())?;
+    state.neighbour = Some(((h, zb), next));
+    Ok(m)
+}
+
+/// The admissible map's result cells of a point, in its column order.
+fn admissible_cells(m: &MapPoint) -> Vec<Cell> {
+    vec![
+        cell(m.kd),
+        cell(m.d),
+        cell(m.margin_d),
+        cell(m.margin_upper),
+        cell(m.margin_lower),
+        flag(m.theorem_applies),
+        opt(m.w_hat),
+        flag(m.wd_below_w_hat),
+        cell(m.b1),
+        cell(m.b2),
+        cell(m.g1),
+        cell(m.g2),
+        flag(m.in_band),
+        flag(m.gains_ok),
+        count(m.rhp_count),
+        flag(m.pair_simple),
+        opt(m.pair_re),
+        opt(m.decay_margin),
+        cell(m.floor),
+        flag(m.is_dr),
+        flag(m.contradicts_theorem),
+        count(m.roots_found),
+        count(m.grid_nodes),
+        count(m.contour_evaluations),
+    ]
+}
+
 fn cell(x: f64) -> Cell {
     Cell::Number(x)
 }
@@ -1052,57 +1103,22 @@ impl Analysis {
         };
         match self {
             Analysis::Admissible(settings) => {
-                let plant = plant()?;
-                let (h, zb, wd) = (need("h")?, need("zeta_bar")?, need("wd")?);
-                let previous = state
-                    .neighbour
-                    .as_ref()
-                    .filter(|(key, _)| *key == (h, zb))
-                    .map(|(_, n)| n);
-                let (m, next) = evaluate_point(&plant, h, zb, wd, settings, previous)
-                    .map_err(|e| e.to_string())?;
-                state.neighbour = Some(((h, zb), next));
-                let status = m.status.clone();
-                let values = vec![
-                    cell(m.kd),
-                    cell(m.d),
-                    cell(m.margin_d),
-                    cell(m.margin_upper),
-                    cell(m.margin_lower),
-                    flag(m.theorem_applies),
-                    opt(m.w_hat),
-                    flag(m.wd_below_w_hat),
-                    cell(m.b1),
-                    cell(m.b2),
-                    cell(m.g1),
-                    cell(m.g2),
-                    flag(m.in_band),
-                    flag(m.gains_ok),
-                    count(m.rhp_count),
-                    flag(m.pair_simple),
-                    opt(m.pair_re),
-                    opt(m.decay_margin),
-                    cell(m.floor),
-                    flag(m.is_dr),
-                    flag(m.contradicts_theorem),
-                    count(m.roots_found),
-                    count(m.grid_nodes),
-                    count(m.contour_evaluations),
-                ];
-                Ok(Outcome { values, status })
+                let m = admissible_point(&plant()?, &need, settings, state)?;
+                Ok(Outcome {
+                    values: admissible_cells(&m),
+                    status: m.status.to_string(),
+                })
             }
             Analysis::SampledAdmissible { map, spec } => {
-                let mut out = Analysis::Admissible(map.clone()).evaluate(p, state)?;
-                let s = if out.status.starts_with("invalid") {
+                let plant = plant()?;
+                let m = admissible_point(&plant, &need, map, state)?;
+                let s = if m.status.is(Verdict::Invalid) {
                     analysis::simulate::SampledPoint::invalid("not a design")
                 } else {
-                    let plant = plant()?;
-                    let zb = need("zeta_bar")?;
-                    let kd = 2.0 * (zb - plant.zeta()) * plant.m * plant.wn();
                     let input = DesignInput {
-                        h: need("h")?,
-                        wd: need("wd")?,
-                        virtual_damping: VirtualDamping::Given(kd),
+                        h: m.h,
+                        wd: m.wd,
+                        virtual_damping: VirtualDamping::Given(m.kd),
                         allow_outside_theorem: true,
                     };
                     match design(&plant, &input) {
@@ -1110,16 +1126,20 @@ impl Analysis {
                         Err(e) => analysis::simulate::SampledPoint::invalid(e),
                     }
                 };
-                out.values.extend([
+                let mut values = admissible_cells(&m);
+                values.extend([
                     opt(s.sampled_growth_rate),
                     opt(s.sampled_frequency),
                     opt(s.sampled_decay_margin),
                     s.sampled_outside_count.map_or(opt(None), count),
                     flag(s.sampled_is_dr),
                     flag(s.compensable),
-                    Cell::Text(s.sampled_status),
+                    Cell::Text(s.sampled_status.to_string()),
                 ]);
-                Ok(out)
+                Ok(Outcome {
+                    values,
+                    status: m.status.to_string(),
+                })
             }
             Analysis::Roots {
                 floor_factor,

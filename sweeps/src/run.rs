@@ -99,6 +99,9 @@ pub fn prepare(spec: &Spec, text: &str, dir: &Path) -> Result<(Layout, SweepFile
     Ok((layout, file))
 }
 
+/// The status of a point whose analysis failed (its `error` cell says why).
+const FAILED: &str = analysis::record::Verdict::Failed.name();
+
 /// The CSV bytes of chunk `c` (header and rows), its number of failed points and of rows. A
 /// point whose results are not all finite is recorded as failed: a record never holds NaN or inf.
 fn compute_chunk(
@@ -147,7 +150,7 @@ fn compute_chunk(
                 for _ in 0..results {
                     w.write_field("").expect("in memory");
                 }
-                w.write_record(["failed", e.as_str()]).expect("in memory");
+                w.write_record([FAILED, e.as_str()]).expect("in memory");
             }
         }
         done.fetch_add(1, Ordering::Relaxed);
@@ -172,7 +175,7 @@ fn failures_in(path: &Path) -> Result<usize, RunError> {
             path: path.into(),
             why: e.to_string(),
         })?;
-        failed += usize::from(rec.get(status) == Some("failed"));
+        failed += usize::from(rec.get(status) == Some(FAILED));
     }
     Ok(failed)
 }

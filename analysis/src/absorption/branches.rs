@@ -5,6 +5,7 @@
 use super::{LawKind, MdofStructure, required_feedback, response};
 use crate::Complex64;
 use crate::model::{Feedback, SystemError};
+use crate::record::{RecordStatus, Verdict};
 use crate::roots::{Determinant, Root, RootError, RootSettings, Status, roots_above};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -133,8 +134,9 @@ pub struct Branch {
     pub decay_margin: Option<f64>,
     /// Every root with `Re s >= sigma` is in `rightmost` when `status` is verified.
     pub sigma: f64,
-    /// The root computation's status (`verified`, `count_mismatch`, ...).
-    pub status: String,
+    /// The root computation's status (`verified`, `count_mismatch`, ...), or why the branch
+    /// was not certified.
+    pub status: RecordStatus,
     /// The rightmost roots (upper half-plane and real), rightmost first.
     #[serde(skip)]
     pub rightmost: Vec<Root>,
@@ -157,7 +159,7 @@ impl Branch {
             spectral_abscissa: None,
             decay_margin: None,
             sigma: 0.0,
-            status: String::new(),
+            status: RecordStatus::new(Verdict::NotCertified),
             rightmost: Vec::new(),
         }
     }
@@ -428,9 +430,12 @@ fn certify(
             }
             bound => {
                 b.stable = false;
-                b.status = format!(
-                    "not_strongly_stable: the difference operator's chains may reach Re s = {} (|g| too large)",
-                    bound.map_or("inf".into(), |c| crate::check::Short(c).to_string())
+                b.status = RecordStatus::with_reason(
+                    Verdict::NotStronglyStable,
+                    format!(
+                        "the difference operator's chains may reach Re s = {} (|g| too large)",
+                        bound.map_or("inf".into(), |c| crate::check::Short(c).to_string())
+                    ),
                 );
                 b.sigma = 0.0;
                 return Ok(b);
@@ -445,7 +450,7 @@ fn certify(
         // settings were checked before; these regions are derived, not given)
         Err(e) if e.is_unmappable_region() => {
             b.stable = false;
-            b.status = format!("not_certified: {e}");
+            b.status = RecordStatus::with_reason(Verdict::NotCertified, e);
             b.sigma = -1.0; // the floor it could not reach
             return Ok(b);
         }
@@ -460,7 +465,7 @@ fn certify(
         && r.roots
             .iter()
             .all(|x| x.re < -crate::roots::ON_AXIS * x.s().norm().max(1.0));
-    b.status = r.report.status.name().to_string();
+    b.status = RecordStatus::from(&r.report.status);
     b.rightmost = r.roots;
     Ok(b)
 }
@@ -552,7 +557,9 @@ pub fn design_structure(
     let stable = branches.iter().position(|b| b.stable && b.tau > 0.0);
     let status = match stable {
         Some(_) => DesignStatus::Verified,
-        None if branches.iter().all(|b| b.status == "verified") => DesignStatus::NoStableBranch,
+        None if branches.iter().all(|b| b.status.is(Verdict::Verified)) => {
+            DesignStatus::NoStableBranch
+        }
         None => DesignStatus::NotCertified,
     };
     let chosen = stable.unwrap_or(0);

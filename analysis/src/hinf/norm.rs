@@ -4,7 +4,8 @@
 use super::maximise::{MaxStatus, Maximum, Sample, lipschitz_bound, maximise};
 use super::system::{IoSystem, sigma_max};
 use crate::interval::rounding::{add_up, mul_up, up};
-use crate::roots::{Determinant, RootSettings, Status, rightmost};
+use crate::record::{RecordStatus, Verdict};
+use crate::roots::{Determinant, RootSettings, rightmost};
 use faer::Mat;
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
@@ -111,8 +112,8 @@ pub struct Stability {
     pub spectral_abscissa: Option<f64>,
     /// Every root with `Re s >= floor` was found.
     pub floor: f64,
-    /// The root finder's status name.
-    pub status: String,
+    /// The root finder's status.
+    pub status: RecordStatus,
 }
 
 /// The H-infinity norm of a system.
@@ -161,7 +162,7 @@ fn stability(sys: &IoSystem, settings: &HinfSettings) -> Result<Stability, HinfE
         return Ok(Stability {
             spectral_abscissa: None,
             floor: f64::NEG_INFINITY,
-            status: Status::Verified.name().into(),
+            status: RecordStatus::new(Verdict::Verified),
         });
     }
     let det = Determinant::new(&sys.tds());
@@ -169,7 +170,7 @@ fn stability(sys: &IoSystem, settings: &HinfSettings) -> Result<Stability, HinfE
     Ok(Stability {
         spectral_abscissa: r.abscissa,
         floor: r.sigma,
-        status: r.report.status.name().into(),
+        status: RecordStatus::from(&r.report.status),
     })
 }
 
@@ -390,7 +391,7 @@ pub fn hinf_norm(sys: &IoSystem, settings: &HinfSettings) -> Result<HinfNorm, Hi
     settings.validate()?;
     let stab = stability(sys, settings)?;
     let (s_lo, s_hi) = strong_feedthrough(sys, settings);
-    let verified = stab.status == Status::Verified.name();
+    let verified = stab.status.is(Verdict::Verified);
     if verified && stab.spectral_abscissa.is_some_and(|a| a >= 0.0) {
         return Ok(HinfNorm {
             norm: f64::INFINITY,
@@ -560,7 +561,7 @@ pub fn distance_to_instability(
     }
     let total: f64 = weights.iter().sum();
     let stab = stability(sys, settings)?;
-    let verified = stab.status == Status::Verified.name();
+    let verified = stab.status.is(Verdict::Verified);
     if verified && stab.spectral_abscissa.is_some_and(|a| a >= 0.0) {
         return Ok(Distance {
             distance: 0.0,

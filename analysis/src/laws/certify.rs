@@ -4,6 +4,7 @@
 use super::{Law, LawError, LawSpec, acceleration_min_frequency, tune};
 use crate::Complex64;
 use crate::plant::Plant;
+use crate::record::Verdict;
 use crate::roots::{ON_AXIS, Root, RootSettings, Status, roots_above};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -26,11 +27,16 @@ pub enum BranchVerdict {
 impl BranchVerdict {
     /// The name written in the output.
     pub fn name(self) -> &'static str {
+        self.verdict().name()
+    }
+
+    /// The record's verdict.
+    pub fn verdict(self) -> Verdict {
         match self {
-            Self::Resonator => "resonator",
-            Self::Unstable => "unstable",
-            Self::NotStronglyStable => "not_strongly_stable",
-            Self::NotCertified => "not_certified",
+            Self::Resonator => Verdict::Resonator,
+            Self::Unstable => Verdict::Unstable,
+            Self::NotStronglyStable => Verdict::NotStronglyStable,
+            Self::NotCertified => Verdict::NotCertified,
         }
     }
 }
@@ -82,11 +88,16 @@ pub enum LawDesignStatus {
 impl LawDesignStatus {
     /// The name written in the output.
     pub fn name(self) -> &'static str {
+        self.verdict().name()
+    }
+
+    /// The record's verdict.
+    pub fn verdict(self) -> Verdict {
         match self {
-            Self::Verified => "verified",
-            Self::NotStronglyStable => "not_strongly_stable",
-            Self::NoStableBranch => "no_stable_branch",
-            Self::NotCertified => "not_certified",
+            Self::Verified => Verdict::Verified,
+            Self::NotStronglyStable => Verdict::NotStronglyStable,
+            Self::NoStableBranch => Verdict::NoStableBranch,
+            Self::NotCertified => Verdict::NotCertified,
         }
     }
 }

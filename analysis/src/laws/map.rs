@@ -4,6 +4,7 @@
 use super::{LawError, LawSpec, design_law};
 use crate::check::at_most;
 use crate::plant::Plant;
+use crate::record::RecordStatus;
 use crate::roots::RootSettings;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -80,7 +81,7 @@ pub struct LawMapRow {
     pub chain_abscissa: Option<f64>,
     /// `verified`, `not_strongly_stable`, `no_stable_branch`, `not_certified`, or `invalid:
     /// <why>` where the law cannot be tuned at this point.
-    pub status: String,
+    pub status: RecordStatus,
 }
 
 /// The map, in grid order (frequency outer, window inner), the same for any thread count.
@@ -120,7 +121,7 @@ pub fn law_map(
                     decay_margin: d.decay_margin,
                     strongly_stable: Some(d.strongly_stable),
                     chain_abscissa: d.chain_abscissa,
-                    status: d.status.name().to_string(),
+                    status: RecordStatus::new(d.status.verdict()),
                 },
                 Err(e @ LawError::Roots(crate::roots::RootError::Interrupted)) => return Err(e),
                 Err(e) => LawMapRow {
@@ -132,7 +133,7 @@ pub fn law_map(
                     decay_margin: None,
                     strongly_stable: None,
                     chain_abscissa: None,
-                    status: format!("invalid: {e}"),
+                    status: RecordStatus::invalid(e),
                 },
             })
         })

@@ -6,6 +6,7 @@ use super::argument::{count_roots, count_roots_fine};
 use super::function::Characteristic;
 use super::geometry::Rect;
 use super::problem::Region;
+use crate::record::{RecordStatus, Verdict};
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
@@ -40,7 +41,7 @@ pub struct Proof {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 pub struct SavedResult {
     /// The status the result claims.
-    pub status: String,
+    pub status: RecordStatus,
     /// The region asked for.
     pub region: Region,
     /// The region the count was taken on (whole, not mirrored).
@@ -140,7 +141,7 @@ pub fn prove_saved<F: Characteristic + ?Sized>(
         .collect();
     let conjugates = saved.region.im_min.abs() < f64::MIN_POSITIVE;
     let mut proof = prove(f, &saved.verification_region, &claims, true, conjugates);
-    if saved.status != "verified" {
+    if !saved.status.is(Verdict::Verified) {
         proof.failures.insert(
             0,
             format!("the result claims `{}`, not `verified`", saved.status),

@@ -10,6 +10,7 @@
 use super::function::Characteristic;
 use super::{RootError, RootSettings, Status, rightmost};
 use crate::quasipoly::Kind;
+use crate::record::RecordStatus;
 use serde::{Deserialize, Serialize};
 
 /// The verdict.
@@ -53,8 +54,8 @@ pub struct StrongStability {
     pub spectral_abscissa: Option<f64>,
     /// Every root with `Re s >= floor` was found.
     pub floor: f64,
-    /// The root finder's status name.
-    pub status: String,
+    /// The root finder's status.
+    pub status: RecordStatus,
     /// The strong abscissa `C_D` of the difference operator (neutral), or its upper bound.
     pub strong_abscissa: Option<f64>,
     /// Whether `strong_abscissa` is `C_D` itself (a scalar operator or one neutral delay)
@@ -110,7 +111,7 @@ pub fn strong_stability<F: Characteristic + ?Sized>(
         kind,
         spectral_abscissa: r.abscissa,
         floor: r.sigma,
-        status: r.report.status.name().into(),
+        status: RecordStatus::from(&r.report.status),
         strong_abscissa,
         strong_exact,
         exact_chains,

@@ -2,13 +2,14 @@
 //! both give the same object for the same problem.
 
 use super::{Counters, MatrixFacts, Region, Root, RootReport, Status};
+use crate::record::RecordStatus;
 use serde::Serialize;
 
 /// The fields of `drtk roots --json` (and `drtk.roots(...).raw`), in their order.
 #[derive(Debug, Clone, Serialize)]
 pub struct RootsSummary<'a> {
     /// `verified`, `count_mismatch`, `not_converged` or `unenclosed`.
-    pub status: &'static str,
+    pub status: RecordStatus,
     /// The argument principle's count, when the roots found do not add up to it.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub expected: Option<usize>,
@@ -78,7 +79,7 @@ impl<'a> RootsSummary<'a> {
             Status::Verified | Status::Unenclosed { .. } => (None, None, None),
         };
         Self {
-            status: report.status.name(),
+            status: RecordStatus::from(&report.status),
             expected,
             found,
             reason,

@@ -3,6 +3,7 @@
 //! compensated gains.
 
 use crate::design::Design;
+use crate::record::{RecordStatus, Verdict};
 use crate::simulate::{SampledLoop, VelocityEstimate, compensate, equivalent_loop, sampled_pair};
 use serde::{Deserialize, Serialize};
 
@@ -92,7 +93,7 @@ pub struct ImplementationEffect {
     /// The implemented growth rate with the compensated gains, 1/s.
     pub compensated_growth_rate: Option<f64>,
     /// `ok`, or why this implementation could not be analysed.
-    pub status: String,
+    pub status: RecordStatus,
 }
 
 /// Every implementation of `grid` for `design`, in the order rates, velocity, latency
@@ -133,12 +134,12 @@ pub fn implementation_effects(
                     compensated_g1: None,
                     compensated_g2: None,
                     compensated_growth_rate: None,
-                    status: "ok".into(),
+                    status: RecordStatus::new(Verdict::Ok),
                 };
                 let lp = match SampledLoop::for_design(design, 1.0 / fs, velocity) {
                     Ok(lp) => SampledLoop { latency, ..lp },
                     Err(e) => {
-                        row.status = format!("error: {e}");
+                        row.status = RecordStatus::with_reason(Verdict::Error, e);
                         return row;
                     }
                 };
@@ -155,19 +156,19 @@ pub fn implementation_effects(
                         row.frequency = Some(p.omega);
                         row.max_growth_rate = Some(p.max_growth_rate);
                     }
-                    Err(e) => row.status = format!("error: {e}"),
+                    Err(e) => row.status = RecordStatus::with_reason(Verdict::Error, e),
                 }
-                if grid.compensate && row.status == "ok" {
+                if grid.compensate && row.status.is(Verdict::Ok) {
                     match compensate(design, &lp) {
                         Ok(c) => {
                             row.compensated_g1 = Some(c.g1);
                             row.compensated_g2 = Some(c.g2);
                             row.compensated_growth_rate = Some(c.after.growth_rate);
                             if !c.converged {
-                                row.status = "compensation not converged to 1e-8 per s".into();
+                                row.status = RecordStatus::new(Verdict::CompensationNotConverged);
                             }
                         }
-                        Err(e) => row.status = format!("error: {e}"),
+                        Err(e) => row.status = RecordStatus::with_reason(Verdict::Error, e),
                     }
                 }
                 row

@@ -25,6 +25,7 @@ use crate::design::Design;
 use crate::model::{ClosedLoop, ModelError};
 use crate::parameter::Parameter;
 use crate::plant::{DrLaw, Plant};
+use crate::record::RecordStatus;
 use crate::roots::{Region, RootSettings, Status, decay_margin, find_roots_near, spectrum_above};
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
@@ -323,7 +324,7 @@ pub struct Response {
     /// Verified, no root in the closed right half-plane: every free motion decays.
     pub stable: bool,
     /// The root finder's status (`verified`, `count_mismatch`, `not_converged`).
-    pub status: String,
+    pub status: RecordStatus,
 }
 
 /// The spectrum of the loop `(plant, law)` above the reference's floor, from the nominal roots
@@ -369,6 +370,6 @@ pub fn response(
         floor: reference.floor,
         rhp_count: sp.rhp_count,
         stable: verified && pair.re < 0.0 && decay_margin.is_none_or(|m| m < 0.0),
-        status: sp.status.name().into(),
+        status: RecordStatus::from(&sp.status),
     }))
 }

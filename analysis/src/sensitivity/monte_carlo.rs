@@ -316,7 +316,7 @@ pub fn monte_carlo(
             let (response, status) = match solved {
                 Err(_) => (None, SampleStatus::InvalidLoop),
                 Ok(None) => (None, SampleStatus::NoRootNearPrediction),
-                Ok(Some(r)) if r.status == crate::roots::Status::Verified.name() => {
+                Ok(Some(r)) if r.status.is(crate::record::Verdict::Verified) => {
                     (Some(r), SampleStatus::Verified)
                 }
                 Ok(Some(r)) => (Some(r), SampleStatus::Unverified),

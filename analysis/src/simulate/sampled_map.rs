@@ -8,6 +8,7 @@ use super::{Factored, SampledLoop, VelocityEstimate};
 use crate::Complex64;
 use crate::aberth::{AberthStatus, MonicPolynomial, aberth, circle_start};
 use crate::design::Design;
+use crate::record::{RecordStatus, Verdict};
 use serde::{Deserialize, Serialize};
 
 /// How the map's points are implemented: `fs` Hz, the velocity estimate, latency samples.
@@ -64,7 +65,7 @@ pub struct SampledPoint {
     /// pair crosses the unit circle, so its side is not known: `sampled_outside_count` is empty,
     /// `sampled_is_dr` or `compensable` false); or `invalid: <why>` (no design, `h` not a whole
     /// number of samples, a loop too large, the root iteration did not settle).
-    pub sampled_status: String,
+    pub sampled_status: RecordStatus,
 }
 
 impl SampledPoint {
@@ -88,7 +89,7 @@ impl SampledPoint {
             sampled_outside_count: None,
             sampled_is_dr: false,
             compensable: false,
-            sampled_status: format!("invalid: {why}"),
+            sampled_status: RecordStatus::invalid(why),
         }
     }
 }
@@ -226,7 +227,10 @@ pub fn evaluate_sampled(design: &Design, spec: &SampledSpec) -> SampledPoint {
         sampled_outside_count: nominal.outside,
         sampled_is_dr: growth.abs() <= 1e-9 && nominal.outside == Some(0),
         compensable,
-        sampled_status: uncertain.map_or_else(|| "ok".into(), |why| format!("uncertain: {why}")),
+        sampled_status: uncertain.map_or_else(
+            || RecordStatus::new(Verdict::Ok),
+            |why| RecordStatus::with_reason(Verdict::Uncertain, why),
+        ),
     }
 }
 
@@ -264,7 +268,7 @@ pub fn sampled_limits(
             latency,
         };
         let p = evaluate_sampled(design, &spec);
-        p.sampled_status == "ok" && p.compensable
+        p.sampled_status.is(Verdict::Ok) && p.compensable
     };
     let min_samples = (1..=max_samples).find(|&n| ok(n as f64 / design.h, 0));
     let searched = 10 * (design.h * fs).round().max(1.0) as usize;
