@@ -4,6 +4,7 @@
 use analysis::hinf::{
     HinfSettings, HinfStatus, IoSpec, distance_to_instability, hinf_norm, sigma_max,
 };
+use analysis::plant::Plant;
 use proptest::prelude::*;
 
 fn spec(text: &str) -> IoSpec {
@@ -189,4 +190,93 @@ fn mechanical_receptances_are_the_input_output_form() {
         b.norm
     );
     assert!(IoSystem::from_tds(&fed.to_tds().unwrap(), &[2]).is_err());
+}
+
+/// `|X/F|` of experiment 2's loop from the closed form of its transfer function (a second
+/// method beside the state-space resolvent): the primary `(kp + ka - mp w^2 + i cp w) Xp - ka Xa
+/// = F`, the absorber `-ka Xp + (ka - ma w^2 + i ca w + i kd w + (g1 + i w g2) e^{-i w h}) Xa =
+/// 0` (the law off: `g1 = g2 = kd = 0`).
+fn absorber_receptance(
+    primary: &Plant,
+    absorber: &Plant,
+    law: Option<&analysis::plant::DrLaw>,
+    w: f64,
+    of_primary: bool,
+) -> f64 {
+    use num_complex::Complex64 as C;
+    let i = C::new(0.0, 1.0);
+    let (p, a) = (primary, absorber);
+    let zp = C::from(p.k + a.k - p.m * w * w) + i * p.c * w;
+    let mut za = C::from(a.k - a.m * w * w) + i * a.c * w;
+    if let Some(l) = law {
+        za += i * l.kd * w + (C::from(l.g1) + i * w * l.g2) * (-i * w * l.h).exp();
+    }
+    let det = zp * za - a.k * a.k;
+    if of_primary {
+        (za / det).norm()
+    } else {
+        (C::from(a.k) / det).norm()
+    }
+}
+
+/// The peak of `f` over `(0, 100]` rad/s (the loops' peaks lie below 25 rad/s, and the
+/// receptances fall like `1 / (m w^2)` beyond): a scan every 1e-3 rad/s, then golden sections.
+fn peak_by_scan(f: impl Fn(f64) -> f64) -> (f64, f64) {
+    let step = 1e-3;
+    let best = (1..=100_000)
+        .map(|k| k as f64 * step)
+        .max_by(|a, b| f(*a).total_cmp(&f(*b)))
+        .unwrap();
+    let (mut lo, mut hi) = (best - step, best + step);
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..80 {
+        let (x1, x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+        if f(x1) < f(x2) {
+            lo = x1;
+        } else {
+            hi = x2;
+        }
+    }
+    let w = 0.5 * (lo + hi);
+    (f(w), w)
+}
+
+/// Experiment 2 at both designs: the certified worst-case receptances of the primary and the
+/// absorber, DR on and off, equal the closed form's peaks (to 1e-8 relative, frequencies to
+/// 1e-6), and the designed DR raises the primary's peak elsewhere while it zeroes its response
+/// at `wd`.
+#[test]
+fn absorber_receptances_match_the_closed_form() {
+    use analysis::design::{DesignInput, design};
+    use analysis::hinf::receptances;
+    let absorber = Plant::new(1.861, 2.495, 355.6).unwrap();
+    let primary = Plant::new(2.793, 4.325, 763.8).unwrap();
+    let settings = HinfSettings {
+        rtol: 1e-8,
+        ..HinfSettings::default()
+    };
+    for wd in [13.823, 16.537] {
+        let d = design(&absorber, &DesignInput::new(0.012, wd)).unwrap();
+        let law = d.law();
+        let r = receptances(&d.on_primary(primary).unwrap(), &settings).unwrap();
+        assert_eq!(r.len(), 2);
+        for (e, of_primary) in r.iter().zip([true, false]) {
+            assert_eq!(e.mass, if of_primary { "primary" } else { "absorber" });
+            for (peak, law) in [(&e.law_on, Some(&law)), (&e.law_off, None)] {
+                let (norm, w) =
+                    peak_by_scan(|w| absorber_receptance(&primary, &absorber, law, w, of_primary));
+                assert_eq!(peak.status, HinfStatus::Verified, "{wd} {e:?}");
+                assert!(
+                    (peak.norm - norm).abs() <= 1e-8 * norm,
+                    "{wd} {peak:?} vs {norm}"
+                );
+                assert!(peak.lower <= norm * (1.0 + 1e-12) && norm <= peak.upper * (1.0 + 1e-12));
+                let at = peak.frequency.unwrap();
+                assert!((at - w).abs() <= 1e-6 * w, "{wd} {at} vs {w}");
+            }
+        }
+        // the DR zeroes the primary's response at wd, and pays for it elsewhere
+        assert!(absorber_receptance(&primary, &absorber, Some(&law), wd, true) < 1e-12);
+        assert!(r[0].law_on.norm > 2.0 * r[0].law_off.norm);
+    }
 }

@@ -4,6 +4,7 @@
 
 mod maximise;
 mod norm;
+mod receptance;
 mod system;
 
 pub use maximise::{MaxStatus, Maximum, Sample, maximise};
@@ -11,4 +12,5 @@ pub use norm::{
     Distance, HinfError, HinfNorm, HinfSettings, HinfStatus, Stability, distance_to_instability,
     hinf_norm,
 };
+pub use receptance::{Peak, Receptance, receptances};
 pub use system::{Delayed, Evaluation, IoSpec, IoSystem, MAX_CHANNELS, sigma_max};

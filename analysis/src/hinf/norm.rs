@@ -155,6 +155,9 @@ pub enum HinfError {
     /// Weights of the distance to instability: one per `A` term, each `>= 0`, some positive.
     #[error("weights: {0}")]
     Weights(String),
+    /// The system could not be formed (a loop's model as an input-output system).
+    #[error(transparent)]
+    System(#[from] crate::model::SystemError),
 }
 
 fn stability(sys: &IoSystem, settings: &HinfSettings) -> Result<Stability, HinfError> {

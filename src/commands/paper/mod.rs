@@ -4,6 +4,7 @@
 mod experiments;
 mod identification;
 mod laws;
+mod receptance;
 mod table;
 
 use experiments::paper_experiments;
@@ -52,6 +53,9 @@ struct PaperOutput {
     /// Beyond the paper: the acceleration and distributed laws at each `wd` (acceleration,
     /// then distributed).
     laws: Vec<analysis::laws::LawDesign>,
+    /// Beyond the paper: the worst-case receptances of experiment 2 at each design, DR on and
+    /// off.
+    receptances: Vec<receptance::DesignReceptances>,
 }
 
 /// The paper's stability region, as written to `gamma.csv`, and the designs on its boundary.
@@ -245,6 +249,7 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
         );
     }
     let (laws, laws_ok) = laws::laws_table(&config, &designs, &margins)?;
+    let (receptances, receptances_ok) = receptance::receptance_table(&config, &designs)?;
     let structure_ok = paper_structure(&dir.join("structure"), cmd.size.unwrap_or_default())?;
     let output = PaperOutput {
         tool_version: env!("CARGO_PKG_VERSION"),
@@ -255,6 +260,7 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
         gamma,
         table,
         laws,
+        receptances,
     };
     crate::output::write_file(
         &path,
@@ -281,7 +287,7 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
             path.display()
         );
     }
-    Ok(all_agree && platform_ok && roots_ok && structure_ok && laws_ok)
+    Ok(all_agree && platform_ok && roots_ok && structure_ok && laws_ok && receptances_ok)
 }
 
 /// Draws `figures` at `size` into `dir` (SVG, PNG and the data CSV); the file names written,

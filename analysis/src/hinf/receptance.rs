@@ -1,0 +1,67 @@
+//! The worst-case receptances of a DR loop (`docs/theory.md` 17.5): for each mass of the
+//! structure, the H-infinity norm of the transfer from the force to its displacement, with the
+//! law on (the designed loop) and off (the passive structure), and the frequency of each peak.
+//! The DR zeroes the target's response at `wd`; these say what it does at every other frequency.
+
+use super::norm::{HinfError, HinfSettings, HinfStatus, hinf_norm};
+use super::system::IoSystem;
+use crate::model::{ClosedLoop, Structure};
+use serde::{Deserialize, Serialize};
+
+/// One peak: `sup_w |X(i w) / F(i w)|` and where it is.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Peak {
+    /// The norm, m/N (`inf` for an unstable loop).
+    pub norm: f64,
+    /// Its frequency, rad/s (`None` when unstable).
+    pub frequency: Option<f64>,
+    /// A proved lower bound of the norm.
+    pub lower: f64,
+    /// A proved upper bound of the norm.
+    pub upper: f64,
+    /// What is proved.
+    pub status: HinfStatus,
+}
+
+/// The receptance of one mass, with the law on and off.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Receptance {
+    /// Which mass: `mass` (the SDOF plant), `primary` (the host and target of experiment 2)
+    /// or `absorber` (the DR's own mass).
+    pub mass: String,
+    /// The designed loop.
+    pub law_on: Peak,
+    /// The passive structure (`u = 0`).
+    pub law_off: Peak,
+}
+
+/// The receptances of every mass of `cl` (the force acts where the paper's experiments apply
+/// it: on the SDOF plant, or on the primary), each norm certified as [`hinf_norm`] certifies
+/// it. The limits are those of [`HinfSettings::validate`].
+pub fn receptances(cl: &ClosedLoop, settings: &HinfSettings) -> Result<Vec<Receptance>, HinfError> {
+    let masses: &[(&str, usize)] = match cl.structure {
+        Structure::Sdof { .. } => &[("mass", 0)],
+        Structure::Absorber { .. } => &[("primary", 0), ("absorber", 2)],
+    };
+    let (on, off) = (cl.tds(), cl.passive_tds());
+    masses
+        .iter()
+        .map(|&(mass, k)| {
+            let peak = |tds: &crate::model::Tds| -> Result<Peak, HinfError> {
+                let n = hinf_norm(&IoSystem::from_tds(tds, &[k])?, settings)?;
+                Ok(Peak {
+                    norm: n.norm,
+                    frequency: n.frequency,
+                    lower: n.lower,
+                    upper: n.upper,
+                    status: n.status,
+                })
+            };
+            Ok(Receptance {
+                mass: mass.to_string(),
+                law_on: peak(&on)?,
+                law_off: peak(&off)?,
+            })
+        })
+        .collect()
+}

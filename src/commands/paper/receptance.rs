@@ -1,0 +1,81 @@
+//! `drtk paper`, beyond the paper: the worst-case receptances of experiment 2 (the absorber on
+//! Table II's primary) at each design, with the DR on and off (docs/theory.md 17.5).
+
+use crate::config::Config;
+use crate::report::{Table, sig};
+use analysis::design::Design;
+use analysis::hinf::{HinfSettings, HinfStatus, Peak, Receptance, receptances};
+use anyhow::anyhow;
+use serde::Serialize;
+
+/// The receptances of one design's absorber loop.
+#[derive(Debug, Serialize)]
+pub struct DesignReceptances {
+    /// The design's frequency, rad/s.
+    pub wd: f64,
+    /// Primary, then absorber.
+    pub receptances: Vec<Receptance>,
+}
+
+/// The receptances at every design and the printed table; returns them and whether every
+/// norm is proved (verified, or certified unstable).
+pub fn receptance_table(
+    config: &Config,
+    designs: &[Design],
+) -> anyhow::Result<(Vec<DesignReceptances>, bool)> {
+    let primary = config
+        .primary
+        .ok_or_else(|| anyhow!("missing [primary] (Table II)"))?;
+    // the proved evaluation error of these lightly damped loops is near 1e-9 of the peak:
+    // certify to 1e-8 (the norms' stated accuracy, docs/theory.md 17.5)
+    let settings = HinfSettings {
+        rtol: 1e-8,
+        ..HinfSettings::default()
+    };
+    let mut t = Table::new(&[
+        "wd",
+        "mass",
+        "DR on: peak (m/N)",
+        "at (rad/s)",
+        "DR off: peak (m/N)",
+        "at (rad/s)",
+        "status on/off",
+    ])
+    .right(&[0, 2, 3, 4, 5]);
+    let mut out = Vec::new();
+    let mut ok = true;
+    for d in designs {
+        let r = receptances(&d.on_primary(primary)?, &settings)?;
+        for e in &r {
+            let cells = |p: &Peak| {
+                (
+                    sig(p.norm, 6),
+                    p.frequency.map_or_else(|| "-".into(), |w| sig(w, 6)),
+                )
+            };
+            let (on, on_w) = cells(&e.law_on);
+            let (off, off_w) = cells(&e.law_off);
+            t.row(vec![
+                sig(d.wd, 6),
+                e.mass.clone(),
+                on,
+                on_w,
+                off,
+                off_w,
+                format!("{}/{}", e.law_on.status.name(), e.law_off.status.name()),
+            ]);
+            ok &= [e.law_on.status, e.law_off.status]
+                .iter()
+                .all(|s| matches!(s, HinfStatus::Verified | HinfStatus::Unstable));
+        }
+        out.push(DesignReceptances {
+            wd: d.wd,
+            receptances: r,
+        });
+    }
+    println!(
+        "\nBeyond the paper: worst-case receptances of experiment 2 (force on the primary; H-infinity norms, docs/theory.md 17.5)\n"
+    );
+    print!("{}", t.render());
+    Ok((out, ok))
+}
