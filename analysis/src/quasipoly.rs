@@ -55,6 +55,9 @@ pub enum QuasipolyError {
     /// Every coefficient is zero (after merging duplicate delays): `q` has no isolated roots.
     #[error("the quasipolynomial is identically zero")]
     IdenticallyZero,
+    /// Coefficients known to within radii do not decide the function's structure.
+    #[error("coefficient radii: {0}")]
+    Radii(&'static str),
 }
 
 /// One term `P(s) e^{-delay s}` with `P(s) = sum_k coefs[k] s^k`.
@@ -104,6 +107,10 @@ pub struct DifferenceOperator {
     pub delays: Vec<f64>,
     /// Coefficients `c_j`, `c_0 = 1`.
     pub coefs: Vec<f64>,
+    /// Radii of the `c_j` where the coefficients are known to within radii
+    /// ([`Quasipolynomial::with_radii`]; empty: exact), rounded up.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub radii: Vec<f64>,
 }
 
 impl DifferenceOperator {
@@ -112,9 +119,17 @@ impl DifferenceOperator {
     pub fn gamma(&self, r: f64) -> f64 {
         self.delays[1..]
             .iter()
-            .zip(&self.coefs[1..])
-            .map(|(&d, c)| c.abs() * (-r * d).exp())
+            .enumerate()
+            .map(|(j, &d)| self.magnitude(j + 1) * (-r * d).exp())
             .sum()
+    }
+
+    /// An upper bound of `|c_j|` (`|c_j|` itself when exact).
+    pub fn magnitude(&self, j: usize) -> f64 {
+        match self.radii.get(j) {
+            Some(&r) => add_up(self.coefs[j].abs(), r),
+            None => self.coefs[j].abs(),
+        }
     }
 }
 
@@ -171,6 +186,14 @@ impl QuasipolySpec {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Quasipolynomial {
     terms: Vec<Term>,
+    /// `radii[j][k]` bounds how far the true coefficient of `s^k e^{-tau_j s}` may be from
+    /// `terms[j].coefs[k]` (`None`: the coefficients are exact). Every certificate holds for
+    /// every function within the radii ([`Quasipolynomial::with_radii`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    radii: Option<Vec<Vec<f64>>>,
+    /// `|c| + r` for every coefficient, rounded up: what the majorants and bounds use.
+    #[serde(skip)]
+    magnitudes: Vec<Vec<f64>>,
 }
 
 impl Quasipolynomial {
@@ -256,7 +279,115 @@ impl Quasipolynomial {
         if terms.is_empty() {
             return Err(QuasipolyError::IdenticallyZero);
         }
-        Ok(Self { terms })
+        let magnitudes = terms
+            .iter()
+            .map(|t| t.coefs.iter().map(|c| c.abs()).collect())
+            .collect();
+        Ok(Self {
+            terms,
+            radii: None,
+            magnitudes,
+        })
+    }
+
+    /// `q` with coefficients known to within radii (`radii[j][k] >= 0` beside `coefs[j][k]`):
+    /// every enclosure, count and bound the root finder proves for it holds for every
+    /// quasipolynomial whose coefficients lie within the radii (`docs/theory.md` 16.9), such as
+    /// the exact expansion of a determinant computed in floating point.
+    ///
+    /// The delays must be distinct. A trailing zero coefficient with a positive radius is
+    /// refused (the degree would be undecided), as is a principal leading coefficient within its
+    /// radius of zero. All radii zero give the exact `q` of [`new`](Self::new).
+    pub fn with_radii(
+        delays: Vec<f64>,
+        coefs: Vec<Vec<f64>>,
+        radii: Vec<Vec<f64>>,
+    ) -> Result<Self, QuasipolyError> {
+        if radii.len() != coefs.len() || radii.iter().zip(&coefs).any(|(r, c)| r.len() != c.len()) {
+            return Err(QuasipolyError::Radii("one radius per coefficient"));
+        }
+        if radii
+            .iter()
+            .flatten()
+            .any(|r| !(r.is_finite() && *r >= 0.0))
+        {
+            return Err(QuasipolyError::Radii("radii must be finite and >= 0"));
+        }
+        // -0.0 and 0.0 are one delay
+        let mut sorted: Vec<f64> = delays.iter().map(|&d| d + 0.0).collect();
+        sorted.sort_by(f64::total_cmp);
+        if sorted.windows(2).any(|w| w[0].total_cmp(&w[1]).is_eq()) {
+            return Err(QuasipolyError::Radii("the delays must be distinct"));
+        }
+        // trailing coefficients: zero with a zero radius is no coefficient at all
+        let mut rows: Vec<(f64, Vec<f64>, Vec<f64>)> = Vec::new();
+        for ((d, mut c), mut r) in delays.iter().copied().zip(coefs).zip(radii) {
+            while c.last().is_some_and(|&v| v == 0.0) {
+                if r.last().is_some_and(|&x| x > 0.0) {
+                    return Err(QuasipolyError::Radii(
+                        "a leading coefficient is zero only to within its radius: the degree is not decided",
+                    ));
+                }
+                c.pop();
+                r.pop();
+            }
+            if !c.is_empty() {
+                rows.push((d, c, r));
+            }
+        }
+        let exact = rows.iter().all(|(_, _, r)| r.iter().all(|&x| x == 0.0));
+        let (d, c): (Vec<f64>, Vec<Vec<f64>>) =
+            rows.iter().map(|(d, c, _)| (*d, c.clone())).unzip();
+        let mut q = Self::new(d, c)?;
+        if exact {
+            return Ok(q);
+        }
+        rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let radii: Vec<Vec<f64>> = rows.into_iter().map(|(_, _, r)| r).collect();
+        let (lead, lead_radius) = (q.terms[0].leading(), radii[0][q.terms[0].degree()]);
+        if lead.abs() <= lead_radius {
+            return Err(QuasipolyError::Radii(
+                "the principal leading coefficient is zero to within its radius",
+            ));
+        }
+        q.magnitudes = q
+            .terms
+            .iter()
+            .zip(&radii)
+            .map(|(t, r)| {
+                t.coefs
+                    .iter()
+                    .zip(r)
+                    .map(|(c, r)| add_up(c.abs(), *r))
+                    .collect()
+            })
+            .collect();
+        q.radii = Some(radii);
+        Ok(q)
+    }
+
+    /// The coefficients' radii (`None`: exact).
+    pub fn radii(&self) -> Option<&[Vec<f64>]> {
+        self.radii.as_deref()
+    }
+
+    /// Whether the coefficients are exact (no radii).
+    pub fn is_exact(&self) -> bool {
+        self.radii.is_none()
+    }
+
+    /// `|c| + r` for every coefficient, rounded up (`|c|` when exact), term by term.
+    pub(crate) fn magnitudes(&self) -> &[Vec<f64>] {
+        &self.magnitudes
+    }
+
+    /// A lower bound of the principal term's leading coefficient's modulus.
+    pub(crate) fn leading_lower(&self) -> f64 {
+        let t = &self.terms[0];
+        match &self.radii {
+            Some(r) => down(t.leading().abs() - r[0][t.degree()]),
+            None => t.leading().abs(),
+        }
     }
 
     /// The terms, sorted by delay, each with a nonzero leading coefficient.
@@ -302,7 +433,27 @@ impl Quasipolynomial {
             .filter(|t| t.degree() == n)
             .map(|t| (t.delay - principal.delay, t.leading() / principal.leading()))
             .unzip();
-        Some(DifferenceOperator { delays, coefs })
+        // |c_j| <= (|l_j| + r_j) / (|l_0| - r_0): the radius is that bound less |c_j|, up
+        let radii = match &self.radii {
+            None => Vec::new(),
+            Some(r) => {
+                let low = self.leading_lower();
+                self.terms
+                    .iter()
+                    .zip(r)
+                    .filter(|(t, _)| t.degree() == n)
+                    .map(|(t, r)| {
+                        let upper = up(add_up(t.leading().abs(), r[n]) / low);
+                        up(upper - down(t.leading().abs() / principal.leading().abs()))
+                    })
+                    .collect()
+            }
+        };
+        Some(DifferenceOperator {
+            delays,
+            coefs,
+            radii,
+        })
     }
 
     /// The serialisable form, ascending layout.
@@ -350,7 +501,10 @@ impl Quasipolynomial {
         // sums of the monomials' moduli (value, derivative), the delay factors' relative
         // error, the longest coefficient list, the sum of the decay bounds
         let (mut scale, mut dscale, mut eta, mut len, mut decays) = (0.0, 0.0, 0.0f64, 0, 0.0);
-        for t in &self.terms {
+        // the coefficients' own radii (theory 16.9): sum_j |R_j|(|s|) |e^{-tau_j s}|, and for the
+        // derivative sum_j (|R_j'|(|s|) + tau_j |R_j|(|s|)) |e^{-tau_j s}|, rounded up
+        let (mut spread, mut dspread) = (0.0f64, 0.0f64);
+        for (j, t) in self.terms.iter().enumerate() {
             let (mut p, mut dp) = (Complex64::new(0.0, 0.0), Complex64::new(0.0, 0.0));
             let (mut pa, mut dpa) = (0.0f64, 0.0f64);
             for &c in t.coefs.iter().rev() {
@@ -375,6 +529,15 @@ impl Quasipolynomial {
                 ));
                 (e.mid, mul_up(modulus, add_up(1.0, rounding)))
             };
+            if let Some(radii) = &self.radii {
+                let (mut pr, mut dpr) = (0.0f64, 0.0f64);
+                for &x in radii[j].iter().rev() {
+                    dpr = add_up(mul_up(dpr, r), pr);
+                    pr = add_up(mul_up(pr, r), x);
+                }
+                spread = add_up(spread, mul_up(pr, decay));
+                dspread = add_up(dspread, mul_up(add_up(dpr, mul_up(tau, pr)), decay));
+            }
             q += p * e;
             dq += (dp - p * tau) * e;
             scale += pa * decay;
@@ -395,11 +558,11 @@ impl Quasipolynomial {
         (
             Ball {
                 mid: q,
-                rad: radius(scale),
+                rad: add_up(radius(scale), spread),
             },
             Ball {
                 mid: dq,
-                rad: radius(dscale),
+                rad: add_up(radius(dscale), dspread),
             },
         )
     }
@@ -430,13 +593,13 @@ impl Quasipolynomial {
         let r = add_up(modulus_up(s.re, s.im), radius);
         let re_low = down(s.re - radius);
         let (mut m2, mut len, mut decays) = (0.0, 0, 0.0);
-        for t in &self.terms {
-            // |P|, |P'|, |P''| at r in one Horner pass
+        for (t, magnitudes) in self.terms.iter().zip(&self.magnitudes) {
+            // |P|, |P'|, |P''| at r in one Horner pass (|c| + radius: theory 16.9)
             let (mut p, mut dp, mut ddp) = (0.0f64, 0.0f64, 0.0f64);
-            for &c in t.coefs.iter().rev() {
+            for &c in magnitudes.iter().rev() {
                 ddp = ddp * r + 2.0 * dp;
                 dp = dp * r + p;
-                p = p * r + c.abs();
+                p = p * r + c;
             }
             let tau = t.delay;
             let decay = decay_up(tau, re_low);
@@ -459,9 +622,18 @@ impl Quasipolynomial {
     pub fn taylor_enclosed(&self, s: Complex64, order: usize) -> Vec<Ball> {
         let z = Ball::point(s);
         let mut out = vec![Ball::zero(); order];
-        for t in &self.terms {
-            // P^(i)(s) / i! for i < order: repeated synthetic division by (z - s)
-            let mut c: Vec<Ball> = t.coefs.iter().map(|&x| Ball::real(x)).collect();
+        for (j, t) in self.terms.iter().enumerate() {
+            // P^(i)(s) / i! for i < order: repeated synthetic division by (z - s); each
+            // coefficient a disc of its radius (theory 16.9)
+            let mut c: Vec<Ball> = t
+                .coefs
+                .iter()
+                .enumerate()
+                .map(|(k, &x)| Ball {
+                    rad: self.radii.as_ref().map_or(0.0, |r| r[j][k]),
+                    ..Ball::real(x)
+                })
+                .collect();
             let mut p = Vec::with_capacity(order);
             for _ in 0..order {
                 let mut acc = Ball::zero();
@@ -497,7 +669,7 @@ impl Quasipolynomial {
         let r = add_up(modulus_up(s.re, s.im), radius);
         let re_low = down(s.re - radius);
         let mut total = 0.0;
-        for t in &self.terms {
+        for (t, magnitudes) in self.terms.iter().zip(&self.magnitudes) {
             let mut sum = 0.0;
             let mut w = 1.0; // tau^(order-i) / (order-i)!, from i = order down
             for i in (0..=order).rev() {
@@ -505,12 +677,12 @@ impl Quasipolynomial {
                 let mut pi = 0.0;
                 let mut binom = 1.0; // C(k, i) for k = i, i+1, ...
                 let mut power = 1.0;
-                for (k, &c) in t.coefs.iter().enumerate().skip(i) {
+                for (k, &c) in magnitudes.iter().enumerate().skip(i) {
                     if k > i {
                         binom = mul_up(binom, up(k as f64 / (k - i) as f64));
                         power = mul_up(power, r);
                     }
-                    pi = add_up(pi, mul_up(c.abs(), mul_up(binom, power)));
+                    pi = add_up(pi, mul_up(c, mul_up(binom, power)));
                 }
                 sum = mul_add_up(pi, w, sum);
                 w = mul_up(w, up(t.delay / (order - i + 1) as f64));

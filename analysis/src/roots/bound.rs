@@ -30,7 +30,9 @@ pub(crate) fn modulus_bound(q: &Quasipolynomial, sigma: f64) -> Option<f64> {
     if kind == Kind::Advanced {
         return None;
     }
-    let lead = terms[0].leading().abs();
+    // with coefficient radii: the leading coefficient's lower bound, the others' upper
+    // bounds (theory 16.9)
+    let lead = q.leading_lower();
     // for commensurate neutral delays, |D| is bounded below down to the exact chains
     let exact = super::commensurate::Commensurate::of(q).and_then(|c| c.lower_bound(sigma));
     let gamma = match kind {
@@ -39,8 +41,8 @@ pub(crate) fn modulus_bound(q: &Quasipolynomial, sigma: f64) -> Option<f64> {
             // |c_j| (a quotient, one rounding) and its weight, summed upward
             let sum = d.delays[1..]
                 .iter()
-                .zip(&d.coefs[1..])
-                .map(|(&delta, c)| inflate(c.abs(), 1) * exp_up(up(-delta * sigma)))
+                .enumerate()
+                .map(|(j, &delta)| inflate(d.magnitude(j + 1), 1) * exp_up(up(-delta * sigma)))
                 .sum::<f64>();
             down(1.0 - inflate(sum, 2 * d.delays.len() + 2))
         }
@@ -52,10 +54,10 @@ pub(crate) fn modulus_bound(q: &Quasipolynomial, sigma: f64) -> Option<f64> {
     }
     // B_k for k < n, rounded up
     let mut b = vec![0.0; n];
-    for t in terms {
+    for (t, magnitudes) in terms.iter().zip(q.magnitudes()) {
         let w = weight(t.delay);
-        for (k, c) in t.coefs.iter().enumerate().take(n) {
-            b[k] += c.abs() * w;
+        for (k, c) in magnitudes.iter().enumerate().take(n) {
+            b[k] += c * w;
         }
     }
     let b: Vec<f64> = b.iter().map(|&x| inflate(x, 2 * terms.len() + 2)).collect();
@@ -112,10 +114,11 @@ pub(crate) fn modulus_bound(q: &Quasipolynomial, sigma: f64) -> Option<f64> {
 /// `None` for a quasipolynomial that is not neutral.
 pub(crate) fn neutral_strip(q: &Quasipolynomial) -> Option<[f64; 2]> {
     let d = q.difference_operator()?;
+    // upper bounds of |c_j| (with coefficient radii, theory 16.9)
     let pairs: Vec<(f64, f64)> = d.delays[1..]
         .iter()
-        .zip(&d.coefs[1..])
-        .map(|(&delta, &c)| (delta, c.abs()))
+        .enumerate()
+        .map(|(j, &delta)| (delta, d.magnitude(j + 1)))
         .filter(|&(_, c)| c > 0.0)
         .collect();
     if pairs.is_empty() {
@@ -128,7 +131,12 @@ pub(crate) fn neutral_strip(q: &Quasipolynomial) -> Option<[f64; 2]> {
             .sum::<f64>()
             - 1.0
     };
+    // the largest delay's coefficient from below: |c_J| - r_J
     let (dj, cj) = pairs[pairs.len() - 1];
+    let cj = match d.radii.last() {
+        Some(&r) => down(d.coefs[d.coefs.len() - 1].abs() - r).max(0.0),
+        None => cj,
+    };
     let left = |x: f64| {
         cj * (-dj * x).exp()
             - 1.0

@@ -38,7 +38,8 @@ impl Commensurate {
     /// divided by 1 to 8), the multiples at most [`MAX_POWER`], each multiple carried by one
     /// term, and the roots of `P` separated into discs (else `None`: the strip's bound is used).
     pub fn of(q: &Quasipolynomial) -> Option<Self> {
-        if q.kind() != Kind::Neutral {
+        // exact chains need exact coefficients (theory 16.9)
+        if q.kind() != Kind::Neutral || !q.is_exact() {
             return None;
         }
         let n = q.degree();

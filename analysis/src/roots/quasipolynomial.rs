@@ -28,8 +28,22 @@ impl Characteristic for Quasipolynomial {
         Quasipolynomial::kind(self)
     }
 
+    /// The strip of the exact coefficients; with radii the strip is only bounded (theory
+    /// 16.9), and its right end is [`strong_abscissa_bound`](Self::strong_abscissa_bound).
     fn neutral_strip(&self) -> Option<[f64; 2]> {
-        bound::neutral_strip(self)
+        if self.is_exact() {
+            bound::neutral_strip(self)
+        } else {
+            None
+        }
+    }
+
+    fn strong_abscissa_bound(&self) -> Option<f64> {
+        if self.is_exact() {
+            None
+        } else {
+            bound::neutral_strip(self).map(|[_, beta]| beta)
+        }
     }
 
     fn exact_chains(&self) -> Option<Vec<f64>> {
