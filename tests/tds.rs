@@ -367,3 +367,57 @@ fn bad_system_files_name_the_field() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A descriptor system read as written (`E = diag(1, 0)`: a plant and its controller's
+/// algebraic row): its determinant is expanded exactly, its rightmost roots match the 40-digit
+/// references computed from the matrices (data/reference/descriptor.json), and they are the
+/// roots of the hand-expanded quasipolynomial `s + 1/2 + (3/4 - s/2) e^{-s}`, bit for bit.
+#[test]
+fn a_descriptor_system_is_read_as_written() {
+    let reference: Value = serde_json::from_str(
+        &std::fs::read_to_string(repo_path("data/reference/descriptor.json")).unwrap(),
+    )
+    .unwrap();
+    let r = ok_json(&drtk(&[
+        "roots",
+        "--tds",
+        "data/systems/descriptor_loop.json",
+        "--json",
+    ]));
+    assert_eq!(r["method"], "descriptor-expansion");
+    assert_eq!(r["status"], "verified");
+    let sa = r["spectral_abscissa"].as_f64().unwrap();
+    assert!(
+        (sa - num(&reference["spectral_abscissa"])).abs() <= 1e-12,
+        "{sa}"
+    );
+    for (root, want) in r["roots"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|x| x["im"].as_f64().unwrap() > 0.0)
+        .zip(reference["roots"].as_array().unwrap())
+    {
+        let (re, im) = (root["re"].as_f64().unwrap(), root["im"].as_f64().unwrap());
+        assert!((re - num(&want[0])).abs() <= 1e-12, "{re}");
+        assert!((im - num(&want[1])).abs() <= 1e-12, "{im}");
+    }
+    let dir = tmp("descriptor");
+    let qp = dir.join("expanded.json");
+    std::fs::write(
+        &qp,
+        r#"{"delays": [0, 1], "coefs": [[0.5, 1], [0.75, -0.5]]}"#,
+    )
+    .unwrap();
+    let hand = ok_json(&drtk(&["roots", "--qp", qp.to_str().unwrap(), "--json"]));
+    assert_eq!(hand["spectral_abscissa"], r["spectral_abscissa"]);
+    assert_eq!(hand["roots"], r["roots"]);
+    // and the stability summary reads it the same way
+    let s = ok_json(&drtk(&[
+        "stability",
+        "--tds",
+        "data/systems/descriptor_loop.json",
+        "--json",
+    ]));
+    assert_eq!(s["verdict"], "strongly_stable");
+}

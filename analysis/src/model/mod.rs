@@ -14,10 +14,14 @@
 //! state-space form, so they need no second hierarchy.
 
 mod coupled;
+mod descriptor;
 mod system;
 mod tds;
 
 pub use coupled::coupled_quasipolynomial;
+pub use descriptor::{
+    Descriptor, DescriptorError, Expansion, MAX_DESCRIPTOR_DELAYS, MAX_DESCRIPTOR_STATES,
+};
 pub(crate) use system::matrix as system_matrix;
 pub use system::{
     DelayedForce, Feedback, MAX_DOFS, MAX_STATES, MAX_TERMS, Rows, SecondOrderSystem, SystemError,

@@ -5,6 +5,7 @@
 //! [`Tds`] with the state `x = (q, q')`.
 
 use super::Tds;
+use super::descriptor::Descriptor;
 use ndarray::{Array1, Array2};
 use serde::{Deserialize, Serialize};
 
@@ -44,8 +45,8 @@ pub struct Feedback {
     pub acceleration: Option<Rows>,
 }
 
-/// A system file: either the first-order layout (`A`, `hA`, optionally `H`, `hH`) or the
-/// mechanical one (`M`, `C`, `K`, `feedback`).
+/// A system file: either the first-order layout (`A`, `hA`, optionally `H`, `hH`, and `E` for
+/// a descriptor system) or the mechanical one (`M`, `C`, `K`, `feedback`).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SystemSpec {
@@ -61,6 +62,10 @@ pub struct SystemSpec {
     /// The delays of the `H_k` (s, `> 0`).
     #[serde(rename = "hH", default, skip_serializing_if = "Option::is_none")]
     pub hh: Option<Vec<f64>>,
+    /// `E` of a descriptor system `E x' = ...` (first-order layout; absent: the identity),
+    /// possibly singular (`docs/theory.md` 12.9).
+    #[serde(rename = "E", default, skip_serializing_if = "Option::is_none")]
+    pub e: Option<Rows>,
     /// Mass matrix of the mechanical form (kg), symmetric positive definite.
     #[serde(rename = "M", default, skip_serializing_if = "Option::is_none")]
     pub m: Option<Rows>,
@@ -151,6 +156,9 @@ pub enum SystemError {
         /// Why the modal form does not apply.
         why: String,
     },
+    /// A descriptor system whose determinant does not give a characteristic function.
+    #[error("det(s E - A(s)): {0}")]
+    Determinant(String),
 }
 
 /// The `n x n` matrix `rows`, finite with `|x|` 0 or in `[1e-100, 1e100]`, or the error naming
@@ -217,6 +225,39 @@ impl SystemSpec {
     /// `A0`; equal delays are merged; terms keep the file's order otherwise. The result has no
     /// input (`b = 0`).
     pub fn to_tds(&self) -> Result<Tds, SystemError> {
+        if self.to_descriptor()?.is_some() {
+            return Err(SystemError::Layout(
+                "E that is not the identity (a descriptor system has no state-space form: its roots come from roots --tds)",
+            ));
+        }
+        self.state_space()
+    }
+
+    /// The descriptor system of a file with an `E` other than the identity (validated as
+    /// [`to_tds`](Self::to_tds) validates the rest, and by [`Descriptor::validate`]); `None`
+    /// without `E` or with `E = I`.
+    pub fn to_descriptor(&self) -> Result<Option<Descriptor>, SystemError> {
+        let Some(rows) = &self.e else {
+            return Ok(None);
+        };
+        if self.is_mechanical() {
+            return Err(SystemError::Layout(
+                "E with M, C, K (E belongs to the A form)",
+            ));
+        }
+        let terms = self.state_space()?;
+        let n = terms.dimension();
+        let e = matrix("E", rows, n)?;
+        if e == Array2::<f64>::eye(n) {
+            return Ok(None);
+        }
+        let d = Descriptor { e, terms };
+        d.validate()?;
+        Ok(Some(d))
+    }
+
+    /// The state-space form of either layout, `E` aside.
+    fn state_space(&self) -> Result<Tds, SystemError> {
         let first_order = self.a.is_some() || self.ha.is_some();
         let mechanical = self.m.is_some() || self.c.is_some() || self.k.is_some();
         match (first_order, mechanical) {

@@ -706,6 +706,8 @@ pub fn find_roots_near<F: Characteristic + ?Sized>(
         }
     } else if unenclosed > 0 {
         Status::Unenclosed { roots: unenclosed }
+    } else if let Some(reason) = q.proof_gap() {
+        Status::NotConverged { reason }
     } else {
         Status::Verified
     };

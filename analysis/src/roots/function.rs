@@ -97,6 +97,13 @@ pub trait Characteristic: Sync {
     /// accumulate.
     fn neutral_strip(&self) -> Option<[f64; 2]>;
 
+    /// Why a certificate on this function would not be a proof for the system it stands for
+    /// (an expansion with a rounded delay); `None` by default. The finder then reports
+    /// `not_converged` with this reason instead of `verified`.
+    fn proof_gap(&self) -> Option<String> {
+        None
+    }
+
     /// For a neutral `f` whose neutral delays are commensurate: the real parts of the lines
     /// its chains approach for the exact delays (`docs/theory.md` 16.8); `None` by default.
     fn exact_chains(&self) -> Option<Vec<f64>> {

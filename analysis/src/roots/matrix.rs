@@ -3,7 +3,7 @@
 //! 12.7), otherwise the first-order determinant (module `determinant`).
 
 use super::{Characteristic, Determinant, Nodes, RootMeasures, SecondOrder};
-use crate::model::{MAX_STATES, SystemError, SystemSpec};
+use crate::model::{DescriptorError, Expansion, MAX_STATES, SystemError, SystemSpec};
 use crate::quasipoly::Kind;
 use ndarray::Array2;
 use num_complex::Complex64;
@@ -15,6 +15,18 @@ pub enum MatrixSystem {
     Modal(Box<SecondOrder>),
     /// The determinant of the first-order characteristic matrix.
     Determinant(Box<Determinant>),
+    /// A descriptor system's determinant, expanded into a quasipolynomial (`docs/theory.md`
+    /// 12.9).
+    Descriptor(Box<Expanded>),
+}
+
+/// A descriptor system's expanded characteristic function and its size.
+#[derive(Debug, Clone)]
+pub struct Expanded {
+    /// The expansion.
+    pub expansion: Expansion,
+    /// The system's dimension.
+    pub states: usize,
 }
 
 /// What a root report says about the matrix path that ran (`drtk roots --json`).
@@ -34,6 +46,16 @@ impl MatrixSystem {
     /// first-order determinant; a mechanical file beyond [`MAX_STATES`] states that the modal
     /// form cannot take is refused with the reason.
     pub fn from_spec(spec: &SystemSpec) -> Result<Self, SystemError> {
+        if let Some(d) = spec.to_descriptor()? {
+            let expansion = d.characteristic().map_err(|e| match e {
+                DescriptorError::System(e) => e,
+                DescriptorError::Determinant(e) => SystemError::Determinant(e.to_string()),
+            })?;
+            return Ok(Self::Descriptor(Box::new(Expanded {
+                expansion,
+                states: d.terms.dimension(),
+            })));
+        }
         if spec.is_mechanical() {
             let sys = spec.to_second_order()?;
             match SecondOrder::new(&sys) {
@@ -65,6 +87,11 @@ impl MatrixSystem {
                 strong_abscissa_bound: None,
             },
             Self::Determinant(d) => d.facts(),
+            Self::Descriptor(d) => MatrixFacts {
+                method: "descriptor-expansion",
+                dimension: d.states,
+                strong_abscissa_bound: d.expansion.quasipolynomial.strong_abscissa_bound(),
+            },
         }
     }
 }
@@ -75,6 +102,10 @@ macro_rules! on_path {
         match $self {
             MatrixSystem::Modal($q) => $e,
             MatrixSystem::Determinant($q) => $e,
+            MatrixSystem::Descriptor(d) => {
+                let $q = &d.expansion.quasipolynomial;
+                $e
+            }
         }
     };
 }
@@ -154,5 +185,16 @@ impl Characteristic for MatrixSystem {
 
     fn enclosure(&self, s: Complex64) -> Option<f64> {
         on_path!(self, q => q.enclosure(s))
+    }
+
+    fn proof_gap(&self) -> Option<String> {
+        match self {
+            Self::Descriptor(d) => d.expansion.inexact_delay.map(|tau| {
+                format!(
+                    "the expansion's delay {tau:?} (a sum of the file's delays) is rounded in floating point: the roots are those of the rounded quasipolynomial, not proved for the system"
+                )
+            }),
+            _ => None,
+        }
     }
 }

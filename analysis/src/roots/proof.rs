@@ -148,6 +148,10 @@ pub fn prove_saved<F: Characteristic + ?Sized>(
         );
         proof.proved = false;
     }
+    if let Some(gap) = f.proof_gap() {
+        proof.failures.push(gap);
+        proof.proved = false;
+    }
     Ok(proof)
 }
 
