@@ -39,7 +39,7 @@ struct Template {
     sane: &'static [&'static str],
 }
 
-const TEMPLATES: [Template; 29] = [
+const TEMPLATES: [Template; 30] = [
     Template {
         args: &[
             "optimise",
@@ -340,6 +340,17 @@ const TEMPLATES: [Template; 29] = [
             "--json",
         ],
         sane: &["-0.5"],
+    },
+    Template {
+        args: &[
+            "roots",
+            "--tds",
+            "data/systems/descriptor_loop.json",
+            "--above",
+            "{}",
+            "--json",
+        ],
+        sane: &["-0.6"],
     },
     Template {
         args: &[

@@ -156,6 +156,11 @@ pub enum SystemError {
         /// Why the modal form does not apply.
         why: String,
     },
+    /// A descriptor system (`E` not the identity) where a state-space form is needed.
+    #[error(
+        "E is not the identity: a descriptor system has no state-space form (drtk roots --tds and drtk stability --tds take it)"
+    )]
+    NotStateSpace,
     /// A descriptor system whose determinant does not give a characteristic function.
     #[error("det(s E - A(s)): {0}")]
     Determinant(String),
@@ -226,9 +231,7 @@ impl SystemSpec {
     /// input (`b = 0`).
     pub fn to_tds(&self) -> Result<Tds, SystemError> {
         if self.to_descriptor()?.is_some() {
-            return Err(SystemError::Layout(
-                "E that is not the identity (a descriptor system has no state-space form: its roots come from roots --tds)",
-            ));
+            return Err(SystemError::NotStateSpace);
         }
         self.state_space()
     }
