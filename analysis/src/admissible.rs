@@ -226,7 +226,7 @@ pub fn evaluate_point(
     settings.validate()?;
     let (a, zeta) = (plant.wn(), plant.zeta());
     let d = 2.0 * zeta_bar;
-    let kd = (zeta_bar - zeta) * 2.0 * plant.m * a;
+    let kd = plant.virtual_damping_for(zeta_bar);
     let adm = theorem1(a, d, h);
     let family = DrFamily { a, d, h };
     let w_hat = match neighbour.and_then(|n| n.end_frequency) {

@@ -49,7 +49,6 @@ pub mod boundary;
 pub mod chart;
 pub mod check;
 pub mod design;
-mod error;
 pub mod hinf;
 pub mod identify;
 pub mod interrupt;
@@ -68,5 +67,4 @@ pub mod sensitivity;
 pub mod simulate;
 pub mod tolerance;
 
-pub use error::Error;
 pub use num_complex::Complex64;

@@ -49,6 +49,13 @@ impl Plant {
     pub fn zeta(&self) -> f64 {
         self.c / (2.0 * self.m * self.wn())
     }
+
+    /// The virtual damping that gives the loop the damping ratio `zeta_bar`:
+    /// `kd = 2 (zeta_bar - zeta) m wn`, N s/m (`docs/theory.md` section 4; negative below the
+    /// plant's own damping).
+    pub fn virtual_damping_for(&self, zeta_bar: f64) -> f64 {
+        (zeta_bar - self.zeta()) * 2.0 * self.m * self.wn()
+    }
 }
 
 /// The DR law `u(t) = -g1 x(t-h) - g2 x'(t-h) - kd x'(t)` (2).

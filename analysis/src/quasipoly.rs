@@ -555,14 +555,16 @@ impl Quasipolynomial {
             up(decays),
         );
         let radius = |sum: f64| add_up(mul_up(rel, inflate(sum, n)), underflow);
+        // exact coefficients add nothing (and no rounding step)
+        let widen = |r: f64, by: f64| if by > 0.0 { add_up(r, by) } else { r };
         (
             Ball {
                 mid: q,
-                rad: add_up(radius(scale), spread),
+                rad: widen(radius(scale), spread),
             },
             Ball {
                 mid: dq,
-                rad: add_up(radius(dscale), dspread),
+                rad: widen(radius(dscale), dspread),
             },
         )
     }

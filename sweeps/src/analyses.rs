@@ -1092,7 +1092,7 @@ impl Analysis {
             if let Some(kd) = get(p, "kd") {
                 input.virtual_damping = VirtualDamping::Given(kd);
             } else if let Some(zb) = get(p, "zeta_bar") {
-                let kd = 2.0 * (zb - plant.zeta()) * plant.m * plant.wn();
+                let kd = plant.virtual_damping_for(zb);
                 input.virtual_damping = VirtualDamping::Given(kd);
             }
             Ok(input)
