@@ -42,6 +42,23 @@ fn hinf_prints_the_proved_norms() {
         .as_f64()
         .unwrap();
     assert!(sa < 0.0);
+    // its 0.1-pseudospectral abscissa (unit weights), bracketed around the 40-digit value
+    let p = ok_json(&drtk(&[
+        "hinf",
+        d.to_str().unwrap(),
+        "--pseudospectral",
+        "0.1",
+        "--json",
+    ]));
+    let ps = &p["pseudospectral"];
+    assert_eq!(ps["status"], "verified");
+    let (a, u) = (
+        ps["abscissa"].as_f64().unwrap(),
+        ps["upper"].as_f64().unwrap(),
+    );
+    // 40 digits: scripts/reference_pseudospectrum.py
+    assert!(a <= -0.165_168_205_022_571_8 && -0.165_168_205_022_571_8 <= u);
+    assert!(u - a <= 2e-8);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

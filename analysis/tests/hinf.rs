@@ -280,3 +280,42 @@ fn absorber_receptances_match_the_closed_form() {
         assert!(r[0].law_on.norm > 2.0 * r[0].law_off.norm);
     }
 }
+
+/// The pseudospectral abscissa of `x' = -x(t - 1)` (unit weights on `A0 = 0` and `A1 = -1`):
+/// the rightmost point of `|s + e^{-s}| <= eps (1 + e^{-Re s})`, against 40 digits of the
+/// tangency conditions `F = 0`, `dF/dw = 0` (`scripts/reference_pseudospectrum.py`); it grows
+/// with `eps` from the spectral abscissa and reaches the axis at the distance to instability.
+#[test]
+fn the_pseudospectral_abscissa_of_the_delayed_decay() {
+    use analysis::hinf::pseudospectral_abscissa;
+    let sys = spec(r#"{"A": [[[0]], [[-1]]], "hA": [0, 1], "B": [[[1]]], "C": [[[1]]]}"#)
+        .to_system()
+        .unwrap();
+    let settings = HinfSettings::default();
+    // eps, abscissa, frequency (40-digit references, rounded)
+    for (eps, want, at) in [
+        (0.01, -0.302_369_204_814_604_4, 1.337_161_936_335_51),
+        (0.1, -0.165_168_205_022_571_8, 1.330_240_712_318_67),
+        (0.2, -0.020_858_490_149_714_997, 1.310_493_769_560_854),
+    ] {
+        let p = pseudospectral_abscissa(&sys, eps, None, &settings).unwrap();
+        assert_eq!(p.status, HinfStatus::Verified, "{p:?}");
+        assert!(
+            p.abscissa <= want + 1e-12 && want <= p.upper + 1e-12,
+            "{eps}: {p:?} vs {want}"
+        );
+        assert!(
+            (p.abscissa - want).abs() <= 1e-8,
+            "{eps}: {} vs {want}",
+            p.abscissa
+        );
+        assert!(
+            (p.frequency - at).abs() <= 1e-3,
+            "{eps}: {} vs {at}",
+            p.frequency
+        );
+    }
+    let d = distance_to_instability(&sys, None, &settings).unwrap();
+    let at_distance = pseudospectral_abscissa(&sys, d.distance, None, &settings).unwrap();
+    assert!(at_distance.abscissa.abs() <= 1e-7, "{at_distance:?}");
+}

@@ -37,6 +37,7 @@ __all__ = [
     "chart",
     "hinf",
     "distance_to_instability",
+    "pseudospectral_abscissa",
     "stability",
     "optimise",
     "optimise_controller",
@@ -259,6 +260,29 @@ def distance_to_instability(
     if out.get("status") == "unstable":
         return {"distance": 0.0, "status": "unstable", "stability": out["stability"]}
     return out["distance"]
+
+
+def pseudospectral_abscissa(
+    A: Iterable[Any],
+    hA: Optional[Any] = None,
+    epsilon: float = 0.1,
+    weights: Optional[Any] = None,
+    rtol: float = 1e-9,
+) -> Dict[str, Any]:
+    """The ``epsilon``-pseudospectral abscissa of ``x' = sum A_i x(t - hA_i)``: the rightmost
+    real part that perturbations ``||dA_i|| <= epsilon weights_i`` (default 1 each) can give a
+    root, bracketed with proof as ``drtk hinf --pseudospectral``: ``{"epsilon", "abscissa",
+    "frequency", "upper", "spectral_abscissa", "evaluations", "status"}`` (``abscissa`` a real
+    part that holds a point of the set, ``upper`` one that nothing passes).
+    """
+    system = _io_system(A, hA, None, None, None, None, None, None)
+    n = len(system["A"][0])
+    system["B"] = [[[0.0] for _ in range(n)]]
+    system["C"] = [[[0.0] * n]]
+    w = None if weights is None else _vector("weights", weights)
+    return json.loads(
+        _drtk.pseudospectral_json(json.dumps(system), float(epsilon), float(rtol), w)
+    )
 
 
 def stability(

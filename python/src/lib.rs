@@ -695,6 +695,31 @@ fn hinf_json(
     to_json(&serde_json::json!({"hinf": norm, "distance": dist}))
 }
 
+/// The `epsilon`-pseudospectral abscissa for `weights` on the `A_i` (`drtk hinf
+/// --pseudospectral`) of an input-output system given as the JSON of its file.
+#[pyfunction]
+#[pyo3(signature = (system, epsilon, rtol, weights=None))]
+fn pseudospectral_json(
+    py: Python<'_>,
+    system: &str,
+    epsilon: f64,
+    rtol: f64,
+    weights: Option<Vec<f64>>,
+) -> PyResult<String> {
+    use analysis::hinf::{HinfSettings, IoSpec, pseudospectral_abscissa};
+    let spec: IoSpec = serde_json::from_str(system).map_err(err)?;
+    let sys = spec.to_system().map_err(err)?;
+    let settings = HinfSettings {
+        rtol,
+        ..HinfSettings::default()
+    };
+    let p = interruptible(py, || {
+        pseudospectral_abscissa(&sys, epsilon, weights.as_deref(), &settings)
+    })?
+    .map_err(err)?;
+    to_json(&p)
+}
+
 /// A parameter `(name, lo, hi, start)` of `drtk.optimise`.
 type ParamTuple = (String, f64, f64, Option<f64>);
 
@@ -817,6 +842,7 @@ fn _drtk(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(delay_margin_json, m)?)?;
     m.add_function(wrap_pyfunction!(chart_json, m)?)?;
     m.add_function(wrap_pyfunction!(hinf_json, m)?)?;
+    m.add_function(wrap_pyfunction!(pseudospectral_json, m)?)?;
     m.add_function(wrap_pyfunction!(stability_json, m)?)?;
     m.add_function(wrap_pyfunction!(optimise_json, m)?)?;
     m.add_function(wrap_pyfunction!(optimise_controller_json, m)?)?;

@@ -363,6 +363,11 @@ def test_hinf_of_a_delayed_feedthrough_and_a_delayed_decay():
     d = drtk.distance_to_instability(A=[np.zeros((1, 1)), -np.eye(1)], hA=[0.0, 1.0])
     assert d["status"] == "verified"
     assert abs(d["distance"] - 0.214868910259) <= 1e-10
+    # its 0.1-pseudospectral abscissa (40 digits: scripts/reference_pseudospectrum.py)
+    p = drtk.pseudospectral_abscissa(A=[np.zeros((1, 1)), -np.eye(1)], hA=[0.0, 1.0], epsilon=0.1)
+    assert p["status"] == "verified"
+    assert p["abscissa"] <= -0.1651682050225718 <= p["upper"]
+    assert abs(p["abscissa"] + 0.1651682050225718) <= 1e-8
     # an unstable state equation: an infinite norm
     u = drtk.hinf(A=[[[1.0]]], B=[[[1.0]]], C=[[[1.0]]])
     assert u["status"] == "unstable" and u["norm"] == float("inf")

@@ -3,8 +3,8 @@
 
 use crate::report::sig;
 use analysis::hinf::{
-    Distance, HinfNorm, HinfSettings, HinfStatus, IoSpec, IoSystem, distance_to_instability,
-    hinf_norm,
+    Distance, HinfNorm, HinfSettings, HinfStatus, IoSpec, IoSystem, PseudospectralAbscissa,
+    distance_to_instability, hinf_norm, pseudospectral_abscissa,
 };
 use anyhow::Context;
 use clap::Args;
@@ -25,6 +25,10 @@ pub struct HinfCommand {
     /// the file's order; `--distance` alone: all 1).
     #[arg(long, value_name = "W1,W2,...", num_args = 0..=1, default_missing_value = "")]
     distance: Option<String>,
+    /// Also the EPS-pseudospectral abscissa (the rightmost real part that perturbations
+    /// `||dA_i|| <= EPS w_i` can give a root), with the weights of --distance (else all 1).
+    #[arg(long, value_name = "EPS")]
+    pseudospectral: Option<f64>,
     /// Read FILE as a `roots --tds` system (the mechanical form `M`, `C`, `K`, `feedback`,
     /// with the force's distribution `input`) and take the gain from that force to these
     /// states (`0,2`; for the mechanical form `k < dofs` is the displacement `q_k`: the
@@ -44,6 +48,8 @@ pub struct HinfCommand {
 struct HinfOutput<'a> {
     hinf: &'a HinfNorm,
     distance: Option<&'a Distance>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pseudospectral: Option<&'a PseudospectralAbscissa>,
     input_sha256: String,
 }
 
@@ -100,10 +106,20 @@ pub fn run(cmd: &HinfCommand) -> anyhow::Result<bool> {
         )?),
         None => None,
     };
+    let pseudospectral = match cmd.pseudospectral {
+        Some(eps) => {
+            let w = cmd.distance.as_deref().map(weights).transpose()?.flatten();
+            Some(pseudospectral_abscissa(&sys, eps, w.as_deref(), &settings)?)
+        }
+        None => None,
+    };
     let proved = norm.status == HinfStatus::Verified
         && distance
             .as_ref()
-            .is_none_or(|d| d.status == HinfStatus::Verified);
+            .is_none_or(|d| d.status == HinfStatus::Verified)
+        && pseudospectral
+            .as_ref()
+            .is_none_or(|p| p.status == HinfStatus::Verified);
     if cmd.json {
         if norm.status == HinfStatus::Unstable {
             // JSON has no infinity: the verdict alone, and exit 1
@@ -116,11 +132,23 @@ pub fn run(cmd: &HinfCommand) -> anyhow::Result<bool> {
         let out = HinfOutput {
             hinf: &norm,
             distance: distance.as_ref(),
+            pseudospectral: pseudospectral.as_ref(),
             input_sha256: crate::io::file_sha256(path)?,
         };
         println!("{}", serde_json::to_string(&out)?);
     } else {
         print!("{}", render(&norm, distance.as_ref()));
+        if let Some(p) = &pseudospectral {
+            println!(
+                "pseudospectral abscissa (eps = {}): {} (at w = {}), proved in [{}, {}]: {}",
+                p.epsilon,
+                sig(p.abscissa, 12),
+                sig(p.frequency, 8),
+                sig(p.abscissa, 12),
+                sig(p.upper, 12),
+                p.status.name()
+            );
+        }
     }
     Ok(proved)
 }

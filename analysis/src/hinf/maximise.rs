@@ -194,6 +194,20 @@ pub fn lipschitz_bound(a: &(f64, Sample), b: &(f64, Sample), lipschitz: f64) -> 
     )
 }
 
+/// The upper bound `max(f_a, f_b) + M2 (b - a)^2 / 8` of a piece for a supremum of functions
+/// whose second derivatives are at most `curvature` (`sigma_max(G) = sup_{u, x} Re(u* G x)`),
+/// rounded up.
+pub fn curvature_bound(a: &(f64, Sample), b: &(f64, Sample), curvature: f64) -> f64 {
+    use crate::interval::rounding::{add_up, mul_up, up};
+    let fa = add_up(a.1.value, a.1.error);
+    let fb = add_up(b.1.value, b.1.error);
+    let width = up(b.0 - a.0);
+    add_up(
+        fa.max(fb),
+        mul_up(curvature, up(mul_up(width, width) / 8.0)),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

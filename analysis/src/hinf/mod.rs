@@ -4,7 +4,9 @@
 
 mod maximise;
 mod norm;
+mod pseudospectrum;
 mod receptance;
+mod sigma_min;
 mod system;
 
 pub use maximise::{MaxStatus, Maximum, Sample, maximise};
@@ -12,5 +14,6 @@ pub use norm::{
     Distance, HinfError, HinfNorm, HinfSettings, HinfStatus, Stability, distance_to_instability,
     hinf_norm,
 };
+pub use pseudospectrum::{PseudospectralAbscissa, pseudospectral_abscissa};
 pub use receptance::{Peak, Receptance, receptances};
 pub use system::{Delayed, Evaluation, IoSpec, IoSystem, MAX_CHANNELS, sigma_max};

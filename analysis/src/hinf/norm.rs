@@ -1,7 +1,7 @@
 //! The H-infinity norm `sup_w sigma_max(G(i w))` of a stable input-output system, its strong
 //! variant for delayed feedthrough, and the distance to instability (`docs/theory.md` 17).
 
-use super::maximise::{MaxStatus, Maximum, Sample, lipschitz_bound, maximise};
+use super::maximise::{MaxStatus, Maximum, Sample, curvature_bound, lipschitz_bound, maximise};
 use super::system::{IoSystem, sigma_max};
 use crate::interval::rounding::{add_up, mul_up, up};
 use crate::record::{RecordStatus, Verdict};
@@ -160,7 +160,7 @@ pub enum HinfError {
     System(#[from] crate::model::SystemError),
 }
 
-fn stability(sys: &IoSystem, settings: &HinfSettings) -> Result<Stability, HinfError> {
+pub(super) fn stability(sys: &IoSystem, settings: &HinfSettings) -> Result<Stability, HinfError> {
     if sys.n == 0 {
         return Ok(Stability {
             spectral_abscissa: None,
@@ -188,19 +188,6 @@ fn gain_sample(sys: &IoSystem, w: f64) -> Sample {
         error: add_up(err, e.g_error),
         aux: e.sigma_min,
     }
-}
-
-/// The upper bound `max(f_a, f_b) + M2 (b - a)^2 / 8` of a piece for a supremum of functions
-/// whose second derivatives are at most `curvature` (`sigma_max(G) = sup_{u, x} Re(u* G x)`),
-/// rounded up.
-fn curvature_bound(a: &(f64, Sample), b: &(f64, Sample), curvature: f64) -> f64 {
-    let fa = add_up(a.1.value, a.1.error);
-    let fb = add_up(b.1.value, b.1.error);
-    let width = up(b.0 - a.0);
-    add_up(
-        fa.max(fb),
-        mul_up(curvature, up(mul_up(width, width) / 8.0)),
-    )
 }
 
 /// A proved upper bound of `sigma_max(G)` on the piece between two samples: the smallest of
@@ -531,21 +518,12 @@ pub struct Distance {
     pub status: HinfStatus,
 }
 
-/// [`Distance`] for weights on the `A_i` (one per term of the file, `None`: all 1).
-/// `sigma_min(M(i w))` changes at most `||M'|| |dw|`, and for `w >= ||A|| + d` it is at least
-/// `d`: the minimum over `[0, ||A|| + d]` by certified branch and bound (`docs/theory.md`
-/// 17.4). Tolerance: `upper - lower <= rtol upper` when verified.
-pub fn distance_to_instability(
+/// The weights on the `A_i` (one per term, `None`: all 1), each finite and `>= 0`, some
+/// positive.
+pub(super) fn check_weights(
     sys: &IoSystem,
     weights: Option<&[f64]>,
-    settings: &HinfSettings,
-) -> Result<Distance, HinfError> {
-    settings.validate()?;
-    if sys.n == 0 {
-        return Err(HinfError::Weights(
-            "a system without states (no A) has no distance to instability".into(),
-        ));
-    }
+) -> Result<Vec<f64>, HinfError> {
     let weights: Vec<f64> = match weights {
         Some(w) => w.to_vec(),
         None => vec![1.0; sys.a.terms.len()],
@@ -562,6 +540,25 @@ pub fn distance_to_instability(
             "each must be finite and >= 0, some positive".into(),
         ));
     }
+    Ok(weights)
+}
+
+/// [`Distance`] for weights on the `A_i` (one per term of the file, `None`: all 1).
+/// `sigma_min(M(i w))` changes at most `||M'|| |dw|`, and for `w >= ||A|| + d` it is at least
+/// `d`: the minimum over `[0, ||A|| + d]` by certified branch and bound (`docs/theory.md`
+/// 17.4). Tolerance: `upper - lower <= rtol upper` when verified.
+pub fn distance_to_instability(
+    sys: &IoSystem,
+    weights: Option<&[f64]>,
+    settings: &HinfSettings,
+) -> Result<Distance, HinfError> {
+    settings.validate()?;
+    if sys.n == 0 {
+        return Err(HinfError::Weights(
+            "a system without states (no A) has no distance to instability".into(),
+        ));
+    }
+    let weights = check_weights(sys, weights)?;
     let total: f64 = weights.iter().sum();
     let stab = stability(sys, settings)?;
     let verified = stab.status.is(Verdict::Verified);
@@ -576,38 +573,9 @@ pub fn distance_to_instability(
             status: HinfStatus::Unstable,
         });
     }
-    let slope = sys.resolvent_slope();
-    let sample = |w: f64| {
-        let (mat, err) = sys.characteristic(w);
-        let fro = super::system::frobenius_up_c(&mat);
-        let s = mat
-            .singular_values()
-            .ok()
-            .and_then(|v| v.last().copied())
-            .unwrap_or(0.0);
-        Sample {
-            value: -s,
-            error: add_up(
-                err,
-                mul_up(crate::interval::rounding::gamma(64 * sys.n), fro),
-            ),
-            aux: 0.0,
-        }
-    };
-    let at0 = -sample(0.0).value;
-    let w_max = add_up(add_up(sys.a.norm, at0), 1.0);
-    let longest = sys.a.terms.iter().map(|t| t.0).fold(0.0, f64::max);
-    let pieces = ((w_max * longest / 0.5).ceil() as usize).clamp(64, 100_000);
-    let m = maximise(
-        0.0,
-        w_max,
-        pieces,
-        settings.rtol,
-        0.0,
-        settings.max_evaluations,
-        &sample,
-        &|a, b| Some(lipschitz_bound(a, b, slope)),
-    );
+    // the minimum along the imaginary axis, as the pseudospectral abscissa takes it on
+    // every vertical line
+    let m = super::sigma_min::min_sigma(sys, 0.0, settings.rtol, settings.max_evaluations);
     let (lo, hi) = (-m.upper / total, -m.lower / total);
     let status = if !verified {
         HinfStatus::NotCertified
