@@ -371,7 +371,8 @@ fn render(r: &Report<'_>) -> String {
         "{what}: {} ({}; every iterate certified), start {} of {}\n",
         sig(o.value, 12),
         o.status.name(),
-        o.best_start,
+        // counted from 1 for people; `best_start` and the history's `start` from 0
+        o.best_start + 1,
         o.starts.len()
     );
     let mut t = Table::new(&["parameter", "optimum", "at bound"]).right(&[1]);

@@ -601,7 +601,7 @@ pub fn optimisation(history: &Path, spectrum: &Path) -> anyhow::Result<Figure> {
     }
     let series = runs
         .into_iter()
-        .map(|(s, points)| Series::line(format!("start {s}"), points, (s as usize) % 7))
+        .map(|(s, points)| Series::line(format!("start {}", s + 1), points, (s as usize) % 7))
         .collect();
     let t = Table::read(spectrum)?;
     let (re, im, active) = (t.col("re")?, t.col("im")?, t.text("active")?);

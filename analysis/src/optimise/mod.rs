@@ -534,7 +534,7 @@ pub fn optimise<O: Objective + ?Sized>(
             .filter_map(|(r, _, _)| {
                 r.rejection
                     .as_ref()
-                    .map(|e| format!("start {}: {e}", r.index))
+                    .map(|e| format!("start {} (from 1): {e}", r.index + 1))
             })
             .collect();
         return Err(OptimiseError::NoFeasibleStart(why.join("; ")));
