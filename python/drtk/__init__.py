@@ -240,6 +240,16 @@ def hinf(
     return out["hinf"]
 
 
+def _state_equation(A: Iterable[Any], hA: Optional[Any], weights: Optional[Any]) -> Any:
+    """The state equation ``x' = sum A_i x(t - hA_i)`` as an input-output file (with a zero
+    input and output, which the distance and the pseudospectrum do not use) and the weights."""
+    system = _io_system(A, hA, None, None, None, None, None, None)
+    n = len(system["A"][0])
+    system["B"] = [[[0.0] for _ in range(n)]]
+    system["C"] = [[[0.0] * n]]
+    return system, None if weights is None else _vector("weights", weights)
+
+
 def distance_to_instability(
     A: Iterable[Any],
     hA: Optional[Any] = None,
@@ -251,11 +261,7 @@ def distance_to_instability(
     hinf --distance``: ``{"distance", "frequency", "lower", "upper", "stability", "evaluations",
     "status"}``; 0 with ``status`` ``"unstable"`` for an unstable system.
     """
-    system = _io_system(A, hA, None, None, None, None, None, None)
-    n = len(system["A"][0])
-    system["B"] = [[[0.0] for _ in range(n)]]
-    system["C"] = [[[0.0] * n]]
-    w = None if weights is None else _vector("weights", weights)
+    system, w = _state_equation(A, hA, weights)
     out = json.loads(_drtk.hinf_json(json.dumps(system), float(rtol), True, w))
     if out.get("status") == "unstable":
         return {"distance": 0.0, "status": "unstable", "stability": out["stability"]}
@@ -275,11 +281,7 @@ def pseudospectral_abscissa(
     "frequency", "upper", "spectral_abscissa", "evaluations", "status"}`` (``abscissa`` a real
     part that holds a point of the set, ``upper`` one that nothing passes).
     """
-    system = _io_system(A, hA, None, None, None, None, None, None)
-    n = len(system["A"][0])
-    system["B"] = [[[0.0] for _ in range(n)]]
-    system["C"] = [[[0.0] * n]]
-    w = None if weights is None else _vector("weights", weights)
+    system, w = _state_equation(A, hA, weights)
     return json.loads(
         _drtk.pseudospectral_json(json.dumps(system), float(epsilon), float(rtol), w)
     )

@@ -169,6 +169,13 @@ def distance_to_instability(
     weights: Optional[Any] = ...,
     rtol: float = ...,
 ) -> Dict[str, Any]: ...
+def pseudospectral_abscissa(
+    A: Iterable[Any],
+    hA: Optional[Any] = ...,
+    epsilon: float = ...,
+    weights: Optional[Any] = ...,
+    rtol: float = ...,
+) -> Dict[str, Any]: ...
 def stability(
     coefs: Any = ...,
     delays: Any = ...,

@@ -656,6 +656,21 @@ fn stability_json(
     to_json(&v)
 }
 
+/// An input-output system from the JSON of its file, and the norm settings at `rtol` (both
+/// checked by the library).
+fn io_system(
+    system: &str,
+    rtol: f64,
+) -> PyResult<(analysis::hinf::IoSystem, analysis::hinf::HinfSettings)> {
+    let spec: analysis::hinf::IoSpec = serde_json::from_str(system).map_err(err)?;
+    let sys = spec.to_system().map_err(err)?;
+    let settings = analysis::hinf::HinfSettings {
+        rtol,
+        ..analysis::hinf::HinfSettings::default()
+    };
+    Ok((sys, settings))
+}
+
 /// The H-infinity norm (and, with `distance`, the distance to instability for `weights`) of
 /// an input-output system given as the JSON of its file (`drtk hinf`): `{"hinf": ...,
 /// "distance": ...}`; an unstable system gives `{"status": "unstable", "stability": ...}`.
@@ -668,13 +683,8 @@ fn hinf_json(
     distance: bool,
     weights: Option<Vec<f64>>,
 ) -> PyResult<String> {
-    use analysis::hinf::{HinfSettings, HinfStatus, IoSpec, distance_to_instability, hinf_norm};
-    let spec: IoSpec = serde_json::from_str(system).map_err(err)?;
-    let sys = spec.to_system().map_err(err)?;
-    let settings = HinfSettings {
-        rtol,
-        ..HinfSettings::default()
-    };
+    use analysis::hinf::{HinfStatus, distance_to_instability, hinf_norm};
+    let (sys, settings) = io_system(system, rtol)?;
     let (norm, dist) = interruptible(py, || {
         let norm = hinf_norm(&sys, &settings)?;
         let dist = if distance {
@@ -706,15 +716,9 @@ fn pseudospectral_json(
     rtol: f64,
     weights: Option<Vec<f64>>,
 ) -> PyResult<String> {
-    use analysis::hinf::{HinfSettings, IoSpec, pseudospectral_abscissa};
-    let spec: IoSpec = serde_json::from_str(system).map_err(err)?;
-    let sys = spec.to_system().map_err(err)?;
-    let settings = HinfSettings {
-        rtol,
-        ..HinfSettings::default()
-    };
+    let (sys, settings) = io_system(system, rtol)?;
     let p = interruptible(py, || {
-        pseudospectral_abscissa(&sys, epsilon, weights.as_deref(), &settings)
+        analysis::hinf::pseudospectral_abscissa(&sys, epsilon, weights.as_deref(), &settings)
     })?
     .map_err(err)?;
     to_json(&p)

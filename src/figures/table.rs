@@ -59,36 +59,37 @@ impl Table {
     /// A numeric column (empty cells NaN); a cell that is not a number is an error naming the
     /// line.
     pub fn col(&self, name: &str) -> anyhow::Result<Vec<f64>> {
-        let j = self.index(name)?;
-        self.rows
-            .iter()
-            .enumerate()
-            .map(|(i, r)| {
-                let s = r.get(j).map_or("", |s| s.trim());
-                if s.is_empty() {
-                    return Ok(f64::NAN);
-                }
-                s.parse::<f64>().map_err(|_| {
-                    anyhow!(
-                        "{}, line {}: {name} = '{s}' is not a number",
-                        self.path.display(),
-                        i + 2
-                    )
-                })
-            })
-            .collect()
+        self.parsed(name, |s| {
+            if s.is_empty() {
+                return Ok(f64::NAN);
+            }
+            s.parse::<f64>()
+                .map_err(|_| format!("{name} = '{s}' is not a number"))
+        })
     }
 
     /// A status column, each cell read as the record's typed status.
     pub fn statuses(&self, name: &str) -> anyhow::Result<Vec<RecordStatus>> {
+        self.parsed(name, |s| {
+            s.parse::<RecordStatus>()
+                .map_err(|e| format!("{name}: {e}"))
+        })
+    }
+
+    /// Column `name`, each trimmed cell through `parse`; an error names the file, the line
+    /// and the column.
+    fn parsed<T>(
+        &self,
+        name: &str,
+        parse: impl Fn(&str) -> Result<T, String>,
+    ) -> anyhow::Result<Vec<T>> {
         let j = self.index(name)?;
         self.rows
             .iter()
             .enumerate()
             .map(|(i, r)| {
                 let s = r.get(j).map_or("", |s| s.trim());
-                s.parse()
-                    .map_err(|e| anyhow!("{}, line {}: {name}: {e}", self.path.display(), i + 2))
+                parse(s).map_err(|e| anyhow!("{}, line {}: {e}", self.path.display(), i + 2))
             })
             .collect()
     }
