@@ -752,7 +752,7 @@ fn delay_factor(tau: f64, s: Complex64) -> Complex64 {
 
 /// An upper bound of `|e^{-tau z}| = e^{-tau Re z}` over `Re z >= re_low`: exactly 1 without a
 /// delay, else the exponent rounded up.
-fn decay_up(tau: f64, re_low: f64) -> f64 {
+pub(crate) fn decay_up(tau: f64, re_low: f64) -> f64 {
     if tau == 0.0 {
         1.0
     } else {

@@ -9,9 +9,10 @@
 //! L (x - a)`, `L = 1 + sum_i h_i ||A_i|| e^{-a h_i}`, and `W(x) <= W(a)`.
 
 use super::norm::{HinfError, HinfSettings, HinfStatus, check_weights, stability};
-use super::sigma_min::{frobenius_up, min_sigma};
-use super::system::IoSystem;
-use crate::interval::rounding::{U, add_up, down, exp_up, mul_up, up};
+use super::sigma_min::min_sigma;
+use super::system::{IoSystem, frobenius_up};
+use crate::interval::rounding::{U, add_up, down, mul_up, up};
+use crate::quasipoly::decay_up;
 use crate::record::Verdict;
 use serde::{Deserialize, Serialize};
 
@@ -71,10 +72,10 @@ pub fn pseudospectral_abscissa(
     // W(x) from above and below, and the x-Lipschitz constant L(x), each rounded outward
     let weight = |x: f64, upward: bool| {
         weights.iter().zip(&delays).fold(0.0, |acc, (w, h)| {
-            let e = if *h == 0.0 {
+            let e = if upward {
+                decay_up(*h, x)
+            } else if *h == 0.0 {
                 1.0
-            } else if upward {
-                exp_up(up(-x * h).max(-down(x * h)))
             } else {
                 down(down((-x * h).exp()) * (1.0 - 16.0 * f64::EPSILON - 2.0 * U * (x * h).abs()))
             };
@@ -87,8 +88,7 @@ pub fn pseudospectral_abscissa(
     };
     let lipschitz = |x: f64| {
         sys.a.terms.iter().fold(1.0, |acc, (h, a)| {
-            let e = exp_up(up(-x * h).max(-down(x * h)));
-            add_up(acc, mul_up(mul_up(*h, frobenius_up(a)), e))
+            add_up(acc, mul_up(mul_up(*h, frobenius_up(a)), decay_up(*h, x)))
         })
     };
     // right of x_big nothing: sigma_min >= x - sum ||A_i|| > eps sum w_i >= eps W(x), x >= 0

@@ -3,7 +3,7 @@
 //! abscissa's on every line.
 
 use super::maximise::{Maximum, Sample, curvature_bound, lipschitz_bound, maximise};
-use super::system::{Delayed, IoSystem, frobenius_up_c};
+use super::system::{Delayed, IoSystem, frobenius_up, frobenius_up_c};
 use crate::interval::rounding::{U, add_up, gamma, mul_up, up};
 use ndarray::Array2;
 
@@ -45,12 +45,6 @@ fn shifted(sys: &IoSystem, x: f64) -> (IoSystem, f64) {
         ..sys.clone()
     };
     (sys_x, err)
-}
-
-pub(super) fn frobenius_up(x: &Array2<f64>) -> f64 {
-    up(x.iter()
-        .fold(0.0, |acc, v| add_up(acc, mul_up(v.abs(), v.abs()))))
-    .sqrt()
 }
 
 /// The maximum of `-sigma_min(M(x + i w))` over `w >= 0` to `rtol` (`docs/theory.md` 17.4,

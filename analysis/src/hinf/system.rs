@@ -132,7 +132,8 @@ pub struct IoSystem {
     pub d: Delayed,
 }
 
-fn frobenius_up(x: &Array2<f64>) -> f64 {
+/// `||x||_F`, rounded up.
+pub(super) fn frobenius_up(x: &Array2<f64>) -> f64 {
     inflate(x.iter().map(|v| v * v).sum::<f64>().sqrt(), x.len() + 2)
 }
 

@@ -169,6 +169,21 @@ fn add_into(acc: &mut Poly, p: &Poly, negate: bool) {
     }
 }
 
+/// The delay `sum_i k_i h_i` of a monomial's key, summed in order, and whether every sum was
+/// exact (two-sum).
+fn delay_of(key: Key, delays: &[f64]) -> (f64, bool) {
+    let (mut tau, mut exact) = (0.0f64, true);
+    for (i, &h) in delays.iter().enumerate() {
+        for _ in 0..key_exponent(key, i) {
+            let s = tau + h;
+            let bb = s - tau;
+            exact &= (tau - (s - bb)) + (h - bb) == 0.0;
+            tau = s;
+        }
+    }
+    (tau, exact)
+}
+
 impl Descriptor {
     /// Checks the sizes: at most [`MAX_DESCRIPTOR_STATES`] states, `E` square of the system's
     /// size, at most [`MAX_DESCRIPTOR_DELAYS`] distinct delays.
@@ -272,47 +287,23 @@ impl Descriptor {
             }
         }
         let det = &memo[&full];
-        // group by delay: the monomial's delay sum_i k_i h_i, each sum checked exact
+        // group by delay: the monomial's delay sum_i k_i h_i, each sum checked exact; distinct
+        // exponent vectors can round to one delay, and merge there
         let mut inexact_delay = None;
-        let mut rows: BTreeMap<Vec<usize>, (f64, Vec<f64>, Vec<f64>)> = BTreeMap::new();
-        for (&k, c) in det {
-            let exps: Vec<usize> = (0..delays.len()).map(|i| key_exponent(k, i)).collect();
-            let entry = rows.entry(exps.clone()).or_insert_with(|| {
-                let (mut tau, mut exact) = (0.0f64, true);
-                for (i, &e) in exps.iter().enumerate() {
-                    for _ in 0..e {
-                        let s = tau + delays[i];
-                        let bb = s - tau;
-                        exact &= (tau - (s - bb)) + (delays[i] - bb) == 0.0;
-                        tau = s;
-                    }
-                }
-                if !exact && inexact_delay.is_none() {
-                    inexact_delay = Some(tau);
-                }
-                (tau, Vec::new(), Vec::new())
-            });
-            let p = key_power(k);
-            if entry.1.len() <= p {
-                entry.1.resize(p + 1, 0.0);
-                entry.2.resize(p + 1, 0.0);
-            }
-            entry.1[p] = c.mid;
-            entry.2[p] = c.rad;
-        }
-        // distinct exponent vectors can round to one delay: merge them, adding the radii and
-        // the sums' rounding
         let mut merged: BTreeMap<u64, (f64, Vec<Ball1>)> = BTreeMap::new();
-        for (tau, coefs, radii) in rows.into_values() {
+        for (&k, &c) in det {
+            let (tau, exact) = delay_of(k, &delays);
+            if !exact && inexact_delay.is_none() {
+                inexact_delay = Some(tau);
+            }
             let e = merged
                 .entry(tau.to_bits())
                 .or_insert_with(|| (tau, Vec::new()));
-            if e.1.len() < coefs.len() {
-                e.1.resize(coefs.len(), Ball1::exact(0.0));
+            let p = key_power(k);
+            if e.1.len() <= p {
+                e.1.resize(p + 1, Ball1::exact(0.0));
             }
-            for (k, (c, r)) in coefs.into_iter().zip(radii).enumerate() {
-                e.1[k] = e.1[k].add(Ball1 { mid: c, rad: r });
-            }
+            e.1[p] = e.1[p].add(c);
         }
         let (mut d, mut c, mut r) = (Vec::new(), Vec::new(), Vec::new());
         for (tau, balls) in merged.into_values() {
