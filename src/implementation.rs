@@ -6,8 +6,8 @@
 //! `fc=exact` the exact velocity, `fc=HZ` the filter at that cut-off (with `velocity=filter` the
 //! filter at `fc`, default 100 Hz).
 
+use analysis::sampled::{SampledSpec, VelocityEstimate};
 use analysis::sensitivity::implementation::ImplementationGrid;
-use analysis::simulate::{SampledSpec, VelocityEstimate};
 use anyhow::{anyhow, bail};
 
 /// The one implementation `grid` names; an error if it lists several.

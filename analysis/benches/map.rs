@@ -42,9 +42,9 @@ fn bench(c: &mut Criterion) {
         ..grid.clone()
     };
     let points = map(&plant, &sampled_grid, &settings).unwrap();
-    let spec = analysis::simulate::SampledSpec {
+    let spec = analysis::sampled::SampledSpec {
         fs: 1000.0,
-        velocity: analysis::simulate::VelocityEstimate::Filtered { cutoff_hz: 100.0 },
+        velocity: analysis::sampled::VelocityEstimate::Filtered { cutoff_hz: 100.0 },
         latency: 0,
     };
     let mut group = c.benchmark_group("map/sampled_1khz_1000_points");

@@ -504,15 +504,15 @@ pub fn map(
 
 /// The sampled controller's verdict on every point of a map (`docs/theory.md` 9.5), in
 /// parallel and in order: each point's design (its `h`, `wd`, `kd`, Theorem 1 or not)
-/// implemented as `spec`, which is checked first ([`crate::simulate::SampledSpec::validate`]).
+/// implemented as `spec`, which is checked first ([`crate::sampled::SampledSpec::validate`]).
 /// Points the map could not evaluate are `invalid: not a design`.
 pub fn sampled_map(
     plant: &Plant,
     points: &[MapPoint],
-    spec: &crate::simulate::SampledSpec,
-) -> Result<Vec<crate::simulate::SampledPoint>, AdmissibleError> {
+    spec: &crate::sampled::SampledSpec,
+) -> Result<Vec<crate::sampled::SampledPoint>, AdmissibleError> {
     use crate::design::{DesignInput, VirtualDamping, design};
-    use crate::simulate::{SampledPoint, evaluate_sampled};
+    use crate::sampled::{SampledPoint, evaluate_sampled};
     plant.validate()?;
     spec.validate()?;
     Ok(points

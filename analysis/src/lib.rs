@@ -29,6 +29,9 @@
 //! - [`sensitivity`]: how the designed root moves with parameter errors (first order, exact).
 //! - [`simulate`]: time-domain simulation of the delay equations (method of steps, RK4 with
 //!   Hermite interpolation), with the paper's experiments as models.
+//! - [`sampled`]: the controller as the 1 kHz experiment implements it: the discrete loop's
+//!   transition matrix and polynomial, its roots with enclosures, compensated gains, the sampled
+//!   admissible map, the encoder study and the sampled simulation (section 9).
 //! - [`aberth`]: every root of a polynomial with inclusion discs (the sampled loop's
 //!   spectrum, the chains of commensurate neutral delays).
 //! - [`hinf`]: input-output systems, H-infinity norms, strong norms and the distance to
@@ -62,6 +65,7 @@ pub mod plant;
 pub mod quasipoly;
 pub mod record;
 pub mod roots;
+pub mod sampled;
 mod scalar;
 pub mod sensitivity;
 pub mod simulate;

@@ -306,9 +306,9 @@ fn map_sizes_and_values_are_checked_before_any_point() {
     .to_string();
     assert!(!called && e.contains("h = NaN"), "{e}");
     // an implementation that fits no design is refused, not 1e308 rows of "invalid"
-    let spec = analysis::simulate::SampledSpec {
+    let spec = analysis::sampled::SampledSpec {
         fs: 1000.0,
-        velocity: analysis::simulate::VelocityEstimate::Filtered { cutoff_hz: 1e308 },
+        velocity: analysis::sampled::VelocityEstimate::Filtered { cutoff_hz: 1e308 },
         latency: 0,
     };
     let e = analysis::admissible::sampled_map(&plant, &[], &spec)

@@ -277,7 +277,8 @@ fn the_simulated_envelope_grows_at_the_pair_s_real_part() {
 #[test]
 fn the_sampled_loop_s_envelope_grows_at_its_eigenvalue_s_rate() {
     use analysis::laws::{LawSampling, sampled_law_pair, simulate_sampled_law};
-    use analysis::simulate::{VelocityEstimate, oscillation};
+    use analysis::sampled::VelocityEstimate;
+    use analysis::simulate::oscillation;
     let plant = table_one();
     for case in cases() {
         let wd = num(&case["wd"]);
@@ -313,7 +314,7 @@ fn the_sampled_loop_s_envelope_grows_at_its_eigenvalue_s_rate() {
 #[test]
 fn the_sampled_loop_tends_to_the_designed_one() {
     use analysis::laws::{LawSampling, sampled_law_pair};
-    use analysis::simulate::VelocityEstimate;
+    use analysis::sampled::VelocityEstimate;
     let plant = table_one();
     for case in cases() {
         let wd = num(&case["wd"]);

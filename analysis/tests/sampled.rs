@@ -4,9 +4,8 @@
 mod common;
 
 use analysis::design::{DesignInput, design};
-use analysis::simulate::{
-    SampledLoop, VelocityEstimate, oscillation, sampled_pair, simulate_sampled,
-};
+use analysis::sampled::{SampledLoop, VelocityEstimate, sampled_pair, simulate_sampled};
+use analysis::simulate::oscillation;
 use common::*;
 
 #[test]
@@ -59,7 +58,7 @@ fn as_the_period_shrinks_the_pair_returns_to_the_axis() {
 
 #[test]
 fn compensated_gains_sustain_the_implemented_oscillation() {
-    use analysis::simulate::compensate;
+    use analysis::sampled::compensate;
     // the paper's settings: fs = 1 kHz, fc = 100 Hz
     for wd in [13.823, 16.537] {
         let d = design(&table_one(), &DesignInput::new(0.012, wd)).unwrap();
@@ -103,7 +102,7 @@ fn compensated_gains_sustain_the_implemented_oscillation() {
 fn the_sampled_map_point_agrees_with_the_loop_matrix() {
     use analysis::design::VirtualDamping;
     use analysis::plant::Plant;
-    use analysis::simulate::{SampledSpec, VelocityEstimate, evaluate_sampled, sampled_pair};
+    use analysis::sampled::{SampledSpec, VelocityEstimate, evaluate_sampled, sampled_pair};
     use rand::{Rng, SeedableRng};
     let plant = Plant::new(1.861, 2.495, 355.6).unwrap();
     let spec = SampledSpec {
@@ -138,9 +137,9 @@ fn the_sampled_map_point_agrees_with_the_loop_matrix() {
             let spec = SampledSpec { latency, ..spec };
             let p = evaluate_sampled(&d, &spec);
             assert_eq!(p.sampled_status.to_string(), "ok");
-            let lp = analysis::simulate::SampledLoop {
+            let lp = analysis::sampled::SampledLoop {
                 latency,
-                ..analysis::simulate::SampledLoop::for_design(&d, 1e-3, spec.velocity).unwrap()
+                ..analysis::sampled::SampledLoop::for_design(&d, 1e-3, spec.velocity).unwrap()
             };
             let eig = sampled_pair(&d, &lp).unwrap();
             let g = p.sampled_growth_rate.unwrap();
@@ -172,7 +171,7 @@ fn the_sampled_map_point_agrees_with_the_loop_matrix() {
 #[test]
 fn the_latency_limit_is_where_the_compensated_loop_matrix_turns_unstable() {
     use analysis::plant::Plant;
-    use analysis::simulate::{SampledLoop, VelocityEstimate, compensate, sampled_limits};
+    use analysis::sampled::{SampledLoop, VelocityEstimate, compensate, sampled_limits};
     let plant = Plant::new(1.861, 2.495, 355.6).unwrap();
     let d = design(&plant, &DesignInput::new(0.012, 16.537)).unwrap();
     let v = VelocityEstimate::Filtered { cutoff_hz: 100.0 };
@@ -218,7 +217,7 @@ fn the_latency_limit_is_where_the_compensated_loop_matrix_turns_unstable() {
 #[test]
 fn at_8_and_16_khz_the_enclosed_roots_agree_with_the_loop_matrix() {
     use analysis::plant::Plant;
-    use analysis::simulate::{SampledLoop, SampledSpec, VelocityEstimate, evaluate_sampled};
+    use analysis::sampled::{SampledLoop, SampledSpec, VelocityEstimate, evaluate_sampled};
     let plant = Plant::new(1.861, 2.495, 355.6).unwrap();
     for wd in [13.823, 16.537] {
         let d = design(&plant, &DesignInput::new(0.012, wd)).unwrap();
@@ -269,7 +268,7 @@ fn at_8_and_16_khz_the_enclosed_roots_agree_with_the_loop_matrix() {
 /// Every eigenvalue of the sampled loop's transition matrix (faer, dense): an independent
 /// computation of the roots the polynomial methods find.
 fn loop_eigenvalues(d: &analysis::design::Design, lp: &SampledLoop) -> Vec<num_complex::Complex64> {
-    let m = analysis::simulate::transition_matrix(d, lp);
+    let m = analysis::sampled::transition_matrix(d, lp);
     let n = m.nrows();
     let fm = faer::Mat::<f64>::from_fn(n, n, |i, j| m[[i, j]]);
     fm.eigenvalues()

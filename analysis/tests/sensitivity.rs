@@ -310,8 +310,8 @@ fn worst_case_bounds_every_sample_of_the_box_and_matches_first_order() {
 /// phase): the lagged continuous loop and the sampled loop's eigenvalues agree, better as T -> 0.
 #[test]
 fn implementation_growth_is_explained_by_equivalent_delays() {
+    use analysis::sampled::VelocityEstimate;
     use analysis::sensitivity::implementation::{ImplementationGrid, implementation_effects};
-    use analysis::simulate::VelocityEstimate;
     let d = paper_design();
     let grid = ImplementationGrid {
         sample_rates_hz: vec![500.0, 1000.0, 4000.0],

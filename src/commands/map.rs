@@ -5,7 +5,7 @@ use analysis::admissible::{
 };
 use analysis::plant::Plant;
 use analysis::record::Verdict;
-use analysis::simulate::{SampledPoint, SampledSpec, VelocityEstimate};
+use analysis::sampled::{SampledPoint, SampledSpec, VelocityEstimate};
 use anyhow::{Context, anyhow, bail};
 use clap::Args;
 use serde::Serialize;

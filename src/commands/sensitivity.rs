@@ -9,6 +9,7 @@ use analysis::design::Design;
 use analysis::parameter::Parameter;
 use analysis::plant::Plant;
 use analysis::roots::RootSettings;
+use analysis::sampled::VelocityEstimate;
 use analysis::sensitivity::implementation::{
     ImplementationEffect, ImplementationGrid, implementation_effects,
 };
@@ -17,7 +18,6 @@ use analysis::sensitivity::{
     RootSensitivity, WorstCase, WorstCaseSettings, check_parameter, monte_carlo,
     root_sensitivities, worst_case,
 };
-use analysis::simulate::VelocityEstimate;
 use anyhow::{anyhow, bail};
 use clap::Args;
 use serde::Serialize;

@@ -207,8 +207,8 @@ impl SimulateCommand {
     fn controller(
         &self,
         config: &Config,
-    ) -> anyhow::Result<(f64, analysis::simulate::VelocityEstimate)> {
-        use analysis::simulate::VelocityEstimate;
+    ) -> anyhow::Result<(f64, analysis::sampled::VelocityEstimate)> {
+        use analysis::sampled::VelocityEstimate;
         let period = self
             .period
             .or(config.experiment.as_ref().map(|e| e.sampling_period))
@@ -458,11 +458,11 @@ struct Summary<'a> {
     /// Integration settings (ideal runs).
     integration: Option<SimSettings>,
     /// The sampled implementation (`--sampled` runs).
-    sampled: Option<analysis::simulate::SampledLoop>,
+    sampled: Option<analysis::sampled::SampledLoop>,
     /// The sampled loop's designed pair (`--sampled` runs without quantisation).
-    sampled_pair: Option<analysis::simulate::SampledPair>,
+    sampled_pair: Option<analysis::sampled::SampledPair>,
     /// The encoder study (`--seeds`): the amplitude over the last `window` s per offset.
-    encoder: Option<analysis::simulate::EncoderSpread>,
+    encoder: Option<analysis::sampled::EncoderSpread>,
     #[serde(flatten)]
     outcome: Outcome,
 }
@@ -527,7 +527,7 @@ impl<'a> Summary<'a> {
 
 /// The sampled-data run of experiment 1: CSV `t, x, v, u` and the loop's eigen-analysis.
 fn run_sampled(cmd: &SimulateCommand, config: &Config, inp: &Inputs) -> anyhow::Result<()> {
-    use analysis::simulate::{SampledLoop, sampled_pair, simulate_sampled};
+    use analysis::sampled::{SampledLoop, sampled_pair, simulate_sampled};
     if cmd.scenario() != Scenario::Sdof {
         anyhow::bail!("--sampled is implemented for the sdof scenario only");
     }
@@ -552,7 +552,7 @@ fn run_sampled(cmd: &SimulateCommand, config: &Config, inp: &Inputs) -> anyhow::
     };
     let encoder = match (cmd.seeds, cmd.quantum) {
         (Some(seeds), Some(quantum)) => {
-            let study = analysis::simulate::EncoderStudy {
+            let study = analysis::sampled::EncoderStudy {
                 quantum,
                 noise: cmd.noise,
                 seeds,
@@ -564,7 +564,7 @@ fn run_sampled(cmd: &SimulateCommand, config: &Config, inp: &Inputs) -> anyhow::
             };
             Some((
                 study.window,
-                analysis::simulate::encoder_spread(d, &lp, &study)?,
+                analysis::sampled::encoder_spread(d, &lp, &study)?,
             ))
         }
         _ => None,

@@ -303,7 +303,7 @@ pub enum Analysis {
         /// The ideal map's settings.
         map: MapSettings,
         /// The implementation.
-        spec: analysis::simulate::SampledSpec,
+        spec: analysis::sampled::SampledSpec,
     },
     /// See [`AnalysisKind::Roots`].
     Roots {
@@ -766,7 +766,7 @@ impl Analysis {
         Ok(match spec.analysis {
             AnalysisKind::Admissible => Analysis::Admissible(settings(t)?),
             AnalysisKind::SampledAdmissible => {
-                use analysis::simulate::{SampledSpec, VelocityEstimate};
+                use analysis::sampled::{SampledSpec, VelocityEstimate};
                 let s: SampledAdmissibleSettings = settings(t)?;
                 if !(s.fs.is_finite() && (1.0..=1e7).contains(&s.fs)) {
                     return Err(AnalysisError::Settings(format!(
@@ -978,7 +978,7 @@ impl Analysis {
             ],
             Analysis::SampledAdmissible { map, .. } => {
                 let mut v = Analysis::Admissible(map.clone()).columns();
-                v.extend(analysis::simulate::SampledPoint::COLUMNS.map(String::from));
+                v.extend(analysis::sampled::SampledPoint::COLUMNS.map(String::from));
                 return v;
             }
             Analysis::Roots { .. } => vec![
@@ -1113,7 +1113,7 @@ impl Analysis {
                 let plant = plant()?;
                 let m = admissible_point(&plant, &need, map, state)?;
                 let s = if m.status.is(Verdict::Invalid) {
-                    analysis::simulate::SampledPoint::invalid("not a design")
+                    analysis::sampled::SampledPoint::invalid("not a design")
                 } else {
                     let input = DesignInput {
                         h: m.h,
@@ -1122,8 +1122,8 @@ impl Analysis {
                         allow_outside_theorem: true,
                     };
                     match design(&plant, &input) {
-                        Ok(d) => analysis::simulate::evaluate_sampled(&d, spec),
-                        Err(e) => analysis::simulate::SampledPoint::invalid(e),
+                        Ok(d) => analysis::sampled::evaluate_sampled(&d, spec),
+                        Err(e) => analysis::sampled::SampledPoint::invalid(e),
                     }
                 };
                 let mut values = admissible_cells(&m);

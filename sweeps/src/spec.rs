@@ -63,7 +63,7 @@ pub enum AnalysisKind {
     /// (`analysis::admissible::evaluate_point`); needs m, c, k, h, zeta_bar, wd.
     Admissible,
     /// The admissible map's point and its verdict on the sampled controller
-    /// (`analysis::simulate::evaluate_sampled`, `drtk map --sampled`); needs m, c, k, h,
+    /// (`analysis::sampled::evaluate_sampled`, `drtk map --sampled`); needs m, c, k, h,
     /// zeta_bar, wd.
     SampledAdmissible,
     /// The designed loop's gains, decay margin and rightmost other root; needs m, c, k, h, wd.

@@ -9,7 +9,8 @@ use crate::check::{Range, at_most, within};
 use crate::linalg::discretize;
 use crate::model::Tds;
 use crate::plant::Plant;
-use crate::simulate::{SimulateError, VelocityEstimate};
+use crate::sampled::VelocityEstimate;
+use crate::simulate::SimulateError;
 use ndarray::{Array1, Array2};
 use serde::{Deserialize, Serialize};
 
@@ -84,7 +85,7 @@ pub fn law_transition_matrix(
         at_most(
             "sampled loop dimension",
             dim,
-            crate::simulate::MAX_LOOP_DIMENSION,
+            crate::sampled::MAX_LOOP_DIMENSION,
             "its eigenvalues are computed densely: a coarser period or a shorter delay",
         )
     };
@@ -173,7 +174,7 @@ pub fn law_transition_matrix(
 /// ```
 /// use analysis::laws::{LawSampling, LawSpec, sampled_law_pair, tune};
 /// use analysis::plant::Plant;
-/// use analysis::simulate::VelocityEstimate;
+/// use analysis::sampled::VelocityEstimate;
 /// let plant = Plant::new(1.861, 2.495, 355.6).unwrap();
 /// let law = tune(&plant, LawSpec::Acceleration, 16.537, 1).unwrap()[0];
 /// let s = LawSampling { period: 1e-3, velocity: VelocityEstimate::Exact, latency: 0 };
@@ -188,7 +189,7 @@ pub fn sampled_law_pair(
     sampling: &LawSampling,
 ) -> Result<LawSampledPair, LawError> {
     let (mat, delay_samples, window_samples) = law_transition_matrix(plant, law, sampling)?;
-    let p = crate::simulate::designed_eigenvalue(&mat, wd, sampling.period)
+    let p = crate::sampled::designed_eigenvalue(&mat, wd, sampling.period)
         .map_err(LawError::Sampled)?;
     Ok(LawSampledPair {
         z: p.z,

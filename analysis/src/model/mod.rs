@@ -3,7 +3,7 @@
 //! A design gives a [`ClosedLoop`]: a mechanical [`Structure`] (the single mass of experiment 1,
 //! or the absorber on a primary of experiment 2) and the DR law with its gains, delay and virtual
 //! damping, implemented exactly. (The sampled controller is a discrete loop of its own,
-//! `simulate::SampledLoop` beside the design: its analyses take the pair.) From it
+//! [`crate::sampled::SampledLoop`] beside the design: its analyses take the pair.) From it
 //! come, without any re-derivation:
 //! - its characteristic quasipolynomial ([`ClosedLoop::characteristic`]), for roots, maps and
 //!   sensitivity;

@@ -4,7 +4,7 @@
 
 use crate::design::Design;
 use crate::record::{RecordStatus, Verdict};
-use crate::simulate::{SampledLoop, VelocityEstimate, compensate, equivalent_loop, sampled_pair};
+use crate::sampled::{SampledLoop, VelocityEstimate, compensate, equivalent_loop, sampled_pair};
 use serde::{Deserialize, Serialize};
 
 /// The implementations to compare: every combination of the listed settings.
@@ -26,7 +26,7 @@ pub const MAX_IMPLEMENTATIONS: usize = 10_000;
 
 impl ImplementationGrid {
     /// Checks the number of combinations (at most [`MAX_IMPLEMENTATIONS`], before any is
-    /// built) and every rate, cut-off and latency ([`crate::simulate::SampledSpec::validate`]).
+    /// built) and every rate, cut-off and latency ([`crate::sampled::SampledSpec::validate`]).
     pub fn validate(&self) -> Result<(), crate::simulate::SimulateError> {
         let count = self
             .sample_rates_hz
@@ -43,14 +43,14 @@ impl ImplementationGrid {
     }
 
     /// Every combination of rate, velocity estimate and latency, rate first.
-    pub fn specs(&self) -> Vec<crate::simulate::SampledSpec> {
+    pub fn specs(&self) -> Vec<crate::sampled::SampledSpec> {
         self.sample_rates_hz
             .iter()
             .flat_map(|&fs| {
                 self.velocity.iter().flat_map(move |&velocity| {
                     self.latencies
                         .iter()
-                        .map(move |&latency| crate::simulate::SampledSpec {
+                        .map(move |&latency| crate::sampled::SampledSpec {
                             fs,
                             velocity,
                             latency,
@@ -109,7 +109,7 @@ pub fn implementation_effects(
         .specs()
         .into_par_iter()
         .map(
-            |crate::simulate::SampledSpec {
+            |crate::sampled::SampledSpec {
                  fs,
                  velocity,
                  latency,

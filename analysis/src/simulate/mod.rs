@@ -12,25 +12,13 @@
 //! interval of one phase and the derivative from the right starts the first of the next, so
 //! the interpolant never straddles the jump.
 
-mod encoder;
 mod envelope;
+mod experiments;
 mod exponential;
-mod models;
-mod sampled;
-mod sampled_map;
-mod sampled_polynomial;
 mod signal;
 
-pub use encoder::{EncoderSpread, EncoderStudy, MAX_ENCODER_SAMPLES, encoder_spread};
 pub use envelope::{Oscillation, amplitude, oscillation};
-pub use models::{AbsorberSetup, absorber_experiment, primary_alone, sdof_experiment};
-pub use sampled::{
-    Compensated, CompensationStatus, EquivalentDelay, EquivalentLoop, MAX_LOOP_DIMENSION,
-    SampledLoop, SampledPair, VelocityEstimate, compensate, designed_eigenvalue, equivalent_loop,
-    sampled_pair, simulate_sampled, transition_matrix,
-};
-pub use sampled_map::{SampledLimits, SampledPoint, SampledSpec, evaluate_sampled, sampled_limits};
-pub use sampled_polynomial::{Factored, characteristic_z, compensate_z, newton_z};
+pub use experiments::{AbsorberSetup, absorber_experiment, primary_alone, sdof_experiment};
 pub use signal::Signal;
 
 use crate::check::{ParameterError, positive};

@@ -40,7 +40,7 @@ pub(super) fn paper_experiments(
         write_run(&dir.join(format!("experiment1_wd{}.csv", d.wd)), &run)?;
         // the same experiment as implemented: 1 kHz, difference and low-pass velocity
         {
-            use analysis::simulate::{SampledLoop, VelocityEstimate, simulate_sampled};
+            use analysis::sampled::{SampledLoop, VelocityEstimate, simulate_sampled};
             let lp = SampledLoop::for_design(
                 d,
                 e.sampling_period,
@@ -138,7 +138,7 @@ pub(super) fn paper_experiments(
     let d = &designs[0];
     // the experiment as implemented: 1 kHz, ZOH, delay as samples, three velocity estimates
     {
-        use analysis::simulate::{SampledLoop, VelocityEstimate, sampled_pair};
+        use analysis::sampled::{SampledLoop, VelocityEstimate, sampled_pair};
         for d in designs {
             let mut parts = Vec::new();
             let filtered = format!("difference + {} Hz low-pass", e.velocity_cutoff_hz);
@@ -169,7 +169,7 @@ pub(super) fn paper_experiments(
                     cutoff_hz: e.velocity_cutoff_hz,
                 },
             )?;
-            let c = analysis::simulate::compensate(d, &lp)?;
+            let c = analysis::sampled::compensate(d, &lp)?;
             lines.push(format!(
                 "  compensated for it: g1 = {} N/m, g2 = {} N s/m (design {}, {}): growth {} -> {} per s{}",
                 sig(c.g1, 8),
@@ -183,7 +183,7 @@ pub(super) fn paper_experiments(
             let v = VelocityEstimate::Filtered {
                 cutoff_hz: e.velocity_cutoff_hz,
             };
-            let lim = analysis::simulate::sampled_limits(d, v, 1.0 / e.sampling_period, 400);
+            let lim = analysis::sampled::sampled_limits(d, v, 1.0 / e.sampling_period, 400);
             let show = |x: Option<usize>| x.map_or("none".to_string(), |n| n.to_string());
             lines.push(format!(
                 "  limits with that filter: compensable from N = {} samples per delay ({} Hz) up; at {} Hz it tolerates a latency of {}{} samples",
@@ -199,15 +199,15 @@ pub(super) fn paper_experiments(
                 g2: c.g2,
                 ..d.clone()
             };
-            let study = analysis::simulate::EncoderStudy {
+            let study = analysis::sampled::EncoderStudy {
                 quantum: e.encoder_resolution,
                 seeds: 64,
                 step_force: e.sdof.step_force,
                 t_on: e.sdof.switch_on,
                 t_end: e.sdof.duration,
-                ..analysis::simulate::EncoderStudy::default()
+                ..analysis::sampled::EncoderStudy::default()
             };
-            let s = analysis::simulate::encoder_spread(&compensated, &lp, &study)?;
+            let s = analysis::sampled::encoder_spread(&compensated, &lp, &study)?;
             lines.push(format!(
                 "  with a {:e} m encoder ({} offsets, compensated gains): amplitude over the last {} s {} mm, linear prediction {} mm; spread {} mm ({} of it), range {} to {} mm",
                 e.encoder_resolution,

@@ -8,7 +8,7 @@ use analysis::laws::{
     LawDesign, LawDesignStatus, LawSampling, LawSpec, design_law, sampled_law_pair,
 };
 use analysis::roots::{DecayMargin, RootSettings};
-use analysis::simulate::{SampledLoop, VelocityEstimate, sampled_pair};
+use analysis::sampled::{SampledLoop, VelocityEstimate, sampled_pair};
 
 /// The averaging window of the distributed law in the table when the parameter file names
 /// none, s.

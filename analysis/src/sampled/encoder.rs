@@ -7,10 +7,11 @@
 //! two edges: uniform in `[0, q)`, one draw per run (the seed). Optional white noise of standard
 //! deviation `noise` is added to `x` before counting (vibration of the read head).
 
-use super::sampled::run_sampled;
-use super::{SampledLoop, SimulateError, amplitude, simulate_sampled};
+use super::controller::SampledLoop;
+use super::simulation::{run_sampled, simulate_sampled};
 use crate::check::{Range, within};
 use crate::design::Design;
+use crate::simulate::{SimulateError, amplitude};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -139,7 +140,9 @@ pub fn encoder_spread(
     // the linear run checks the loop and the times
     let linear = simulate_sampled(design, &exact, study.step_force, study.t_on, study.t_end)?;
     let from = study.t_end - study.window;
-    let amp = |traj: &super::Trajectory| amplitude(&traj.t, &traj.component(0), from, study.t_end);
+    let amp = |traj: &crate::simulate::Trajectory| {
+        amplitude(&traj.t, &traj.component(0), from, study.t_end)
+    };
     let linear_amplitude = amp(&linear);
     let (q, sd) = (study.quantum, study.noise);
     let amplitudes: Vec<f64> = (0..study.seeds)
@@ -191,7 +194,7 @@ mod tests {
     use super::*;
     use crate::design::{DesignInput, design};
     use crate::plant::Plant;
-    use crate::simulate::{VelocityEstimate, compensate};
+    use crate::sampled::{VelocityEstimate, compensate};
 
     fn paper_compensated() -> (Design, SampledLoop) {
         let p = Plant::new(1.861, 2.495, 355.6).unwrap();

@@ -3,8 +3,8 @@
 //! Newton from `e^{i wd T}`), the polynomial's other roots (Aberth-Ehrlich with Gerschgorin
 //! enclosures, 9.6), and whether compensated gains make the implementation a resonator.
 
-use super::sampled_polynomial::compensate_from;
-use super::{Factored, SampledLoop, VelocityEstimate};
+use super::controller::{SampledLoop, VelocityEstimate};
+use super::polynomial::{Factored, compensate_from};
 use crate::Complex64;
 use crate::aberth::{AberthStatus, MonicPolynomial, aberth, circle_start};
 use crate::design::Design;
@@ -25,9 +25,9 @@ pub struct SampledSpec {
 impl SampledSpec {
     /// Checks what holds for every design: `fs` in `[1, 1e7]` Hz (the period's bounds, as
     /// [`SampledLoop::validate`]), a filter cut-off in `[1e-3, 1e9]` Hz, latency at most
-    /// [`super::sampled::MAX_LOOP_DIMENSION`] samples. Whether `h` is a whole number of samples
+    /// [`super::MAX_LOOP_DIMENSION`] samples. Whether `h` is a whole number of samples
     /// depends on the design and is each point's own verdict.
-    pub fn validate(&self) -> Result<(), super::SimulateError> {
+    pub fn validate(&self) -> Result<(), crate::simulate::SimulateError> {
         use crate::check::{Range, at_most, within};
         within("fs", self.fs, Range { lo: 1.0, hi: 1e7 })?;
         if let VelocityEstimate::Filtered { cutoff_hz } = self.velocity {
@@ -36,7 +36,7 @@ impl SampledSpec {
         at_most(
             "latency",
             self.latency,
-            super::sampled::MAX_LOOP_DIMENSION,
+            super::MAX_LOOP_DIMENSION,
             "samples of computation latency",
         )?;
         Ok(())

@@ -17,12 +17,12 @@
 //! shrinks; every root with an enclosure comes from the factored form instead, by
 //! [`crate::aberth`], 9.6.)
 
-use super::SimulateError;
-use super::sampled::{SampledLoop, VelocityEstimate};
+use super::controller::{SampledLoop, VelocityEstimate};
 use crate::design::Design;
 use crate::interval::Ball;
 use crate::linalg::discretize;
 use crate::model::Tds;
+use crate::simulate::SimulateError;
 use num_complex::Complex64;
 
 /// `a + b` of two ascending coefficient lists.
@@ -387,7 +387,7 @@ mod tests {
     use super::*;
     use crate::design::{DesignInput, design};
     use crate::plant::Plant;
-    use crate::simulate::sampled_pair;
+    use crate::sampled::sampled_pair;
 
     /// Newton's method on `det(z I - M)` from `z`: `dz = 1 / tr((z I - M)^{-1})`.
     fn refine_eigenvalue(m: &ndarray::Array2<f64>, z0: Complex64) -> Complex64 {
@@ -440,7 +440,7 @@ mod tests {
                     .root_near(Complex64::from_polar(1.0, d.wd * 1e-3))
                     .unwrap();
                 let refined =
-                    refine_eigenvalue(&crate::simulate::transition_matrix(&d, &lp), pair.z);
+                    refine_eigenvalue(&crate::sampled::transition_matrix(&d, &lp), pair.z);
                 assert!(
                     (zf - refined).norm() < 1e-14,
                     "{velocity:?} {latency}: {zf} vs {refined}"
@@ -475,7 +475,7 @@ mod tests {
                         ..d.clone()
                     };
                     let pair = sampled_pair(&dd, &lp).unwrap();
-                    let m = crate::simulate::transition_matrix(&dd, &lp);
+                    let m = crate::sampled::transition_matrix(&dd, &lp);
                     let refined = refine_eigenvalue(&m, pair.z);
                     let growth_m = refined.norm().ln() * fs;
                     // (|z| from a 2 N + 2 dimensional eigenproblem carries ~1e-14 of rounding,
