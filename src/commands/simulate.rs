@@ -7,19 +7,15 @@ use crate::report::sig;
 use analysis::design::Design;
 use analysis::laws::LawDesign;
 use analysis::plant::Plant;
-use analysis::simulate::{
-    AbsorberSetup, Oscillation, SimSettings, absorber_experiment, oscillation, primary_alone,
-    sdof_experiment, simulate,
-};
+use analysis::simulate::{Experiment, ExperimentRun, Scenario, SimSettings, run_experiment};
 use anyhow::anyhow;
 use clap::{Args, ValueEnum};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
-/// The scenarios of the paper.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Scenario {
+/// The scenarios of the paper ([`Scenario`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ScenarioArg {
     /// Experiment 1: 5 N step on [0, 3) s, then the DR law (columns t, x, v, f, u).
     Sdof,
     /// Experiment 2: 4 sin(w t) N on the primary, DR absorber from 5 s (t, xp, vp, xa, va, f, u).
@@ -35,7 +31,7 @@ pub enum Scenario {
 pub struct SimulateCommand {
     /// Which experiment (not with --tds).
     #[arg(value_enum, required_unless_present = "tds")]
-    scenario: Option<Scenario>,
+    scenario: Option<ScenarioArg>,
     /// Simulate a matrix time-delay system file, retarded or neutral (as for `drtk roots
     /// --tds`), from a constant history instead of an experiment (columns t, x1, ..., xn; a
     /// neutral delay must be a whole number of --dt steps, the others need only be one step).
@@ -138,31 +134,6 @@ pub enum Velocity {
     Exact,
 }
 
-/// A finished run: the CSV columns and a summary.
-pub struct Run {
-    /// Column names.
-    pub columns: Vec<&'static str>,
-    /// Rows.
-    pub rows: Vec<Vec<f64>>,
-    /// The oscillation of the main displacement over `window`.
-    pub oscillation: Option<Oscillation>,
-    /// The time window the oscillation is measured over, s ([`summary_window`]).
-    pub window: [f64; 2],
-}
-
-/// The window a run's oscillation is measured over: the last 40 % of the run, but never
-/// before the switch-on of a law (`t_on`, when the run switches), so that a step's static
-/// phase is not read as part of the oscillation (a mirrored force gives the mirrored answer).
-pub fn summary_window(switches: bool, t_on: f64, t_end: f64) -> [f64; 2] {
-    let last = 0.6 * t_end;
-    let start = if switches && t_on < t_end {
-        last.max(t_on)
-    } else {
-        last
-    };
-    [start, t_end]
-}
-
 /// The inputs of a scenario after defaults: the design itself, never re-derived.
 pub struct Inputs {
     /// The design simulated (its plant is the SDOF plant, or the absorber).
@@ -195,9 +166,15 @@ impl Inputs {
         }
     }
 
-    fn primary(&self) -> anyhow::Result<Plant> {
-        self.primary
-            .ok_or_else(|| anyhow!("missing [primary] (Table II) in the parameter file"))
+    /// The experiment `scenario` with these inputs.
+    pub fn experiment(&self, scenario: Scenario) -> Experiment {
+        Experiment {
+            scenario,
+            force: self.force,
+            t_on: self.t_on,
+            t_end: self.t_end,
+            primary: self.primary,
+        }
     }
 }
 
@@ -241,7 +218,12 @@ impl SimulateCommand {
 
     /// The experiment (present unless `--tds`, which clap enforces).
     fn scenario(&self) -> Scenario {
-        self.scenario.unwrap_or(Scenario::Sdof)
+        match self.scenario.unwrap_or(ScenarioArg::Sdof) {
+            ScenarioArg::Sdof => Scenario::Sdof,
+            ScenarioArg::Absorber => Scenario::Absorber,
+            ScenarioArg::Passive => Scenario::Passive,
+            ScenarioArg::Primary => Scenario::Primary,
+        }
     }
 
     fn inputs(&self) -> anyhow::Result<(Config, Inputs)> {
@@ -292,130 +274,8 @@ impl SimulateCommand {
     }
 }
 
-/// Runs one scenario.
-pub fn run_scenario(
-    scenario: Scenario,
-    inp: &Inputs,
-    settings: &SimSettings,
-) -> anyhow::Result<Run> {
-    let d = &inp.design;
-    let cl = match scenario {
-        Scenario::Sdof | Scenario::Primary => d.closed_loop(),
-        Scenario::Absorber | Scenario::Passive => d.on_primary(inp.primary()?)?,
-    };
-    let phases = match scenario {
-        Scenario::Sdof => sdof_experiment(&cl, inp.force, inp.t_on, inp.t_end),
-        Scenario::Absorber | Scenario::Passive => absorber_experiment(
-            &cl,
-            &AbsorberSetup {
-                force: inp.force,
-                omega: d.wd,
-                t_on: (scenario == Scenario::Absorber).then_some(inp.t_on),
-                t_end: inp.t_end,
-            },
-        ),
-        Scenario::Primary => primary_alone(&inp.primary()?, inp.force, d.wd, inp.t_end),
-    };
-    let step = settings.dt * settings.stride as f64;
-    let lag = (d.h / step).round() as usize;
-    let exact_lag = ((d.h / step) - lag as f64).abs() < 1e-9 * (lag as f64).max(1.0);
-    // the control column reads the stored rows h earlier: h must be a whole number of them
-    // (a delay that is no whole number of steps dt is the simulation's own error, below)
-    let whole = |x: f64| (x - x.round()).abs() < 1e-9 * x.abs().max(1.0);
-    let switched = matches!(scenario, Scenario::Sdof | Scenario::Absorber);
-    if switched && whole(d.h / settings.dt) && !exact_lag {
-        anyhow::bail!(
-            "--stride {}: the control column needs the delay h = {} s to be a whole number of output steps (dt x stride = {} s); choose a stride that divides h / dt = {}",
-            settings.stride,
-            d.h,
-            step,
-            sig(d.h / settings.dt, 6)
-        );
-    }
-    let traj = simulate(&phases, settings)?;
-    if switched && !whole(d.h / settings.dt) {
-        // the library interpolates such a delay, but the control column could not be read
-        // (checked after the run so that the library's own checks, e.g. of the switch time,
-        // speak first)
-        anyhow::bail!(
-            "delay h = {} s is not a whole number of steps dt = {} s: choose --dt dividing h (the control column reads the samples h earlier)",
-            d.h,
-            settings.dt
-        );
-    }
-    // the control force from the stored samples (the law acts on the DR's own displacement)
-    let (xi, vi) = match scenario {
-        Scenario::Sdof | Scenario::Primary => (0, 1),
-        _ => (2, 3),
-    };
-    let control = |i: usize, t: f64| -> f64 {
-        let on = matches!(scenario, Scenario::Sdof | Scenario::Absorber) && t >= inp.t_on - 1e-12;
-        if !on || !exact_lag {
-            return if on { f64::NAN } else { 0.0 };
-        }
-        let (xd, vd) = if i >= lag {
-            (traj.y[i - lag][xi], traj.y[i - lag][vi])
-        } else {
-            (0.0, 0.0)
-        };
-        cl.control(traj.y[i][vi], xd, vd)
-    };
-    let force = |t: f64| match scenario {
-        Scenario::Sdof => {
-            if t < inp.t_on {
-                inp.force
-            } else {
-                0.0
-            }
-        }
-        _ => inp.force * (d.wd * t).sin(),
-    };
-    let (columns, rows): (Vec<&'static str>, Vec<Vec<f64>>) = match scenario {
-        Scenario::Sdof => (
-            vec!["t", "x", "v", "f", "u"],
-            traj.t
-                .iter()
-                .enumerate()
-                .map(|(i, &t)| vec![t, traj.y[i][0], traj.y[i][1], force(t), control(i, t)])
-                .collect(),
-        ),
-        Scenario::Absorber | Scenario::Passive => (
-            vec!["t", "xp", "vp", "xa", "va", "f", "u"],
-            traj.t
-                .iter()
-                .enumerate()
-                .map(|(i, &t)| {
-                    let y = &traj.y[i];
-                    vec![t, y[0], y[1], y[2], y[3], force(t), control(i, t)]
-                })
-                .collect(),
-        ),
-        Scenario::Primary => (
-            vec!["t", "x", "v", "f"],
-            traj.t
-                .iter()
-                .enumerate()
-                .map(|(i, &t)| vec![t, traj.y[i][0], traj.y[i][1], force(t)])
-                .collect(),
-        ),
-    };
-    let x0 = traj.component(0);
-    let window = summary_window(
-        matches!(scenario, Scenario::Sdof | Scenario::Absorber),
-        inp.t_on,
-        inp.t_end,
-    );
-    let oscillation = oscillation(&traj.t, &x0, window[0], window[1]);
-    Ok(Run {
-        columns,
-        rows,
-        oscillation,
-        window,
-    })
-}
-
 /// Writes a run as CSV (atomically); a non-finite value is an error, never a row.
-pub fn write_run(path: &Path, run: &Run) -> anyhow::Result<()> {
+pub fn write_run(path: &Path, run: &ExperimentRun) -> anyhow::Result<()> {
     for r in &run.rows {
         if let Some(j) = r.iter().position(|v| !v.is_finite()) {
             anyhow::bail!(
@@ -485,7 +345,7 @@ struct Outcome {
 }
 
 impl Outcome {
-    fn of(run: &Run, path: &Path) -> Self {
+    fn of(run: &ExperimentRun, path: &Path) -> Self {
         let o = run.oscillation;
         Self {
             samples: run.rows.len(),
@@ -504,7 +364,7 @@ impl Outcome {
 }
 
 impl<'a> Summary<'a> {
-    fn new(cmd: &SimulateCommand, inp: &'a Inputs, run: &Run, path: &Path) -> Self {
+    fn new(cmd: &SimulateCommand, inp: &'a Inputs, run: &ExperimentRun, path: &Path) -> Self {
         Self {
             scenario: cmd.scenario(),
             design: &inp.design,
@@ -527,29 +387,14 @@ impl<'a> Summary<'a> {
 
 /// The sampled-data run of experiment 1: CSV `t, x, v, u` and the loop's eigen-analysis.
 fn run_sampled(cmd: &SimulateCommand, config: &Config, inp: &Inputs) -> anyhow::Result<()> {
-    use analysis::sampled::{SampledLoop, sampled_pair, simulate_sampled};
-    if cmd.scenario() != Scenario::Sdof {
-        anyhow::bail!("--sampled is implemented for the sdof scenario only");
-    }
+    use analysis::sampled::{SampledLoop, sampled_experiment, sampled_pair};
     let d = &inp.design;
     let (period, velocity) = cmd.controller(config)?;
     let mut lp = SampledLoop::for_design(d, period, velocity)?;
     lp.quantum = cmd.quantum;
     lp.latency = cmd.latency;
     let pair = sampled_pair(d, &lp)?;
-    let traj = simulate_sampled(d, &lp, inp.force, inp.t_on, inp.t_end)?;
-    let window = summary_window(true, inp.t_on, inp.t_end);
-    let run = Run {
-        columns: vec!["t", "x", "v", "u"],
-        rows: traj
-            .t
-            .iter()
-            .zip(&traj.y)
-            .map(|(t, y)| vec![*t, y[0], y[1], y[2]])
-            .collect(),
-        oscillation: oscillation(&traj.t, &traj.component(0), window[0], window[1]),
-        window,
-    };
+    let run = sampled_experiment(d, &lp, &inp.experiment(cmd.scenario()))?;
     let encoder = match (cmd.seeds, cmd.quantum) {
         (Some(seeds), Some(quantum)) => {
             let study = analysis::sampled::EncoderStudy {
@@ -685,9 +530,8 @@ fn run_law(cmd: &SimulateCommand, config: &Config, law: LawArg) -> anyhow::Resul
             "--sampled simulates experiment 1 (sdof): the absorber scenario runs ideal"
         ),
         other => anyhow::bail!(
-            "--law {}: the {} scenario has no law (it is passive); give sdof or absorber",
-            law.name(),
-            format!("{other:?}").to_lowercase()
+            "--law {}: the {other} scenario has no law (it is passive); give sdof or absorber",
+            law.name()
         ),
     };
     if cmd.quantum.is_some() {
@@ -748,9 +592,13 @@ fn run_law(cmd: &SimulateCommand, config: &Config, law: LawArg) -> anyhow::Resul
                 .law
                 .absorber_experiment(&primary, &plant, force, wd, t_on, t_end);
             let columns = vec!["t", "xp", "vp", "xa", "va", "f"];
-            (simulate(&phases, &settings)?, columns, None)
+            (
+                analysis::simulate::simulate(&phases, &settings)?,
+                columns,
+                None,
+            )
         } else {
-            let traj = simulate(
+            let traj = analysis::simulate::simulate(
                 &d.law.sdof_experiment(&plant, force, t_on, t_end),
                 &settings,
             )?;
@@ -772,13 +620,7 @@ fn run_law(cmd: &SimulateCommand, config: &Config, law: LawArg) -> anyhow::Resul
             None => vec![t, y[0], y[1], if t < t_on { force } else { 0.0 }],
         })
         .collect();
-    let window = summary_window(true, t_on, t_end);
-    let run = Run {
-        columns,
-        rows,
-        oscillation: oscillation(&traj.t, &traj.component(0), window[0], window[1]),
-        window,
-    };
+    let run = ExperimentRun::measured(&columns, rows, true, t_on, t_end)?;
     let path = cmd.out.clone().unwrap_or_else(|| {
         let scenario = if absorber { "absorber" } else { "sdof" };
         PathBuf::from(format!("out/{scenario}_{}.csv", law.name()))
@@ -824,8 +666,8 @@ fn run_law(cmd: &SimulateCommand, config: &Config, law: LawArg) -> anyhow::Resul
         Some(o) => println!(
             "{} samples; over [{}, {}] s: peak {} m, frequency {} rad/s, envelope growth {} per s",
             run.rows.len(),
-            sig(window[0], 6),
-            sig(window[1], 6),
+            sig(run.window[0], 6),
+            sig(run.window[1], 6),
             sig(o.amplitude, 10),
             sig(o.omega, 10),
             sig(o.growth_rate, 3)
@@ -833,8 +675,8 @@ fn run_law(cmd: &SimulateCommand, config: &Config, law: LawArg) -> anyhow::Resul
         None => println!(
             "{} samples; no oscillation over [{}, {}] s",
             run.rows.len(),
-            sig(window[0], 6),
-            sig(window[1], 6)
+            sig(run.window[0], 6),
+            sig(run.window[1], 6)
         ),
     }
     println!("written: {}", path.display());
@@ -897,8 +739,8 @@ pub fn run(cmd: &SimulateCommand) -> anyhow::Result<()> {
         return run_sampled(cmd, &config, &inp);
     }
     let settings = cmd.integration();
-    let r = run_scenario(cmd.scenario(), &inp, &settings)?;
-    let name = format!("{:?}", cmd.scenario()).to_lowercase();
+    let r = run_experiment(&inp.design, &inp.experiment(cmd.scenario()), &settings)?;
+    let name = cmd.scenario().name();
     let path = cmd
         .out
         .clone()

@@ -30,5 +30,5 @@ pub use encoder::{EncoderSpread, EncoderStudy, MAX_ENCODER_SAMPLES, encoder_spre
 pub use equivalent::{EquivalentDelay, EquivalentLoop, equivalent_loop};
 pub use map::{SampledLimits, SampledPoint, SampledSpec, evaluate_sampled, sampled_limits};
 pub use polynomial::{Factored, characteristic_z, compensate_z, newton_z};
-pub use simulation::simulate_sampled;
+pub use simulation::{sampled_experiment, simulate_sampled};
 pub use transition::{SampledPair, designed_eigenvalue, sampled_pair, transition_matrix};

@@ -6,7 +6,7 @@ use crate::check::Range;
 use crate::design::Design;
 use crate::linalg::discretize;
 use crate::model::Tds;
-use crate::simulate::{MAX_STEPS, SimulateError, Trajectory};
+use crate::simulate::{Experiment, ExperimentRun, MAX_STEPS, Scenario, SimulateError, Trajectory};
 
 /// Experiment 1 as implemented: the step force on `[0, t_on)`, the sampled DR law from
 /// `t_on` (its delay line and filter running from `t = 0`), to `t_end`. Samples `(x, v, u)`.
@@ -47,6 +47,42 @@ pub fn simulate_sampled(
         t_end,
         |x: f64| quantum.map_or(x, |q| q * (x / q).round()),
     ))
+}
+
+/// Experiment 1 as implemented, as a run with the columns `t, x, v, u` (the control force as
+/// the controller computed it) and the oscillation of `x` over
+/// [`crate::simulate::summary_window`]. Only the sdof scenario has a sampled model.
+pub fn sampled_experiment(
+    design: &Design,
+    lp: &SampledLoop,
+    experiment: &Experiment,
+) -> Result<ExperimentRun, SimulateError> {
+    experiment.validate()?;
+    if experiment.scenario != Scenario::Sdof {
+        return Err(SimulateError::NotSampled {
+            scenario: experiment.scenario.name(),
+        });
+    }
+    let traj = simulate_sampled(
+        design,
+        lp,
+        experiment.force,
+        experiment.t_on,
+        experiment.t_end,
+    )?;
+    let rows = traj
+        .t
+        .iter()
+        .zip(&traj.y)
+        .map(|(&t, y)| vec![t, y[0], y[1], y[2]])
+        .collect();
+    ExperimentRun::measured(
+        &["t", "x", "v", "u"],
+        rows,
+        true,
+        experiment.t_on,
+        experiment.t_end,
+    )
 }
 
 /// [`simulate_sampled`] after its checks, with the position measured as `measure(x)` at each

@@ -18,7 +18,10 @@ mod exponential;
 mod signal;
 
 pub use envelope::{Oscillation, amplitude, oscillation};
-pub use experiments::{AbsorberSetup, absorber_experiment, primary_alone, sdof_experiment};
+pub use experiments::{
+    AbsorberSetup, Experiment, ExperimentRun, Scenario, absorber_experiment, primary_alone,
+    run_experiment, sdof_experiment, summary_window,
+};
 pub use signal::Signal;
 
 use crate::check::{ParameterError, positive};
@@ -96,6 +99,45 @@ pub enum SimulateError {
     /// The eigenvalue solver failed.
     #[error("the eigenvalues of the sampled loop could not be computed")]
     Eigenvalues,
+    /// The loop could not be built (a primary or absorber parameter out of bounds).
+    #[error(transparent)]
+    Model(#[from] crate::model::ModelError),
+    /// An absorber scenario without the primary structure it is mounted on.
+    #[error("the {scenario} scenario needs the primary structure (Table II)")]
+    MissingPrimary {
+        /// The scenario's name.
+        scenario: &'static str,
+    },
+    /// A scenario without a sampled model (only experiment 1 has one).
+    #[error(
+        "the {scenario} scenario has no sampled model: --sampled simulates experiment 1 (sdof)"
+    )]
+    NotSampled {
+        /// The scenario's name.
+        scenario: &'static str,
+    },
+    /// The control column reads the stored samples `h` earlier: `h` must be a whole number of
+    /// output steps `dt x stride`.
+    #[error(
+        "{name} = {value}: the control column reads the samples h = {h} s earlier, so h must be a whole number of {unit} = {step} s; {hint}",
+        value = crate::check::Short(*value),
+        h = crate::check::Short(*h),
+        step = crate::check::Short(*step)
+    )]
+    ControlOffGrid {
+        /// The setting to change (`stride` or `dt`).
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// The step h must be a multiple of, in words (`steps dt`, `output steps dt x stride`).
+        unit: &'static str,
+        /// The delay.
+        h: f64,
+        /// That step, s.
+        step: f64,
+        /// What to change.
+        hint: String,
+    },
     /// Matrices of mismatched sizes (or, for the exponential scheme, a state of more than 8).
     #[error(
         "matrix sizes do not match the state dimension {n} (the exponential scheme takes up to 8)"

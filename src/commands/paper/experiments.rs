@@ -16,8 +16,8 @@ pub(super) fn paper_experiments(
     designs: &[Design],
     dir: &std::path::Path,
 ) -> anyhow::Result<(Vec<Value>, Vec<String>)> {
-    use crate::commands::simulate::{Inputs, Scenario, run_scenario, write_run};
-    use analysis::simulate::{SimSettings, amplitude};
+    use crate::commands::simulate::{Inputs, write_run};
+    use analysis::simulate::{ExperimentRun, Scenario, SimSettings, amplitude, run_experiment};
     let e = config
         .experiment
         .as_ref()
@@ -36,11 +36,11 @@ pub(super) fn paper_experiments(
             e.sdof.switch_on,
             e.sdof.duration,
         );
-        let run = run_scenario(Scenario::Sdof, &inp, &settings)?;
+        let run = run_experiment(d, &inp.experiment(Scenario::Sdof), &settings)?;
         write_run(&dir.join(format!("experiment1_wd{}.csv", d.wd)), &run)?;
         // the same experiment as implemented: 1 kHz, difference and low-pass velocity
         {
-            use analysis::sampled::{SampledLoop, VelocityEstimate, simulate_sampled};
+            use analysis::sampled::{SampledLoop, VelocityEstimate, sampled_experiment};
             let lp = SampledLoop::for_design(
                 d,
                 e.sampling_period,
@@ -48,15 +48,11 @@ pub(super) fn paper_experiments(
                     cutoff_hz: e.velocity_cutoff_hz,
                 },
             )?;
-            let traj =
-                simulate_sampled(d, &lp, e.sdof.step_force, e.sdof.switch_on, e.sdof.duration)?;
-            let path = dir.join(format!("experiment1_wd{}_sampled.csv", d.wd));
-            let mut w = crate::output::csv_writer();
-            w.write_record(["t", "x", "v", "u"])?;
-            for (t, y) in traj.t.iter().zip(&traj.y) {
-                w.write_record([*t, y[0], y[1], y[2]].map(|x| x.to_string()))?;
-            }
-            crate::output::finish_csv(&path, w)?;
+            let sampled = sampled_experiment(d, &lp, &inp.experiment(Scenario::Sdof))?;
+            write_run(
+                &dir.join(format!("experiment1_wd{}_sampled.csv", d.wd)),
+                &sampled,
+            )?;
         }
         let o = run
             .oscillation
@@ -80,7 +76,7 @@ pub(super) fn paper_experiments(
             values.push(("exp1_amplitude", o.amplitude));
         }
     }
-    let column = |run: &crate::commands::simulate::Run, c: usize| -> (Vec<f64>, Vec<f64>) {
+    let column = |run: &ExperimentRun, c: usize| -> (Vec<f64>, Vec<f64>) {
         (
             run.rows.iter().map(|r| r[0]).collect(),
             run.rows.iter().map(|r| r[c]).collect(),
@@ -102,7 +98,7 @@ pub(super) fn paper_experiments(
             (Scenario::Passive, "passive"),
             (Scenario::Absorber, "dr"),
         ] {
-            let run = run_scenario(scenario, &inp, &settings)?;
+            let run = run_experiment(d, &inp.experiment(scenario), &settings)?;
             write_run(&dir.join(format!("experiment2_w{}_{name}.csv", d.wd)), &run)?;
             let (t, x) = column(&run, 1);
             match scenario {
