@@ -31,6 +31,7 @@ __all__ = [
     "design_law",
     "admissible_map",
     "simulate",
+    "TABLE_II",
     "sensitivity",
     "monte_carlo",
     "delay_margin",
@@ -43,6 +44,10 @@ __all__ = [
     "optimise_controller",
 ]
 __version__ = _drtk.__version__
+
+#: The paper's primary structure, Table II: ``(m, c, k)`` in kg, N s/m, N/m (``data/paper.toml``);
+#: the default of the absorber scenarios.
+TABLE_II = (2.793, 4.325, 763.8)
 
 
 def _region(region: Optional[Sequence[float]]) -> Optional[list]:
@@ -464,26 +469,20 @@ def simulate(
     dt: float = 1e-4,
     primary: Optional[Sequence[float]] = None,
 ) -> Dict[str, np.ndarray]:
-    """The paper's experiments, simulated (RK4, step ``dt``): ``"sdof"`` (a step ``force``,
-    default 5 N, until ``t_on``, default 3 s, then the DR) or ``"absorber"`` (the DR cart on the
-    primary ``(m, c, k)``, default Table II, driven by ``force sin(wd t)``, default 4 N, the DR
-    on at ``t_on``, default 5 s). Returns ``t`` and the state columns (``x, v`` or
-    ``xp, vp, xa, va``)."""
-    if scenario == "sdof":
-        t_on = 3.0 if t_on is None else t_on
-        force = 5.0 if force is None else force
-        names = ["x", "v"]
-    else:
-        t_on = 5.0 if t_on is None else t_on
-        force = 4.0 if force is None else force
-        names = ["xp", "vp", "xa", "va"]
-    p = None if primary is None else tuple(float(x) for x in primary)
-    r = json.loads(_drtk.simulate_json(_design_text(design), scenario, t_end, t_on, force, dt, p))
-    y = np.array(r["y"], dtype=float)
-    out = {"t": np.array(r["t"], dtype=float)}
-    for i, n in enumerate(names):
-        out[n] = y[:, i]
-    return out
+    """The paper's experiments, simulated (RK4, step ``dt``, which must divide the delay):
+    ``"sdof"`` (a step ``force``, default 5 N, until ``t_on``, default 3 s, then the DR),
+    ``"absorber"`` (the DR cart on the primary ``(m, c, k)``, default :data:`TABLE_II`, driven
+    by ``force sin(wd t)``, default 4 N, the DR on at ``t_on``, default 5 s), ``"passive"`` (the
+    same with the passive absorber throughout) or ``"primary"`` (the primary alone). Returns
+    ``t``, the state columns (``x, v`` or ``xp, vp, xa, va``), the force ``f`` and the control
+    force ``u`` (not for ``"primary"``), as ``drtk simulate`` writes them."""
+    sdof = scenario == "sdof"
+    t_on = (3.0 if sdof else 5.0) if t_on is None else t_on
+    force = (5.0 if sdof else 4.0) if force is None else force
+    p = tuple(float(x) for x in (TABLE_II if primary is None else primary))
+    columns, data = _drtk.simulate_rows(_design_text(design), scenario, t_end, t_on, force, dt, p)
+    rows = np.frombuffer(data, dtype=np.float64).reshape(-1, len(columns))
+    return {name: rows[:, i].copy() for i, name in enumerate(columns)}
 
 
 def sensitivity(design: Design) -> Dict[str, np.ndarray]:

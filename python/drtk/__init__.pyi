@@ -6,6 +6,7 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
+TABLE_II: Tuple[float, float, float]
 
 ArrayLike = Union[Sequence[float], npt.NDArray[np.float64]]
 MatrixLike = Union[Sequence[Sequence[float]], npt.NDArray[np.float64]]

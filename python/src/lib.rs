@@ -17,17 +17,15 @@ use analysis::model::SystemSpec;
 use analysis::plant::Plant;
 use analysis::quasipoly::{Layout, QuasipolySpec, Quasipolynomial};
 use analysis::roots::{
-    Characteristic, Determinant, MatrixSystem, Region, RootReport, RootSettings, RootsSummary,
-    find_roots, region_above, rightmost,
+    Characteristic, Determinant, MatrixSystem, Region, RootSettings, Search, Searched, search,
 };
 use analysis::sensitivity::{
     ErrorDistribution, MonteCarloSettings, monte_carlo, root_sensitivities,
 };
-use analysis::simulate::{
-    AbsorberSetup, SimSettings, absorber_experiment, sdof_experiment, simulate,
-};
+use analysis::simulate::{Experiment, Scenario, SimSettings, run_experiment};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::PyBytes;
 use serde_json::Value;
 
 /// A root computation for Python: the JSON of `drtk roots --json` (parsed only on demand) with
@@ -47,28 +45,17 @@ type RootsOut = (
     bool,
 );
 
-/// A solved problem: the report, the floor it is complete above, the spectral abscissa.
-struct Solved {
-    report: RootReport,
-    complete_above: Option<f64>,
-    abscissa: Option<f64>,
-}
-
-fn roots_out(s: &Solved, matrix: Option<analysis::roots::MatrixFacts>) -> PyResult<RootsOut> {
+fn roots_out(s: &Searched, matrix: Option<analysis::roots::MatrixFacts>) -> PyResult<RootsOut> {
     let r = &s.report;
     // the command line's `drtk roots --json` object, from the same view
-    let text = to_json(&RootsSummary {
-        complete_above: s.complete_above,
-        spectral_abscissa: s.abscissa,
-        ..RootsSummary::new(r, matrix)
-    })?;
+    let text = to_json(&s.summary(matrix, None))?;
     // the upper half-plane and real roots (the conjugates the region lists stay in the JSON)
     let upper: Vec<&analysis::roots::Root> = r.roots.iter().filter(|x| !x.conjugate).collect();
     Ok((
         text,
         r.status.name(),
         r.count,
-        s.abscissa,
+        s.spectral_abscissa,
         s.complete_above,
         upper.iter().map(|x| x.re).collect(),
         upper.iter().map(|x| x.im).collect(),
@@ -169,7 +156,7 @@ fn solve<F: Characteristic + Sync>(
     q: &F,
     region: Option<[f64; 4]>,
     above: Option<f64>,
-) -> Result<Solved, String> {
+) -> Result<Searched, String> {
     // a small problem runs on the calling thread: handing it to rayon's sleeping workers costs
     // more than it gains (tens of microseconds of wake-up on a 25-microsecond problem); the
     // result is the same either way (the finder is deterministic in its thread count)
@@ -181,36 +168,17 @@ fn solve<F: Characteristic + Sync>(
         parallel: !small,
         ..RootSettings::default()
     };
-    let run = || match (region, above) {
-        (Some(_), Some(_)) => Err("give region or above, not both".into()),
+    let question = match (region, above) {
+        (Some(_), Some(_)) => return Err("give region or above, not both".into()),
         (Some([a, b, c, d]), None) => {
-            let r = Region::new(a, b, c, d).map_err(|e| format!("region: {e}"))?;
-            let report = find_roots(q, &r, &settings).map_err(|e| e.to_string())?;
-            Ok(Solved {
-                report,
-                complete_above: None,
-                abscissa: None,
-            })
+            Search::Region(Region::new(a, b, c, d).map_err(|e| format!("region: {e}"))?)
         }
-        (None, Some(sigma)) => {
-            let r = region_above(q, sigma).map_err(|e| e.to_string())?;
-            let report = find_roots(q, &r, &settings).map_err(|e| e.to_string())?;
-            Ok(Solved {
-                report,
-                complete_above: Some(sigma),
-                abscissa: None,
-            })
-        }
-        (None, None) => {
-            let sigma_min = -1000.0 / q.max_delay().max(1e-3);
-            let r = rightmost(q, sigma_min, &settings).map_err(|e| e.to_string())?;
-            Ok(Solved {
-                complete_above: Some(r.sigma),
-                abscissa: r.abscissa,
-                report: r.report,
-            })
-        }
+        (None, Some(sigma)) => Search::Above(sigma),
+        (None, None) => Search::Rightmost {
+            sigma_min: Search::default_floor(q),
+        },
     };
+    let run = || search(q, &question, &settings).map_err(|e| e.to_string());
     if small {
         run()
     } else {
@@ -451,14 +419,16 @@ fn monte_carlo_json(
     to_json(&r)
 }
 
-/// The paper's experiments simulated: `sdof` (experiment 1: a step force, the DR on at
-/// `t_on`) or `absorber` (experiment 2: the DR cart on the primary `primary = (m, c, k)`,
-/// `force sin(wd t)`, the DR on at `t_on`). Returns `{"t": [...], "y": [[...], ...]}`.
+/// The paper's experiments simulated ([`run_experiment`]): `scenario` is `sdof` (experiment 1:
+/// a step force, the DR on at `t_on`), `absorber` (experiment 2: the DR cart on the primary
+/// `primary = (m, c, k)`, `force sin(wd t)`, the DR on at `t_on`), `passive` or `primary`.
+/// Returns the column names and the rows as one row-major buffer of native-endian `f64`
+/// (`numpy.frombuffer`: no text on the way).
 #[pyfunction]
 #[pyo3(signature = (design, scenario, t_end, t_on, force, dt=1e-4, primary=None))]
 #[allow(clippy::too_many_arguments)]
-fn simulate_json(
-    py: Python<'_>,
+fn simulate_rows<'py>(
+    py: Python<'py>,
     design: &str,
     scenario: &str,
     t_end: f64,
@@ -466,37 +436,33 @@ fn simulate_json(
     force: f64,
     dt: f64,
     primary: Option<(f64, f64, f64)>,
-) -> PyResult<String> {
+) -> PyResult<(Vec<String>, Bound<'py, PyBytes>)> {
     let d = design_from_json(design)?;
-    let phases = match scenario {
-        "sdof" => sdof_experiment(&d.closed_loop(), force, t_on, t_end),
-        "absorber" => {
-            let (m, c, k) = primary.unwrap_or((2.793, 4.325, 763.8));
-            let p = Plant::new(m, c, k).map_err(err)?;
-            let cl = d.on_primary(p).map_err(err)?;
-            absorber_experiment(
-                &cl,
-                &AbsorberSetup {
-                    force,
-                    omega: d.wd,
-                    t_on: Some(t_on),
-                    t_end,
-                },
-            )
-        }
-        other => {
-            return Err(err(format!(
-                "scenario '{other}': expected 'sdof' or 'absorber'"
-            )));
-        }
+    let scenario: Scenario = scenario.parse().map_err(err)?;
+    let primary = primary
+        .map(|(m, c, k)| Plant::new(m, c, k))
+        .transpose()
+        .map_err(err)?;
+    let experiment = Experiment {
+        scenario,
+        force,
+        t_on,
+        t_end,
+        primary,
     };
     let settings = SimSettings {
         dt,
         stride: 1,
         ..SimSettings::default()
     };
-    let traj = interruptible(py, || simulate(&phases, &settings))?.map_err(err)?;
-    to_json(&traj)
+    let run = interruptible(py, || run_experiment(&d, &experiment, &settings))?.map_err(err)?;
+    let bytes: Vec<u8> = run
+        .rows
+        .iter()
+        .flatten()
+        .flat_map(|v| v.to_ne_bytes())
+        .collect();
+    Ok((run.columns, PyBytes::new(py, &bytes)))
 }
 
 /// A family of quasipolynomials from a Python function of the parameter values (a list)
@@ -842,7 +808,7 @@ fn _drtk(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(admissible_map_json, m)?)?;
     m.add_function(wrap_pyfunction!(sensitivity_json, m)?)?;
     m.add_function(wrap_pyfunction!(monte_carlo_json, m)?)?;
-    m.add_function(wrap_pyfunction!(simulate_json, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_rows, m)?)?;
     m.add_function(wrap_pyfunction!(delay_margin_json, m)?)?;
     m.add_function(wrap_pyfunction!(chart_json, m)?)?;
     m.add_function(wrap_pyfunction!(hinf_json, m)?)?;

@@ -190,6 +190,12 @@ def test_map_simulation_sensitivity_monte_carlo():
     crossings = t[late][1:][np.diff(np.sign(x[late])) != 0]
     period = 2 * np.mean(np.diff(crossings))
     assert abs(period - 2 * np.pi / 13.823) < 1e-3
+    # the control column is the law on the stored samples h = 120 steps earlier
+    on = np.flatnonzero(t >= 3.0)
+    i = on[on >= 120]
+    u = -d.g1 * x[i - 120] - d.g2 * sim["v"][i - 120] - d.kd * sim["v"][i]
+    assert np.max(np.abs(sim["u"][i] - u)) <= 1e-12 * np.max(np.abs(u))
+    assert np.all(sim["u"][t < 3.0] == 0.0) and np.all(sim["f"][t < 3.0] == 5.0)
     s = drtk.sensitivity(d)
     assert list(s["parameter"]) == ["m", "c", "k", "h", "g1", "g2", "kd"]
     a = drtk.monte_carlo(d, {"m": 1.0, "k": 1.0}, n=40, seed=5)
@@ -228,7 +234,7 @@ def test_map_simulation_sensitivity_monte_carlo():
         ),
         (
             lambda: drtk.simulate(drtk.design(1.861, 2.495, 355.6, 0.012, 13.823), "absorber", force=np.nan),
-            "amplitude = NaN",
+            "force = NaN",
         ),
         (
             lambda: drtk.monte_carlo(drtk.design(1.861, 2.495, 355.6, 0.012, 13.823), {"m": np.inf}, n=10),
@@ -422,3 +428,20 @@ def test_optimise_controller_beats_tdcpy_on_its_docstring_example():
     )
     with pytest.raises(ValueError, match="must contain 0"):
         drtk.optimise_controller(A, [0, 1], B, [0.5], [np.eye(2)], [0], gain_range=(1, 2))
+
+
+def test_absorber_scenarios_default_to_table_ii_of_the_paper_file():
+    import tomllib
+
+    paper = tomllib.loads((ROOT / "data" / "paper.toml").read_text())
+    assert drtk.TABLE_II == (paper["primary"]["m"], paper["primary"]["c"], paper["primary"]["k"])
+    d = drtk.design(1.861, 2.495, 355.6, 0.012, 13.823)
+    given = drtk.simulate(d, "passive", t_end=2.0, primary=drtk.TABLE_II)
+    default = drtk.simulate(d, "passive", t_end=2.0)
+    assert list(default) == ["t", "xp", "vp", "xa", "va", "f", "u"]
+    for name in default:
+        assert np.array_equal(default[name], given[name])
+    assert np.all(default["u"] == 0.0)
+    # the forcing column is 4 sin(wd t) and the primary alone has no control column
+    assert np.max(np.abs(default["f"] - 4.0 * np.sin(13.823 * default["t"]))) <= 1e-12
+    assert "u" not in drtk.simulate(d, "primary", t_end=1.0)

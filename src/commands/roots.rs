@@ -7,8 +7,8 @@ use crate::report::{Table, sig};
 use analysis::quasipoly::{Layout, Quasipolynomial};
 use analysis::record::Verdict;
 use analysis::roots::{
-    Characteristic, DecayMargin, MatrixFacts, MatrixSystem, Region, RootReport, RootSettings,
-    RootsSummary, Status, decay_margin, find_roots, region_above, rightmost,
+    Characteristic, MatrixFacts, MatrixSystem, Region, RootSettings, RootsSummary, Search, Status,
+    search,
 };
 use anyhow::{Context, anyhow, bail};
 use clap::Args;
@@ -133,35 +133,19 @@ fn solve<F: Characteristic>(
         grid_step: cmd.grid_step,
         ..RootSettings::default()
     };
-    let sigma_min = cmd.sigma_min.unwrap_or(-1000.0 / q.max_delay().max(1e-3));
-    let mut complete_above = None;
-    let mut abscissa = None;
-    let mut margin: Option<DecayMargin> = None;
-    let report: RootReport = if let Some(text) = &cmd.region {
-        find_roots(q, &parse_region(text)?, &settings)?
+    let sigma_min = cmd.sigma_min.unwrap_or(Search::default_floor(q));
+    let question = if let Some(text) = &cmd.region {
+        Search::Region(parse_region(text)?)
     } else if let Some(sigma) = cmd.above {
-        complete_above = Some(sigma);
-        find_roots(q, &region_above(q, sigma)?, &settings)?
+        Search::Above(sigma)
     } else if let Some(wd) = wd {
-        let dm = decay_margin(q, wd, sigma_min, &settings)?;
-        complete_above = Some(dm.rightmost.sigma);
-        let report = dm.rightmost.report.clone();
-        margin = Some(dm);
-        report
+        Search::DecayMargin { wd, sigma_min }
     } else {
-        let r = rightmost(q, sigma_min, &settings)?;
-        complete_above = Some(r.sigma);
-        abscissa = r.abscissa;
-        r.report
+        Search::Rightmost { sigma_min }
     };
-    let out = RootsSummary {
-        complete_above,
-        spectral_abscissa: abscissa,
-        decay_margin: margin.as_ref().and_then(|m| m.margin),
-        designed_root: margin.as_ref().and_then(|m| m.designed),
-        input_sha256,
-        ..RootsSummary::new(&report, matrix)
-    };
+    let searched = search(q, &question, &settings)?;
+    let report = &searched.report;
+    let out = searched.summary(matrix, input_sha256);
     if let Some(dir) = &cmd.out {
         let path = dir.join("roots.json");
         crate::output::write_file(&path, serde_json::to_string_pretty(&out)?.as_bytes())?;
