@@ -47,6 +47,36 @@ impl Cell {
     }
 }
 
+impl Outcome {
+    /// The cells of an analysis without a root certificate of its own: status `ok`.
+    pub fn ok(values: Vec<Cell>) -> Self {
+        Self {
+            values,
+            status: "ok".into(),
+        }
+    }
+}
+
+/// A number cell.
+pub fn number(x: f64) -> Cell {
+    Cell::Number(x)
+}
+
+/// A number-or-empty cell.
+pub fn maybe(x: Option<f64>) -> Cell {
+    Cell::Maybe(x)
+}
+
+/// A flag cell.
+pub fn flag(b: bool) -> Cell {
+    Cell::Flag(b)
+}
+
+/// A count cell.
+pub fn count(n: usize) -> Cell {
+    Cell::Count(n)
+}
+
 /// Writes a number as a CSV field: the shortest representation that reads back exactly.
 pub fn write_number<W: std::io::Write>(w: &mut csv::Writer<W>, x: f64) -> csv::Result<()> {
     if x.is_finite() {

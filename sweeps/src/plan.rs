@@ -7,8 +7,8 @@
 //! results do not depend on the shard count, which is what makes merged output identical for
 //! any partition.
 
-use crate::analyses::Params;
-use crate::spec::{Mode, POINT_PARAMETERS, Spec};
+use crate::point::{Point, slot};
+use crate::spec::{Mode, Spec};
 
 /// A shard `k` of `n` (0-based `k < n`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -88,12 +88,7 @@ pub struct Plan {
 impl Plan {
     /// The plan of a validated spec.
     pub fn new(spec: &Spec) -> Self {
-        let index = |name: &str| {
-            POINT_PARAMETERS
-                .iter()
-                .position(|n| *n == name)
-                .expect("validated name")
-        };
+        let index = |name: &str| slot(name).expect("validated name");
         let fixed: Vec<(usize, f64)> = spec.fixed.iter().map(|(n, v)| (index(n), *v)).collect();
         let axes: Vec<(usize, Vec<f64>)> = spec
             .axes
@@ -127,21 +122,21 @@ impl Plan {
     }
 
     /// The parameters of point `id` (`id < len`).
-    pub fn params(&self, id: usize) -> Params {
-        let mut p: Params = [None; 7];
+    pub fn params(&self, id: usize) -> Point {
+        let mut p = Point::default();
         for &(i, v) in &self.fixed {
-            p[i] = Some(v);
+            p.set_slot(i, v);
         }
         match self.mode {
             Mode::Zip => {
                 for (i, values) in &self.axes {
-                    p[*i] = Some(values[id]);
+                    p.set_slot(*i, values[id]);
                 }
             }
             Mode::Grid => {
                 let mut rest = id;
                 for (i, values) in self.axes.iter().rev() {
-                    p[*i] = Some(values[rest % values.len()]);
+                    p.set_slot(*i, values[rest % values.len()]);
                     rest /= values.len();
                 }
             }
@@ -156,7 +151,7 @@ impl Plan {
             .iter()
             .map(|&(i, _)| i)
             .chain(self.axes.iter().map(|(i, _)| *i))
-            .map(|i| p[i].expect("set"))
+            .map(|i| p.slot_value(i).expect("set"))
             .collect()
     }
 

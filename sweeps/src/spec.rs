@@ -27,9 +27,6 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use toml::Spanned;
 
-/// The parameters a sweep point can set (fixed or as an axis).
-pub const POINT_PARAMETERS: [&str; 7] = ["m", "c", "k", "h", "wd", "zeta_bar", "kd"];
-
 /// Why a spec is invalid.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SpecError {
@@ -106,6 +103,26 @@ pub enum AnalysisKind {
     Optimise,
 }
 
+impl AnalysisKind {
+    /// The name in spec files.
+    pub fn name(self) -> &'static str {
+        match self {
+            AnalysisKind::Admissible => "admissible",
+            AnalysisKind::SampledAdmissible => "sampled_admissible",
+            AnalysisKind::Roots => "roots",
+            AnalysisKind::Sensitivity => "sensitivity",
+            AnalysisKind::MonteCarlo => "monte_carlo",
+            AnalysisKind::Simulation => "simulation",
+            AnalysisKind::Structure => "structure",
+            AnalysisKind::Absorption => "absorption",
+            AnalysisKind::Law => "law",
+            AnalysisKind::Chart => "chart",
+            AnalysisKind::Hinf => "hinf",
+            AnalysisKind::Optimise => "optimise",
+        }
+    }
+}
+
 /// How the axes combine.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -172,7 +189,7 @@ struct RawSpec {
 /// One swept parameter.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AxisSpec {
-    /// One of [`POINT_PARAMETERS`].
+    /// One of [`crate::point::POINT_PARAMETERS`].
     pub name: String,
     /// Its values.
     pub axis: Axis,
@@ -245,7 +262,7 @@ impl Spec {
             invalid_at(text, origin, span, field, why)
         };
         let known = |name: &Spanned<String>, field: &str| {
-            if POINT_PARAMETERS.contains(&name.get_ref().as_str()) {
+            if crate::point::slot(name.get_ref()).is_some() {
                 Ok(())
             } else {
                 Err(invalid(
@@ -254,7 +271,7 @@ impl Spec {
                     format!(
                         "unknown parameter '{}': expected one of {}",
                         name.get_ref(),
-                        POINT_PARAMETERS.join(", ")
+                        crate::point::point_parameter_names()
                     ),
                 ))
             }

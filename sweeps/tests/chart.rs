@@ -3,8 +3,10 @@
 //! file or axes cannot work is refused when read.
 
 use analysis::chart::{Axis, ChartSettings, chart};
+use analysis::parameter::Parameter;
 use analysis::quasipoly::Quasipolynomial;
 use sweeps::analyses::{Analysis, Cell, State};
+use sweeps::point::Point;
 use sweeps::spec::Spec;
 
 fn template() -> String {
@@ -57,8 +59,7 @@ fn each_point_is_the_library_chart_within_the_closed_form_bounds() {
         ]
     );
     for c in [0.25, 0.5, 1.0] {
-        // m, c, k, h, wd, zeta_bar, kd
-        let p = [Some(1.0), Some(c), Some(1.0), None, None, None, None];
+        let p = Point::from_values(&[(Parameter::M, 1.0), (Parameter::C, c), (Parameter::K, 1.0)]);
         let out = analysis.evaluate(&p, &mut State::default()).unwrap();
         assert_eq!(out.status, "verified");
         let family = |q: &[f64]| -> Result<Quasipolynomial, String> {

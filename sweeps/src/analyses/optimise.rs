@@ -3,7 +3,9 @@
 //! `docs/theory.md` 18.3), beside the nominal design the point's `h` and `kd` (or `zeta_bar`,
 //! or the minimal `kd`) give. Many plants, frequencies or seeds on a cluster.
 
+use super::{AnalysisError, PointAnalysis, State};
 use crate::cell::{Cell, Outcome};
+use crate::point::Point;
 use analysis::design::{DesignInput, design};
 use analysis::optimise::{DesignBox, OptimiseSettings, design_box, free_choices, optimise_design};
 use analysis::plant::Plant;
@@ -12,7 +14,7 @@ use serde::Deserialize;
 /// The spec's `[settings]` of an `optimise` sweep.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(crate) struct OptimiseSweepSettings {
+struct OptimiseSweepSettings {
     /// The free choices, `"h"` and/or `"kd"` (default both).
     #[serde(default = "both")]
     free: Vec<String>,
@@ -51,7 +53,7 @@ fn default_sigma_min() -> f64 {
     -1e5
 }
 
-/// An `optimise` sweep's settings, checked when the spec is read.
+/// See [`crate::spec::AnalysisKind::Optimise`]: the settings, checked when the spec is read.
 #[derive(Debug, Clone)]
 pub struct OptimiseSweep {
     free: [bool; 2],
@@ -62,7 +64,13 @@ pub struct OptimiseSweep {
 }
 
 impl OptimiseSweep {
-    pub(crate) fn new(s: OptimiseSweepSettings) -> Result<Self, String> {
+    /// From the spec's `[settings]`: `free` (`h` and/or `kd`), `h_range`, `kd_range`,
+    /// `starts`, `seed`, `max_evaluations` and `sigma_min`.
+    pub fn new(table: &toml::Table) -> Result<Self, AnalysisError> {
+        Self::from_settings(super::settings(table)?).map_err(AnalysisError::Settings)
+    }
+
+    fn from_settings(s: OptimiseSweepSettings) -> Result<Self, String> {
         let free = free_choices(&s.free).map_err(|e| format!("free = {e}"))?;
         for (name, r) in [("h_range", s.h_range), ("kd_range", s.kd_range)] {
             if let Some([lo, hi]) = r
@@ -88,25 +96,10 @@ impl OptimiseSweep {
         })
     }
 
-    /// The result columns.
-    pub(crate) fn columns() -> Vec<&'static str> {
-        vec![
-            "nominal_margin",
-            "h_opt",
-            "kd_opt",
-            "g1_opt",
-            "g2_opt",
-            "decay_margin",
-            "h_at_bound",
-            "kd_at_bound",
-            "evaluations",
-        ]
-    }
-
     /// The optimum at the plant `plant` and frequency `wd` from the nominal `input`; the
     /// record's status is the search's (`converged` or `not_converged`, its value certified
     /// either way).
-    pub(crate) fn evaluate(&self, plant: &Plant, input: DesignInput) -> Result<Outcome, String> {
+    fn optimum(&self, plant: &Plant, input: DesignInput) -> Result<Outcome, String> {
         let nominal = design(
             plant,
             &DesignInput {
@@ -152,5 +145,28 @@ impl OptimiseSweep {
             ],
             status: r.search.status.name().into(),
         })
+    }
+}
+
+impl PointAnalysis for OptimiseSweep {
+    fn columns(&self) -> Vec<String> {
+        [
+            "nominal_margin",
+            "h_opt",
+            "kd_opt",
+            "g1_opt",
+            "g2_opt",
+            "decay_margin",
+            "h_at_bound",
+            "kd_at_bound",
+            "evaluations",
+        ]
+        .map(String::from)
+        .to_vec()
+    }
+
+    fn evaluate(&self, p: &Point, _: &mut State) -> Result<Outcome, String> {
+        let plant = p.plant()?;
+        self.optimum(&plant, p.design_input(&plant)?)
     }
 }
