@@ -307,7 +307,7 @@ fn the_simulation_summary_reads_after_the_switch_and_a_mirrored_force_mirrors_it
     // a stride that does not divide h / dt is refused up front, saying so
     assert_usage_error(
         &["simulate", "sdof", "--stride", "100"],
-        &["--stride 100", "divides h / dt"],
+        &["stride = 100", "divides h / dt"],
     );
     std::fs::remove_dir_all(&d).ok();
 }

@@ -89,7 +89,10 @@ fn forcing_columns_are_the_step_and_the_sine() {
     assert_eq!(primary.columns, ["t", "x", "v", "f"]);
     assert_eq!(primary.rows[0].len(), 4);
     // the window: the last 40 %, after the switch-on
-    assert_eq!(sdof.window.map(f64::to_bits), [3.0f64, 4.0].map(f64::to_bits));
+    assert_eq!(
+        sdof.window.map(f64::to_bits),
+        [3.0f64, 4.0].map(f64::to_bits)
+    );
     assert_eq!(
         summary_window(false, 1.0, 10.0).map(f64::to_bits),
         [6.0f64, 10.0].map(f64::to_bits)

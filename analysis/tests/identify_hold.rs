@@ -198,3 +198,57 @@ fn several_records_are_fitted_jointly_with_their_own_initial_states() {
         assert!(rel(got, want) < 0.01, "{got} vs {want}");
     }
 }
+
+/// The pipeline (`identify`) on independently generated step and sweep records: the steps'
+/// static `k` (a step held for 30 s settles to `F / k` but for its transient's tail,
+/// `e^{-c t / 2m}` = 1.6e-6 at the window's start, 21 s), the time-domain fit under the
+/// hold as the identified plant (to 1e-8), validated from rest on every record, and its
+/// typed refusals.
+#[test]
+fn the_pipeline_identifies_the_plant_from_steps_and_a_held_sweep() {
+    use analysis::identify::{IdentifyError, IdentifySettings, identify};
+    let p = unseen();
+    let steps: Vec<Record> = [1.0, 2.0]
+        .map(|f| held_record(&p, Signal::Constant { value: f }, 1e-3, 30.0, 0.0, 0.0))
+        .to_vec();
+    let sweep = held_record(&p, chirp(), 1e-3, 120.0, 0.0, 0.0);
+    let settings = IdentifySettings {
+        frf: FrfSettings {
+            band_hz: [0.1, 6.0],
+            points: 400,
+        },
+        settle: 0.3,
+        fix_k: false,
+        hold: InputHold::Zoh,
+    };
+    let id = identify(&steps, std::slice::from_ref(&sweep), &settings).unwrap();
+    let k = id.stiffness.expect("steps given").k;
+    assert!(rel(k, p.k) < 1e-7, "static k {k}");
+    let s = id.sweep.expect("a sweep given");
+    let (td, worst) = s.time_domain.expect("a held force");
+    assert_eq!(td.status, TimeDomainStatus::Converged);
+    assert_eq!(s.plant, td.plant);
+    for (got, want) in [(s.plant.m, p.m), (s.plant.c, p.c), (s.plant.k, p.k)] {
+        assert!(rel(got, want) < 1e-8, "{got} vs {want}");
+    }
+    assert!(worst > 99.99, "time-domain validation {worst} %");
+    assert_eq!(s.step_validation.len(), 2);
+    assert!(
+        s.step_validation.iter().all(|&v| v > 99.99),
+        "{:?}",
+        s.step_validation
+    );
+    // the frequency-domain steps are those of their own routines
+    let frf = frequency_response(&sweep, &settings.frf).unwrap();
+    assert_eq!(s.frf, frf);
+    assert_eq!(s.fit, fit(&frf, &FitSettings::default()).unwrap());
+    // refusals
+    let none = identify(&[], &[], &settings).unwrap_err();
+    assert!(matches!(none, IdentifyError::TooFew { .. }), "{none}");
+    let fixed = IdentifySettings {
+        fix_k: true,
+        ..settings
+    };
+    let e = identify(&[], std::slice::from_ref(&sweep), &fixed).unwrap_err();
+    assert!(e.to_string().contains("step records for a fixed k"), "{e}");
+}

@@ -2,9 +2,8 @@
 
 use crate::report::sig;
 use analysis::identify::{
-    FitSettings, FrfSettings, IdentifyError, InputHold, MAX_FRF_POINTS, Record, TimeDomainSettings,
-    fit, frequency_response_of, measured, peak_pick, static_stiffness, synthetic_held,
-    time_domain_fit_of, validate, validate_held,
+    FrfSettings, Identification, IdentifyError, IdentifySettings, InputHold, MAX_FRF_POINTS,
+    Record, SweepIdentification, identify, measured, synthetic_held,
 };
 use analysis::plant::Plant;
 use analysis::simulate::Signal;
@@ -217,216 +216,41 @@ pub fn run(cmd: &IdentifyCommand) -> anyhow::Result<()> {
     if cmd.fix_k && cmd.step.is_empty() {
         bail!("--fix-k needs --step records for k");
     }
-    let step_records: Vec<Record> = cmd
-        .step
-        .iter()
-        .map(|p| read_record(p, &cols))
-        .collect::<Result<_, _>>()?;
-    let stiffness = if step_records.is_empty() {
-        None
-    } else {
-        Some(static_stiffness(&step_records, cmd.settle)?)
-    };
-    let mut out = serde_json::Map::new();
-    if let Some(s) = &stiffness {
-        out.insert("stiffness".into(), serde_json::to_value(s)?);
+    if !cmd.sweep.is_empty() && !(3..=MAX_FRF_POINTS).contains(&cmd.points) {
+        bail!(
+            "--points = {}: must be in [3, {MAX_FRF_POINTS}] (each frequency transforms every sample)",
+            cmd.points
+        );
     }
-    let mut plant = None;
-    let mut coherence_summary = None;
-    if !cmd.sweep.is_empty() {
-        if !(3..=MAX_FRF_POINTS).contains(&cmd.points) {
-            bail!(
-                "--points = {}: must be in [3, {MAX_FRF_POINTS}] (each frequency transforms every sample)",
-                cmd.points
-            );
-        }
-        let records: Vec<Record> = cmd
-            .sweep
-            .iter()
-            .map(|p| read_record(p, &cols))
-            .collect::<Result<_, _>>()?;
-        let frf = frequency_response_of(
-            &records,
-            &FrfSettings {
+    let read = |paths: &[PathBuf]| -> anyhow::Result<Vec<Record>> {
+        paths.iter().map(|p| read_record(p, &cols)).collect()
+    };
+    let (steps, sweeps) = (read(&cmd.step)?, read(&cmd.sweep)?);
+    let id = identify(
+        &steps,
+        &sweeps,
+        &IdentifySettings {
+            frf: FrfSettings {
                 band_hz: [*lo, *hi],
                 points: cmd.points,
             },
-        )?;
-        let settings = FitSettings {
-            fixed_k: if cmd.fix_k {
-                stiffness.as_ref().map(|s| s.k)
-            } else {
-                None
-            },
-            ..FitSettings::default()
-        };
-        let f = fit(&frf, &settings)?;
-        let k_for_peak = stiffness.as_ref().map_or(f.plant.k, |s| s.k);
-        let pk = peak_pick(&frf, k_for_peak)?;
-        // from rest, linear between samples; the worst record is the summary
-        let worst = |p: &Plant| -> anyhow::Result<f64> {
-            let mut w = f64::INFINITY;
-            for r in &records {
-                w = w.min(validate(p, r)?.fit_percent);
-            }
-            Ok(w)
-        };
-        let (fit_v, peak_v) = (worst(&f.plant)?, worst(&pk.plant)?);
-        out.insert("peak_picking".into(), serde_json::to_value(pk)?);
-        out.insert("fit".into(), serde_json::to_value(&f)?);
-        out.insert(
-            "validation_fit_percent".into(),
-            serde_json::json!({ "fit": fit_v, "peak_picking": peak_v }),
-        );
-        let coherence: Vec<f64> = frf.iter().filter_map(|p| p.coherence).collect();
-        if !coherence.is_empty() {
-            let min = coherence.iter().copied().fold(f64::INFINITY, f64::min);
-            let mean = coherence.iter().sum::<f64>() / coherence.len() as f64;
-            out.insert(
-                "coherence".into(),
-                serde_json::json!({ "min": min, "mean": mean }),
-            );
-            coherence_summary = Some((min, mean));
+            settle: cmd.settle,
+            fix_k: cmd.fix_k,
+            hold: cmd.input_hold,
+        },
+    )?;
+    let stiffness = id.stiffness.as_ref();
+    let plant = id.sweep.as_ref().map(|s| s.plant);
+    if let (Some(dir), Some(s)) = (&cmd.out, &id.sweep) {
+        write_frf(dir, &s.frf, &s.fit.plant, &s.peak_picking.plant)?;
+    }
+    if !cmd.json {
+        if let Some(s) = stiffness {
+            print_stiffness(s);
         }
-        plant = Some(f.plant);
-        let mut time_domain = None;
-        if cmd.input_hold != InputHold::Continuous {
-            let td = time_domain_fit_of(
-                &records,
-                &f.plant,
-                &TimeDomainSettings {
-                    hold: cmd.input_hold,
-                    ..TimeDomainSettings::default()
-                },
-            )?;
-            let td_v = td
-                .records
-                .iter()
-                .map(|r| r.fit_percent)
-                .fold(f64::INFINITY, f64::min);
-            out.insert("time_domain".into(), serde_json::to_value(&td)?);
-            out.insert(
-                "validation_time_domain_percent".into(),
-                serde_json::json!(td_v),
-            );
-            plant = Some(td.plant);
-            time_domain = Some((td, td_v));
+        if let Some(s) = &id.sweep {
+            print_sweep(cmd, s, stiffness.is_some(), sweeps.len());
         }
-        out.insert("plant".into(), serde_json::to_value(plant)?);
-        // the identified plant on every step record, from rest under the hold
-        if let Some(p) = plant {
-            let hold = cmd.input_hold;
-            let steps: Vec<serde_json::Value> = cmd
-                .step
-                .iter()
-                .zip(&step_records)
-                .map(|(path, r)| {
-                    let v = if hold == InputHold::Continuous {
-                        validate(&p, r)?
-                    } else {
-                        validate_held(&p, r, hold)?
-                    };
-                    Ok(serde_json::json!({ "file": path.display().to_string(), "fit_percent": v.fit_percent }))
-                })
-                .collect::<anyhow::Result<_>>()?;
-            if !steps.is_empty() {
-                out.insert("step_validation".into(), serde_json::Value::Array(steps));
-            }
-        }
-        if let Some(dir) = &cmd.out {
-            write_frf(dir, &frf, &f.plant, &pk.plant)?;
-        }
-        if !cmd.json {
-            if let Some(s) = &stiffness {
-                print_stiffness(s);
-            }
-            println!(
-                "\nPeak picking (k from {}): peak {} rad/s, half-power {}..{} rad/s",
-                if stiffness.is_some() {
-                    "the steps"
-                } else {
-                    "the fit"
-                },
-                sig(pk.omega_peak, 6),
-                sig(pk.half_power[0], 6),
-                sig(pk.half_power[1], 6)
-            );
-            println!(
-                "  wn = {} rad/s, zeta = {}: m = {} kg, c = {} N s/m; validation fit {} %",
-                sig(pk.wn, 6),
-                sig(pk.zeta, 4),
-                sig(pk.plant.m, 5),
-                sig(pk.plant.c, 4),
-                sig(peak_v, 4)
-            );
-            let se = |i: usize| f.std_errors[i].map_or("fixed or at bound".into(), |s| sig(s, 2));
-            println!(
-                "\nLeast-squares fit of 1/H = k - m w^2 + i c w (m, c, k >= 0, clarabel {}):",
-                f.solver_status
-            );
-            println!(
-                "  m = {} kg (se {}), c = {} N s/m (se {}), k = {} N/m (se {})",
-                sig(f.plant.m, 6),
-                se(0),
-                sig(f.plant.c, 5),
-                se(1),
-                sig(f.plant.k, 6),
-                se(2)
-            );
-            println!(
-                "  relative residual rms {}; validation fit {} %",
-                sig(f.residual_rms, 3),
-                sig(fit_v, 4)
-            );
-            if let Some((td, td_v)) = &time_domain {
-                println!(
-                    "\nTime-domain fit on the exact sampled plant ({:?} hold, {} iterations, {:?}):",
-                    td.hold, td.iterations, td.status
-                );
-                println!(
-                    "  m = {} kg (se {}), c = {} N s/m (se {}), k = {} N/m (se {})",
-                    sig(td.plant.m, 7),
-                    sig(td.std_errors[0], 2),
-                    sig(td.plant.c, 6),
-                    sig(td.std_errors[1], 2),
-                    sig(td.plant.k, 7),
-                    sig(td.std_errors[2], 2)
-                );
-                println!(
-                    "  residual rms {} m; validation fit {} %{}; this is the identified plant",
-                    sig(td.residual_rms, 3),
-                    sig(*td_v, 4),
-                    if td.records.len() > 1 {
-                        " (the worst record)"
-                    } else {
-                        ""
-                    }
-                );
-                if td.records.len() > 1 {
-                    for (path, r) in cmd.sweep.iter().zip(&td.records) {
-                        println!(
-                            "    {}: from x0 = {} m, v0 = {} m/s; residual rms {} m, max {} m; fit {} %",
-                            path.display(),
-                            sig(r.initial_state[0], 4),
-                            sig(r.initial_state[1], 4),
-                            sig(r.residual_rms, 3),
-                            sig(r.residual_max, 3),
-                            sig(r.fit_percent, 6)
-                        );
-                    }
-                }
-            }
-            if let Some((min, mean)) = coherence_summary {
-                println!(
-                    "\nCoherence of the {} sweep records over the band: mean {}, lowest {}",
-                    records.len(),
-                    sig(mean, 6),
-                    sig(min, 4)
-                );
-            }
-        }
-    } else if !cmd.json {
-        print_stiffness(stiffness.as_ref().expect("steps given"));
     }
     if let Some(path) = &cmd.write_plant {
         let Some(p) = plant else {
@@ -449,9 +273,133 @@ pub fn run(cmd: &IdentifyCommand) -> anyhow::Result<()> {
         }
     }
     if cmd.json {
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        println!("{}", serde_json::to_string_pretty(&json_report(cmd, &id)?)?);
     }
     Ok(())
+}
+
+/// The JSON of `drtk identify --json`: the stiffness, both frequency-domain plants with their
+/// validation, the coherence, the time-domain fit, the identified plant and its step
+/// validation.
+fn json_report(
+    cmd: &IdentifyCommand,
+    id: &Identification,
+) -> anyhow::Result<serde_json::Map<String, serde_json::Value>> {
+    use serde_json::{Value, json, to_value};
+    let mut out = serde_json::Map::new();
+    if let Some(s) = &id.stiffness {
+        out.insert("stiffness".into(), to_value(s)?);
+    }
+    if let Some(s) = &id.sweep {
+        out.insert("peak_picking".into(), to_value(s.peak_picking)?);
+        out.insert("fit".into(), to_value(&s.fit)?);
+        out.insert(
+            "validation_fit_percent".into(),
+            json!({ "fit": s.fit_validation, "peak_picking": s.peak_validation }),
+        );
+        if let Some([min, mean]) = s.coherence {
+            out.insert("coherence".into(), json!({ "min": min, "mean": mean }));
+        }
+        if let Some((td, worst)) = &s.time_domain {
+            out.insert("time_domain".into(), to_value(td)?);
+            out.insert("validation_time_domain_percent".into(), json!(worst));
+        }
+        out.insert("plant".into(), to_value(Some(s.plant))?);
+        if !s.step_validation.is_empty() {
+            let steps = cmd
+                .step
+                .iter()
+                .zip(&s.step_validation)
+                .map(|(path, v)| json!({ "file": path.display().to_string(), "fit_percent": v }))
+                .collect();
+            out.insert("step_validation".into(), Value::Array(steps));
+        }
+    }
+    Ok(out)
+}
+
+/// The text report of the sweep records' identification.
+fn print_sweep(cmd: &IdentifyCommand, s: &SweepIdentification, k_from_steps: bool, records: usize) {
+    let (pk, f) = (&s.peak_picking, &s.fit);
+    println!(
+        "\nPeak picking (k from {}): peak {} rad/s, half-power {}..{} rad/s",
+        if k_from_steps { "the steps" } else { "the fit" },
+        sig(pk.omega_peak, 6),
+        sig(pk.half_power[0], 6),
+        sig(pk.half_power[1], 6)
+    );
+    println!(
+        "  wn = {} rad/s, zeta = {}: m = {} kg, c = {} N s/m; validation fit {} %",
+        sig(pk.wn, 6),
+        sig(pk.zeta, 4),
+        sig(pk.plant.m, 5),
+        sig(pk.plant.c, 4),
+        sig(s.peak_validation, 4)
+    );
+    let se = |i: usize| f.std_errors[i].map_or("fixed or at bound".into(), |s| sig(s, 2));
+    println!(
+        "\nLeast-squares fit of 1/H = k - m w^2 + i c w (m, c, k >= 0, clarabel {}):",
+        f.solver_status
+    );
+    println!(
+        "  m = {} kg (se {}), c = {} N s/m (se {}), k = {} N/m (se {})",
+        sig(f.plant.m, 6),
+        se(0),
+        sig(f.plant.c, 5),
+        se(1),
+        sig(f.plant.k, 6),
+        se(2)
+    );
+    println!(
+        "  relative residual rms {}; validation fit {} %",
+        sig(f.residual_rms, 3),
+        sig(s.fit_validation, 4)
+    );
+    if let Some((td, td_v)) = &s.time_domain {
+        println!(
+            "\nTime-domain fit on the exact sampled plant ({:?} hold, {} iterations, {:?}):",
+            td.hold, td.iterations, td.status
+        );
+        println!(
+            "  m = {} kg (se {}), c = {} N s/m (se {}), k = {} N/m (se {})",
+            sig(td.plant.m, 7),
+            sig(td.std_errors[0], 2),
+            sig(td.plant.c, 6),
+            sig(td.std_errors[1], 2),
+            sig(td.plant.k, 7),
+            sig(td.std_errors[2], 2)
+        );
+        println!(
+            "  residual rms {} m; validation fit {} %{}; this is the identified plant",
+            sig(td.residual_rms, 3),
+            sig(*td_v, 4),
+            if td.records.len() > 1 {
+                " (the worst record)"
+            } else {
+                ""
+            }
+        );
+        if td.records.len() > 1 {
+            for (path, r) in cmd.sweep.iter().zip(&td.records) {
+                println!(
+                    "    {}: from x0 = {} m, v0 = {} m/s; residual rms {} m, max {} m; fit {} %",
+                    path.display(),
+                    sig(r.initial_state[0], 4),
+                    sig(r.initial_state[1], 4),
+                    sig(r.residual_rms, 3),
+                    sig(r.residual_max, 3),
+                    sig(r.fit_percent, 6)
+                );
+            }
+        }
+    }
+    if let Some([min, mean]) = s.coherence {
+        println!(
+            "\nCoherence of the {records} sweep records over the band: mean {}, lowest {}",
+            sig(mean, 6),
+            sig(min, 4)
+        );
+    }
 }
 
 fn write_frf(

@@ -1,10 +1,11 @@
 //! Identification of the plant `m x'' + c x' + k x = u` from experiments (`docs/theory.md` section 11):
 //! static stiffness from step tests, the frequency response from a sine sweep, peak picking
 //! (the paper's method) and a constrained weighted least-squares fit of `1/H(i w)` (clarabel),
-//! and the validation of a model against a measurement.
+//! and the validation of a model against a measurement; [`identify`] runs them in order.
 
 mod fit;
 mod frf;
+mod pipeline;
 mod stiffness;
 mod synthetic;
 mod time_domain;
@@ -15,6 +16,7 @@ pub use frf::{
     FrfPoint, FrfSettings, MAX_FRF_POINTS, PeakPick, frequency_response, frequency_response_of,
     peak_pick,
 };
+pub use pipeline::{Identification, IdentifySettings, SweepIdentification, identify};
 pub use stiffness::{StepLevel, Stiffness, static_stiffness};
 pub use synthetic::{measured, synthetic, synthetic_held};
 pub use time_domain::{

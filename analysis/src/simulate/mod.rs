@@ -119,7 +119,7 @@ pub enum SimulateError {
     /// The control column reads the stored samples `h` earlier: `h` must be a whole number of
     /// output steps `dt x stride`.
     #[error(
-        "{name} = {value}: the control column reads the samples h = {h} s earlier, so h must be a whole number of {unit} = {step} s; {hint}",
+        "{name} = {value}: the delay h = {h} s is not a whole number of {unit} = {step} s, and the control column reads the samples h earlier; {hint}",
         value = crate::check::Short(*value),
         h = crate::check::Short(*h),
         step = crate::check::Short(*step)

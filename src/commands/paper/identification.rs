@@ -9,8 +9,7 @@ use crate::config::Config;
 use crate::report::sig;
 use analysis::design::Design;
 use analysis::identify::{
-    FitSettings, FrfSettings, InputHold, TimeDomainSettings, fit, frequency_response, measured,
-    peak_pick, static_stiffness, synthetic_held, time_domain_fit,
+    FrfSettings, IdentifySettings, InputHold, identify, measured, synthetic_held,
 };
 use analysis::plant::Plant;
 use analysis::roots::RootSettings;
@@ -87,24 +86,28 @@ pub(super) fn paper_identification(
         quantum,
         100,
     );
-    let k = static_stiffness(&steps, 0.3)?;
-    let frf = frequency_response(
-        &sweep,
-        &FrfSettings {
-            band_hz: [id.sweep_start_hz, id.sweep_stop_hz],
-            points: 600,
-        },
-    )?;
-    let pk = peak_pick(&frf, k.k)?;
-    let start = fit(&frf, &FitSettings::default())?.plant;
-    let td = time_domain_fit(
-        &sweep,
-        &start,
-        &TimeDomainSettings {
+    // the paper's method and the time-domain fit, as `drtk identify` runs them
+    let found = identify(
+        &steps,
+        std::slice::from_ref(&sweep),
+        &IdentifySettings {
+            frf: FrfSettings {
+                band_hz: [id.sweep_start_hz, id.sweep_stop_hz],
+                points: 600,
+            },
+            settle: 0.3,
+            fix_k: false,
             hold,
-            ..TimeDomainSettings::default()
         },
     )?;
+    let found = found
+        .sweep
+        .ok_or_else(|| anyhow::anyhow!("the identification step gave no sweep result"))?;
+    let pk = found.peak_picking;
+    let td = found
+        .time_domain
+        .ok_or_else(|| anyhow::anyhow!("the identification step gave no time-domain fit"))?
+        .0;
     let rel = |a: f64, b: f64| format!("{:+.1e}", (a - b) / b);
     let mut lines = vec![format!(
         "synthetic records of Table I (steps of 1, 2, 3 N; the {} N {}-{} Hz sweep), {} Hz, force held by the DAC, {:e} m encoder, {:e} m noise:",
