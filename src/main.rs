@@ -33,6 +33,8 @@ mod io;
 mod optimum;
 mod output;
 mod report;
+mod structure_study;
+mod tables;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;

@@ -8,7 +8,7 @@ use analysis::roots::RootSettings;
 use anyhow::{anyhow, bail};
 use clap::Args;
 use serde::Serialize;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// `drtk boundary` flags.
 #[derive(Debug, Clone, Args)]
@@ -33,34 +33,6 @@ pub struct BoundaryCommand {
     /// Print the whole boundary as JSON.
     #[arg(long)]
     json: bool,
-}
-
-/// A CSV row of a traced boundary.
-#[derive(Debug, Serialize)]
-struct CsvRow {
-    branch: usize,
-    w: f64,
-    b1: f64,
-    b2: f64,
-    rhp_side: i8,
-}
-
-/// Writes the curve of Gamma (branch 0, closed by the segment on b1 = -a^2 from its last
-/// vertex back to its first) and the further branches.
-pub fn write_csv(path: &Path, b: &Boundary) -> anyhow::Result<()> {
-    let mut w = crate::output::csv_writer();
-    for br in std::iter::once(&b.curve).chain(&b.branches) {
-        for v in &br.vertices {
-            w.serialize(CsvRow {
-                branch: br.index,
-                w: v.w,
-                b1: v.b1,
-                b2: v.b2,
-                rhp_side: v.rhp_side,
-            })?;
-        }
-    }
-    crate::output::finish_csv(path, w)
 }
 
 fn family(cmd: &BoundaryCommand) -> anyhow::Result<DrFamily> {
@@ -142,7 +114,7 @@ pub fn run(cmd: &BoundaryCommand) -> anyhow::Result<bool> {
         None => None,
     };
     if let Some(path) = &cmd.csv {
-        write_csv(path, &b)?;
+        crate::tables::write_boundary(path, &b)?;
     }
     if cmd.json {
         let out = Output {

@@ -20,7 +20,7 @@ pub struct DesignCommand {
     #[command(flatten)]
     design: DesignArgs,
     #[command(flatten)]
-    structure: crate::commands::structure::StructureArgs,
+    structure: crate::structure_study::StructureArgs,
     /// Print JSON: one object per design, one per line.
     #[arg(long)]
     json: bool,
@@ -78,7 +78,7 @@ pub fn run(cmd: &DesignCommand) -> anyhow::Result<bool> {
                 "--config, --outside-theorem and --qp-out belong to the single-mass design, not to --structure"
             ));
         }
-        return crate::commands::structure::run(path, &cmd.structure, a.h, a.kd, cmd.json);
+        return crate::structure_study::run(path, &cmd.structure, a.h, a.kd, cmd.json);
     }
     let config = cmd.design.config_or(crate::config::Config::default)?;
     let file_law = config.design.as_ref().and_then(|d| d.law);

@@ -16,5 +16,4 @@ pub mod roots;
 pub mod sensitivity;
 pub mod simulate;
 pub mod stability;
-pub mod structure;
 pub mod sweep;

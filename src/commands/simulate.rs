@@ -149,23 +149,6 @@ pub struct Inputs {
 }
 
 impl Inputs {
-    /// The inputs of a scenario for a design.
-    pub fn for_design(
-        d: &Design,
-        primary: Option<Plant>,
-        force: f64,
-        t_on: f64,
-        t_end: f64,
-    ) -> Self {
-        Self {
-            design: d.clone(),
-            primary,
-            force,
-            t_on,
-            t_end,
-        }
-    }
-
     /// The experiment `scenario` with these inputs.
     pub fn experiment(&self, scenario: Scenario) -> Experiment {
         Experiment {
@@ -272,26 +255,6 @@ impl SimulateCommand {
         };
         Ok((config, inputs))
     }
-}
-
-/// Writes a run as CSV (atomically); a non-finite value is an error, never a row.
-pub fn write_run(path: &Path, run: &ExperimentRun) -> anyhow::Result<()> {
-    for r in &run.rows {
-        if let Some(j) = r.iter().position(|v| !v.is_finite()) {
-            anyhow::bail!(
-                "the simulation left the floating-point range: {} = {} at t = {} s (reduce --force, --t-end or --dt)",
-                run.columns[j],
-                r[j],
-                r[0]
-            );
-        }
-    }
-    let mut w = crate::output::csv_writer();
-    w.write_record(&run.columns)?;
-    for r in &run.rows {
-        w.write_record(r.iter().map(|v| v.to_string()))?;
-    }
-    crate::output::finish_csv(path, w)
 }
 
 /// How a simulation ended, for its summary.
@@ -418,7 +381,7 @@ fn run_sampled(cmd: &SimulateCommand, config: &Config, inp: &Inputs) -> anyhow::
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out/sdof_sampled.csv"));
-    write_run(&path, &run)?;
+    crate::tables::write_run(&path, &run)?;
     if cmd.json {
         let summary = Summary {
             sampled: Some(lp),
@@ -625,7 +588,7 @@ fn run_law(cmd: &SimulateCommand, config: &Config, law: LawArg) -> anyhow::Resul
         let scenario = if absorber { "absorber" } else { "sdof" };
         PathBuf::from(format!("out/{scenario}_{}.csv", law.name()))
     });
-    write_run(&path, &run)?;
+    crate::tables::write_run(&path, &run)?;
     let o = run.oscillation;
     if cmd.json {
         let summary = LawSummary {
@@ -745,7 +708,7 @@ pub fn run(cmd: &SimulateCommand) -> anyhow::Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("out/{name}.csv")));
-    write_run(&path, &r)?;
+    crate::tables::write_run(&path, &r)?;
     if cmd.json {
         let summary = Summary {
             integration: Some(settings),

@@ -16,8 +16,10 @@ pub(super) fn paper_experiments(
     designs: &[Design],
     dir: &std::path::Path,
 ) -> anyhow::Result<(Vec<Value>, Vec<String>)> {
-    use crate::commands::simulate::{Inputs, write_run};
-    use analysis::simulate::{ExperimentRun, Scenario, SimSettings, amplitude, run_experiment};
+    use crate::tables::write_run;
+    use analysis::simulate::{
+        Experiment, ExperimentRun, Scenario, SimSettings, amplitude, run_experiment,
+    };
     let e = config
         .experiment
         .as_ref()
@@ -29,14 +31,14 @@ pub(super) fn paper_experiments(
     let mut values = Vec::new();
     let mut lines = Vec::new();
     for (i, d) in designs.iter().enumerate() {
-        let inp = Inputs::for_design(
-            d,
-            Some(primary),
-            e.sdof.step_force,
-            e.sdof.switch_on,
-            e.sdof.duration,
-        );
-        let run = run_experiment(d, &inp.experiment(Scenario::Sdof), &settings)?;
+        let sdof = Experiment {
+            scenario: Scenario::Sdof,
+            force: e.sdof.step_force,
+            t_on: e.sdof.switch_on,
+            t_end: e.sdof.duration,
+            primary: Some(primary),
+        };
+        let run = run_experiment(d, &sdof, &settings)?;
         write_run(&dir.join(format!("experiment1_wd{}.csv", d.wd)), &run)?;
         // the same experiment as implemented: 1 kHz, difference and low-pass velocity
         {
@@ -48,7 +50,7 @@ pub(super) fn paper_experiments(
                     cutoff_hz: e.velocity_cutoff_hz,
                 },
             )?;
-            let sampled = sampled_experiment(d, &lp, &inp.experiment(Scenario::Sdof))?;
+            let sampled = sampled_experiment(d, &lp, &sdof)?;
             write_run(
                 &dir.join(format!("experiment1_wd{}_sampled.csv", d.wd)),
                 &sampled,
@@ -85,20 +87,20 @@ pub(super) fn paper_experiments(
     // experiment 2 at both forcing frequencies, the DR absorber tuned to each; the references
     // are for the first
     for (i, d) in designs.iter().enumerate() {
-        let inp = Inputs::for_design(
-            d,
-            Some(primary),
-            e.absorber.force_amplitude,
-            e.absorber.switch_on,
-            e.absorber.duration,
-        );
+        let absorber = |scenario| Experiment {
+            scenario,
+            force: e.absorber.force_amplitude,
+            t_on: e.absorber.switch_on,
+            t_end: e.absorber.duration,
+            primary: Some(primary),
+        };
         let mut passive_window = f64::NAN;
         for (scenario, name) in [
             (Scenario::Primary, "primary_alone"),
             (Scenario::Passive, "passive"),
             (Scenario::Absorber, "dr"),
         ] {
-            let run = run_experiment(d, &inp.experiment(scenario), &settings)?;
+            let run = run_experiment(d, &absorber(scenario), &settings)?;
             write_run(&dir.join(format!("experiment2_w{}_{name}.csv", d.wd)), &run)?;
             let (t, x) = column(&run, 1);
             match scenario {

@@ -87,7 +87,7 @@ fn paper_gamma(designs: &[Design], dir: &std::path::Path) -> anyhow::Result<Gamm
         ..Default::default()
     })?;
     let path = dir.join("gamma.csv");
-    crate::commands::boundary::write_csv(&path, &boundary)?;
+    crate::tables::write_boundary(&path, &boundary)?;
     let designs = designs
         .iter()
         .map(|d| GammaDesign {
@@ -320,7 +320,7 @@ fn paper_structure(
     dir: &std::path::Path,
     size: crate::figures::figure::FigureSize,
 ) -> anyhow::Result<bool> {
-    use crate::commands::structure::{StructureArgs, design_with, write_study};
+    use crate::structure_study::{StructureArgs, design_with, write_study};
     let name = std::path::Path::new("data/structures/three_carts.toml");
     let text = include_str!("../../../data/structures/three_carts.toml");
     let (st, spec) = crate::io::parse_structure(name.display(), text, false)?;

@@ -1,5 +1,7 @@
-//! `drtk design --structure FILE`: a DR on a multi-DOF structure, collocated or not
-//! (`docs/theory.md` section 13).
+//! The structure study: a DR on a multi-DOF structure, collocated or not (`docs/theory.md`
+//! section 13), with its robustness, time and frequency responses, files and report; run by
+//! `drtk design --structure FILE` and by `drtk paper` (not a command of its own, so that no
+//! command imports another).
 
 use crate::config::LawArg;
 use crate::report::{Table, sig};
