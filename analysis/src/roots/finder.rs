@@ -428,6 +428,11 @@ pub fn find_roots<F: Characteristic + ?Sized>(
 /// Newton's method is run from each guess first, and if the roots found add up to the
 /// argument-principle count the grid is never mapped. The count certifies the result exactly
 /// as in [`find_roots`]; guesses only save work.
+///
+/// The steps, each its own function below: refuse a region too large to map; certify the
+/// count on a contour just outside the region; continue from the guesses and the function's
+/// candidates; map, count and refine the cells still short of roots; enclose the roots kept
+/// and decide the status.
 pub fn find_roots_near<F: Characteristic + ?Sized>(
     q: &F,
     region: &Region,
@@ -452,86 +457,12 @@ pub fn find_roots_near<F: Characteristic + ?Sized>(
         clusters: Vec::new(),
         counters: Counters::default(),
     };
-
-    // The grid cannot be coarser than the heuristic without its count term: refuse a region
-    // that could not be mapped before spending anything on its contour.
-    {
-        let (w, h) = (upper.re_max - upper.re_min, upper.im_max - upper.im_min);
-        let coarsest = settings
-            .grid_step
-            .unwrap_or_else(|| grid_step_heuristic(q, w, if mirrored { 2.0 * h } else { h }, 0));
-        let nodes = ((w / coarsest).ceil() + 3.0) * ((h / coarsest).ceil() + 3.0);
-        if nodes > settings.max_grid_nodes as f64 {
-            return Err(RootError::GridTooLarge {
-                nodes,
-                step: coarsest,
-                limit: settings.max_grid_nodes,
-            });
-        }
-    }
-
-    // The verification region: enlarged by a hair so roots on the edges are interior, more if
-    // the contour passes too close to a root.
-    let size = upper.re_max - upper.re_min + upper.im_max - upper.im_min;
-    let mut margin = 1e-6 * size;
-    let mut verified = None;
-    let mut failure = None;
-    for _ in 0..6 {
-        let rect = Rect {
-            re_min: upper.re_min - margin,
-            re_max: upper.re_max + margin,
-            im_min: if mirrored { 0.0 } else { upper.im_min - margin },
-            im_max: upper.im_max + margin,
-        };
-        match finder.count(&rect, mirrored) {
-            Ok(n) => {
-                verified = Some((rect, n));
-                break;
-            }
-            Err(e) => {
-                failure = Some(e);
-                if e.budget {
-                    break; // a larger margin will not make the contour cheaper
-                }
-                margin *= 10.0;
-            }
-        }
-    }
-    let interrupted = || {
-        if crate::interrupt::requested() {
-            Err(RootError::Interrupted)
-        } else {
-            Ok(())
-        }
-    };
+    check_coarsest_grid(q, &upper, mirrored, settings)?;
+    let verified = finder.verification_contour(&upper);
     interrupted()?;
-    let neutral_strip = q.neutral_strip();
-    let exact_chains = q.exact_chains();
-    let Some((vrect, winding)) = verified else {
-        let reason = match failure {
-            Some(TooClose { at, budget: true }) => format!(
-                "argument principle: the step budget ran out near {at} (a very long contour or a multiple root's rounding noise on it)"
-            ),
-            Some(TooClose { at, .. }) => {
-                format!(
-                    "argument principle: the certified steps collapsed near {at} (a root on or beside the contour, or the function's own rounding there, e.g. far left where the delayed terms dwarf the rest); move or shrink the region"
-                )
-            }
-            None => "argument principle: no contour was tried".to_string(),
-        };
-        return Ok(RootReport {
-            status: Status::NotConverged { reason },
-            roots: Vec::new(),
-            count: 0,
-            region: *region,
-            verification_region: *region,
-            mirrored,
-            grid_step: f64::NAN,
-            kind: q.kind(),
-            neutral_strip,
-            exact_chains,
-            counters: finder.counters,
-        });
+    let (vrect, winding) = match verified {
+        Ok(v) => v,
+        Err(failure) => return Ok(finder.uncounted(region, failure)),
     };
     finder.counters.winding = winding;
     let (w, h) = (vrect.width(), vrect.height());
@@ -539,164 +470,17 @@ pub fn find_roots_near<F: Characteristic + ?Sized>(
     let step = settings
         .grid_step
         .unwrap_or_else(|| grid_step_heuristic(q, w, area_height, winding));
-    // Continuation: Newton from the guesses and the function's own candidates (those in the
-    // verification region); their roots may complete the count already. The runs are pure
-    // and taken in order, so the outcome does not depend on the thread count.
-    let starts: Vec<Complex64> = guesses
-        .iter()
-        .copied()
-        .chain(q.candidates().iter().filter_map(|&z| {
-            let inside = |z: Complex64| {
-                z.re >= vrect.re_min
-                    && z.re <= vrect.re_max
-                    && z.im >= vrect.im_min
-                    && z.im <= vrect.im_max
-            };
-            // candidates come with Im >= 0; real coefficients make the conjugate one too
-            [z, z.conj()].into_iter().find(|&c| inside(c))
-        }))
-        .chain(
-            q.candidates_in([vrect.re_min, vrect.re_max], [vrect.im_min, vrect.im_max])
-                .into_iter()
-                .filter(|z| !mirrored || z.im >= 0.0),
-        )
-        .collect();
-    if winding > 0 && !starts.is_empty() {
-        let scale = w.max(h);
-        let run =
-            |&g: &Complex64| newton(q, g, settings.newton, settings.max_newton_iterations, scale);
-        let runs: Vec<_> = if settings.parallel && starts.len() >= 16 {
-            starts.par_iter().map(run).collect()
-        } else {
-            starts.iter().map(run).collect()
-        };
-        for run in runs {
-            finder.counters.newton_iterations += run.iterations;
-            if run.end == NewtonEnd::Converged {
-                finder.accept(run.s, step);
-            }
-        }
-    }
-
-    // Map, count, and refine the cells whose count is not matched.
-    let mut unresolved = Vec::new();
-    if winding > 0 && finder.found_in(&vrect, mirrored) != winding {
-        // the grid's size is checked only where it is needed: the candidates may have found
-        // every root without one
-        let nodes = grid_nodes(w, h, step);
-        if nodes > settings.max_grid_nodes as f64 {
-            return Err(RootError::GridTooLarge {
-                nodes,
-                step,
-                limit: settings.max_grid_nodes,
-            });
-        }
-        let mut queue = vec![Cell {
-            rect: vrect,
-            mirrored,
-            count: winding,
+    if winding > 0 {
+        finder.continue_from(
+            &continuation_starts(q, guesses, &vrect, mirrored),
+            w.max(h),
             step,
-            depth: 0,
-        }];
-        let mut first = true;
-        while let Some(cell) = queue.pop() {
-            interrupted()?;
-            if !first {
-                finder.counters.refinements += 1;
-            }
-            first = false;
-            finder.map_cell(&cell.rect, cell.step, cell.mirrored, cell.count);
-            if finder.found_in(&cell.rect, cell.mirrored) == cell.count {
-                continue;
-            }
-            if cell.depth >= settings.max_refinements {
-                unresolved.push(cell);
-                continue;
-            }
-            match finder.split(&cell) {
-                Some(children) => {
-                    // deepest-first in a fixed order: deterministic
-                    for child in children.into_iter().rev() {
-                        if finder.found_in(&child.rect, child.mirrored) != child.count {
-                            queue.push(child);
-                        }
-                    }
-                }
-                None => unresolved.push(cell),
-            }
-        }
+        );
     }
-    // A cell can be left unmatched only if its roots were found from a neighbour's estimate
-    // after it was mapped: recount those against the final list.
-    unresolved.retain(|c| finder.found_in(&c.rect, c.mirrored) != c.count);
-
+    let unresolved = finder.map_and_refine(&vrect, winding, step)?;
     interrupted()?;
     let found_total = finder.found_in(&vrect, mirrored);
-    // The roots found in the verification region whose centre lies in the region or whose
-    // enclosure reaches it: a root on the region's edge (an exact multiple root there, whose
-    // computed centre is off by the square root of the rounding) belongs to the region, and
-    // one whose enclosure stays outside provably does not.
-    let vregion = Region {
-        re_min: vrect.re_min,
-        re_max: vrect.re_max,
-        im_min: vrect.im_min,
-        im_max: vrect.im_max,
-    };
-    let candidates: Vec<Found> = finder
-        .found
-        .iter()
-        .filter(|f| f.multiplicity > 0 && vregion.contains(f.s))
-        .copied()
-        .collect();
-    // enclosures of the roots that carry none yet, in parallel when many
-    let enclose = |f: &Found| {
-        if f.multiplicity > 1 || f.enclosure > 0.0 {
-            Some(f.enclosure)
-        } else {
-            q.enclosure(f.s)
-        }
-    };
-    let candidate_radii: Vec<Option<f64>> = if settings.parallel && candidates.len() >= 16 {
-        candidates.par_iter().map(enclose).collect()
-    } else {
-        candidates.iter().map(enclose).collect()
-    };
-    let (kept, mut radii): (Vec<Found>, Vec<Option<f64>>) = candidates
-        .into_iter()
-        .zip(candidate_radii)
-        .filter(|(f, radius)| upper.contains(f.s) || upper.distance(f.s) <= radius.unwrap_or(0.0))
-        .unzip();
-    if mirrored {
-        // A non-real root whose enclosure meets the real axis may be one real root counted
-        // twice with its mirror image: it is two roots only if the square on the axis that
-        // holds both discs counts two; otherwise no enclosure, not verified.
-        for (f, radius) in kept.iter().zip(radii.iter_mut()) {
-            let Some(r) = *radius else { continue };
-            if f.s.im > 0.0 && f.s.im <= r {
-                let h = 1.01 * (r + f.s.im);
-                let square = Rect {
-                    re_min: f.s.re - h,
-                    re_max: f.s.re + h,
-                    im_min: -h,
-                    im_max: h,
-                };
-                let pair = count_roots(q, &square, false, false).is_ok_and(|c| c.roots == 2);
-                if !pair {
-                    *radius = None;
-                }
-            }
-        }
-    }
-    // enclosures that overlap are not proved to hold distinct roots: neither is enclosed
-    let enclosed: Vec<usize> = (0..kept.len()).filter(|&i| radii[i].is_some()).collect();
-    let discs: Vec<(Complex64, f64)> = enclosed
-        .iter()
-        .map(|&i| (kept[i].s, radii[i].unwrap_or(0.0)))
-        .collect();
-    for (a, b) in overlapping_pairs(&discs) {
-        radii[enclosed[a]] = None;
-        radii[enclosed[b]] = None;
-    }
+    let (kept, radii) = finder.enclosed(&upper, &vrect);
     interrupted()?;
     let unenclosed = radii.iter().filter(|r| r.is_none()).count();
     let status = if !(unresolved.is_empty() && found_total == winding) {
@@ -753,10 +537,292 @@ pub fn find_roots_near<F: Characteristic + ?Sized>(
         mirrored,
         grid_step: step,
         kind: q.kind(),
-        neutral_strip,
-        exact_chains,
+        neutral_strip: q.neutral_strip(),
+        exact_chains: q.exact_chains(),
         counters: finder.counters,
     })
+}
+
+/// `Err(Interrupted)` once [`crate::interrupt::request`] has been called.
+fn interrupted() -> Result<(), RootError> {
+    if crate::interrupt::requested() {
+        Err(RootError::Interrupted)
+    } else {
+        Ok(())
+    }
+}
+
+/// The grid cannot be coarser than the heuristic without its count term: refuse a region
+/// that could not be mapped before spending anything on its contour.
+fn check_coarsest_grid<F: Characteristic + ?Sized>(
+    q: &F,
+    upper: &Region,
+    mirrored: bool,
+    settings: &RootSettings,
+) -> Result<(), RootError> {
+    let (w, h) = (upper.re_max - upper.re_min, upper.im_max - upper.im_min);
+    let coarsest = settings
+        .grid_step
+        .unwrap_or_else(|| grid_step_heuristic(q, w, if mirrored { 2.0 * h } else { h }, 0));
+    let nodes = ((w / coarsest).ceil() + 3.0) * ((h / coarsest).ceil() + 3.0);
+    if nodes > settings.max_grid_nodes as f64 {
+        return Err(RootError::GridTooLarge {
+            nodes,
+            step: coarsest,
+            limit: settings.max_grid_nodes,
+        });
+    }
+    Ok(())
+}
+
+/// The Newton starts of the continuation: the guesses, then the function's own candidates
+/// (each, or its conjugate, inside the verification rectangle; candidates come with
+/// `Im >= 0` and real coefficients make the conjugate one too), then those it offers for the
+/// rectangle (upper half only when mirrored).
+fn continuation_starts<F: Characteristic + ?Sized>(
+    q: &F,
+    guesses: &[Complex64],
+    vrect: &Rect,
+    mirrored: bool,
+) -> Vec<Complex64> {
+    let inside = |z: Complex64| {
+        z.re >= vrect.re_min && z.re <= vrect.re_max && z.im >= vrect.im_min && z.im <= vrect.im_max
+    };
+    guesses
+        .iter()
+        .copied()
+        .chain(
+            q.candidates()
+                .iter()
+                .filter_map(|&z| [z, z.conj()].into_iter().find(|&c| inside(c))),
+        )
+        .chain(
+            q.candidates_in([vrect.re_min, vrect.re_max], [vrect.im_min, vrect.im_max])
+                .into_iter()
+                .filter(|z| !mirrored || z.im >= 0.0),
+        )
+        .collect()
+}
+
+impl<F: Characteristic + ?Sized> Finder<'_, F> {
+    /// The certified count on the verification rectangle: the region enlarged by a hair so
+    /// that roots on its edges are interior, ten times more (up to six times) while the contour
+    /// passes too close to a root; the last failure when none could be certified.
+    fn verification_contour(&mut self, upper: &Region) -> Result<(Rect, usize), Option<TooClose>> {
+        let size = upper.re_max - upper.re_min + upper.im_max - upper.im_min;
+        let mut margin = 1e-6 * size;
+        let mut failure = None;
+        for _ in 0..6 {
+            let rect = Rect {
+                re_min: upper.re_min - margin,
+                re_max: upper.re_max + margin,
+                im_min: if self.mirrored {
+                    0.0
+                } else {
+                    upper.im_min - margin
+                },
+                im_max: upper.im_max + margin,
+            };
+            match self.count(&rect, self.mirrored) {
+                Ok(n) => return Ok((rect, n)),
+                Err(e) => {
+                    failure = Some(e);
+                    if e.budget {
+                        break; // a larger margin will not make the contour cheaper
+                    }
+                    margin *= 10.0;
+                }
+            }
+        }
+        Err(failure)
+    }
+
+    /// The report of a region whose count could not be certified: no roots, not converged,
+    /// with the reason.
+    fn uncounted(self, region: &Region, failure: Option<TooClose>) -> RootReport {
+        let reason = match failure {
+            Some(TooClose { at, budget: true }) => format!(
+                "argument principle: the step budget ran out near {at} (a very long contour or a multiple root's rounding noise on it)"
+            ),
+            Some(TooClose { at, .. }) => {
+                format!(
+                    "argument principle: the certified steps collapsed near {at} (a root on or beside the contour, or the function's own rounding there, e.g. far left where the delayed terms dwarf the rest); move or shrink the region"
+                )
+            }
+            None => "argument principle: no contour was tried".to_string(),
+        };
+        RootReport {
+            status: Status::NotConverged { reason },
+            roots: Vec::new(),
+            count: 0,
+            region: *region,
+            verification_region: *region,
+            mirrored: self.mirrored,
+            grid_step: f64::NAN,
+            kind: self.q.kind(),
+            neutral_strip: self.q.neutral_strip(),
+            exact_chains: self.q.exact_chains(),
+            counters: self.counters,
+        }
+    }
+
+    /// Continuation: Newton from `starts` (parallel when 16 or more); their roots may complete
+    /// the count already. The runs are pure and taken in order, so the outcome does not depend
+    /// on the thread count.
+    fn continue_from(&mut self, starts: &[Complex64], scale: f64, step: f64) {
+        if starts.is_empty() {
+            return;
+        }
+        let (q, settings) = (self.q, self.settings);
+        let run =
+            |&g: &Complex64| newton(q, g, settings.newton, settings.max_newton_iterations, scale);
+        let runs: Vec<_> = if settings.parallel && starts.len() >= 16 {
+            starts.par_iter().map(run).collect()
+        } else {
+            starts.iter().map(run).collect()
+        };
+        for run in runs {
+            self.counters.newton_iterations += run.iterations;
+            if run.end == NewtonEnd::Converged {
+                self.accept(run.s, step);
+            }
+        }
+    }
+
+    /// Maps, counts and refines the cells of `vrect` whose count is not matched by the roots
+    /// found, deepest first in a fixed order (deterministic); the cells left unmatched at the
+    /// refinement limit, or that cannot be split.
+    fn map_and_refine(
+        &mut self,
+        vrect: &Rect,
+        winding: usize,
+        step: f64,
+    ) -> Result<Vec<Cell>, RootError> {
+        let mut unresolved = Vec::new();
+        if winding == 0 || self.found_in(vrect, self.mirrored) == winding {
+            return Ok(unresolved);
+        }
+        // the grid's size is checked only where it is needed: the candidates may have found
+        // every root without one
+        let nodes = grid_nodes(vrect.width(), vrect.height(), step);
+        if nodes > self.settings.max_grid_nodes as f64 {
+            return Err(RootError::GridTooLarge {
+                nodes,
+                step,
+                limit: self.settings.max_grid_nodes,
+            });
+        }
+        let mut queue = vec![Cell {
+            rect: *vrect,
+            mirrored: self.mirrored,
+            count: winding,
+            step,
+            depth: 0,
+        }];
+        let mut first = true;
+        while let Some(cell) = queue.pop() {
+            interrupted()?;
+            if !first {
+                self.counters.refinements += 1;
+            }
+            first = false;
+            self.map_cell(&cell.rect, cell.step, cell.mirrored, cell.count);
+            if self.found_in(&cell.rect, cell.mirrored) == cell.count {
+                continue;
+            }
+            if cell.depth >= self.settings.max_refinements {
+                unresolved.push(cell);
+                continue;
+            }
+            match self.split(&cell) {
+                Some(children) => {
+                    for child in children.into_iter().rev() {
+                        if self.found_in(&child.rect, child.mirrored) != child.count {
+                            queue.push(child);
+                        }
+                    }
+                }
+                None => unresolved.push(cell),
+            }
+        }
+        // A cell can be left unmatched only if its roots were found from a neighbour's
+        // estimate after it was mapped: recount those against the final list.
+        unresolved.retain(|c| self.found_in(&c.rect, c.mirrored) != c.count);
+        Ok(unresolved)
+    }
+
+    /// The roots kept and their enclosure radii (`None`: not enclosed). Kept: the roots found
+    /// in the verification rectangle whose centre lies in the region or whose enclosure
+    /// reaches it (a root on the region's edge, an exact multiple root there whose computed
+    /// centre is off by the square root of the rounding, belongs to the region; one whose
+    /// enclosure stays outside provably does not). Enclosures are computed in parallel when
+    /// many; a non-real root whose disc meets the real axis, and discs that overlap, lose theirs.
+    fn enclosed(&self, upper: &Region, vrect: &Rect) -> (Vec<Found>, Vec<Option<f64>>) {
+        let (q, settings) = (self.q, self.settings);
+        let vregion = Region {
+            re_min: vrect.re_min,
+            re_max: vrect.re_max,
+            im_min: vrect.im_min,
+            im_max: vrect.im_max,
+        };
+        let candidates: Vec<Found> = self
+            .found
+            .iter()
+            .filter(|f| f.multiplicity > 0 && vregion.contains(f.s))
+            .copied()
+            .collect();
+        let enclose = |f: &Found| {
+            if f.multiplicity > 1 || f.enclosure > 0.0 {
+                Some(f.enclosure)
+            } else {
+                q.enclosure(f.s)
+            }
+        };
+        let candidate_radii: Vec<Option<f64>> = if settings.parallel && candidates.len() >= 16 {
+            candidates.par_iter().map(enclose).collect()
+        } else {
+            candidates.iter().map(enclose).collect()
+        };
+        let (kept, mut radii): (Vec<Found>, Vec<Option<f64>>) = candidates
+            .into_iter()
+            .zip(candidate_radii)
+            .filter(|(f, radius)| {
+                upper.contains(f.s) || upper.distance(f.s) <= radius.unwrap_or(0.0)
+            })
+            .unzip();
+        if self.mirrored {
+            // A non-real root whose enclosure meets the real axis may be one real root counted
+            // twice with its mirror image: it is two roots only if the square on the axis that
+            // holds both discs counts two; otherwise no enclosure, not verified.
+            for (f, radius) in kept.iter().zip(radii.iter_mut()) {
+                let Some(r) = *radius else { continue };
+                if f.s.im > 0.0 && f.s.im <= r {
+                    let h = 1.01 * (r + f.s.im);
+                    let square = Rect {
+                        re_min: f.s.re - h,
+                        re_max: f.s.re + h,
+                        im_min: -h,
+                        im_max: h,
+                    };
+                    let pair = count_roots(q, &square, false, false).is_ok_and(|c| c.roots == 2);
+                    if !pair {
+                        *radius = None;
+                    }
+                }
+            }
+        }
+        // enclosures that overlap are not proved to hold distinct roots: neither is enclosed
+        let enclosed: Vec<usize> = (0..kept.len()).filter(|&i| radii[i].is_some()).collect();
+        let discs: Vec<(Complex64, f64)> = enclosed
+            .iter()
+            .map(|&i| (kept[i].s, radii[i].unwrap_or(0.0)))
+            .collect();
+        for (a, b) in overlapping_pairs(&discs) {
+            radii[enclosed[a]] = None;
+            radii[enclosed[b]] = None;
+        }
+        (kept, radii)
+    }
 }
 
 fn make_root<F: Characteristic + ?Sized>(
