@@ -358,31 +358,14 @@ fn ring_len(phases: &[Phase], dt: f64) -> Option<usize> {
 /// The history `t -> (y(t), y'(t))` for `t <= 0`.
 pub type History<'a> = &'a dyn Fn(f64) -> (Vec<f64>, Vec<f64>);
 
-/// Simulates the phases in order from `y = 0` (and a zero history) at `t = 0`.
-///
-/// Accuracy: the scheme is of order 4 in `dt` away from switches; at `dt = 1e-4` s the paper's
-/// experiments agree with the reference simulations to about 1e-10 m.
-pub fn simulate(phases: &[Phase], settings: &SimSettings) -> Result<Trajectory, SimulateError> {
-    let n = phases.first().map_or(0, |p| p.b.len());
-    simulate_from(phases, &|_| (vec![0.0; n], vec![0.0; n]), settings)
-}
-
-/// Simulates the phases in order from the history `t -> (y(t), y'(t))`, `t <= 0` (which must
-/// return vectors of the state's dimension; `y(0)` is the initial state).
-///
-/// ```
-/// use analysis::simulate::{Phase, SimSettings, Signal, simulate_from};
-/// use ndarray::array;
-/// // y'(t) = -y(t - 1), y = 1 for t <= 0: y(t) = 1 - t on [0, 1]
-/// let p = Phase { until: 1.0, a0: array![[0.0]], delayed: vec![(1.0, array![[-1.0]])], neutral: vec![], b: array![0.0], input: Signal::Zero };
-/// let traj = simulate_from(&[p], &|_| (vec![1.0], vec![0.0]), &SimSettings::default()).unwrap();
-/// assert!((traj.y.last().unwrap()[0] - 0.0).abs() < 1e-12);
-/// ```
-pub fn simulate_from(
+/// Checks the phases against `settings` (finite, ordered ends on the step grid, matching
+/// sizes, delays the scheme can take) and the sizes they imply against [`MAX_STEPS`],
+/// [`MAX_OUTPUT_ROWS`] and [`MAX_HISTORY_VALUES`], before anything is allocated: the step at
+/// which each phase ends, and the ring buffers' length.
+fn checked_steps(
     phases: &[Phase],
-    history: History,
     settings: &SimSettings,
-) -> Result<Trajectory, SimulateError> {
+) -> Result<(Vec<usize>, usize), SimulateError> {
     settings.validate()?;
     let dt = settings.dt;
     let n = phases.first().map_or(0, |p| p.b.len());
@@ -463,6 +446,37 @@ pub fn simulate_from(
             hint: "enlarge dt or shorten the delay",
         });
     }
+    Ok((ends, ring.expect("bounded by MAX_HISTORY_VALUES above")))
+}
+
+/// Simulates the phases in order from `y = 0` (and a zero history) at `t = 0`.
+///
+/// Accuracy: the scheme is of order 4 in `dt` away from switches; at `dt = 1e-4` s the paper's
+/// experiments agree with the reference simulations to about 1e-10 m.
+pub fn simulate(phases: &[Phase], settings: &SimSettings) -> Result<Trajectory, SimulateError> {
+    let n = phases.first().map_or(0, |p| p.b.len());
+    simulate_from(phases, &|_| (vec![0.0; n], vec![0.0; n]), settings)
+}
+
+/// Simulates the phases in order from the history `t -> (y(t), y'(t))`, `t <= 0` (which must
+/// return vectors of the state's dimension; `y(0)` is the initial state).
+///
+/// ```
+/// use analysis::simulate::{Phase, SimSettings, Signal, simulate_from};
+/// use ndarray::array;
+/// // y'(t) = -y(t - 1), y = 1 for t <= 0: y(t) = 1 - t on [0, 1]
+/// let p = Phase { until: 1.0, a0: array![[0.0]], delayed: vec![(1.0, array![[-1.0]])], neutral: vec![], b: array![0.0], input: Signal::Zero };
+/// let traj = simulate_from(&[p], &|_| (vec![1.0], vec![0.0]), &SimSettings::default()).unwrap();
+/// assert!((traj.y.last().unwrap()[0] - 0.0).abs() < 1e-12);
+/// ```
+pub fn simulate_from(
+    phases: &[Phase],
+    history: History,
+    settings: &SimSettings,
+) -> Result<Trajectory, SimulateError> {
+    let (ends, ring) = checked_steps(phases, settings)?;
+    let (dt, n) = (settings.dt, phases.first().map_or(0, |p| p.b.len()));
+    let total = ends.last().copied().unwrap_or(0);
     if settings.method == Method::Exponential {
         let stride = settings.stride;
         return match n {
@@ -477,7 +491,22 @@ pub fn simulate_from(
             _ => Err(SimulateError::Dimension { n }),
         };
     }
-    let ring = ring.expect("bounded by MAX_HISTORY_VALUES above");
+    rk4(phases, history, &ends, ring, settings)
+}
+
+/// The classical Runge-Kutta scheme on the method of steps (the module's documentation), over
+/// the phases ending at the steps `ends`, with ring buffers of `ring` nodes. One function: the
+/// stage values, the delayed states and derivatives at the stage times and the buffers they
+/// are read from live in one scope, and each step is the same short sequence of stages.
+fn rk4(
+    phases: &[Phase],
+    history: History,
+    ends: &[usize],
+    ring: usize,
+    settings: &SimSettings,
+) -> Result<Trajectory, SimulateError> {
+    let (dt, n) = (settings.dt, phases.first().map_or(0, |p| p.b.len()));
+    let total = ends.last().copied().unwrap_or(0);
     let (slots, mut y, mut fl, mut fr) = ring_buffers(ring, n);
     let slot = |k: usize| slots.at(k);
     let y0 = history(0.0).0;
@@ -498,7 +527,7 @@ pub fn simulate_from(
     let mut at_node_d = mid.clone();
     let (mut k2, mut k3, mut k4, mut d) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut d_right = vec![0.0; n];
-    for (phase, &end) in phases.iter().zip(&ends) {
+    for (phase, &end) in phases.iter().zip(ends) {
         // sparse rows (the models' matrices are mostly zeros), summed in registers
         let rows = |a: &Array2<f64>| -> Vec<Vec<(usize, f64)>> {
             (0..n)
