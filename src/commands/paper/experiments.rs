@@ -2,24 +2,28 @@
 
 use crate::config::Config;
 use crate::report::sig;
+use crate::tables::write_run;
 use analysis::design::Design;
+use analysis::plant::Plant;
 use analysis::roots::{Region, RootSettings, Status, find_roots};
+use analysis::simulate::{
+    Experiment, ExperimentRun, Scenario, SimSettings, amplitude, run_experiment,
+};
 use anyhow::anyhow;
+use std::path::Path;
 
 /// A computed value with the id of its row in `paper_numbers.toml`.
 pub(super) type Value = (&'static str, f64);
 
 /// The paper's experiments, simulated (ideal, continuous time): CSV files in `dir`, the
-/// numbers compared in the table, and one summary line per run.
+/// numbers compared in the table, and one summary line per run: experiment 1 (ideal and
+/// sampled), experiment 2, the implementation at 1 kHz, the sensitivities and the coupled
+/// loop's rightmost root, each its own step.
 pub(super) fn paper_experiments(
     config: &Config,
     designs: &[Design],
-    dir: &std::path::Path,
+    dir: &Path,
 ) -> anyhow::Result<(Vec<Value>, Vec<String>)> {
-    use crate::tables::write_run;
-    use analysis::simulate::{
-        Experiment, ExperimentRun, Scenario, SimSettings, amplitude, run_experiment,
-    };
     let e = config
         .experiment
         .as_ref()
@@ -27,9 +31,37 @@ pub(super) fn paper_experiments(
     let primary = config
         .primary
         .ok_or_else(|| anyhow!("missing [primary] (Table II)"))?;
+    let (mut values, mut lines) = (Vec::new(), Vec::new());
+    experiment1(e, primary, designs, dir, &mut values, &mut lines)?;
+    experiment2(e, primary, designs, dir, &mut values, &mut lines)?;
+    as_implemented(e, designs, &mut lines)?;
+    for d in designs {
+        let parts: Vec<String> = analysis::sensitivity::root_sensitivities(d)
+            .iter()
+            .map(|r| format!("{} {}", r.parameter, sig(r.d_re_per_percent, 2)))
+            .collect();
+        lines.push(format!(
+            "sensitivity, wd = {}: growth per +1 % error (1/s): {}",
+            d.wd,
+            parts.join(", ")
+        ));
+    }
+    coupled_root(&designs[0], primary, &mut values, &mut lines)?;
+    Ok((values, lines))
+}
+
+/// Experiment 1 of every design, ideal and as implemented (1 kHz, difference and low-pass
+/// velocity): the CSV files, the sustained oscillation and, for the first design, the state at
+/// the switch-on.
+fn experiment1(
+    e: &crate::config::Experiment,
+    primary: Plant,
+    designs: &[Design],
+    dir: &Path,
+    values: &mut Vec<Value>,
+    lines: &mut Vec<String>,
+) -> anyhow::Result<()> {
     let settings = SimSettings::default();
-    let mut values = Vec::new();
-    let mut lines = Vec::new();
     for (i, d) in designs.iter().enumerate() {
         let sdof = Experiment {
             scenario: Scenario::Sdof,
@@ -78,14 +110,26 @@ pub(super) fn paper_experiments(
             values.push(("exp1_amplitude", o.amplitude));
         }
     }
+    Ok(())
+}
+
+/// Experiment 2 at both forcing frequencies, the DR absorber tuned to each (the references are
+/// for the first): the primary alone, the passive absorber and the DR.
+fn experiment2(
+    e: &crate::config::Experiment,
+    primary: Plant,
+    designs: &[Design],
+    dir: &Path,
+    values: &mut Vec<Value>,
+    lines: &mut Vec<String>,
+) -> anyhow::Result<()> {
+    let settings = SimSettings::default();
     let column = |run: &ExperimentRun, c: usize| -> (Vec<f64>, Vec<f64>) {
         (
             run.rows.iter().map(|r| r[0]).collect(),
             run.rows.iter().map(|r| r[c]).collect(),
         )
     };
-    // experiment 2 at both forcing frequencies, the DR absorber tuned to each; the references
-    // are for the first
     for (i, d) in designs.iter().enumerate() {
         let absorber = |scenario| Experiment {
             scenario,
@@ -133,8 +177,16 @@ pub(super) fn paper_experiments(
             }
         }
     }
-    let d = &designs[0];
-    // the experiment as implemented: 1 kHz, ZOH, delay as samples, three velocity estimates
+    Ok(())
+}
+
+/// The experiment as implemented: 1 kHz, ZOH, delay as samples, three velocity estimates; the
+/// compensated gains, the implementation's limits and the encoder's effect.
+fn as_implemented(
+    e: &crate::config::Experiment,
+    designs: &[Design],
+    lines: &mut Vec<String>,
+) -> anyhow::Result<()> {
     {
         use analysis::sampled::{SampledLoop, VelocityEstimate, sampled_pair};
         for d in designs {
@@ -220,17 +272,17 @@ pub(super) fn paper_experiments(
             ));
         }
     }
-    for d in designs {
-        let parts: Vec<String> = analysis::sensitivity::root_sensitivities(d)
-            .iter()
-            .map(|r| format!("{} {}", r.parameter, sig(r.d_re_per_percent, 2)))
-            .collect();
-        lines.push(format!(
-            "sensitivity, wd = {}: growth per +1 % error (1/s): {}",
-            d.wd,
-            parts.join(", ")
-        ));
-    }
+    Ok(())
+}
+
+/// The coupled loop's rightmost root of experiment 2 (the first design on the primary),
+/// certified in `[-1, 1] x [0, 40]`.
+fn coupled_root(
+    d: &Design,
+    primary: Plant,
+    values: &mut Vec<Value>,
+    lines: &mut Vec<String>,
+) -> anyhow::Result<()> {
     let q = d.on_primary(primary)?.characteristic()?;
     let region = Region::new(-1.0, 1.0, 0.0, 40.0)?;
     let report = find_roots(&q, &region, &RootSettings::default())?;
@@ -248,5 +300,5 @@ pub(super) fn paper_experiments(
         sig(first.re, 10),
         sig(first.im, 10)
     ));
-    Ok((values, lines))
+    Ok(())
 }
