@@ -216,6 +216,73 @@ pub fn run(cmd: &MapCommand) -> anyhow::Result<bool> {
     if let Some(law) = cmd.law {
         return run_law(cmd, &plant, law);
     }
+    let (sampled, grid, settings) = map_inputs(cmd)?;
+    let start = std::time::Instant::now();
+    let (mut s, sampled_count) = stream_map(cmd, &plant, &grid, &settings, sampled.as_ref())?;
+    s.seconds = start.elapsed().as_secs_f64();
+    if let Some(spec) = &sampled {
+        println!(
+            "sampled at {} Hz ({:?}, latency {}): {} points, {} resonators with the nominal gains, {} compensable, {} invalid",
+            spec.fs,
+            spec.velocity,
+            spec.latency,
+            sampled_count.points,
+            sampled_count.resonators,
+            sampled_count.compensable,
+            sampled_count.invalid
+        );
+    }
+    let sidecar_path = cmd.out.with_extension("json");
+    let all_verified = s.verified + s.invalid == s.points
+        && s.invalid < s.points
+        && sampled_count.invalid < sampled_count.points.max(1);
+    println!(
+        "{} points in {:.2} s ({:.0} points/s): {} verified, {} delayed resonators ({} with zeta_bar < 0.5), Theorem 1 applies at {}, contradicted at {}, {} invalid",
+        s.points,
+        s.seconds,
+        s.points as f64 / s.seconds.max(1e-9),
+        s.verified,
+        s.delayed_resonators,
+        s.dr_below_theorem,
+        s.theorem_applies,
+        s.contradicts_theorem,
+        s.invalid
+    );
+    if s.invalid == s.points {
+        println!("every point is invalid: no design to map");
+    } else if sampled_count.points > 0 && sampled_count.invalid == sampled_count.points {
+        println!("every sampled verdict is invalid: the implementation fits no design of the grid");
+    }
+    let sidecar = Sidecar {
+        tool: "drtk map",
+        tool_version: env!("CARGO_PKG_VERSION"),
+        plant,
+        axes: [
+            ("h", cmd.h.as_deref().unwrap_or_default()),
+            ("zeta_bar", &cmd.zeta_bar),
+            ("wd", &cmd.wd),
+        ],
+        grid_points: grid.len(),
+        settings: &settings,
+        columns: "see analysis::admissible::MapPoint",
+        summary: s,
+    };
+    crate::output::write_file(
+        &sidecar_path,
+        (serde_json::to_string_pretty(&sidecar)? + "\n").as_bytes(),
+    )?;
+    println!(
+        "written: {} and {}",
+        cmd.out.display(),
+        sidecar_path.display()
+    );
+    Ok(all_verified)
+}
+
+/// The map's inputs from the flags, every one checked before the output file is opened: the
+/// sampled implementation, the grid (its size checked before any axis is expanded) and the
+/// settings.
+fn map_inputs(cmd: &MapCommand) -> anyhow::Result<(Option<SampledSpec>, MapGrid, MapSettings)> {
     let sampled = cmd.sampled.as_deref().map(parse_sampled).transpose()?;
     if let Some(spec) = &sampled {
         spec.validate().context("--sampled")?;
@@ -277,11 +344,24 @@ pub fn run(cmd: &MapCommand) -> anyhow::Result<bool> {
     // every input is checked before the output file is opened
     settings.validate()?;
     grid.validate()?;
+    Ok((sampled, grid, settings))
+}
+
+/// Evaluates the grid and streams its rows to the output as batches finish (atomically: an
+/// interrupt or a failed write leaves the target as it was), with progress on standard error
+/// for large maps; the summary counts.
+fn stream_map(
+    cmd: &MapCommand,
+    plant: &Plant,
+    grid: &MapGrid,
+    settings: &MapSettings,
+    sampled: Option<&SampledSpec>,
+) -> anyhow::Result<(Summary, SampledCount)> {
+    let points = grid.len();
     if let Some(dir) = cmd.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }
     stop_on_interrupt();
-    let start = std::time::Instant::now();
     let mut s = Summary::default();
     let mut sampled_count = SampledCount::default();
     let file = AtomicWriter::create(&cmd.out)
@@ -308,15 +388,15 @@ pub fn run(cmd: &MapCommand) -> anyhow::Result<bool> {
                 &stop,
             )
         });
-        let ended = map_streamed(&plant, &grid, &settings, |batch| {
+        let ended = map_streamed(plant, grid, settings, |batch| {
             if analysis::interrupt::requested() {
                 return ControlFlow::Break(());
             }
             let written = write_batch(
                 &mut csv,
-                &plant,
+                plant,
                 batch,
-                sampled.as_ref(),
+                sampled,
                 done.load(Ordering::Relaxed) == 0,
                 &mut sampled_count,
             );
@@ -354,64 +434,7 @@ pub fn run(cmd: &MapCommand) -> anyhow::Result<bool> {
     file.commit()
         .map_err(anyhow::Error::new)
         .with_context(|| format!("cannot write {}", cmd.out.display()))?;
-    s.seconds = start.elapsed().as_secs_f64();
-    if let Some(spec) = &sampled {
-        println!(
-            "sampled at {} Hz ({:?}, latency {}): {} points, {} resonators with the nominal gains, {} compensable, {} invalid",
-            spec.fs,
-            spec.velocity,
-            spec.latency,
-            sampled_count.points,
-            sampled_count.resonators,
-            sampled_count.compensable,
-            sampled_count.invalid
-        );
-    }
-    let sidecar_path = cmd.out.with_extension("json");
-    let all_verified = s.verified + s.invalid == s.points
-        && s.invalid < s.points
-        && sampled_count.invalid < sampled_count.points.max(1);
-    println!(
-        "{} points in {:.2} s ({:.0} points/s): {} verified, {} delayed resonators ({} with zeta_bar < 0.5), Theorem 1 applies at {}, contradicted at {}, {} invalid",
-        s.points,
-        s.seconds,
-        s.points as f64 / s.seconds.max(1e-9),
-        s.verified,
-        s.delayed_resonators,
-        s.dr_below_theorem,
-        s.theorem_applies,
-        s.contradicts_theorem,
-        s.invalid
-    );
-    if s.invalid == s.points {
-        println!("every point is invalid: no design to map");
-    } else if sampled_count.points > 0 && sampled_count.invalid == sampled_count.points {
-        println!("every sampled verdict is invalid: the implementation fits no design of the grid");
-    }
-    let sidecar = Sidecar {
-        tool: "drtk map",
-        tool_version: env!("CARGO_PKG_VERSION"),
-        plant,
-        axes: [
-            ("h", cmd.h.as_deref().unwrap_or_default()),
-            ("zeta_bar", &cmd.zeta_bar),
-            ("wd", &cmd.wd),
-        ],
-        grid_points: grid.len(),
-        settings: &settings,
-        columns: "see analysis::admissible::MapPoint",
-        summary: s,
-    };
-    crate::output::write_file(
-        &sidecar_path,
-        (serde_json::to_string_pretty(&sidecar)? + "\n").as_bytes(),
-    )?;
-    println!(
-        "written: {} and {}",
-        cmd.out.display(),
-        sidecar_path.display()
-    );
-    Ok(all_verified)
+    Ok((s, sampled_count))
 }
 
 /// Ctrl-C (SIGINT) or SIGTERM during a map asks the library to stop
