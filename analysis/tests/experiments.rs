@@ -174,3 +174,43 @@ fn refusals_are_typed_and_name_the_setting() {
             .contains("sdof, absorber, passive, primary")
     );
 }
+
+#[test]
+fn the_other_laws_sustain_the_designed_oscillation_in_their_runs() {
+    use analysis::laws::{LawSpec, design_law};
+    use analysis::roots::RootSettings;
+    let plant = Plant::new(1.861, 2.495, 355.6).unwrap();
+    for spec in [LawSpec::Acceleration, LawSpec::Distributed { window: 0.01 }] {
+        let d = design_law(&plant, spec, 13.823, 5, &RootSettings::default()).unwrap();
+        let run = d
+            .law
+            .run_experiment(
+                &plant,
+                13.823,
+                &experiment(Scenario::Sdof, 12.0),
+                &SimSettings::default(),
+            )
+            .unwrap();
+        assert_eq!(run.columns, ["t", "x", "v", "f"]);
+        let o = run.oscillation.expect("an oscillation");
+        // the designed pair on the axis: no growth, the designed frequency (section 14)
+        assert!(
+            o.growth_rate.abs() < 1e-3,
+            "{spec:?}: growth {}",
+            o.growth_rate
+        );
+        assert!((o.omega - 13.823).abs() < 1e-3, "{spec:?}: {}", o.omega);
+        let passive = d.law.run_experiment(
+            &plant,
+            13.823,
+            &experiment(Scenario::Passive, 2.0),
+            &SimSettings::default(),
+        );
+        assert!(matches!(
+            passive,
+            Err(SimulateError::NoLaw {
+                scenario: "passive"
+            })
+        ));
+    }
+}

@@ -484,7 +484,7 @@ struct LawSummary<'a> {
 /// for the acceleration law the nearest below it that divides its (neutral) delay; the switch
 /// and the end are put on that step grid.
 fn run_law(cmd: &SimulateCommand, config: &Config, law: LawArg) -> anyhow::Result<()> {
-    use analysis::laws::{LawSampling, design_law, sampled_law_pair, simulate_sampled_law};
+    use analysis::laws::{LawSampling, design_law, sampled_law_experiment, sampled_law_pair};
     use analysis::roots::RootSettings;
     let absorber = match cmd.scenario() {
         Scenario::Sdof => false,
@@ -530,8 +530,19 @@ fn run_law(cmd: &SimulateCommand, config: &Config, law: LawArg) -> anyhow::Resul
         cmd.t_end.unwrap_or(t_end),
         Range { lo: 0.0, hi: 1e9 },
     )?;
+    let experiment = Experiment {
+        scenario: if absorber {
+            Scenario::Absorber
+        } else {
+            Scenario::Sdof
+        },
+        force,
+        t_on,
+        t_end,
+        primary: config.primary,
+    };
     let mut settings = cmd.integration();
-    let (traj, columns, sampled) = if cmd.sampled {
+    let (run, sampled) = if cmd.sampled {
         // the controller's period and velocity estimate, as for the paper's law
         let (period, velocity) = cmd.controller(config)?;
         let sampling = LawSampling {
@@ -540,50 +551,19 @@ fn run_law(cmd: &SimulateCommand, config: &Config, law: LawArg) -> anyhow::Resul
             latency: cmd.latency,
         };
         let pair = sampled_law_pair(&plant, &d.law, wd, &sampling)?;
-        let traj = simulate_sampled_law(&plant, &d.law, &sampling, force, t_on, t_end)?;
-        (traj, vec!["t", "x", "v", "u"], Some((sampling, pair)))
+        let run = sampled_law_experiment(&plant, &d.law, &sampling, &experiment)?;
+        (run, Some((sampling, pair)))
     } else {
-        settings.dt = d.law.simulation_step(settings.dt);
-        let on_grid = |t: f64| (t / settings.dt).round() * settings.dt;
-        let (t_on, t_end) = (on_grid(t_on), on_grid(t_end));
-        if absorber {
-            // the law tuned on the absorber (the [plant]) at wd, the primary forced at wd
-            let primary = config
-                .primary
-                .ok_or_else(|| anyhow!("missing [primary] (Table II) in the parameter file"))?;
-            let phases = d
-                .law
-                .absorber_experiment(&primary, &plant, force, wd, t_on, t_end);
-            let columns = vec!["t", "xp", "vp", "xa", "va", "f"];
-            (
-                analysis::simulate::simulate(&phases, &settings)?,
-                columns,
-                None,
-            )
-        } else {
-            let traj = analysis::simulate::simulate(
-                &d.law.sdof_experiment(&plant, force, t_on, t_end),
-                &settings,
-            )?;
-            (traj, vec!["t", "x", "v", "f"], None)
+        // the law tuned on the absorber (the [plant]) at wd, the primary forced at wd
+        if absorber && config.primary.is_none() {
+            anyhow::bail!("missing [primary] (Table II) in the parameter file");
         }
+        let run = d.law.run_experiment(&plant, wd, &experiment, &settings)?;
+        // the step the run took (the summary reports it)
+        settings.dt = d.law.simulation_step(settings.dt);
+        (run, None)
     };
-    // the switch and the end as run: on the step (or sample) grid
-    let (t_on, t_end) = (
-        (t_on / traj.dt).round() * traj.dt,
-        (t_end / traj.dt).round() * traj.dt,
-    );
-    let rows: Vec<Vec<f64>> = traj
-        .t
-        .iter()
-        .zip(&traj.y)
-        .map(|(&t, y)| match sampled {
-            Some(_) => vec![t, y[0], y[1], y[2]],
-            None if absorber => vec![t, y[0], y[1], y[2], y[3], force * (wd * t).sin()],
-            None => vec![t, y[0], y[1], if t < t_on { force } else { 0.0 }],
-        })
-        .collect();
-    let run = ExperimentRun::measured(&columns, rows, true, t_on, t_end)?;
+    let (t_on, t_end) = (run.t_on, run.t_end);
     let path = cmd.out.clone().unwrap_or_else(|| {
         let scenario = if absorber { "absorber" } else { "sdof" };
         PathBuf::from(format!("out/{scenario}_{}.csv", law.name()))

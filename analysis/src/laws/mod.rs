@@ -8,12 +8,14 @@
 //! delay branch `tau + 2 pi l / wd`. The paper's position-velocity law is [`crate::design`].
 
 mod certify;
+mod experiment;
 mod map;
 mod robustness;
 mod sampled;
 mod tuning;
 
 pub use certify::{BranchVerdict, LawBranch, LawDesign, LawDesignStatus, design_law};
+pub use experiment::sampled_law_experiment;
 pub use map::{LawMapGrid, LawMapRow, MAX_LAW_MAP_POINTS, law_map};
 pub use robustness::{
     LawMonteCarlo, LawMonteCarloSettings, LawParameter, LawSensitivity, law_monte_carlo,

@@ -185,6 +185,10 @@ pub struct ExperimentRun {
     pub oscillation: Option<Oscillation>,
     /// The time window the oscillation is measured over, s ([`summary_window`]).
     pub window: [f64; 2],
+    /// The switch-on time as run (on the step grid), s.
+    pub t_on: f64,
+    /// The end time as run, s.
+    pub t_end: f64,
 }
 
 impl ExperimentRun {
@@ -214,6 +218,8 @@ impl ExperimentRun {
             oscillation: oscillation(&t, &x, window[0], window[1]),
             rows,
             window,
+            t_on,
+            t_end,
         })
     }
 }

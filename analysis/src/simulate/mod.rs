@@ -108,6 +108,12 @@ pub enum SimulateError {
         /// The scenario's name.
         scenario: &'static str,
     },
+    /// A scenario without a DR law (the passive absorber, the primary alone) asked for one.
+    #[error("the {scenario} scenario has no law (it is passive): give sdof or absorber")]
+    NoLaw {
+        /// The scenario's name.
+        scenario: &'static str,
+    },
     /// A scenario without a sampled model (only experiment 1 has one).
     #[error(
         "the {scenario} scenario has no sampled model: --sampled simulates experiment 1 (sdof)"
