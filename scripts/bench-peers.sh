@@ -28,3 +28,5 @@ OMP_NUM_THREADS=1 "$venv/bin/python" scripts/bench_peers.py --simulation
 "$venv/bin/pip" install --quiet --disable-pip-version-check maturin
 CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$PWD/target}" "$venv/bin/pip" install --quiet --disable-pip-version-check ./python
 OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 "$venv/bin/python" scripts/bench_peers.py --python
+# strong stability of neutral systems: drtk.stability against tdcpy's C_D and strong abscissa
+OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 "$venv/bin/python" scripts/bench_strong.py
