@@ -6,18 +6,9 @@ use analysis::simulate::ExperimentRun;
 use serde::Serialize;
 use std::path::Path;
 
-/// Writes a run as CSV (atomically); a non-finite value is an error, never a row.
+/// Writes a run as CSV (atomically); its rows are finite ([`ExperimentRun::measured`], the
+/// one constructor, refuses a run with any other value).
 pub fn write_run(path: &Path, run: &ExperimentRun) -> anyhow::Result<()> {
-    for r in &run.rows {
-        if let Some(j) = r.iter().position(|v| !v.is_finite()) {
-            anyhow::bail!(
-                "the simulation left the floating-point range: {} = {} at t = {} s (reduce --force, --t-end or --dt)",
-                run.columns[j],
-                r[j],
-                r[0]
-            );
-        }
-    }
     let mut w = crate::output::csv_writer();
     w.write_record(&run.columns)?;
     for r in &run.rows {

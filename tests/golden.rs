@@ -46,7 +46,12 @@ fn cases() -> Vec<Case> {
             &["design", "--config", "data/paper.toml", "--json"],
             None,
         ),
-        with_plant("roots_design.json", &["roots", "--design"], &design, None).tap_json(),
+        with_plant(
+            "roots_design.json",
+            &["roots", "--design"],
+            &[&design[..], &["--json"]].concat(),
+            None,
+        ),
         case(
             "roots_tds.json",
             &["roots", "--tds", "data/systems/michiels3.json", "--json"],
@@ -135,18 +140,6 @@ fn cases() -> Vec<Case> {
             None,
         ),
     ]
-}
-
-trait Tap {
-    fn tap_json(self) -> Self;
-}
-
-impl Tap for Case {
-    /// `--json` appended.
-    fn tap_json(mut self) -> Self {
-        self.args.push("--json".into());
-        self
-    }
 }
 
 /// The output of `c` run into `out`.

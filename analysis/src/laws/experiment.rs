@@ -45,19 +45,17 @@ impl Law {
             }
         };
         let traj = simulate(&phases, &settings)?;
-        // the switch and the end as run: on the step grid
-        let (t_on, t_end) = (
-            (t_on / traj.dt).round() * traj.dt,
-            (t_end / traj.dt).round() * traj.dt,
-        );
         let absorber = experiment.scenario == Scenario::Absorber;
         let rows = traj
             .t
             .iter()
             .zip(&traj.y)
-            .map(|(&t, y)| match absorber {
-                true => vec![t, y[0], y[1], y[2], y[3], force * (wd * t).sin()],
-                false => vec![t, y[0], y[1], if t < t_on { force } else { 0.0 }],
+            .map(|(&t, y)| {
+                if absorber {
+                    vec![t, y[0], y[1], y[2], y[3], force * (wd * t).sin()]
+                } else {
+                    vec![t, y[0], y[1], if t < t_on { force } else { 0.0 }]
+                }
             })
             .collect();
         ExperimentRun::measured(columns, rows, true, t_on, t_end)

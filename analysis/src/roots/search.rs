@@ -10,7 +10,6 @@ use super::problem::{Region, RootSettings};
 use super::report::RootReport;
 use super::rightmost::{DecayMargin, decay_margin, region_above, rightmost};
 use super::summary::RootsSummary;
-use crate::check::finite;
 
 /// The question.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -97,7 +96,6 @@ pub fn search<F: Characteristic + ?Sized>(
             Some(sigma),
         ),
         Search::Rightmost { sigma_min } => {
-            finite("sigma_min", sigma_min)?;
             let r = rightmost(q, sigma_min, settings)?;
             Searched {
                 complete_above: Some(r.sigma),
@@ -107,7 +105,6 @@ pub fn search<F: Characteristic + ?Sized>(
             }
         }
         Search::DecayMargin { wd, sigma_min } => {
-            finite("sigma_min", sigma_min)?;
             let dm = decay_margin(q, wd, sigma_min, settings)?;
             Searched {
                 complete_above: Some(dm.rightmost.sigma),

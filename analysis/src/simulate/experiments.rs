@@ -258,22 +258,33 @@ pub fn run_experiment(
         primary,
     } = *experiment;
     let d = design;
-    let cl = match (scenario.on_primary(), primary) {
-        (true, Some(p)) if scenario != Scenario::Primary => d.on_primary(p)?,
-        _ => d.closed_loop(),
+    // the absorber scenarios have their primary (checked by `validate`)
+    let on_primary = || {
+        primary.ok_or(SimulateError::MissingPrimary {
+            scenario: scenario.name(),
+        })
     };
-    let phases = match (scenario, primary) {
-        (Scenario::Sdof, _) => sdof_experiment(&cl, force, t_on, t_end),
-        (Scenario::Primary, Some(p)) => primary_alone(&p, force, d.wd, t_end),
-        _ => absorber_experiment(
-            &cl,
-            &AbsorberSetup {
+    let (cl, phases) = match scenario {
+        Scenario::Sdof => {
+            let cl = d.closed_loop();
+            let phases = sdof_experiment(&cl, force, t_on, t_end);
+            (cl, phases)
+        }
+        Scenario::Primary => (
+            d.closed_loop(),
+            primary_alone(&on_primary()?, force, d.wd, t_end),
+        ),
+        Scenario::Absorber | Scenario::Passive => {
+            let cl = d.on_primary(on_primary()?)?;
+            let setup = AbsorberSetup {
                 force,
                 omega: d.wd,
                 t_on: (scenario == Scenario::Absorber).then_some(t_on),
                 t_end,
-            },
-        ),
+            };
+            let phases = absorber_experiment(&cl, &setup);
+            (cl, phases)
+        }
     };
     let step = settings.dt * settings.stride as f64;
     let whole = |x: f64| (x - x.round()).abs() < 1e-9 * x.abs().max(1.0);
