@@ -63,3 +63,27 @@ fn verdicts_follow_the_chains_and_the_roots() {
     assert!(s.strong_exact);
     assert!((s.strong_abscissa.unwrap() - 0.5f64.ln() / 0.7).abs() <= 1e-12);
 }
+
+/// A neutral oscillator whose chains (`Re s = ln(0.50929) / 0.67057 = -1.00621`) lie just left
+/// of the first floor -1 of the rightmost search: the floor moves right of them by the margin
+/// the chains' own floor keeps, instead of a contour among the chain's roots that could not be
+/// certified. Strongly stable, spectral abscissa -0.5046613191323569 (mpmath, 40 digits, on
+/// `s^2 (1 + eta e^{-g s}) + c s + k`).
+#[test]
+fn a_first_floor_beside_the_chains_moves_right_of_them() {
+    let (c, k, eta, g) = (
+        0.985411533680937,
+        2.942276595228338,
+        0.5092907690033291,
+        0.6705699932911426,
+    );
+    let text = format!(
+        r#"{{"A": [[[0, 1], [{}, {}]]], "hA": [0], "H": [[[0, 0], [0, {eta}]]], "hH": [{g}]}}"#,
+        -k, -c
+    );
+    let m = MatrixSystem::from_spec(&serde_json::from_str(&text).unwrap()).unwrap();
+    let s = strong_stability(&m, -100.0, &RootSettings::default()).unwrap();
+    assert_eq!(s.verdict, Verdict::StronglyStable, "{s:?}");
+    let sa = s.spectral_abscissa.unwrap();
+    assert!((sa + 0.504_661_319_132_356_9).abs() <= 1e-10, "{sa}");
+}

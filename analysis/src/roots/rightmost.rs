@@ -68,6 +68,12 @@ pub fn roots_above<F: Characteristic + ?Sized>(
         // a neutral function has finitely many roots only right of its chains: the floor
         // stops just right of the lowest sigma with a bound on |s| (the last stage)
         let (region, last) = match region_above(q, sigma) {
+            // a floor just right of a neutral function's chains asks for a huge region whose
+            // contour passes among the chain's roots: keep neutral_floor's margin instead
+            Ok(_) if q.kind() == Kind::Neutral && near_chains(q, sigma).is_some() => {
+                sigma = near_chains(q, sigma).expect("checked").max(sigma);
+                (region_above(q, sigma)?, true)
+            }
             Ok(region) => (region, false),
             Err(e) if q.kind() == Kind::Neutral => {
                 let Some(floor) = neutral_floor(q, sigma) else {
@@ -130,6 +136,16 @@ fn neutral_floor<F: Characteristic + ?Sized>(q: &F, below: f64) -> Option<f64> {
         }
     }
     Some(hi + 0.05 * hi.abs().max(1.0))
+}
+
+/// For a neutral `q` bounded at `sigma` but not `0.05 max(1, |sigma|)` below it: the floor
+/// [`neutral_floor`] keeps right of the chains there (`None` when they are farther).
+fn near_chains<F: Characteristic + ?Sized>(q: &F, sigma: f64) -> Option<f64> {
+    let below = sigma - 0.05 * sigma.abs().max(1.0);
+    if q.modulus_bound(below).is_some() {
+        return None;
+    }
+    neutral_floor(q, below)
 }
 
 /// The first floor of the rightmost-root searches: `-min(1, 1 / tau_max)`. The region above
