@@ -51,15 +51,26 @@ pub fn read_system(path: &Path) -> anyhow::Result<analysis::model::Tds> {
         .with_context(|| format!("{}: invalid system", path.display()))
 }
 
-/// Reads a system file as written (JSON or TOML by extension), not yet validated.
+/// Reads a system file as written (JSON or TOML by extension), not yet validated. An
+/// input-output file (`drtk hinf`'s, with `B`, `C`, `D`) gives its state equation.
 pub fn read_system_spec(path: &Path) -> anyhow::Result<analysis::model::SystemSpec> {
     let format = format_of(path)?;
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read system file {}", path.display()))?;
-    Ok(match format {
+    let system = match format {
         Format::Json => serde_json::from_str(&text)
-            .with_context(|| format!("{}: not a system file", path.display()))?,
-        Format::Toml => crate::config::parse_toml(path.display(), &text)?,
+            .with_context(|| format!("{}: not a system file", path.display())),
+        Format::Toml => crate::config::parse_toml(path.display(), &text),
+    };
+    system.or_else(|err| {
+        let io: Option<analysis::hinf::IoSpec> = match format {
+            Format::Json => serde_json::from_str(&text).ok(),
+            Format::Toml => crate::config::parse_toml(path.display(), &text).ok(),
+        };
+        // the system file's own error unless the file is an input-output system
+        io.filter(|io| !io.a.is_empty())
+            .map(|io| io.state_equation())
+            .ok_or(err)
     })
 }
 

@@ -139,3 +139,29 @@ fn hinf_output_gives_a_structures_receptance_with_the_dr_on_and_off() {
     assert_eq!(out.status.code(), Some(2));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A descriptor input-output file (`E = diag(1, 1, 0)`, a delayed algebraic row) read as
+/// written: `drtk hinf` gives the 40-digit reference's norm (`data/reference/hinf_pencil.json`),
+/// and `drtk roots --tds` roots the same file's state equation, whose spectral abscissa is the
+/// one the norm's stability check reports.
+#[test]
+fn a_descriptor_file_has_its_norm_and_its_roots() {
+    let file = common::repo_path("data/systems/io_descriptor_peak.json");
+    let file = file.to_str().unwrap();
+    let v = ok_json(&drtk(&["hinf", file, "--json"]));
+    let h = &v["hinf"];
+    assert_eq!(h["status"], "verified", "{v}");
+    let norm = h["norm"].as_f64().unwrap();
+    assert!(
+        (norm - 19.278_087_561_131_39).abs() <= 1e-9 * norm,
+        "{norm}"
+    );
+    let sa = h["stability"]["spectral_abscissa"].as_f64().unwrap();
+    let r = ok_json(&drtk(&["roots", "--tds", file, "--json"]));
+    let roots_sa = r["spectral_abscissa"].as_f64().unwrap();
+    assert!((sa - roots_sa).abs() <= 1e-12, "{sa} vs {roots_sa}");
+    // the distance to instability is for retarded systems: refused, exit 2
+    let out = drtk(&["hinf", file, "--distance"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("retarded"));
+}

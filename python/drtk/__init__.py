@@ -231,14 +231,32 @@ def hinf(
     D: Optional[Iterable[Any]] = None,
     hD: Optional[Any] = None,
     rtol: float = 1e-9,
+    *,
+    E: Optional[Any] = None,
+    H: Optional[Iterable[Any]] = None,
+    hH: Optional[Any] = None,
 ) -> Dict[str, Any]:
     """The H-infinity norm of ``x' = sum A_i x(t - hA_i) + sum B_j u(t - hB_j)``, ``y = sum C_k
     x(t - hC_k) + sum D_l u(t - hD_l)`` (TDS-CONTROL's layout; lists of matrices, delays 0 where
     not given), certified as ``drtk hinf``: ``{"norm", "frequency", "lower", "upper", "strong",
     "strong_upper", "feedthrough", "stability", "evaluations", "status"}``. An unstable system
-    has ``norm`` infinite and ``status`` ``"unstable"``.
+    has ``norm`` infinite and ``status`` ``"unstable"``. ``E`` (``E x' = ...``, possibly singular
+    as ``[E11 0; 0 0]``: a delay-differential-algebraic system) and neutral terms ``H``, ``hH``
+    (``+ sum H_k x'(t - hH_k)`` on the left) belong to the state equation (theory 17.9).
     """
     system = _io_system(A, hA, B, hB, C, hC, D, hD)
+    if E is not None:
+        if A is None:
+            raise ValueError("E given without A")
+        system["E"] = _matrix_rows("E", E)
+    if H is not None:
+        if isinstance(H, np.ndarray) and H.ndim == 2:
+            H = [H]
+        system["H"] = [_matrix_rows(f"H[{k}]", x) for k, x in enumerate(H)]
+        if hH is not None:
+            system["hH"] = _vector("hH", hH)
+    elif hH is not None:
+        raise ValueError("hH given without H")
     out = json.loads(_drtk.hinf_json(json.dumps(system), float(rtol), False))
     if out.get("status") == "unstable":
         return {"norm": float("inf"), "status": "unstable", "stability": out["stability"]}

@@ -381,6 +381,21 @@ def test_hinf_of_a_delayed_feedthrough_and_a_delayed_decay():
         drtk.hinf(A=[[[-1.0]]], B=[[[1.0]]], C=[[[1.0, 2.0]]])
 
 
+def test_hinf_of_a_descriptor_and_a_neutral_system():
+    # the 40-digit references of scripts/reference_hinf_pencil.py, from the same files
+    root = pathlib.Path(__file__).resolve().parents[2] / "data"
+    ref = json.loads((root / "reference" / "hinf_pencil.json").read_text())
+    for name in ["io_neutral", "io_descriptor_peak"]:
+        spec = json.loads((root / "systems" / f"{name}.json").read_text())
+        r = drtk.hinf(**spec)
+        want = float(ref[name]["norm"])
+        assert r["status"] == "verified"
+        assert abs(r["norm"] - want) <= 1e-9 * want
+        assert r["lower"] <= want * (1 + 1e-15) and r["upper"] >= want * (1 - 1e-15)
+    with pytest.raises(ValueError, match="singular E"):
+        drtk.hinf(A=[-np.eye(2)], B=[[[1.0], [0.0]]], C=[[[1.0, 0.0]]], E=np.ones((2, 2)))
+
+
 def test_stability_verdicts():
     # TDS-CONTROL's example 2.6 at tau2 = 2: stable only for the exact delays
     s = drtk.stability([[-0.25, 1.0], [1.0 / 3.0, -0.75], [0.0, 0.5]], [0.0, 1.0, 2.0])

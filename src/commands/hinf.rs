@@ -16,7 +16,8 @@ use std::path::PathBuf;
 pub struct HinfCommand {
     /// The system (.json or .toml): `A`, `hA`, `B`, `hB`, `C`, `hC`, `D`, `hD` in
     /// TDS-CONTROL's layout (`x' = sum A_i x(t - hA_i) + sum B_j u(t - hB_j)`,
-    /// `y = sum C_k x(t - hC_k) + sum D_l u(t - hD_l)`).
+    /// `y = sum C_k x(t - hC_k) + sum D_l u(t - hD_l)`), optionally `E` (`E x' = ...`,
+    /// possibly singular) and neutral `H`, `hH` (`+ sum H_k x'(t - hH_k)` on the left).
     file: PathBuf,
     /// Relative tolerance of the certificate (the proved upper bound within it of the norm).
     #[arg(long, default_value_t = HinfSettings::default().rtol)]
@@ -113,7 +114,9 @@ pub fn run(cmd: &HinfCommand) -> anyhow::Result<bool> {
         }
         None => None,
     };
+    // a strong bound the algebraic part cannot give is infinite: printed, never exit 0
     let proved = norm.status == HinfStatus::Verified
+        && norm.strong_upper.is_finite()
         && distance
             .as_ref()
             .is_none_or(|d| d.status == HinfStatus::Verified)

@@ -4,6 +4,7 @@
 
 mod maximise;
 mod norm;
+mod pencil;
 mod pseudospectrum;
 mod receptance;
 mod sigma_min;
@@ -14,6 +15,7 @@ pub use norm::{
     Distance, HinfError, HinfNorm, HinfSettings, HinfStatus, Stability, distance_to_instability,
     hinf_norm,
 };
+pub use pencil::{HighFrequency, Structure, Tail};
 pub use pseudospectrum::{PseudospectralAbscissa, pseudospectral_abscissa};
 pub use receptance::{Peak, Receptance, receptances};
 pub use system::{Delayed, Evaluation, IoSpec, IoSystem, MAX_CHANNELS, sigma_max};

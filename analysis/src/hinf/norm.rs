@@ -2,10 +2,12 @@
 //! variant for delayed feedthrough, and the distance to instability (`docs/theory.md` 17).
 
 use super::maximise::{MaxStatus, Maximum, Sample, curvature_bound, lipschitz_bound, maximise};
+use super::pencil::{HighFrequency, Tail, inf_sigma_min};
 use super::system::{IoSystem, sigma_max};
 use crate::interval::rounding::{add_up, mul_up, up};
+use crate::model::Descriptor;
 use crate::record::{RecordStatus, Verdict};
-use crate::roots::{Determinant, RootSettings, rightmost};
+use crate::roots::{Determinant, MatrixSystem, RootSettings, rightmost};
 use faer::Mat;
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
@@ -133,7 +135,9 @@ pub struct HinfNorm {
     pub strong: f64,
     /// A proved upper bound of the strong norm.
     pub strong_upper: f64,
-    /// `sup` of the feedthrough `sigma_max(D(i w))` over high frequencies.
+    /// What the gain approaches at high frequency (a proved lower bound of its supremum): the
+    /// feedthrough's `sup sigma_max(D(i w))`, or with a singular `E` the algebraic part's
+    /// `sup sigma_max(G_a(i w))` (`docs/theory.md` 17.9).
     pub feedthrough: f64,
     /// The stability check.
     pub stability: Stability,
@@ -158,6 +162,22 @@ pub enum HinfError {
     /// The system could not be formed (a loop's model as an input-output system).
     #[error(transparent)]
     System(#[from] crate::model::SystemError),
+    /// The gain beyond the sampled frequencies cannot be bounded (`E + H(i w)` or the
+    /// algebraic block not proved invertible at every frequency).
+    #[error("no bound of the gain at high frequency: {0}")]
+    Asymptote(String),
+    /// An analysis written for `x' = A(s) x` given a system with `E` or `H`.
+    #[error("{0} is for retarded systems without E (the file has E or H)")]
+    NotRetarded(&'static str),
+}
+
+/// `Ok` for a retarded system with `E = I`, else the error naming the analysis.
+pub(super) fn retarded_only(sys: &IoSystem, what: &'static str) -> Result<(), HinfError> {
+    if sys.is_retarded() {
+        Ok(())
+    } else {
+        Err(HinfError::NotRetarded(what))
+    }
 }
 
 pub(super) fn stability(sys: &IoSystem, settings: &HinfSettings) -> Result<Stability, HinfError> {
@@ -168,8 +188,18 @@ pub(super) fn stability(sys: &IoSystem, settings: &HinfSettings) -> Result<Stabi
             status: RecordStatus::new(Verdict::Verified),
         });
     }
-    let det = Determinant::new(&sys.tds());
-    let r = rightmost(&det, settings.sigma_min, &settings.roots)?;
+    let tds = sys.tds();
+    let r = match &sys.e {
+        None => rightmost(&Determinant::new(&tds), settings.sigma_min, &settings.roots)?,
+        Some(e) => {
+            let d = Descriptor {
+                e: e.clone(),
+                terms: tds,
+            };
+            let m = MatrixSystem::from_descriptor(&d)?;
+            rightmost(&m, settings.sigma_min, &settings.roots)?
+        }
+    };
     Ok(Stability {
         spectral_abscissa: r.abscissa,
         floor: r.sigma,
@@ -190,19 +220,33 @@ fn gain_sample(sys: &IoSystem, w: f64) -> Sample {
     }
 }
 
+/// The bound beyond each frequency of a system with `E` or `H`, for [`gain_bound`]: the
+/// asymptote's supremum `sup` plus the tail's gap, and a proved lower bound `floor` of the
+/// norm the samples are raised to (the algebraic asymptote's supremum, approached only as
+/// `w -> inf`; `-inf` otherwise).
+#[derive(Debug, Clone, Copy)]
+struct Beyond {
+    tail: Tail,
+    sup: f64,
+    floor: f64,
+}
+
 /// A proved upper bound of `sigma_max(G)` on the piece between two samples: the smallest of
 /// the curvature bound, Piyavskii's, and `sup ||D|| + ||C|| rho ||B||` (`feedthrough` the
 /// bound of `||D(i v)||` for every `v`; it wins at high frequencies, where `rho` falls like
-/// `1 / w`). `rho` bounds the resolvent on the piece from either end: `||R(v)|| <= rho_e /
-/// (1 - rho_e ||M'|| |v - e|)`, `rho_e = 1 / sigma_min(M(e))` (`docs/theory.md` 17.3).
+/// `1 / w`), and with `beyond` the asymptote's bound past the piece's start. `rho` bounds the
+/// resolvent on the piece from either end: `||R(v)|| <= rho_e / (1 - rho_e ||M'|| |v - e|)`,
+/// `rho_e = 1 / sigma_min(M(e))` (`docs/theory.md` 17.3).
 fn gain_bound(
     sys: &IoSystem,
     a: &(f64, Sample),
     b: &(f64, Sample),
     feedthrough: f64,
+    beyond: Option<&Beyond>,
 ) -> Option<f64> {
     let width = up(b.0 - a.0);
-    let m1 = sys.resolvent_slope();
+    let v = a.0.abs().max(b.0.abs());
+    let m1 = sys.resolvent_slope(v);
     let rho = [a, b]
         .iter()
         .filter(|e| e.1.aux > 0.0)
@@ -212,15 +256,19 @@ fn gain_bound(
             (shrink > 0.0).then(|| up(r / shrink))
         })
         .fold(f64::INFINITY, f64::min);
+    let far = beyond.and_then(|x| {
+        let lo = a.0.abs().min(b.0.abs());
+        x.tail.gap(lo).map(|g| add_up(x.sup, g).max(x.floor))
+    });
     if !rho.is_finite() {
-        return None;
+        return far;
     }
-    let direct = add_up(feedthrough, mul_up(mul_up(sys.c.norm, rho), sys.b.norm));
-    Some(
-        curvature_bound(a, b, sys.curvature(rho))
-            .min(lipschitz_bound(a, b, sys.slope(rho)))
-            .min(direct),
-    )
+    let floor = beyond.map_or(f64::NEG_INFINITY, |x| x.floor);
+    let direct = add_up(feedthrough, mul_up(mul_up(sys.c.norm, rho), sys.b.norm)).max(floor);
+    let bound = curvature_bound(a, b, sys.curvature(rho, v))
+        .min(lipschitz_bound(a, b, sys.slope(rho, v)))
+        .min(direct);
+    Some(far.map_or(bound, |f| bound.min(f)))
 }
 
 /// `sigma_max(D(i w))` with its error.
@@ -369,18 +417,134 @@ fn strong_feedthrough(sys: &IoSystem, settings: &HinfSettings) -> (f64, f64) {
     (v - e, upper_all)
 }
 
-/// The H-infinity norm of `sys` (`docs/theory.md` 17.3): stability first (the rightmost
-/// roots of the state equation, certified; an unstable system has an infinite norm), then
-/// `sup_w sigma_max(G(i w))` over `[0, W]` by certified branch and bound, and beyond `W`
-/// the bound `sup ||D|| + ||C|| ||B|| / (W - ||A||)`, `W` chosen so that the second term is
-/// within `rtol / 2` of the norm.
+/// The supremum of `sigma_max(G_a(i w))` over all `w` of the algebraic asymptote `G_a` (a
+/// system whose `E` is zero, `docs/theory.md` 17.9): over one period when its delays are
+/// multiples of one base, the value at 0 when nothing is delayed, else the value at 0 and the
+/// bound `sup ||D|| + ||C2|| ||B2|| / inf sigma_min(A22)`.
+fn asymptote_sup(ga: &IoSystem, settings: &HinfSettings) -> Feedthrough {
+    let delays: Vec<f64> = [&ga.a, &ga.b, &ga.c, &ga.d]
+        .iter()
+        .flat_map(|x| x.terms.iter().map(|t| t.0))
+        .filter(|&h| h > 0.0)
+        .collect();
+    let at_zero = |upper: f64| {
+        let s = gain_sample(ga, 0.0);
+        Feedthrough {
+            lower: s.value - s.error,
+            upper: if s.aux > 0.0 {
+                upper.max(add_up(s.value, s.error))
+            } else {
+                f64::INFINITY
+            },
+            at: None,
+            evaluations: 1,
+        }
+    };
+    if delays.is_empty() {
+        return at_zero(f64::NEG_INFINITY);
+    }
+    match crate::roots::commensurate::common_base(&delays) {
+        Some((base, _)) => {
+            let m = maximise(
+                0.0,
+                2.0 * std::f64::consts::PI / base,
+                64,
+                0.25 * settings.rtol,
+                0.0,
+                settings.max_evaluations,
+                &|w| gain_sample(ga, w),
+                &|a, b| gain_bound(ga, a, b, ga.d.norm, None),
+            );
+            Feedthrough {
+                lower: m.lower,
+                upper: m.upper,
+                at: Some(m.at),
+                evaluations: m.evaluations,
+            }
+        }
+        None => {
+            let delta = inf_sigma_min(&ga.a, ga.n);
+            let upper = if delta > 0.0 {
+                add_up(ga.d.norm, up(mul_up(ga.c.norm, ga.b.norm) / delta))
+            } else {
+                f64::INFINITY
+            };
+            at_zero(upper)
+        }
+    }
+}
+
+/// What `G` approaches at high frequency: the proved bounds of its supremum, the bound on the
+/// gap beyond each frequency, whether the supremum is only approached (the algebraic
+/// asymptote: samples are raised to its lower bound), the strong norm's contribution, and the
+/// samples taken.
+struct Asymptote {
+    lower: f64,
+    upper: f64,
+    tail: Tail,
+    algebraic: bool,
+    strong: (f64, f64),
+    evaluations: usize,
+}
+
+fn asymptote(
+    sys: &IoSystem,
+    feed: &Feedthrough,
+    strong: (f64, f64),
+    settings: &HinfSettings,
+) -> Result<Asymptote, HinfError> {
+    match sys.high_frequency().map_err(HinfError::Asymptote)? {
+        HighFrequency::Proper {
+            tail,
+            strongly_stable,
+        } => Ok(Asymptote {
+            lower: feed.lower,
+            upper: feed.upper,
+            tail,
+            algebraic: false,
+            strong: if strongly_stable {
+                strong
+            } else {
+                (strong.0, f64::INFINITY)
+            },
+            evaluations: 0,
+        }),
+        HighFrequency::Algebraic {
+            asymptote,
+            tail,
+            strong_delta,
+        } => {
+            let a = asymptote_sup(&asymptote, settings);
+            // every phase of the delays: sup ||C2 (-A22)^{-1} B2 + D|| over independent phases
+            let strong_upper = if strong_delta > 0.0 {
+                let cb = mul_up(asymptote.c.norm, asymptote.b.norm);
+                add_up(sys.d.norm, up(cb / strong_delta)).max(strong.1)
+            } else {
+                f64::INFINITY
+            };
+            Ok(Asymptote {
+                lower: a.lower,
+                upper: a.upper,
+                tail,
+                algebraic: true,
+                strong: (strong.0.max(a.lower), strong_upper.max(a.upper)),
+                evaluations: a.evaluations,
+            })
+        }
+    }
+}
+
+/// The H-infinity norm of `sys` (`docs/theory.md` 17.3, 17.9): stability first (the
+/// rightmost roots of the state equation, certified; an unstable system has an infinite norm),
+/// then `sup_w sigma_max(G(i w))` over `[0, W]` by certified branch and bound, and beyond `W`
+/// the asymptote's supremum plus the tail's gap (retarded: `sup ||D|| + ||C|| ||B|| / (W -
+/// ||A||)`), `W` chosen so that the gap is within `rtol / 4` of the norm.
 ///
 /// Tolerance: `upper - lower <= rtol lower` when `verified`; `frequency` is the sample
 /// where the value was found (within about `sqrt(rtol)` relative of the peak).
 pub fn hinf_norm(sys: &IoSystem, settings: &HinfSettings) -> Result<HinfNorm, HinfError> {
     settings.validate()?;
     let stab = stability(sys, settings)?;
-    let (s_lo, s_hi) = strong_feedthrough(sys, settings);
     let verified = stab.status.is(Verdict::Verified);
     if verified && stab.spectral_abscissa.is_some_and(|a| a >= 0.0) {
         return Ok(HinfNorm {
@@ -396,70 +560,26 @@ pub fn hinf_norm(sys: &IoSystem, settings: &HinfSettings) -> Result<HinfNorm, Hi
             status: HinfStatus::Unstable,
         });
     }
+    let strong = strong_feedthrough(sys, settings);
     let feed = feedthrough(sys, settings);
-    let (f_lo, f_hi) = (feed.lower, feed.upper);
     let mut evaluations = feed.evaluations;
-    let sample = |w: f64| gain_sample(sys, w);
-    let (result, tail_upper) = if sys.n == 0 {
-        (None, f_hi)
+    let (result, tail_upper, f_lo, (s_lo, s_hi), algebraic) = if sys.n == 0 {
+        (None, feed.upper, feed.lower, strong, false)
     } else {
-        // a first look at the gain's size, to choose W
-        let probe = (0..=16)
-            .map(|k| sample(k as f64 * (1.0 + sys.a.norm) / 4.0).value)
-            .fold(f_lo.max(0.0), f64::max);
-        let cb = mul_up(sys.c.norm, sys.b.norm);
-        let reference = probe.max(f64::MIN_POSITIVE);
-        let w_max = add_up(
-            add_up(sys.a.norm, 1.0),
-            up(cb / (0.25 * settings.rtol * reference)),
-        )
-        .min(1e12);
-        let tail = add_up(f_hi, up(cb / (w_max - sys.a.norm)));
-        // pieces of a quarter of the shortest delay's period near the origin
-        let longest = sys
-            .a
-            .terms
-            .iter()
-            .chain(&sys.b.terms)
-            .chain(&sys.c.terms)
-            .chain(&sys.d.terms)
-            .map(|t| t.0)
-            .fold(0.0, f64::max);
-        let span = (sys.a.norm + 1.0) * 4.0;
-        let pieces = ((span * longest / 0.5).ceil() as usize).clamp(64, 100_000);
-        let inner = maximise(
-            0.0,
-            span.min(w_max),
-            pieces,
-            0.25 * settings.rtol,
-            0.0,
-            settings.max_evaluations,
-            &sample,
-            &|a, b| gain_bound(sys, a, b, f_hi),
-        );
-        let outer = if w_max > span {
-            Some(maximise(
-                span,
-                w_max,
-                256,
-                0.25 * settings.rtol,
-                0.0,
-                settings.max_evaluations,
-                &sample,
-                &|a, b| gain_bound(sys, a, b, f_hi),
-            ))
-        } else {
-            None
-        };
-        let best = match outer {
-            Some(o) => inner.combined(o),
-            None => inner,
-        };
+        let asym = asymptote(sys, &feed, strong, settings)?;
+        evaluations += asym.evaluations;
+        let (best, tail_upper) = peak(sys, &asym, feed.upper, settings);
         evaluations += best.evaluations;
-        (Some(best), tail)
+        (
+            Some(best),
+            tail_upper,
+            asym.lower,
+            asym.strong,
+            asym.algebraic,
+        )
     };
     let (value, frequency, lower, upper) = match result {
-        Some(m) if m.value >= f_lo => (
+        Some(m) if m.value > f_lo || (!algebraic && m.value >= f_lo) => (
             m.value,
             Some(m.at),
             m.lower.max(f_lo),
@@ -471,7 +591,7 @@ pub fn hinf_norm(sys: &IoSystem, settings: &HinfSettings) -> Result<HinfNorm, Hi
             m.lower.max(f_lo),
             m.upper.max(tail_upper),
         ),
-        None => (f_lo, None, f_lo, f_hi),
+        None => (f_lo, None, f_lo, feed.upper),
     };
     // a pure feedthrough: its peak frequency from the periodic maximisation
     let frequency = if sys.n == 0 { feed.at } else { frequency };
@@ -495,6 +615,91 @@ pub fn hinf_norm(sys: &IoSystem, settings: &HinfSettings) -> Result<HinfNorm, Hi
         evaluations,
         status,
     })
+}
+
+/// The maximisation of `sigma_max(G(i w))` over `[0, W]` and the bound beyond `W`.
+fn peak(
+    sys: &IoSystem,
+    asym: &Asymptote,
+    feed_upper: f64,
+    settings: &HinfSettings,
+) -> (Maximum, f64) {
+    let floor = if asym.algebraic {
+        asym.lower
+    } else {
+        f64::NEG_INFINITY
+    };
+    let sample = |w: f64| {
+        let s = gain_sample(sys, w);
+        Sample {
+            value: s.value.max(floor),
+            ..s
+        }
+    };
+    // a first look at the gain's size, to choose W
+    let probe = (0..=16)
+        .map(|k| sample(k as f64 * (1.0 + sys.a.norm) / 4.0).value)
+        .fold(asym.lower.max(0.0), f64::max);
+    let reference = probe.max(f64::MIN_POSITIVE);
+    let w_max = asym.tail.beyond(0.25 * settings.rtol * reference).min(1e12);
+    let tail = asym
+        .tail
+        .gap(w_max)
+        .map_or(f64::INFINITY, |g| add_up(asym.upper, g));
+    // pieces of a quarter of the shortest delay's period near the origin
+    let longest = [&sys.a, &sys.b, &sys.c, &sys.d, &sys.h]
+        .iter()
+        .flat_map(|x| x.terms.iter().map(|t| t.0))
+        .fold(0.0, f64::max);
+    let span = if sys.is_retarded() {
+        (sys.a.norm + 1.0) * 4.0
+    } else {
+        up(4.0 * add_up(asym.tail.offset, 1.0) / asym.tail.growth)
+    };
+    let beyond = (!sys.is_retarded()).then_some(Beyond {
+        tail: asym.tail,
+        sup: asym.upper,
+        floor,
+    });
+    let bound =
+        |a: &(f64, Sample), b: &(f64, Sample)| gain_bound(sys, a, b, feed_upper, beyond.as_ref());
+    let pieces = ((span * longest / 0.5).ceil() as usize).clamp(64, 100_000);
+    let inner = maximise(
+        0.0,
+        span.min(w_max),
+        pieces,
+        0.25 * settings.rtol,
+        0.0,
+        settings.max_evaluations,
+        &sample,
+        &bound,
+    );
+    let best = if w_max > span {
+        // beyond the span only what exceeds the inner maximum matters: the samples are raised
+        // to it (a lower bound of the norm), so pieces below it are done
+        let reached = inner.value;
+        let raised = |w: f64| {
+            let s = sample(w);
+            Sample {
+                value: s.value.max(reached),
+                ..s
+            }
+        };
+        let outer = maximise(
+            span,
+            w_max,
+            256,
+            0.25 * settings.rtol,
+            0.0,
+            settings.max_evaluations,
+            &raised,
+            &|a, b| bound(a, b).map(|u| u.max(reached)),
+        );
+        inner.combined(outer)
+    } else {
+        inner
+    };
+    (best, tail)
 }
 
 /// The distance to instability of a stable system (Michiels, Green and Wagenknecht):
@@ -558,6 +763,7 @@ pub fn distance_to_instability(
             "a system without states (no A) has no distance to instability".into(),
         ));
     }
+    retarded_only(sys, "the distance to instability")?;
     let weights = check_weights(sys, weights)?;
     let total: f64 = weights.iter().sum();
     let stab = stability(sys, settings)?;

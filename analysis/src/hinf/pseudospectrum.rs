@@ -8,7 +8,7 @@
 //! an interval `[a, b]` is proved free of it by `sigma_min(M(x + i w)) >= sigma_min(M(a + i w)) -
 //! L (x - a)`, `L = 1 + sum_i h_i ||A_i|| e^{-a h_i}`, and `W(x) <= W(a)`.
 
-use super::norm::{HinfError, HinfSettings, HinfStatus, check_weights, stability};
+use super::norm::{HinfError, HinfSettings, HinfStatus, check_weights, retarded_only, stability};
 use super::sigma_min::min_sigma;
 use super::system::{IoSystem, frobenius_up};
 use crate::interval::rounding::{U, add_up, down, mul_up, up};
@@ -64,6 +64,7 @@ pub fn pseudospectral_abscissa(
         epsilon,
         crate::check::Range { lo: 1e-12, hi: 1e6 },
     )?;
+    retarded_only(sys, "the pseudospectral abscissa")?;
     let weights = check_weights(sys, weights)?;
     let stab = stability(sys, settings)?;
     let verified = stab.status.is(Verdict::Verified);

@@ -76,7 +76,7 @@ pub(super) fn min_sigma(sys: &IoSystem, x: f64, rtol: f64, max_evaluations: usiz
     // sigma_min = inf_u |M u| is an infimum of functions with second derivative at most
     // ||M'||^2 / sigma + ||M''|| (|M u| = sqrt(q): (sqrt q)'' <= q'' / (2 sqrt q)), so its chord
     // less that curvature bounds it from below: quadratic, not linear, in the piece's width
-    let (slope, curvature) = (sys_x.resolvent_slope(), sys_x.a.curvature);
+    let (slope, curvature) = (sys_x.resolvent_slope(0.0), sys_x.a.curvature);
     let bound = |a: &(f64, Sample), b: &(f64, Sample)| {
         let lip = lipschitz_bound(a, b, slope);
         let sigma_low = -lip;

@@ -1,10 +1,12 @@
 //! Systems with inputs and outputs in TDS-CONTROL's layout (`docs/theory.md` 17.1):
-//! `x'(t) = sum_i A_i x(t - hA_i) + sum_j B_j u(t - hB_j)`,
-//! `y(t) = sum_k C_k x(t - hC_k) + sum_l D_l u(t - hD_l)`, and their transfer function
-//! `G(s) = C(s) (s I - A(s))^{-1} B(s) + D(s)` evaluated with a bound on its error.
+//! `E x'(t) + sum_k H_k x'(t - hH_k) = sum_i A_i x(t - hA_i) + sum_j B_j u(t - hB_j)`,
+//! `y(t) = sum_k C_k x(t - hC_k) + sum_l D_l u(t - hD_l)` (`E` the identity unless given,
+//! possibly singular: a delay-differential-algebraic system; `H_k` neutral terms), and their
+//! transfer function `G(s) = C(s) M(s)^{-1} B(s) + D(s)`, `M(s) = s (E + H(s)) - A(s)`,
+//! evaluated with a bound on its error.
 
 use crate::interval::rounding::{U, add_up, gamma, inflate, mul_up};
-use crate::model::{MAX_STATES, MAX_TERMS, Rows, SystemError, Tds};
+use crate::model::{Descriptor, MAX_STATES, MAX_TERMS, Rows, SystemError, Tds};
 use faer::Mat;
 use faer::linalg::solvers::Solve;
 use ndarray::{Array1, Array2};
@@ -16,7 +18,7 @@ pub const MAX_CHANNELS: usize = 100;
 
 /// The file form: every list optional but `A`/`hA` with the state (absent: a system without
 /// states, `G = D`), `B`/`hB`, `C`/`hC`; a list of matrices has its list of delays (absent:
-/// every delay 0).
+/// every delay 0). `E` (absent: the identity) and the neutral `H`/`hH` belong to the state.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct IoSpec {
@@ -44,6 +46,16 @@ pub struct IoSpec {
     /// Their delays.
     #[serde(rename = "hD", default)]
     pub hd: Option<Vec<f64>>,
+    /// `E`, `n x n` (absent: the identity); a singular `E` makes a delay-differential-algebraic
+    /// system (`docs/theory.md` 17.1).
+    #[serde(rename = "E", default, skip_serializing_if = "Option::is_none")]
+    pub e: Option<Rows>,
+    /// `H_k` of the neutral terms `sum_k H_k x'(t - hH_k)` on the left, each `n x n`.
+    #[serde(rename = "H", default, skip_serializing_if = "Vec::is_empty")]
+    pub h: Vec<Rows>,
+    /// Their delays (each `> 0`).
+    #[serde(rename = "hH", default, skip_serializing_if = "Option::is_none")]
+    pub hh: Option<Vec<f64>>,
 }
 
 /// Delayed matrices `sum_k X_k e^{-s h_k}`.
@@ -122,6 +134,10 @@ pub struct IoSystem {
     pub m: usize,
     /// Outputs.
     pub p: usize,
+    /// `E` (`None`: the identity).
+    pub e: Option<Array2<f64>>,
+    /// The neutral terms `H(s) = sum_k H_k e^{-s hH_k}` (empty for a retarded system).
+    pub h: Delayed,
     /// `A(s)`.
     pub a: Delayed,
     /// `B(s)`.
@@ -206,6 +222,19 @@ fn list(
 }
 
 impl IoSpec {
+    /// The state equation as a system file (`A`, `hA`, `H`, `hH`, `E`; inputs and outputs
+    /// dropped): what `roots --tds` and `stability --tds` root for an input-output file.
+    pub fn state_equation(&self) -> crate::model::SystemSpec {
+        crate::model::SystemSpec {
+            a: (!self.a.is_empty()).then(|| self.a.clone()),
+            ha: self.ha.clone(),
+            h: (!self.h.is_empty()).then(|| self.h.clone()),
+            hh: self.hh.clone(),
+            e: self.e.clone(),
+            ..crate::model::SystemSpec::default()
+        }
+    }
+
     /// The checked system: every matrix of its list's size (`A` `n x n`, `B` `n x m`, `C`
     /// `p x n`, `D` `p x m`), delays in `[0, 1e6]`, entries finite, at most
     /// [`crate::model::MAX_STATES`] states, [`MAX_CHANNELS`] inputs and outputs and
@@ -237,6 +266,7 @@ impl IoSpec {
         if !self.a.is_empty() && states == 0 {
             return Err(SystemError::Empty { field: "A[0]" });
         }
+        let (e, h) = self.state_terms(states)?;
         let mut nb = (!self.a.is_empty()).then_some(states);
         let b = list("B", "hB", &self.b, &self.hb, &mut nb, &mut m)?;
         let mut nc = (!self.a.is_empty()).then_some(states);
@@ -262,15 +292,55 @@ impl IoSpec {
                 });
             }
         }
-        Ok(IoSystem {
+        let sys = IoSystem {
             n: states,
             m,
             p,
+            e,
+            h: Delayed::new(h),
             a: Delayed::new(a),
             b: Delayed::new(b),
             c: Delayed::new(c),
             d: Delayed::new(d),
-        })
+        };
+        sys.structure()?;
+        if let Some(e) = &sys.e {
+            Descriptor {
+                e: e.clone(),
+                terms: sys.tds(),
+            }
+            .validate()?;
+        }
+        Ok(sys)
+    }
+
+    /// `E` (`None` for the identity) and the neutral terms, checked against the `states`.
+    #[allow(clippy::type_complexity)]
+    fn state_terms(
+        &self,
+        states: usize,
+    ) -> Result<(Option<Array2<f64>>, Vec<(f64, Array2<f64>)>), SystemError> {
+        if self.a.is_empty() && (self.e.is_some() || !self.h.is_empty()) {
+            return Err(SystemError::Pencil("E or H without A".into()));
+        }
+        let (mut r, mut c) = (Some(states), Some(states));
+        let e = match &self.e {
+            Some(rows) => {
+                let e = list("E", "E", std::slice::from_ref(rows), &None, &mut r, &mut c)?;
+                let e = e.into_iter().next().expect("one matrix").1;
+                (e != Array2::<f64>::eye(states)).then_some(e)
+            }
+            None => None,
+        };
+        let h = list("H", "hH", &self.h, &self.hh, &mut r, &mut c)?;
+        if let Some(k) = h.iter().position(|t| t.0 <= 0.0) {
+            return Err(value(
+                format!("hH[{k}]"),
+                h[k].0,
+                "must be > 0 (a neutral term's delay)",
+            ));
+        }
+        Ok((e, h))
     }
 }
 
@@ -291,14 +361,10 @@ pub struct Evaluation {
 impl IoSystem {
     /// The input-output system of a time-delay system's force input (`tds.b`, the `input` of
     /// a mechanical file) to the states `outputs` (for the mechanical form `(q, q')`, index `k
-    /// < dofs` is the displacement `q_k`: the receptance). Retarded systems only.
+    /// < dofs` is the displacement `q_k`: the receptance). Neutral terms (acceleration
+    /// feedback) are kept as `H`.
     pub fn from_tds(tds: &Tds, outputs: &[usize]) -> Result<Self, SystemError> {
         let n = tds.dimension();
-        if !tds.neutral.is_empty() {
-            return Err(SystemError::Layout(
-                "neutral terms (acceleration feedback): the H-infinity norm is for retarded systems",
-            ));
-        }
         if tds.b.iter().all(|&x| x == 0.0) {
             return Err(SystemError::Layout(
                 "no input: give the force's distribution as `input` (length dofs)",
@@ -331,6 +397,8 @@ impl IoSystem {
             n,
             m: 1,
             p: outputs.len(),
+            e: None,
+            h: Delayed::new(tds.neutral.clone()),
             a: Delayed::new(a),
             b: Delayed::new(vec![(0.0, b)]),
             c: Delayed::new(vec![(0.0, c)]),
@@ -338,7 +406,7 @@ impl IoSystem {
         })
     }
 
-    /// The state equation as a time-delay system (for its roots).
+    /// The state equation as a time-delay system (for its roots; `E` apart).
     pub fn tds(&self) -> Tds {
         let n = self.n;
         let mut a0 = Array2::zeros((n, n));
@@ -352,16 +420,26 @@ impl IoSystem {
                 delayed.push((*h, x.clone()));
             }
         }
+        let mut neutral: Vec<(f64, Array2<f64>)> = Vec::new();
+        for (h, x) in &self.h.terms {
+            match neutral.iter_mut().find(|t| t.0.to_bits() == h.to_bits()) {
+                Some(t) => t.1 = &t.1 + x,
+                None => neutral.push((*h, x.clone())),
+            }
+        }
         Tds {
             a0,
             delayed,
-            neutral: Vec::new(),
+            neutral,
             b: Array1::zeros(n),
         }
     }
 
-    /// `M(i w) = i w I - A(i w)` and its entries' rounding (Frobenius).
+    /// `M(i w) = i w (E + H(i w)) - A(i w)` and its entries' rounding (Frobenius).
     pub fn characteristic(&self, w: f64) -> (Mat<Complex64>, f64) {
+        if !self.is_retarded() {
+            return self.pencil_at(w);
+        }
         let (mut mat, err) = self.a.at(w, self.n, self.n);
         for i in 0..self.n {
             for j in 0..self.n {
@@ -373,6 +451,30 @@ impl IoSystem {
             mat,
             add_up(err, mul_up(U, w.abs() * (self.n as f64).sqrt())),
         )
+    }
+
+    /// [`characteristic`](Self::characteristic) with `E` or `H`: `K = E + H(i w)` (one sum
+    /// per entry), `i w K` (two real products per entry), less `A(i w)` (one sum).
+    fn pencil_at(&self, w: f64) -> (Mat<Complex64>, f64) {
+        let n = self.n;
+        let (a, a_err) = self.a.at(w, n, n);
+        let (mut k, h_err) = self.h.at(w, n, n);
+        for i in 0..n {
+            match &self.e {
+                Some(e) => {
+                    for j in 0..n {
+                        k[(i, j)] += e[[i, j]];
+                    }
+                }
+                None => k[(i, i)] += 1.0,
+            }
+        }
+        let k_fro = frobenius_up_c(&k);
+        let iw = Complex64::new(0.0, w);
+        let mat = Mat::<Complex64>::from_fn(n, n, |i, j| iw * k[(i, j)] - a[(i, j)]);
+        let wk = mul_up(w.abs(), add_up(h_err, mul_up(3.0 * U, k_fro)));
+        let err = add_up(add_up(a_err, wk), mul_up(U, frobenius_up_c(&mat)));
+        (mat, inflate(err, 4))
     }
 
     /// `G(i w)` by an LU solve, its error from the residual: with `X^` the computed
@@ -448,14 +550,14 @@ impl IoSystem {
         }
     }
 
-    /// A bound of `||G'(i w)||` (derivative in `w`) over an interval where
-    /// `||(i w I - A(i w))^{-1}|| <= rho`: `C' R B + C R M' R B + C R B' + D'` with
-    /// `||M'|| <= 1 + sum_i hA_i ||A_i||`.
-    pub fn slope(&self, rho: f64) -> f64 {
+    /// A bound of `||G'(i w)||` (derivative in `w`) over an interval of `|w| <= v` where
+    /// `||M(i w)^{-1}|| <= rho`: `C' R B + C R M' R B + C R B' + D'` with `||M'||` bounded by
+    /// [`resolvent_slope`](Self::resolvent_slope).
+    pub fn slope(&self, rho: f64, v: f64) -> f64 {
         if self.n == 0 {
             return self.d.slope;
         }
-        let ms = self.resolvent_slope();
+        let ms = self.resolvent_slope(v);
         let (b, c) = (&self.b, &self.c);
         let terms = [
             mul_up(mul_up(c.slope, rho), b.norm),
@@ -468,13 +570,22 @@ impl IoSystem {
 
     /// A bound of `||G''(i w)||` over an interval where `||R|| <= rho` (`R = M^{-1}`): the
     /// product rule on `C R B + D` with `||R'|| <= rho^2 ||M'||`, `||R''|| <= 2 rho^3
-    /// ||M'||^2 + rho^2 ||M''||` and `||M''|| <= sum_i hA_i^2 ||A_i||`.
-    pub fn curvature(&self, rho: f64) -> f64 {
+    /// ||M'||^2 + rho^2 ||M''||` and `||M''|| <= sum_i hA_i^2 ||A_i||` (retarded; with neutral
+    /// terms `M'' = 2 i H' + i w H'' - A''` adds `2 sum_k hH_k ||H_k|| + v sum_k hH_k^2 ||H_k||`),
+    /// on an interval of `|w| <= v`.
+    pub fn curvature(&self, rho: f64, v: f64) -> f64 {
         if self.n == 0 {
             return self.d.curvature;
         }
-        let m1 = self.resolvent_slope();
-        let m2 = self.a.curvature;
+        let m1 = self.resolvent_slope(v);
+        let m2 = if self.h.terms.is_empty() {
+            self.a.curvature
+        } else {
+            add_up(
+                self.a.curvature,
+                add_up(mul_up(2.0, self.h.slope), mul_up(v, self.h.curvature)),
+            )
+        };
         let r1 = mul_up(mul_up(rho, rho), m1);
         let r2 = add_up(
             mul_up(2.0, mul_up(mul_up(r1, rho), m1)),
@@ -493,10 +604,19 @@ impl IoSystem {
         terms.iter().fold(0.0, |acc, &t| add_up(acc, t))
     }
 
-    /// `1 + sum_i hA_i ||A_i||`: a bound of `||M'(i w)||`, the characteristic matrix's
-    /// derivative in `w` (also how fast `sigma_min(M(i w))` can change).
-    pub fn resolvent_slope(&self) -> f64 {
-        add_up(1.0, self.a.slope)
+    /// A bound of `||M'(i w)||` for `|w| <= v`, the characteristic matrix's derivative in `w`
+    /// (also how fast `sigma_min(M(i w))` can change): `1 + sum_i hA_i ||A_i||` for a retarded
+    /// system; with `E` and `H`, `M' = i (E + H) + i w H' - A'` gives `||E|| + sum_k ||H_k|| + v
+    /// sum_k hH_k ||H_k|| + sum_i hA_i ||A_i||`.
+    pub fn resolvent_slope(&self, v: f64) -> f64 {
+        if self.is_retarded() {
+            return add_up(1.0, self.a.slope);
+        }
+        let e = self.e.as_ref().map_or(1.0, frobenius_up);
+        add_up(
+            add_up(e, self.h.norm),
+            add_up(mul_up(v.abs(), self.h.slope), self.a.slope),
+        )
     }
 }
 

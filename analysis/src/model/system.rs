@@ -164,6 +164,9 @@ pub enum SystemError {
     /// A descriptor system whose determinant does not give a characteristic function.
     #[error("det(s E - A(s)): {0}")]
     Determinant(String),
+    /// An input-output system's `E` and `H` outside what its norm can bound.
+    #[error("E and H: {0}")]
+    Pencil(String),
 }
 
 /// The `n x n` matrix `rows`, finite with `|x|` 0 or in `[1e-100, 1e100]`, or the error naming

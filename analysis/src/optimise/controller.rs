@@ -133,6 +133,8 @@ impl Controller {
             n: n + nc,
             m: m + nc,
             p: p + nc,
+            e: None,
+            h: crate::hinf::Delayed::new(Vec::new()),
             a: crate::hinf::Delayed::new(a),
             b: crate::hinf::Delayed::new(b),
             c: crate::hinf::Delayed::new(c),

@@ -3,7 +3,7 @@
 //! 12.7), otherwise the first-order determinant (module `determinant`).
 
 use super::{Characteristic, Determinant, Nodes, RootMeasures, SecondOrder};
-use crate::model::{DescriptorError, Expansion, MAX_STATES, SystemError, SystemSpec};
+use crate::model::{Descriptor, DescriptorError, Expansion, MAX_STATES, SystemError, SystemSpec};
 use crate::quasipoly::Kind;
 use ndarray::Array2;
 use num_complex::Complex64;
@@ -47,14 +47,7 @@ impl MatrixSystem {
     /// form cannot take is refused with the reason.
     pub fn from_spec(spec: &SystemSpec) -> Result<Self, SystemError> {
         if let Some(d) = spec.to_descriptor()? {
-            let expansion = d.characteristic().map_err(|e| match e {
-                DescriptorError::System(e) => e,
-                DescriptorError::Determinant(e) => SystemError::Determinant(e.to_string()),
-            })?;
-            return Ok(Self::Descriptor(Box::new(Expanded {
-                expansion,
-                states: d.terms.dimension(),
-            })));
+            return Self::from_descriptor(&d);
         }
         if spec.is_mechanical() {
             let sys = spec.to_second_order()?;
@@ -76,6 +69,18 @@ impl MatrixSystem {
         Ok(Self::Determinant(Box::new(Determinant::new(
             &spec.to_tds()?,
         ))))
+    }
+
+    /// A descriptor system's determinant, expanded (`docs/theory.md` 12.9).
+    pub fn from_descriptor(d: &Descriptor) -> Result<Self, SystemError> {
+        let expansion = d.characteristic().map_err(|e| match e {
+            DescriptorError::System(e) => e,
+            DescriptorError::Determinant(e) => SystemError::Determinant(e.to_string()),
+        })?;
+        Ok(Self::Descriptor(Box::new(Expanded {
+            expansion,
+            states: d.terms.dimension(),
+        })))
     }
 
     /// The path and the dimension.
