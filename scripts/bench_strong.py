@@ -50,7 +50,7 @@ def cases():
         hH=[float(h) for h in sys2["hH"]],
     )
     # drtk takes the scalar example as a quasipolynomial (its exact strip and chains) and as
-    # a 1 x 1 matrix system (C_D of several neutral delays as a bound: `strong_exact` false)
+    # a 1 x 1 matrix system (rooted as its quasipolynomial: the exact strip)
     ex26_qp = dict(coefs=[[-0.25, 1.0], [1.0 / 3.0, -0.75], [0.0, 0.5]], delays=[0.0, 1.0, 2.0])
     return [
         ("example 2.6, quasipolynomial", ex26, lambda: drtk.stability(**ex26_qp)),

@@ -87,3 +87,22 @@ fn a_first_floor_beside_the_chains_moves_right_of_them() {
     let sa = s.spectral_abscissa.unwrap();
     assert!((sa + 0.504_661_319_132_356_9).abs() <= 1e-10, "{sa}");
 }
+
+/// A one-state system written as matrices is its quasipolynomial: TDS-CONTROL's example 2.6 as
+/// `1 x 1` matrices gets the exact `C_D`, the chains and the verdict of the scalar form (it had
+/// only the bound, and said undetermined).
+#[test]
+fn a_one_state_matrix_system_is_its_quasipolynomial() {
+    let text = r#"{"A": [[[0.25]], [[-0.3333333333333333]]], "hA": [0, 1],
+                   "H": [[[-0.75]], [[0.5]]], "hH": [1, 2]}"#;
+    let m = MatrixSystem::from_spec(&serde_json::from_str(text).unwrap()).unwrap();
+    assert_eq!(m.facts().method, "scalar-expansion");
+    let reference = common::reference_json("neutral.json");
+    let s = strong_stability(&m, -100.0, &RootSettings::default()).unwrap();
+    assert_eq!(s.verdict, Verdict::StableOnlyForExactDelays, "{s:?}");
+    assert!(s.strong_exact);
+    let c_d = num(&reference["strong_abscissa"]);
+    assert!((s.strong_abscissa.unwrap() - c_d).abs() <= 1e-10);
+    let sa = num(&reference["spectral_abscissa"]);
+    assert!((s.spectral_abscissa.unwrap() - sa).abs() <= 1e-10);
+}

@@ -145,6 +145,24 @@ fn tds_determinant(
     Ok(Determinant::new(&spec.to_tds().map_err(|e| e.to_string())?))
 }
 
+/// The matrix system as `drtk roots --tds` builds it (`MatrixSystem::from_spec`: a one-state
+/// system is its quasipolynomial).
+fn tds_system(
+    a: Vec<Vec<Vec<f64>>>,
+    ha: Vec<f64>,
+    h: Option<Vec<Vec<Vec<f64>>>>,
+    hh: Option<Vec<f64>>,
+) -> Result<analysis::roots::MatrixSystem, String> {
+    let spec = SystemSpec {
+        a: Some(a),
+        ha: Some(ha),
+        h,
+        hh,
+        ..SystemSpec::default()
+    };
+    analysis::roots::MatrixSystem::from_spec(&spec).map_err(|e| e.to_string())
+}
+
 fn to_json(v: &impl serde::Serialize) -> PyResult<String> {
     serde_json::to_string(v).map_err(err)
 }
@@ -214,7 +232,7 @@ fn roots_tds_json(
     region: Option<[f64; 4]>,
     above: Option<f64>,
 ) -> PyResult<RootsOut> {
-    let det = tds_determinant(a, ha, h, hh).map_err(err)?;
+    let det = tds_system(a, ha, h, hh).map_err(err)?;
     let solved = interruptible(py, || solve(&det, region, above))?.map_err(err)?;
     roots_out(&solved, Some(det.facts()))
 }
@@ -260,7 +278,7 @@ fn check_tds_json(
     h: Option<Vec<Vec<Vec<f64>>>>,
     hh: Option<Vec<f64>>,
 ) -> PyResult<String> {
-    let det = tds_determinant(a, ha, h, hh).map_err(err)?;
+    let det = tds_system(a, ha, h, hh).map_err(err)?;
     proof_json(py, &det, result)
 }
 
@@ -610,7 +628,7 @@ fn stability_json(
             (s, gamma_0)
         }
         (None, None, Some(a), Some(ha)) => {
-            let det = tds_determinant(a, ha, h, hh).map_err(err)?;
+            let det = tds_system(a, ha, h, hh).map_err(err)?;
             let s =
                 interruptible(py, || strong_stability(&det, -1000.0, &settings))?.map_err(err)?;
             (s, None)

@@ -27,6 +27,9 @@ pub struct Expanded {
     pub expansion: Expansion,
     /// The system's dimension.
     pub states: usize,
+    /// `descriptor-expansion`, or `scalar-expansion` for a one-state system written as
+    /// matrices (its determinant is the quasipolynomial itself).
+    pub method: &'static str,
 }
 
 /// What a root report says about the matrix path that ran (`drtk roots --json`).
@@ -48,6 +51,22 @@ impl MatrixSystem {
     pub fn from_spec(spec: &SystemSpec) -> Result<Self, SystemError> {
         if let Some(d) = spec.to_descriptor()? {
             return Self::from_descriptor(&d);
+        }
+        if !spec.is_mechanical() {
+            let tds = spec.to_tds()?;
+            if tds.dimension() == 1 {
+                // one state: the quasipolynomial itself, so that the scalar analyses apply (the
+                // exact strip and chains of a neutral term, theory 16.8)
+                // (more distinct delays than the expansion takes: the determinant below)
+                let d = Descriptor {
+                    e: Array2::eye(1),
+                    terms: tds,
+                };
+                if let Ok(Self::Descriptor(mut x)) = Self::from_descriptor(&d) {
+                    x.method = "scalar-expansion";
+                    return Ok(Self::Descriptor(x));
+                }
+            }
         }
         if spec.is_mechanical() {
             let sys = spec.to_second_order()?;
@@ -80,6 +99,7 @@ impl MatrixSystem {
         Ok(Self::Descriptor(Box::new(Expanded {
             expansion,
             states: d.terms.dimension(),
+            method: "descriptor-expansion",
         })))
     }
 
@@ -93,7 +113,7 @@ impl MatrixSystem {
             },
             Self::Determinant(d) => d.facts(),
             Self::Descriptor(d) => MatrixFacts {
-                method: "descriptor-expansion",
+                method: d.method,
                 dimension: d.states,
                 strong_abscissa_bound: d.expansion.quasipolynomial.strong_abscissa_bound(),
             },
