@@ -99,5 +99,39 @@ fn drtk_paper_reproduces_every_printed_number() {
     for d in gamma["designs"].as_array().unwrap() {
         assert!(d["distance_to_polygon"].as_f64().unwrap() < 1e-3, "{d}");
     }
+    // the receptance curves of each design: their highest samples are the certified peaks (the
+    // grid holds each peak's frequency), and the figure is drawn
+    for d in json["receptances"].as_array().unwrap() {
+        let wd = d["wd"].as_f64().unwrap();
+        let csv = out.join(format!("paper/receptance_wd{wd}.csv"));
+        let mut reader = csv::Reader::from_path(&csv).unwrap();
+        let header: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
+        let rows: Vec<Vec<f64>> = reader
+            .records()
+            .map(|r| r.unwrap().iter().map(|v| v.parse().unwrap()).collect())
+            .collect();
+        assert!(rows.len() > 2000);
+        for r in d["receptances"].as_array().unwrap() {
+            let mass = r["mass"].as_str().unwrap();
+            for (law, column) in [("law_on", "on"), ("law_off", "off")] {
+                let col = header
+                    .iter()
+                    .position(|h| *h == format!("{mass}_{column}"))
+                    .unwrap();
+                let (w, top) = rows
+                    .iter()
+                    .map(|row| (row[0], row[col]))
+                    .fold((0.0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+                let peak = &r[law];
+                let norm = peak["norm"].as_f64().unwrap();
+                assert!(
+                    (top - norm).abs() <= 1e-9 * norm,
+                    "{mass} {law}: {top} vs {norm}"
+                );
+                assert_eq!(w.to_bits(), peak["frequency"].as_f64().unwrap().to_bits());
+            }
+        }
+        assert!(out.join(format!("paper/receptance_wd{wd}.svg")).exists());
+    }
     std::fs::remove_dir_all(&out).unwrap();
 }

@@ -278,6 +278,20 @@ fn absorber_receptances_match_the_closed_form() {
         // the DR zeroes the primary's response at wd, and pays for it elsewhere
         assert!(absorber_receptance(&primary, &absorber, Some(&law), wd, true) < 1e-12);
         assert!(r[0].law_on.norm > 2.0 * r[0].law_off.norm);
+        // the curves for figures are the closed form along a grid; frequencies are checked
+        let cl = d.on_primary(primary).unwrap();
+        let grid = [0.0, 0.5 * wd, wd, 1.7 * wd];
+        let curves = analysis::hinf::receptance_curves(&cl, &grid).unwrap();
+        for (c, of_primary) in curves.iter().zip([true, false]) {
+            for (i, &w) in grid.iter().enumerate() {
+                let on = absorber_receptance(&primary, &absorber, Some(&law), w, of_primary);
+                let off = absorber_receptance(&primary, &absorber, None, w, of_primary);
+                assert!((c.law_on[i] - on).abs() <= 1e-10 * on.max(1e-6), "{w}");
+                assert!((c.law_off[i] - off).abs() <= 1e-12 * off, "{w}");
+            }
+        }
+        let err = analysis::hinf::receptance_curves(&cl, &[1.0, f64::NAN]).unwrap_err();
+        assert!(err.to_string().contains("frequency"), "{err}");
     }
 }
 

@@ -17,5 +17,5 @@ pub use norm::{
 };
 pub use pencil::{HighFrequency, Structure, Tail};
 pub use pseudospectrum::{PseudospectralAbscissa, pseudospectral_abscissa};
-pub use receptance::{Peak, Receptance, receptances};
+pub use receptance::{Curve, MAX_FREQUENCIES, Peak, Receptance, receptance_curves, receptances};
 pub use system::{Delayed, Evaluation, IoSpec, IoSystem, MAX_CHANNELS, sigma_max};

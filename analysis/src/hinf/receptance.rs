@@ -35,16 +35,21 @@ pub struct Receptance {
     pub law_off: Peak,
 }
 
+/// The masses of a loop and their displacement's state index: where the paper's experiments
+/// apply the force and what they measure.
+fn masses(cl: &ClosedLoop) -> &'static [(&'static str, usize)] {
+    match cl.structure {
+        Structure::Sdof { .. } => &[("mass", 0)],
+        Structure::Absorber { .. } => &[("primary", 0), ("absorber", 2)],
+    }
+}
+
 /// The receptances of every mass of `cl` (the force acts where the paper's experiments apply
 /// it: on the SDOF plant, or on the primary), each norm certified as [`hinf_norm`] certifies
 /// it. The limits are those of [`HinfSettings::validate`].
 pub fn receptances(cl: &ClosedLoop, settings: &HinfSettings) -> Result<Vec<Receptance>, HinfError> {
-    let masses: &[(&str, usize)] = match cl.structure {
-        Structure::Sdof { .. } => &[("mass", 0)],
-        Structure::Absorber { .. } => &[("primary", 0), ("absorber", 2)],
-    };
     let (on, off) = (cl.tds(), cl.passive_tds());
-    masses
+    masses(cl)
         .iter()
         .map(|&(mass, k)| {
             let peak = |tds: &crate::model::Tds| -> Result<Peak, HinfError> {
@@ -61,6 +66,65 @@ pub fn receptances(cl: &ClosedLoop, settings: &HinfSettings) -> Result<Vec<Recep
                 mass: mass.to_string(),
                 law_on: peak(&on)?,
                 law_off: peak(&off)?,
+            })
+        })
+        .collect()
+}
+
+/// The most frequencies of one [`receptance_curves`] call.
+pub const MAX_FREQUENCIES: usize = 1_000_000;
+
+/// One mass's receptance magnitude along a frequency grid, law on and off.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Curve {
+    /// Which mass (as in [`Receptance::mass`]).
+    pub mass: String,
+    /// `|X(i w) / F(i w)|` of the designed loop, m/N, at each frequency.
+    pub law_on: Vec<f64>,
+    /// The same for the passive structure.
+    pub law_off: Vec<f64>,
+}
+
+/// The receptance magnitudes of every mass of `cl` at `frequencies` (rad/s, each finite, in
+/// `[0, 1e9]`, at most [`MAX_FREQUENCIES`]), law on and off, in the order of
+/// [`receptances`]: what the norms are the suprema of, for figures. Each value is the sampled
+/// `|G(i w)|` of [`IoSystem::eval`] (within its stated `g_error`; an unstable loop's curve is
+/// still its frequency response).
+pub fn receptance_curves(cl: &ClosedLoop, frequencies: &[f64]) -> Result<Vec<Curve>, HinfError> {
+    use crate::check::{ParameterError, at_most};
+    at_most(
+        "frequencies",
+        frequencies.len(),
+        MAX_FREQUENCIES,
+        "frequencies",
+    )?;
+    if let Some(&w) = frequencies
+        .iter()
+        .find(|w| !(w.is_finite() && (0.0..=1e9).contains(*w)))
+    {
+        return Err(ParameterError::OutOfRange {
+            name: "frequency",
+            value: w,
+            lo: 0.0,
+            hi: 1e9,
+        }
+        .into());
+    }
+    let (on, off) = (cl.tds(), cl.passive_tds());
+    masses(cl)
+        .iter()
+        .map(|&(mass, k)| {
+            let curve = |tds: &crate::model::Tds| -> Result<Vec<f64>, HinfError> {
+                let sys = IoSystem::from_tds(tds, &[k])?;
+                Ok(frequencies
+                    .iter()
+                    .map(|&w| sys.eval(w).g[(0, 0)].norm())
+                    .collect())
+            };
+            Ok(Curve {
+                mass: mass.to_string(),
+                law_on: curve(&on)?,
+                law_off: curve(&off)?,
             })
         })
         .collect()

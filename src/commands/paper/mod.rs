@@ -249,7 +249,7 @@ pub fn run(cmd: &PaperCommand) -> anyhow::Result<bool> {
         );
     }
     let (laws, laws_ok) = laws::laws_table(&config, &designs, &margins)?;
-    let (receptances, receptances_ok) = receptance::receptance_table(&config, &designs)?;
+    let (receptances, receptances_ok) = receptance::receptance_table(&config, &designs, &dir)?;
     let structure_ok = paper_structure(&dir.join("structure"), cmd.size.unwrap_or_default())?;
     let output = PaperOutput {
         tool_version: env!("CARGO_PKG_VERSION"),

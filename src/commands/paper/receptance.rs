@@ -4,9 +4,11 @@
 use crate::config::Config;
 use crate::report::{Table, sig};
 use analysis::design::Design;
-use analysis::hinf::{HinfSettings, HinfStatus, Peak, Receptance, receptances};
+use analysis::hinf::{HinfSettings, HinfStatus, Peak, Receptance, receptance_curves, receptances};
+use analysis::model::ClosedLoop;
 use anyhow::anyhow;
 use serde::Serialize;
+use std::path::Path;
 
 /// The receptances of one design's absorber loop.
 #[derive(Debug, Serialize)]
@@ -22,6 +24,7 @@ pub struct DesignReceptances {
 pub fn receptance_table(
     config: &Config,
     designs: &[Design],
+    dir: &Path,
 ) -> anyhow::Result<(Vec<DesignReceptances>, bool)> {
     let primary = config
         .primary
@@ -45,7 +48,14 @@ pub fn receptance_table(
     let mut out = Vec::new();
     let mut ok = true;
     for d in designs {
-        let r = receptances(&d.on_primary(primary)?, &settings)?;
+        let cl = d.on_primary(primary)?;
+        let r = receptances(&cl, &settings)?;
+        write_curves(
+            &dir.join(format!("receptance_wd{}.csv", d.wd)),
+            &cl,
+            d.wd,
+            &r,
+        )?;
         for e in &r {
             let cells = |p: &Peak| {
                 (
@@ -78,4 +88,36 @@ pub fn receptance_table(
     );
     print!("{}", t.render());
     Ok((out, ok))
+}
+
+/// The receptance curves of one design for its figure: `w` (rad/s) on `[0, 3 wd]` in 2,000
+/// steps with every certified peak's frequency added (so each curve's highest sample is its
+/// peak), and `|X/F|` (m/N) of each mass with the DR on and off.
+fn write_curves(path: &Path, cl: &ClosedLoop, wd: f64, peaks: &[Receptance]) -> anyhow::Result<()> {
+    let mut w: Vec<f64> = (0..=2000).map(|k| 3.0 * wd * k as f64 / 2000.0).collect();
+    w.extend(
+        peaks
+            .iter()
+            .flat_map(|r| [r.law_on.frequency, r.law_off.frequency])
+            .flatten(),
+    );
+    w.sort_by(f64::total_cmp);
+    w.dedup_by(|a, b| a.to_bits() == b.to_bits());
+    let curves = receptance_curves(cl, &w)?;
+    let mut out = crate::output::csv_writer();
+    let mut header = vec!["w".to_string()];
+    for c in &curves {
+        header.push(format!("{}_on", c.mass));
+        header.push(format!("{}_off", c.mass));
+    }
+    out.write_record(&header)?;
+    for (i, wi) in w.iter().enumerate() {
+        let mut row = vec![wi.to_string()];
+        for c in &curves {
+            row.push(c.law_on[i].to_string());
+            row.push(c.law_off[i].to_string());
+        }
+        out.write_record(&row)?;
+    }
+    crate::output::finish_csv(path, out)
 }

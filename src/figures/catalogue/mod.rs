@@ -8,6 +8,7 @@ mod experiments;
 mod gamma;
 mod identification;
 mod optimisation;
+mod receptance;
 mod roots;
 mod sampled;
 mod sensitivity;
@@ -19,6 +20,7 @@ use experiments::{experiment1, experiment2};
 use gamma::gamma;
 use identification::frf;
 use optimisation::optimisation;
+use receptance::receptance;
 use roots::root_map;
 use sampled::sampled;
 use sensitivity::{monte_carlo, sensitivity};
@@ -37,7 +39,8 @@ pub(crate) fn zip(a: &[f64], b: &[f64]) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// The paper's figures from a directory `drtk paper` wrote (gamma, experiments 1 and 2).
+/// The paper's figures from a directory `drtk paper` wrote (gamma, experiments 1 and 2, the
+/// receptances).
 pub fn paper_figures(dir: &Path) -> anyhow::Result<Vec<Figure>> {
     let design = dir.join("design.json");
     let design = design.exists().then_some(design);
@@ -56,6 +59,7 @@ pub fn paper_figures(dir: &Path) -> anyhow::Result<Vec<Figure>> {
     }
     let mut exp1 = Vec::new();
     let mut exp2 = Vec::new();
+    let mut receptances = Vec::new();
     let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
         .with_context(|| format!("cannot read {}", dir.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -69,6 +73,13 @@ pub fn paper_figures(dir: &Path) -> anyhow::Result<Vec<Figure>> {
             .filter(|s| s.parse::<f64>().is_ok())
         {
             exp1.push((wd.to_string(), p.clone()));
+        }
+        if let Some(wd) = name
+            .strip_prefix("receptance_wd")
+            .and_then(|s| s.strip_suffix(".csv"))
+            .filter(|s| s.parse::<f64>().is_ok())
+        {
+            receptances.push((wd.to_string(), p.clone()));
         }
         if let Some(w) = name
             .strip_prefix("experiment2_w")
@@ -91,6 +102,9 @@ pub fn paper_figures(dir: &Path) -> anyhow::Result<Vec<Figure>> {
             &f("dr"),
             switch("absorber"),
         )?);
+    }
+    for (wd, p) in receptances {
+        figs.push(receptance(&p, &wd)?);
     }
     Ok(figs)
 }
