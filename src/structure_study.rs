@@ -10,6 +10,7 @@ use analysis::absorption::{
     StructureDesign, TimeResponse, TimeSetup, design_structure, frequency_response,
     residual_monte_carlo, residual_sensitivity, time_response,
 };
+use analysis::hinf::{HinfSettings, Receptance, structure_receptances};
 use analysis::roots::RootSettings;
 use anyhow::{Context, anyhow, bail};
 use clap::Args;
@@ -115,6 +116,8 @@ struct Output<'a> {
     #[serde(skip_serializing_if = "Option::is_none")]
     time_response: Option<TimeSummary>,
     robustness: &'a Robustness,
+    /// The worst-case receptances of the target and the host, DR on and off.
+    receptances: &'a [Receptance],
 }
 
 /// What the time response shows.
@@ -264,10 +267,12 @@ pub fn write_study(
         &dir.join("structure_response.csv"),
         &frequency_response(st, d, default_band(d.w), 2001),
     )?;
+    let peaks = receptances(st, d)?;
     let out = Output {
         design: d,
         time_response: Some(summary.clone()),
         robustness: &robust,
+        receptances: &peaks,
     };
     crate::output::write_file(
         &dir.join("structure.json"),
@@ -307,6 +312,7 @@ pub fn run(
 ) -> anyhow::Result<bool> {
     let (st, d) = design_from(path, args, h, kd)?;
     let robust = robustness(&st, &d, args)?;
+    let peaks = receptances(&st, &d)?;
     let mut summary = None;
     if let Some(dir) = &args.out {
         summary = Some(write_study(dir, &st, &d, args)?);
@@ -326,11 +332,13 @@ pub fn run(
             design: &d,
             time_response: summary,
             robustness: &robust,
+            receptances: &peaks,
         };
         println!("{}", serde_json::to_string(&out)?);
     } else {
         print!("{}", render(&st, &d, summary.as_ref()));
         print!("{}", render_robustness(&robust));
+        print!("{}", render_receptances(&peaks));
     }
     Ok(d.status == DesignStatus::Verified)
 }
@@ -395,6 +403,55 @@ fn render_robustness(r: &Robustness) -> String {
         t.render(),
         mc.samples,
         p = mc.percent
+    )
+}
+
+/// The worst-case receptances of a design (the disturbance force to the target and the host),
+/// certified to 1e-8 as the paper's are (docs/theory.md 17.5).
+fn receptances(st: &MdofStructure, d: &StructureDesign) -> anyhow::Result<Vec<Receptance>> {
+    let settings = HinfSettings {
+        rtol: 1e-8,
+        ..HinfSettings::default()
+    };
+    Ok(structure_receptances(st, d, &settings)?)
+}
+
+/// The receptances as a table: each peak, where it is, DR on and off.
+fn render_receptances(peaks: &[Receptance]) -> String {
+    let mut t = Table::new(&[
+        "mass",
+        "DR on: peak (m/N)",
+        "at (rad/s)",
+        "DR off: peak (m/N)",
+        "at (rad/s)",
+        "status on/off",
+    ])
+    .right(&[1, 2, 3, 4]);
+    let cell = |p: &analysis::hinf::Peak| {
+        (
+            if p.norm.is_finite() {
+                sig(p.norm, 6)
+            } else {
+                "inf".into()
+            },
+            p.frequency.map_or_else(|| "-".into(), |w| sig(w, 6)),
+        )
+    };
+    for r in peaks {
+        let (on, on_w) = cell(&r.law_on);
+        let (off, off_w) = cell(&r.law_off);
+        t.row(vec![
+            r.mass.clone(),
+            on,
+            on_w,
+            off,
+            off_w,
+            format!("{}/{}", r.law_on.status.name(), r.law_off.status.name()),
+        ]);
+    }
+    format!(
+        "worst-case receptances from the disturbance (H-infinity norms, docs/theory.md 17.5)\n{}\n",
+        t.render()
     )
 }
 

@@ -520,3 +520,50 @@ fn the_other_laws_hold_the_non_collocated_target_still() {
         .to_string();
     assert!(e.contains("whole number of periods"), "{e}");
 }
+
+/// The worst-case receptances of the three-cart design (`design --structure`): each certified
+/// peak is the maximum of the independent frequency response of the absorption identity (32)
+/// (`frequency_response`, `|response| / amplitude`) on a fine grid around it, to 1e-7, and no
+/// grid point exceeds the proved upper bound; the DR lowers the target's peak.
+#[test]
+fn structure_receptances_are_the_identity_responses_peaks() {
+    use analysis::absorption::frequency_response;
+    use analysis::hinf::{HinfSettings, HinfStatus, structure_receptances};
+    let file = structure_file("three_carts.toml");
+    let st = file.structure.build().unwrap();
+    let d = design_structure(
+        &st,
+        28.0,
+        LawChoice::Position { branches: 5 },
+        1.0,
+        &RootSettings::default(),
+    )
+    .unwrap();
+    let settings = HinfSettings {
+        rtol: 1e-8,
+        ..HinfSettings::default()
+    };
+    let r = structure_receptances(&st, &d, &settings).unwrap();
+    assert_eq!(
+        r.iter().map(|x| x.mass.as_str()).collect::<Vec<_>>(),
+        ["target", "host"]
+    );
+    for (e, k) in r.iter().zip([st.target, st.host.unwrap()]) {
+        for (peak, on) in [(&e.law_on, true), (&e.law_off, false)] {
+            assert_eq!(peak.status, HinfStatus::Verified);
+            let w = peak.frequency.unwrap();
+            let scan = frequency_response(&st, &d, (w - 0.05, w + 0.05), 20_001);
+            let top = scan
+                .iter()
+                .map(|(_, passive, dr)| if on { dr[k] } else { passive[k] } / d.amplitude)
+                .fold(0.0, f64::max);
+            assert!(
+                (top - peak.norm).abs() <= 1e-7 * peak.norm,
+                "{} {on}: {top} vs {peak:?}",
+                e.mass
+            );
+            assert!(top <= peak.upper * (1.0 + 1e-12));
+        }
+    }
+    assert!(r[0].law_on.norm < r[0].law_off.norm);
+}

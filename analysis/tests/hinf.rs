@@ -150,7 +150,8 @@ proptest! {
 
 /// The receptance of a mechanical file (force `input` to a displacement): the paper's Table I
 /// plant alone peaks at `1 / (c sqrt(k/m - c^2/(4 m^2)))`; with a delayed feedback the
-/// mechanical path equals the same system written out in TDS-CONTROL's layout (to 1e-12).
+/// mechanical path equals the same system written out in TDS-CONTROL's layout (gains to 1e-12,
+/// norms within the certificates).
 #[test]
 fn mechanical_receptances_are_the_input_output_form() {
     use analysis::hinf::IoSystem;
@@ -180,11 +181,21 @@ fn mechanical_receptances_are_the_input_output_form() {
         1.0 / m
     );
     let written = spec(&text).to_system().unwrap();
+    // the same gain at every frequency (the mechanical path's state is balanced by powers of
+    // two, so only the rounding differs), the same norm within the certificates (rtol 1e-9)
+    for w in [0.0, 3.0, 13.8, 40.0, 500.0] {
+        let (x, y) = (
+            sigma_max(&mech.eval(w).g).0,
+            sigma_max(&written.eval(w).g).0,
+        );
+        assert!((x - y).abs() <= 1e-12 * y, "w = {w}: {x} vs {y}");
+    }
     let a = hinf_norm(&mech, &HinfSettings::default()).unwrap();
     let b = hinf_norm(&written, &HinfSettings::default()).unwrap();
     assert_eq!(a.status, HinfStatus::Verified);
+    assert!(a.lower <= b.upper && b.lower <= a.upper);
     assert!(
-        (a.norm - b.norm).abs() <= 1e-12 * b.norm,
+        (a.norm - b.norm).abs() <= 2e-9 * b.norm,
         "{} vs {}",
         a.norm,
         b.norm

@@ -123,7 +123,8 @@ fn a_descriptor_system_equals_its_eliminated_form() {
 }
 
 /// A mechanical file with acceleration feedback (`m q'' + c q' + k q = f - a q''(t - h)`) is a
-/// neutral input-output system: its receptance equals the file written with `H` (to 1e-12).
+/// neutral input-output system: its receptance equals the file written with `H` (gains to
+/// 1e-12, norms within the certificates).
 #[test]
 fn an_acceleration_feedback_receptance_is_the_neutral_form() {
     use analysis::model::SystemSpec;
@@ -150,8 +151,18 @@ fn an_acceleration_feedback_receptance_is_the_neutral_form() {
         hinf_norm(&written, &settings).unwrap(),
     );
     assert_eq!(x.status, HinfStatus::Verified, "{x:?}");
+    // the same gain (the file's state is balanced by powers of two: only the rounding
+    // differs), the same norm within the certificates
+    for w in [0.0, 5.0, 13.8, 60.0] {
+        let (g, h) = (
+            sigma_max(&from_file.eval(w).g).0,
+            sigma_max(&written.eval(w).g).0,
+        );
+        assert!((g - h).abs() <= 1e-12 * h, "w = {w}: {g} vs {h}");
+    }
+    assert!(x.lower <= y.upper && y.lower <= x.upper);
     assert!(
-        (x.norm - y.norm).abs() <= 1e-12 * y.norm,
+        (x.norm - y.norm).abs() <= 2e-9 * y.norm,
         "{} vs {}",
         x.norm,
         y.norm

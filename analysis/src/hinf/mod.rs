@@ -17,5 +17,7 @@ pub use norm::{
 };
 pub use pencil::{HighFrequency, Structure, Tail};
 pub use pseudospectrum::{PseudospectralAbscissa, pseudospectral_abscissa};
-pub use receptance::{Curve, MAX_FREQUENCIES, Peak, Receptance, receptance_curves, receptances};
+pub use receptance::{
+    Curve, MAX_FREQUENCIES, Peak, Receptance, receptance_curves, receptances, structure_receptances,
+};
 pub use system::{Delayed, Evaluation, IoSpec, IoSystem, MAX_CHANNELS, sigma_max};

@@ -5,7 +5,8 @@
 
 use super::norm::{HinfError, HinfSettings, HinfStatus, hinf_norm};
 use super::system::IoSystem;
-use crate::model::{ClosedLoop, Structure};
+use crate::absorption::{MdofStructure, StructureDesign};
+use crate::model::{ClosedLoop, Structure, Tds};
 use serde::{Deserialize, Serialize};
 
 /// One peak: `sup_w |X(i w) / F(i w)|` and where it is.
@@ -27,7 +28,7 @@ pub struct Peak {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Receptance {
     /// Which mass: `mass` (the SDOF plant), `primary` (the host and target of experiment 2)
-    /// or `absorber` (the DR's own mass).
+    /// or `absorber` (the DR's own mass); for a structure `target` or `host`.
     pub mass: String,
     /// The designed loop.
     pub law_on: Peak,
@@ -52,20 +53,49 @@ pub fn receptances(cl: &ClosedLoop, settings: &HinfSettings) -> Result<Vec<Recep
     masses(cl)
         .iter()
         .map(|&(mass, k)| {
-            let peak = |tds: &crate::model::Tds| -> Result<Peak, HinfError> {
-                let n = hinf_norm(&IoSystem::from_tds(tds, &[k])?, settings)?;
-                Ok(Peak {
-                    norm: n.norm,
-                    frequency: n.frequency,
-                    lower: n.lower,
-                    upper: n.upper,
-                    status: n.status,
-                })
-            };
             Ok(Receptance {
                 mass: mass.to_string(),
-                law_on: peak(&on)?,
-                law_off: peak(&off)?,
+                law_on: peak(&on, k, settings)?,
+                law_off: peak(&off, k, settings)?,
+            })
+        })
+        .collect()
+}
+
+/// The certified peak of the receptance from `tds`'s force input to its state `k`.
+fn peak(tds: &Tds, k: usize, settings: &HinfSettings) -> Result<Peak, HinfError> {
+    let n = hinf_norm(&IoSystem::from_tds(tds, &[k])?, settings)?;
+    Ok(Peak {
+        norm: n.norm,
+        frequency: n.frequency,
+        lower: n.lower,
+        upper: n.upper,
+        status: n.status,
+    })
+}
+
+/// The worst-case receptances of a structure design (`design --structure`): from the
+/// disturbance force to the displacement of the `target` and, in the chain form, of the `host`
+/// the DR rides on, with the design's law on and off (`docs/theory.md` 17.5), each norm
+/// certified as [`hinf_norm`] certifies it.
+pub fn structure_receptances(
+    st: &MdofStructure,
+    d: &StructureDesign,
+    settings: &HinfSettings,
+) -> Result<Vec<Receptance>, HinfError> {
+    let on = st.tds(d.design().terms(st))?;
+    let off = st.tds(Vec::new())?;
+    let mut masses = vec![("target", st.target)];
+    if let Some(h) = st.host.filter(|&h| h != st.target) {
+        masses.push(("host", h));
+    }
+    masses
+        .into_iter()
+        .map(|(mass, k)| {
+            Ok(Receptance {
+                mass: mass.to_string(),
+                law_on: peak(&on, k, settings)?,
+                law_off: peak(&off, k, settings)?,
             })
         })
         .collect()
@@ -114,7 +144,7 @@ pub fn receptance_curves(cl: &ClosedLoop, frequencies: &[f64]) -> Result<Vec<Cur
     masses(cl)
         .iter()
         .map(|&(mass, k)| {
-            let curve = |tds: &crate::model::Tds| -> Result<Vec<f64>, HinfError> {
+            let curve = |tds: &Tds| -> Result<Vec<f64>, HinfError> {
                 let sys = IoSystem::from_tds(tds, &[k])?;
                 Ok(frequencies
                     .iter()

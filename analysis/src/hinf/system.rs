@@ -148,6 +148,52 @@ pub struct IoSystem {
     pub d: Delayed,
 }
 
+/// Powers of two `d_i` that balance the rows and columns of `sum_k |X_k|` (Osborne's iteration
+/// as LAPACK's `gebal` does it): `D^-1 X D` has comparable off-diagonal row and column sums.
+/// Scaling by powers of two is exact, so a system scaled by them has the same transfer
+/// function, bit for bit in its data.
+pub(super) fn balance<'a>(terms: impl Iterator<Item = &'a Array2<f64>>, n: usize) -> Vec<f64> {
+    let mut sum = Array2::<f64>::zeros((n, n));
+    for x in terms {
+        sum.zip_mut_with(x, |s, v| *s += v.abs());
+    }
+    let mut d = vec![1.0f64; n];
+    for _ in 0..32 {
+        let mut changed = false;
+        for i in 0..n {
+            let (mut c, mut r) = (0.0, 0.0);
+            for j in (0..n).filter(|&j| j != i) {
+                // (D^-1 X D)_{ji} = x_ji d_i / d_j and (D^-1 X D)_{ij} = x_ij d_j / d_i
+                c += sum[[j, i]] * d[i] / d[j];
+                r += sum[[i, j]] * d[j] / d[i];
+            }
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            // scaling state i by f multiplies its column sum by f and divides its row sum
+            let (s0, mut f) = (c + r, 1.0f64);
+            while c < r / 2.0 && f < 2f64.powi(60) {
+                f *= 2.0;
+                c *= 2.0;
+                r /= 2.0;
+            }
+            while c / 2.0 >= r && f > 2f64.powi(-60) {
+                f /= 2.0;
+                c /= 2.0;
+                r *= 2.0;
+            }
+            if c + r < 0.95 * s0 {
+                d[i] *= f;
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    d
+}
+
 /// `||x||_F`, rounded up.
 pub(super) fn frobenius_up(x: &Array2<f64>) -> f64 {
     inflate(x.iter().map(|v| v * v).sum::<f64>().sqrt(), x.len() + 2)
@@ -362,7 +408,10 @@ impl IoSystem {
     /// The input-output system of a time-delay system's force input (`tds.b`, the `input` of
     /// a mechanical file) to the states `outputs` (for the mechanical form `(q, q')`, index `k
     /// < dofs` is the displacement `q_k`: the receptance). Neutral terms (acceleration
-    /// feedback) are kept as `H`.
+    /// feedback) are kept as `H`. The state is scaled by powers of two ([`balance`]): the same
+    /// `G` exactly, and a first-order mechanical form whose `||A||` is no longer `||M^-1 K||`
+    /// against 1, which made `sigma_min(M(i w))` tiny up to `w ~ ||A||` and the certificate
+    /// slow.
     pub fn from_tds(tds: &Tds, outputs: &[usize]) -> Result<Self, SystemError> {
         let n = tds.dimension();
         if tds.b.iter().all(|&x| x == 0.0) {
@@ -386,11 +435,17 @@ impl IoSystem {
         }
         let mut a = vec![(0.0, tds.a0.clone())];
         a.extend(tds.delayed.iter().cloned());
-        let b = Array2::from_shape_fn((n, 1), |(i, _)| tds.b[i]);
+        let d = balance(a.iter().chain(&tds.neutral).map(|t| &t.1), n);
+        let similar =
+            |x: &Array2<f64>| Array2::from_shape_fn((n, n), |(i, j)| x[[i, j]] * d[j] / d[i]);
+        let a: Vec<(f64, Array2<f64>)> = a.iter().map(|(h, x)| (*h, similar(x))).collect();
+        let h: Vec<(f64, Array2<f64>)> =
+            tds.neutral.iter().map(|(g, x)| (*g, similar(x))).collect();
+        let b = Array2::from_shape_fn((n, 1), |(i, _)| tds.b[i] / d[i]);
         let c = Array2::from_shape_fn(
             (outputs.len(), n),
             |(r, j)| {
-                if outputs[r] == j { 1.0 } else { 0.0 }
+                if outputs[r] == j { d[j] } else { 0.0 }
             },
         );
         Ok(IoSystem {
@@ -398,7 +453,7 @@ impl IoSystem {
             m: 1,
             p: outputs.len(),
             e: None,
-            h: Delayed::new(tds.neutral.clone()),
+            h: Delayed::new(h),
             a: Delayed::new(a),
             b: Delayed::new(vec![(0.0, b)]),
             c: Delayed::new(vec![(0.0, c)]),
