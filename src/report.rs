@@ -84,6 +84,41 @@ impl Table {
     }
 }
 
+/// The columns of a receptance row ([`receptance_cells`]), after any the caller puts first.
+pub const RECEPTANCE_COLUMNS: [&str; 6] = [
+    "mass",
+    "DR on: peak (m/N)",
+    "at (rad/s)",
+    "DR off: peak (m/N)",
+    "at (rad/s)",
+    "status on/off",
+];
+
+/// A receptance's cells (`drtk paper` and `design --structure`): the mass, each peak (`inf`
+/// when the loop is unstable) and its frequency (`-` without one), the two statuses.
+pub fn receptance_cells(r: &analysis::hinf::Receptance) -> Vec<String> {
+    let cells = |p: &analysis::hinf::Peak| {
+        (
+            if p.norm.is_finite() {
+                sig(p.norm, 6)
+            } else {
+                "inf".into()
+            },
+            p.frequency.map_or_else(|| "-".into(), |w| sig(w, 6)),
+        )
+    };
+    let (on, on_w) = cells(&r.law_on);
+    let (off, off_w) = cells(&r.law_off);
+    vec![
+        r.mass.clone(),
+        on,
+        on_w,
+        off,
+        off_w,
+        format!("{}/{}", r.law_on.status.name(), r.law_off.status.name()),
+    ]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

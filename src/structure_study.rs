@@ -4,7 +4,7 @@
 //! command imports another).
 
 use crate::config::LawArg;
-use crate::report::{Table, sig};
+use crate::report::{RECEPTANCE_COLUMNS, Table, receptance_cells, sig};
 use analysis::absorption::{
     DesignSpec, DesignStatus, LawChoice, LawKind, MdofStructure, ParameterEffect, ResidualSpread,
     StructureDesign, TimeResponse, TimeSetup, design_structure, frequency_response,
@@ -418,36 +418,9 @@ fn receptances(st: &MdofStructure, d: &StructureDesign) -> anyhow::Result<Vec<Re
 
 /// The receptances as a table: each peak, where it is, DR on and off.
 fn render_receptances(peaks: &[Receptance]) -> String {
-    let mut t = Table::new(&[
-        "mass",
-        "DR on: peak (m/N)",
-        "at (rad/s)",
-        "DR off: peak (m/N)",
-        "at (rad/s)",
-        "status on/off",
-    ])
-    .right(&[1, 2, 3, 4]);
-    let cell = |p: &analysis::hinf::Peak| {
-        (
-            if p.norm.is_finite() {
-                sig(p.norm, 6)
-            } else {
-                "inf".into()
-            },
-            p.frequency.map_or_else(|| "-".into(), |w| sig(w, 6)),
-        )
-    };
+    let mut t = Table::new(&RECEPTANCE_COLUMNS).right(&[1, 2, 3, 4]);
     for r in peaks {
-        let (on, on_w) = cell(&r.law_on);
-        let (off, off_w) = cell(&r.law_off);
-        t.row(vec![
-            r.mass.clone(),
-            on,
-            on_w,
-            off,
-            off_w,
-            format!("{}/{}", r.law_on.status.name(), r.law_off.status.name()),
-        ]);
+        t.row(receptance_cells(r));
     }
     format!(
         "worst-case receptances from the disturbance (H-infinity norms, docs/theory.md 17.5)\n{}\n",

@@ -2,9 +2,9 @@
 //! Table II's primary) at each design, with the DR on and off (docs/theory.md 17.5).
 
 use crate::config::Config;
-use crate::report::{Table, sig};
+use crate::report::{RECEPTANCE_COLUMNS, Table, receptance_cells, sig};
 use analysis::design::Design;
-use analysis::hinf::{HinfSettings, HinfStatus, Peak, Receptance, receptance_curves, receptances};
+use analysis::hinf::{HinfSettings, HinfStatus, Receptance, receptance_curves, receptances};
 use analysis::model::ClosedLoop;
 use anyhow::anyhow;
 use serde::Serialize;
@@ -35,16 +35,9 @@ pub fn receptance_table(
         rtol: 1e-8,
         ..HinfSettings::default()
     };
-    let mut t = Table::new(&[
-        "wd",
-        "mass",
-        "DR on: peak (m/N)",
-        "at (rad/s)",
-        "DR off: peak (m/N)",
-        "at (rad/s)",
-        "status on/off",
-    ])
-    .right(&[0, 2, 3, 4, 5]);
+    let mut header = vec!["wd"];
+    header.extend(RECEPTANCE_COLUMNS);
+    let mut t = Table::new(&header).right(&[0, 2, 3, 4, 5]);
     let mut out = Vec::new();
     let mut ok = true;
     for d in designs {
@@ -57,23 +50,9 @@ pub fn receptance_table(
             &r,
         )?;
         for e in &r {
-            let cells = |p: &Peak| {
-                (
-                    sig(p.norm, 6),
-                    p.frequency.map_or_else(|| "-".into(), |w| sig(w, 6)),
-                )
-            };
-            let (on, on_w) = cells(&e.law_on);
-            let (off, off_w) = cells(&e.law_off);
-            t.row(vec![
-                sig(d.wd, 6),
-                e.mass.clone(),
-                on,
-                on_w,
-                off,
-                off_w,
-                format!("{}/{}", e.law_on.status.name(), e.law_off.status.name()),
-            ]);
+            let mut row = vec![sig(d.wd, 6)];
+            row.extend(receptance_cells(e));
+            t.row(row);
             ok &= [e.law_on.status, e.law_off.status]
                 .iter()
                 .all(|s| matches!(s, HinfStatus::Verified | HinfStatus::Unstable));
