@@ -44,25 +44,39 @@ pub fn read_quasipolynomial(path: &Path, layout: Layout) -> anyhow::Result<Quasi
 }
 
 /// Reads a matrix time-delay system (`docs/theory.md` section 12), JSON or TOML by extension,
-/// validated.
+/// validated. An input-output file is refused: what it feeds into the state is not a system
+/// file's `input`, and dropping it would simulate another system.
 pub fn read_system(path: &Path) -> anyhow::Result<analysis::model::Tds> {
-    read_system_spec(path)?
+    let (format, text) = read_text(path)?;
+    parse_system(path, format, &text)?
         .to_tds()
         .with_context(|| format!("{}: invalid system", path.display()))
 }
 
-/// Reads a system file as written (JSON or TOML by extension), not yet validated. An
-/// input-output file (`drtk hinf`'s, with `B`, `C`, `D`) gives its state equation.
-pub fn read_system_spec(path: &Path) -> anyhow::Result<analysis::model::SystemSpec> {
+fn read_text(path: &Path) -> anyhow::Result<(Format, String)> {
     let format = format_of(path)?;
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read system file {}", path.display()))?;
-    let system = match format {
-        Format::Json => serde_json::from_str(&text)
+    Ok((format, text))
+}
+
+fn parse_system(
+    path: &Path,
+    format: Format,
+    text: &str,
+) -> anyhow::Result<analysis::model::SystemSpec> {
+    match format {
+        Format::Json => serde_json::from_str(text)
             .with_context(|| format!("{}: not a system file", path.display())),
-        Format::Toml => crate::config::parse_toml(path.display(), &text),
-    };
-    system.or_else(|err| {
+        Format::Toml => crate::config::parse_toml(path.display(), text),
+    }
+}
+
+/// Reads a system file as written (JSON or TOML by extension), not yet validated, for its
+/// roots: an input-output file (`drtk hinf`'s, with `B`, `C`, `D`) gives its state equation.
+pub fn read_system_spec(path: &Path) -> anyhow::Result<analysis::model::SystemSpec> {
+    let (format, text) = read_text(path)?;
+    parse_system(path, format, &text).or_else(|err| {
         let io: Option<analysis::hinf::IoSpec> = match format {
             Format::Json => serde_json::from_str(&text).ok(),
             Format::Toml => crate::config::parse_toml(path.display(), &text).ok(),

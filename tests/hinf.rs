@@ -143,7 +143,7 @@ fn hinf_output_gives_a_structures_receptance_with_the_dr_on_and_off() {
 /// A descriptor input-output file (`E = diag(1, 1, 0)`, a delayed algebraic row) read as
 /// written: `drtk hinf` gives the 40-digit reference's norm (`data/reference/hinf_pencil.json`),
 /// and `drtk roots --tds` roots the same file's state equation, whose spectral abscissa is the
-/// one the norm's stability check reports.
+/// one the norm's stability check reports; `drtk simulate --tds` refuses it.
 #[test]
 fn a_descriptor_file_has_its_norm_and_its_roots() {
     let file = common::repo_path("data/systems/io_descriptor_peak.json");
@@ -160,6 +160,18 @@ fn a_descriptor_file_has_its_norm_and_its_roots() {
     let r = ok_json(&drtk(&["roots", "--tds", file, "--json"]));
     let roots_sa = r["spectral_abscissa"].as_f64().unwrap();
     assert!((sa - roots_sa).abs() <= 1e-12, "{sa} vs {roots_sa}");
+    // simulating it would drop its inputs: drtk simulate --tds refuses it, naming the field
+    let out = drtk(&[
+        "simulate",
+        "--tds",
+        file,
+        "--history",
+        "const:0,0,0",
+        "--t-end",
+        "1",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("`B`"));
     // the distance to instability is for retarded systems: refused, exit 2
     let out = drtk(&["hinf", file, "--distance"]);
     assert_eq!(out.status.code(), Some(2));
