@@ -70,11 +70,16 @@ pub fn roots_above<F: Characteristic + ?Sized>(
         let (region, last) = match region_above(q, sigma) {
             // a floor just right of a neutral function's chains asks for a huge region whose
             // contour passes among the chain's roots: keep neutral_floor's margin instead
-            Ok(_) if q.kind() == Kind::Neutral && near_chains(q, sigma).is_some() => {
-                sigma = near_chains(q, sigma).expect("checked").max(sigma);
-                (region_above(q, sigma)?, true)
-            }
-            Ok(region) => (region, false),
+            Ok(region) => match (q.kind() == Kind::Neutral)
+                .then(|| near_chains(q, sigma))
+                .flatten()
+            {
+                Some(floor) => {
+                    sigma = floor.max(sigma);
+                    (region_above(q, sigma)?, true)
+                }
+                None => (region, false),
+            },
             Err(e) if q.kind() == Kind::Neutral => {
                 let Some(floor) = neutral_floor(q, sigma) else {
                     return Err(e);
